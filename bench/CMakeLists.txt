@@ -1,0 +1,14 @@
+# Benchmark programs: each runs sunlapse against a peer in the same command and
+# prints the ratio. They are not tests; docs/ records their figures.
+find_package(benchmark REQUIRED)
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source ${bench_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE sunlapse::importer sunlapse::bake sunlapse::runtime
+    sunlapse::core benchmark::benchmark sunlapse::warnings)
+  if(name MATCHES "_gl$" AND TARGET sunlapse_gl)
+    target_link_libraries(${name} PRIVATE sunlapse::gl)
+  endif()
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endforeach()

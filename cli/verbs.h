@@ -1,0 +1,25 @@
+// How verbs join the CLI: each verb_*.cpp defines a static Registration that
+// adds its subcommand to the app. The verb parses arguments and calls library
+// functions; it holds no logic of its own.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace sunlapse::cli {
+
+using VerbSetup = std::function<void(CLI::App& app)>;
+
+struct Registration {
+    Registration(int order, VerbSetup setup);
+};
+
+// The process exit code a verb asks for (default 0). Errors thrown as
+// sunlapse::Error exit with 2 after one line on stderr.
+void set_exit_code(int code);
+
+// Progress output: true when stderr is a terminal (draw bars), false for logs.
+bool stderr_is_terminal();
+
+}  // namespace sunlapse::cli

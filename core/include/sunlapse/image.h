@@ -1,0 +1,82 @@
+// Float images and the one door to image files (OpenEXR and PNG).
+//
+// Pixels are interleaved float channels, row 0 at the top, x to the right.
+// EXR files hold linear, scene-referred values; PNG files hold 8-bit display
+// values, which read_image() returns divided by 255 and otherwise untouched
+// (no sRGB decoding: callers decide what the numbers mean).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace sunlapse {
+
+struct Image {
+    int width = 0;
+    int height = 0;
+    int channels = 0;  // 1, 3 (RGB) or 4 (RGBA)
+    std::vector<float> pixels;  // width * height * channels, interleaved
+
+    Image() = default;
+    Image(int width, int height, int channels, float fill = 0.0f);
+
+    std::size_t pixel_count() const { return std::size_t(width) * std::size_t(height); }
+    float& at(int x, int y, int c) {
+        return pixels[(std::size_t(y) * width + x) * channels + c];
+    }
+    float at(int x, int y, int c) const {
+        return pixels[(std::size_t(y) * width + x) * channels + c];
+    }
+    bool same_size(const Image& o) const { return width == o.width && height == o.height; }
+};
+
+// Reads .exr (R, G, B and optional A channels; Y alone is read as grey) or
+// .png (8-bit or 16-bit, grey/RGB, with or without alpha). Throws Error naming
+// the file on anything unreadable.
+Image read_image(const std::filesystem::path& path);
+
+enum class ExrPixelType { Half, Float };
+
+// Writes an RGB or RGBA EXR (ZIP compressed) through a temporary file that is
+// renamed into place, so a reader never sees a half-written file.
+void write_exr(const std::filesystem::path& path, const Image& image,
+               ExrPixelType type = ExrPixelType::Float);
+
+// Writes an 8-bit PNG of values clamped to [0, 1] (no transfer curve is
+// applied: tone-map and encode first). Also written through a temporary.
+void write_png(const std::filesystem::path& path, const Image& image);
+
+// Checks an EXR cheaply: readable header, the expected size and RGB channels.
+// Returns an empty string when fine, else what is wrong.
+std::string check_exr(const std::filesystem::path& path, int expected_width,
+                      int expected_height, bool read_pixels = true);
+
+// Multi-part EXR, for the pack. Each part has a name and an image; the file
+// header carries typed attributes. Attribute names are plain identifiers.
+using ExrAttribute = std::variant<int, std::string, std::vector<float>>;
+using ExrAttributes = std::map<std::string, ExrAttribute>;
+
+struct ExrPart {
+    std::string name;
+    Image image;
+};
+
+void write_exr_parts(const std::filesystem::path& path, const std::vector<ExrPart>& parts,
+                     const ExrAttributes& attributes, ExrPixelType type = ExrPixelType::Half);
+
+struct ExrPartsFile {
+    std::vector<ExrPart> parts;
+    ExrAttributes attributes;  // from the first part's header
+};
+
+// Reads every part. Refuses (Error) any part larger than max_pixels_per_part
+// before allocating, so a corrupt header cannot ask for gigabytes.
+ExrPartsFile read_exr_parts(const std::filesystem::path& path,
+                            std::size_t max_pixels_per_part = std::size_t(1) << 26);
+
+}  // namespace sunlapse

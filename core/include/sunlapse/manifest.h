@@ -1,0 +1,64 @@
+// The manifest: the one source of truth for the sun at each frame of a bake.
+// `sunlapse plan` writes it, `sunlapse bake` completes it with file names and
+// timings, the renderers, the importer and (through the pack) the runtime read
+// it. Nobody recomputes the sun elsewhere. docs/manifest.md documents the JSON.
+//
+// Axes are glTF's: +X east, +Y up, -Z north. Minutes are local clock minutes
+// since midnight. Irradiance is linear RGB in W/m^2 on a surface facing the sun.
+#pragma once
+
+#include <filesystem>
+#include <glm/vec3.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sunlapse {
+
+inline constexpr int kManifestFormatVersion = 1;
+
+struct Location {
+    double latitude_deg = 0;   // north positive
+    double longitude_deg = 0;  // east positive
+    double utc_offset_hours = 0;
+};
+
+struct ManifestFrame {
+    int index = 0;
+    int minute = 0;                  // local clock minutes since midnight
+    double sun_elevation_deg = 0;    // apparent (with refraction)
+    double sun_azimuth_deg = 0;      // clockwise from north
+    glm::dvec3 sun_direction{0, 1, 0};  // unit vector toward the sun, glTF axes
+    glm::dvec3 sun_irradiance{0};       // linear RGB, W/m^2; zero below the horizon
+    double sky_scale = 0;            // factor on the once-rendered sky image
+    // Filled by bake; paths relative to the bake folder. Empty until rendered.
+    std::string direct;
+    std::string gi;
+    double render_seconds = 0;
+
+    bool sun_up() const { return sun_irradiance.x > 0 || sun_irradiance.y > 0 || sun_irradiance.z > 0; }
+};
+
+struct Manifest {
+    int format_version = kManifestFormatVersion;
+    std::string spec_hash;      // hex digest of the canonical spec JSON
+    std::string scene;          // glTF path as given in the spec (resolved against the spec's folder)
+    std::string camera;         // camera node name
+    std::string mode;           // screen | cubemap | atlas
+    Location location;
+    std::string date;           // YYYY-MM-DD
+    int width = 0, height = 0;  // image size in pixels
+    std::string renderer;       // blender | povray
+    int samples = 0, bounces = 0;
+    // Filled by bake.
+    std::string renderer_version;
+    std::string sky;            // sky image path relative to the bake folder
+    std::vector<ManifestFrame> frames;
+};
+
+// Reads and validates a manifest; throws Error naming the file and the key.
+Manifest read_manifest(const std::filesystem::path& path);
+// Writes atomically (temporary + rename).
+void write_manifest(const std::filesystem::path& path, const Manifest& manifest);
+
+}  // namespace sunlapse

@@ -1,0 +1,60 @@
+// The pack: one multi-part OpenEXR file holding a day of indirect light,
+// compressed over time with PCA. Written by `sunlapse import`, read here by
+// the runtime without the importer. docs/pack.md documents the format.
+//
+// Indirect light at keyframe t (linear RGB, same units as the bake's EXRs):
+//     I_t(p) = mean(p) + sum_k coefficients[k * T + t] * basis[k](p)
+// and at any minute m, the coefficients are linearly interpolated between the
+// two keyframes around m (PCA is linear, so this equals interpolating the
+// reconstructed frames). The runtime clamps the sum at zero.
+#pragma once
+
+#include <filesystem>
+#include <glm/vec3.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sunlapse/image.h"
+
+namespace sunlapse {
+
+inline constexpr int kPackFormatVersion = 1;
+
+// The manifest's sun at one source frame, carried into the pack so the
+// runtime needs nothing else.
+struct PackSunSample {
+    int minute = 0;
+    glm::vec3 direction{0, 1, 0};  // toward the sun, glTF axes, unit
+    glm::vec3 irradiance{0};       // linear RGB, W/m^2
+    float sky_scale = 0;
+};
+
+struct Pack {
+    int format_version = kPackFormatVersion;
+    std::string mode = "screen";  // screen | cubemap | atlas
+    int width = 0, height = 0;    // of every basis image (and mean and sky)
+    std::string camera;
+    std::string scene;            // scene path as baked
+    std::string scene_hash;       // hex digest of the scene file's bytes
+
+    std::vector<int> keyframe_minutes;  // T, strictly increasing
+    std::vector<float> coefficients;    // K x T, row-major: [k * T + t]
+    std::vector<float> variance;        // eigenvalue spectrum, descending (all T)
+    std::vector<Image> basis;           // K RGB images
+    std::optional<Image> mean;          // present when the PCA was mean-centred
+    Image sky;                          // sky-only image at scale 1
+    std::vector<PackSunSample> sun;     // every source frame's sun, by minute
+
+    int components() const { return int(basis.size()); }
+    int keyframes() const { return int(keyframe_minutes.size()); }
+};
+
+// Reads a pack; throws Error on anything inconsistent (sizes, counts,
+// versions, truncation, absurd dimensions), never crashes.
+Pack read_pack(const std::filesystem::path& path);
+
+// Checks the invariants above; throws Error naming the first one broken.
+void validate_pack(const Pack& pack, const std::string& where);
+
+}  // namespace sunlapse

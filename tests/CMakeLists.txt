@@ -1,0 +1,45 @@
+# One GoogleTest executable per *Test.cpp file. The file name says the tier
+# (Magnum's convention): FooTest.cpp is pure (no GL, no renderer),
+# FooGLTest.cpp needs a GL context (headless EGL), FooBakeTest.cpp runs Blender
+# or POV-Ray. CTest labels follow, so `ctest -L pure` runs the quick tier.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
+file(GLOB test_support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(sunlapse_test_support STATIC ${test_support})
+target_include_directories(sunlapse_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(sunlapse_test_support PUBLIC sunlapse::importer sunlapse::bake
+  sunlapse::runtime sunlapse::core GTest::gtest sunlapse::warnings)
+target_compile_definitions(sunlapse_test_support PUBLIC
+  SUNLAPSE_CLI="$<TARGET_FILE:sunlapse>"
+  SUNLAPSE_CONFORMANCE_DIR="${SUNLAPSE_SOURCE_ROOT}/../shared/conformance")
+add_dependencies(sunlapse_test_support sunlapse)
+
+foreach(source ${test_sources})
+  get_filename_component(name ${source} NAME_WE)
+  if(name MATCHES "GLTest$")
+    set(tier gl)
+    if(NOT TARGET sunlapse_gl)
+      continue()
+    endif()
+  elseif(name MATCHES "BakeTest$")
+    set(tier bake)
+  else()
+    set(tier pure)
+  endif()
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE sunlapse_test_support GTest::gtest_main sunlapse::warnings)
+  if(tier STREQUAL "gl")
+    target_link_libraries(${name} PRIVATE sunlapse::gl)
+  endif()
+  # Bake tests render for real; give them room, the rest fail fast.
+  if(tier STREQUAL "bake")
+    set(timeout 600)
+  else()
+    set(timeout 120)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+    PROPERTIES LABELS ${tier} TIMEOUT ${timeout})
+endforeach()

@@ -1,0 +1,50 @@
+#include "test_support.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+
+namespace sunlapse::test {
+
+namespace fs = std::filesystem;
+
+fs::path scratch_dir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "scratch";
+    for (char& c : name)
+        if (c == '/') c = '_';
+    fs::path dir = fs::current_path() / "scratch" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    return dir;
+}
+
+fs::path source_root() { return fs::path(SUNLAPSE_SOURCE_ROOT); }
+
+fs::path conformance_dir() {
+    fs::path dir = fs::path(SUNLAPSE_CONFORMANCE_DIR);
+    return fs::is_directory(dir) ? fs::canonical(dir) : fs::path();
+}
+
+RunResult run_cli(const std::string& args) {
+    const std::string command = std::string("'") + SUNLAPSE_CLI + "' " + args + " 2>&1";
+    RunResult result;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe) return result;
+    std::array<char, 4096> buffer{};
+    while (std::size_t n = std::fread(buffer.data(), 1, buffer.size(), pipe))
+        result.output.append(buffer.data(), n);
+    const int status = ::pclose(pipe);
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return result;
+}
+
+bool have_program(const std::string& program) {
+    const std::string command = "command -v '" + program + "' >/dev/null 2>&1";
+    return std::system(command.c_str()) == 0;
+}
+
+}  // namespace sunlapse::test
