@@ -42,7 +42,7 @@ struct ManifestFrame {
 struct Manifest {
     int format_version = kManifestFormatVersion;
     std::string spec_hash;      // hex digest of the canonical spec JSON
-    std::string scene;          // glTF path as given in the spec (resolved against the spec's folder)
+    std::string scene;          // absolute glTF path (the spec's, resolved against the spec's folder)
     std::string camera;         // camera node name
     std::string mode;           // screen | cubemap | atlas
     Location location;
@@ -50,6 +50,9 @@ struct Manifest {
     int width = 0, height = 0;  // image size in pixels
     std::string renderer;       // blender | povray
     int samples = 0, bounces = 0;
+    // The sky at scale 1: its horizontal irradiance, linear RGB W/m^2. Renderers
+    // make a uniform sky of radiance sky_irradiance / pi; see docs/sun.md.
+    glm::dvec3 sky_irradiance{0};
     // Filled by bake.
     std::string renderer_version;
     std::string sky;            // sky image path relative to the bake folder
