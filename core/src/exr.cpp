@@ -14,6 +14,8 @@
 #include <ImfPartType.h>
 #include <ImfStringAttribute.h>
 
+#include <Imath/half.h>
+
 #include <array>
 #include <cmath>
 #include <exception>
@@ -95,6 +97,12 @@ void check_writable(const fs::path& path, const Image& image) {
 }
 
 }  // namespace
+
+float half_rounded(float value) { return float(Imath::half(value)); }
+
+void round_to_half(Image& image) {
+    for (float& v : image.pixels) v = half_rounded(v);
+}
 
 Image::Image(int w, int h, int c, float fill)
     : width(w), height(h), channels(c), pixels(std::size_t(w) * std::size_t(h) * c, fill) {}

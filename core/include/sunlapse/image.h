@@ -42,6 +42,11 @@ Image read_image(const std::filesystem::path& path);
 
 enum class ExrPixelType { Half, Float };
 
+// What storing a value as a half float does to it (OpenEXR's half), so that
+// callers can model the pack's quantization exactly.
+float half_rounded(float value);
+void round_to_half(Image& image);
+
 // Writes an RGB or RGBA EXR (ZIP compressed) through a temporary file that is
 // renamed into place, so a reader never sees a half-written file.
 void write_exr(const std::filesystem::path& path, const Image& image,

@@ -1,0 +1,146 @@
+// The image door: EXR and PNG round trips, multi-part EXR with attributes,
+// and the errors bad files give.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/image.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image ramp(int w, int h, int channels) {
+    Image image(w, h, channels);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < channels; ++c)
+                // Spans several binades, so half rounding is exercised at many exponents.
+                image.at(x, y, c) = std::pow(2.0f, float(x - 8)) * (1.0f + 0.1f * float(y + c)) / 3.0f;
+    return image;
+}
+
+TEST(ImageTest, FloatExrRoundTripIsExact) {
+    const fs::path path = test::scratch_dir() / "float.exr";
+    const Image image = ramp(17, 5, 3);
+    write_exr(path, image, ExrPixelType::Float);
+    const Image back = read_image(path);
+    ASSERT_EQ(back.width, 17);
+    ASSERT_EQ(back.height, 5);
+    ASSERT_EQ(back.channels, 3);
+    EXPECT_EQ(back.pixels, image.pixels);
+}
+
+TEST(ImageTest, HalfExrRoundTripEqualsHalfRounding) {
+    const fs::path path = test::scratch_dir() / "half.exr";
+    const Image image = ramp(19, 4, 4);
+    write_exr(path, image, ExrPixelType::Half);
+    const Image back = read_image(path);
+    ASSERT_EQ(back.channels, 4);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i)
+        // The model of the loss is exactly one rounding to half, nothing more.
+        ASSERT_EQ(back.pixels[i], half_rounded(image.pixels[i])) << "sample " << i;
+}
+
+TEST(ImageTest, PngRoundTripQuantizesTo8Bits) {
+    const fs::path path = test::scratch_dir() / "image.png";
+    Image image(7, 3, 3);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = float(i % 11) / 10.0f;
+    write_png(path, image);
+    const Image back = read_image(path);
+    ASSERT_EQ(back.channels, 3);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i)
+        ASSERT_FLOAT_EQ(back.pixels[i], std::round(image.pixels[i] * 255.0f) / 255.0f);
+}
+
+TEST(ImageTest, MultiPartExrKeepsPartsAndAttributes) {
+    const fs::path path = test::scratch_dir() / "parts.exr";
+    std::vector<ExrPart> parts = {{"basis0", ramp(8, 6, 3)}, {"sky", ramp(8, 6, 3)}};
+    ExrAttributes attributes = {{"sunlapse_version", 3},
+                                {"sunlapse_mode", std::string("screen")},
+                                {"sunlapse_minutes", std::vector<float>{300, 305.5f}}};
+    write_exr_parts(path, parts, attributes, ExrPixelType::Half);
+    const ExrPartsFile back = read_exr_parts(path);
+    ASSERT_EQ(back.parts.size(), 2u);
+    EXPECT_EQ(back.parts[0].name, "basis0");
+    EXPECT_EQ(back.parts[1].name, "sky");
+    EXPECT_EQ(std::get<int>(back.attributes.at("sunlapse_version")), 3);
+    EXPECT_EQ(std::get<std::string>(back.attributes.at("sunlapse_mode")), "screen");
+    EXPECT_EQ(std::get<std::vector<float>>(back.attributes.at("sunlapse_minutes")),
+              (std::vector<float>{300, 305.5f}));
+    EXPECT_EQ(back.parts[1].image.pixels[5], half_rounded(parts[1].image.pixels[5]));
+}
+
+TEST(ImageTest, MultiPartReaderRefusesHugeParts) {
+    const fs::path path = test::scratch_dir() / "big.exr";
+    write_exr_parts(path, {{"a", ramp(64, 64, 3)}}, {});
+    try {
+        read_exr_parts(path, 1000);
+        FAIL() << "expected an Error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("refusing to allocate"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ImageTest, ErrorsNameTheFile) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path garbage = dir / "garbage.exr";
+    std::ofstream(garbage) << "this is not an EXR file";
+    for (const fs::path& path : {garbage, dir / "missing.png", dir / "picture.tiff"}) {
+        if (path.extension() == ".tiff") std::ofstream(path) << "x";
+        try {
+            read_image(path);
+            FAIL() << "expected an Error for " << path;
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(path.filename().string()), std::string::npos)
+                << e.what();
+        }
+    }
+}
+
+TEST(ImageTest, CheckExrReportsSizeTruncationAndNonFinite) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path good = dir / "good.exr";
+    write_exr(good, ramp(16, 8, 3));
+    EXPECT_EQ(check_exr(good, 16, 8), "");
+    EXPECT_NE(check_exr(good, 15, 8).find("expected 15x8"), std::string::npos);
+    EXPECT_EQ(check_exr(dir / "none.exr", 16, 8), "missing");
+
+    // A file cut in half, as a killed writer without the rename would leave it.
+    const fs::path cut = dir / "cut.exr";
+    {
+        std::ifstream in(good, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    }
+    EXPECT_NE(check_exr(cut, 16, 8), "");
+
+    Image nan_image = ramp(16, 8, 3);
+    nan_image.at(3, 2, 1) = std::nanf("");
+    const fs::path bad = dir / "nan.exr";
+    write_exr(bad, nan_image);
+    EXPECT_EQ(check_exr(bad, 16, 8), "non-finite pixels");
+}
+
+TEST(ImageTest, AtomicWriteLeavesTargetOnFailure) {
+    const fs::path target = test::scratch_dir() / "keep.txt";
+    write_text_file(target, "old");
+    EXPECT_THROW(write_atomically(target,
+                                  [](const fs::path& temp) {
+                                      std::ofstream(temp) << "partial";
+                                      throw Error("interrupted");
+                                  }),
+                 Error);
+    EXPECT_EQ(read_text_file(target), "old");
+    int files = 0;
+    for ([[maybe_unused]] const auto& entry : fs::directory_iterator(target.parent_path())) ++files;
+    EXPECT_EQ(files, 1) << "the temporary must be removed";
+}
+
+}  // namespace
+}  // namespace sunlapse
