@@ -17,6 +17,8 @@ packages=(
   # tests and benchmarks: Xvfb for the viewer, PyEphem as the sun reference,
   # numpy on OpenBLAS as the PCA peer, ffmpeg for time-lapse movies
   xvfb xauth python3 python3-ephem python3-numpy libopenblas0-pthread ffmpeg
+  # farm bakes: a real single-node Slurm (slurmctld + slurmd) for the tests
+  slurm-wlm munge
 )
 
 missing=()
