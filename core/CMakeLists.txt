@@ -6,5 +6,5 @@ add_library(sunlapse::core ALIAS sunlapse_core)
 target_include_directories(sunlapse_core PUBLIC include PRIVATE src)
 target_link_libraries(sunlapse_core
   PUBLIC nlohmann_json::nlohmann_json glm::glm Threads::Threads
-  PRIVATE OpenEXR::OpenEXR PNG::PNG sunlapse::warnings)
+  PRIVATE OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF sunlapse::warnings)
 target_compile_definitions(sunlapse_core PUBLIC SUNLAPSE_SOURCE_ROOT="${SUNLAPSE_SOURCE_ROOT}")

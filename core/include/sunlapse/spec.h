@@ -1,0 +1,55 @@
+// The bake spec: what to bake (scene, camera, place, date, minutes, image size,
+// renderer settings, mode). JSON; docs/spec.md documents every key. Reading is
+// strict: an unknown key, a missing key, a wrong type or an impossible value
+// is an Error whose one line names the file and the key.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sunlapse/manifest.h"  // Location
+
+namespace sunlapse {
+
+struct BakeSpec {
+    std::filesystem::path scene;  // absolute, resolved against the spec's folder
+    std::string camera;           // camera node name in the scene
+    Location location;
+    std::string date;  // YYYY-MM-DD, a real Gregorian date
+    int year = 0, month = 0, day = 0;
+    int first_minute = 0, last_minute = 0, step_minutes = 0;  // local clock, inclusive
+    int width = 0, height = 0;
+    std::string renderer;  // blender | povray
+    int samples = 0, bounces = 0;
+    std::string mode;  // screen | cubemap | atlas
+    // Optional keys for later stages (documented in docs/spec.md).
+    std::optional<double> atlas_texels_per_meter;  // "atlas": {"texels_per_meter"}
+    std::optional<int> jobs;                       // parallel renderer processes
+
+    // first, first + step, ... up to and including last when it falls on a step.
+    std::vector<int> frame_minutes() const;
+};
+
+// Reads, validates and resolves a spec file, including that the scene file
+// exists and holds the named camera.
+BakeSpec read_bake_spec(const std::filesystem::path& spec_path);
+
+// The same from text. `where` prefixes every message (usually the file name);
+// spec_dir resolves a relative scene path. With check_scene = false the scene
+// file is neither opened nor required to exist.
+BakeSpec parse_bake_spec(const std::string& json_text, const std::filesystem::path& spec_dir,
+                         const std::string& where, bool check_scene = true);
+
+// The spec as canonical JSON (sorted keys, absolute scene path, no `jobs`,
+// which does not change what is rendered).
+std::string canonical_spec_json(const BakeSpec& spec);
+
+// Hex digest (FNV-1a 64) of canonical_spec_json: same spec, same hash.
+std::string spec_hash(const BakeSpec& spec);
+
+// FNV-1a 64 as 16 hex digits.
+std::string fnv1a64_hex(const void* data, std::size_t size);
+
+}  // namespace sunlapse

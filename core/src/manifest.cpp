@@ -1,0 +1,197 @@
+// The manifest's JSON (docs/manifest.md). Keys are the struct's field names.
+// Reading checks every field's presence, type and range and names the file
+// and the key on failure; keys it does not know are ignored, so a newer
+// writer's additions do not break an older reader of the same format_version.
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/manifest.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json vec3_json(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
+
+class ManifestReader {
+public:
+    explicit ManifestReader(std::string where) : where_(std::move(where)) {}
+
+    [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+        throw Error(where_ + ": " + key + ": " + what);
+    }
+
+    const json& field(const json& object, const std::string& path, const std::string& key) const {
+        if (!object.contains(key)) fail(path + key, "missing");
+        return object.at(key);
+    }
+
+    std::string string(const json& o, const std::string& path, const std::string& key) const {
+        const json& v = field(o, path, key);
+        if (!v.is_string()) fail(path + key, "must be a string");
+        return v.get<std::string>();
+    }
+
+    double number(const json& o, const std::string& path, const std::string& key) const {
+        const json& v = field(o, path, key);
+        if (!v.is_number()) fail(path + key, "must be a number");
+        const double d = v.get<double>();
+        if (!std::isfinite(d)) fail(path + key, "must be finite");
+        return d;
+    }
+
+    double non_negative(const json& o, const std::string& path, const std::string& key) const {
+        const double d = number(o, path, key);
+        if (d < 0) fail(path + key, "must be >= 0");
+        return d;
+    }
+
+    int integer(const json& o, const std::string& path, const std::string& key) const {
+        const json& v = field(o, path, key);
+        if (!v.is_number_integer()) fail(path + key, "must be an integer");
+        const auto i = v.get<long long>();
+        if (i < -1000000000LL || i > 1000000000LL) fail(path + key, "out of range");
+        return int(i);
+    }
+
+    glm::dvec3 vec3(const json& o, const std::string& path, const std::string& key) const {
+        const json& v = field(o, path, key);
+        if (!v.is_array() || v.size() != 3) fail(path + key, "must be an array of 3 numbers");
+        glm::dvec3 out;
+        for (int i = 0; i < 3; ++i) {
+            if (!v[i].is_number()) fail(path + key, "must be an array of 3 numbers");
+            out[i] = v[i].get<double>();
+            if (!std::isfinite(out[i])) fail(path + key, "must be finite");
+        }
+        return out;
+    }
+
+private:
+    std::string where_;
+};
+
+}  // namespace
+
+void write_manifest(const fs::path& path, const Manifest& m) {
+    json frames = json::array();
+    for (const ManifestFrame& f : m.frames) {
+        frames.push_back({{"index", f.index},
+                          {"minute", f.minute},
+                          {"sun_elevation_deg", f.sun_elevation_deg},
+                          {"sun_azimuth_deg", f.sun_azimuth_deg},
+                          {"sun_direction", vec3_json(f.sun_direction)},
+                          {"sun_irradiance", vec3_json(f.sun_irradiance)},
+                          {"sky_scale", f.sky_scale},
+                          {"direct", f.direct},
+                          {"gi", f.gi},
+                          {"render_seconds", f.render_seconds}});
+    }
+    json j = {{"format_version", m.format_version},
+              {"spec_hash", m.spec_hash},
+              {"scene", m.scene},
+              {"camera", m.camera},
+              {"mode", m.mode},
+              {"location",
+               {{"latitude_deg", m.location.latitude_deg},
+                {"longitude_deg", m.location.longitude_deg},
+                {"utc_offset_hours", m.location.utc_offset_hours}}},
+              {"date", m.date},
+              {"width", m.width},
+              {"height", m.height},
+              {"renderer", m.renderer},
+              {"samples", m.samples},
+              {"bounces", m.bounces},
+              {"sky_irradiance", vec3_json(m.sky_irradiance)},
+              {"renderer_version", m.renderer_version},
+              {"sky", m.sky},
+              {"frames", std::move(frames)}};
+    write_text_file(path, j.dump(2) + "\n");
+}
+
+Manifest read_manifest(const fs::path& path) {
+    const std::string text = read_text_file(path);
+    json j;
+    try {
+        j = json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw Error(path.string() + ": not valid JSON: " + e.what());
+    }
+    const ManifestReader r(path.string());
+    if (!j.is_object()) r.fail("(top level)", "must be a JSON object");
+
+    Manifest m;
+    m.format_version = r.integer(j, "", "format_version");
+    if (m.format_version != kManifestFormatVersion)
+        r.fail("format_version", "is " + std::to_string(m.format_version) + ", this build reads " +
+                                     std::to_string(kManifestFormatVersion));
+    m.spec_hash = r.string(j, "", "spec_hash");
+    m.scene = r.string(j, "", "scene");
+    m.camera = r.string(j, "", "camera");
+    m.mode = r.string(j, "", "mode");
+    if (m.mode != "screen" && m.mode != "cubemap" && m.mode != "atlas")
+        r.fail("mode", "must be screen, cubemap or atlas, got \"" + m.mode + "\"");
+    const json& loc = r.field(j, "", "location");
+    if (!loc.is_object()) r.fail("location", "must be an object");
+    m.location.latitude_deg = r.number(loc, "location.", "latitude_deg");
+    m.location.longitude_deg = r.number(loc, "location.", "longitude_deg");
+    m.location.utc_offset_hours = r.number(loc, "location.", "utc_offset_hours");
+    if (std::abs(m.location.latitude_deg) > 90) r.fail("location.latitude_deg", "outside [-90, 90]");
+    if (std::abs(m.location.longitude_deg) > 180)
+        r.fail("location.longitude_deg", "outside [-180, 180]");
+    m.date = r.string(j, "", "date");
+    m.width = r.integer(j, "", "width");
+    m.height = r.integer(j, "", "height");
+    if (m.width <= 0) r.fail("width", "must be > 0");
+    if (m.height <= 0) r.fail("height", "must be > 0");
+    m.renderer = r.string(j, "", "renderer");
+    m.samples = r.integer(j, "", "samples");
+    m.bounces = r.integer(j, "", "bounces");
+    m.sky_irradiance = r.vec3(j, "", "sky_irradiance");
+    if (m.sky_irradiance.x < 0 || m.sky_irradiance.y < 0 || m.sky_irradiance.z < 0)
+        r.fail("sky_irradiance", "must be >= 0");
+    m.renderer_version = r.string(j, "", "renderer_version");
+    m.sky = r.string(j, "", "sky");
+
+    const json& frames = r.field(j, "", "frames");
+    if (!frames.is_array()) r.fail("frames", "must be an array");
+    int previous_minute = -1;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const json& fj = frames[i];
+        const std::string p = "frames[" + std::to_string(i) + "].";
+        if (!fj.is_object()) r.fail("frames[" + std::to_string(i) + "]", "must be an object");
+        ManifestFrame f;
+        f.index = r.integer(fj, p, "index");
+        if (f.index != int(i)) r.fail(p + "index", "is " + std::to_string(f.index) + ", expected " + std::to_string(i));
+        f.minute = r.integer(fj, p, "minute");
+        if (f.minute < 0 || f.minute >= 1440) r.fail(p + "minute", "outside [0, 1440)");
+        if (f.minute <= previous_minute) r.fail(p + "minute", "not after the previous frame's");
+        previous_minute = f.minute;
+        f.sun_elevation_deg = r.number(fj, p, "sun_elevation_deg");
+        if (std::abs(f.sun_elevation_deg) > 91) r.fail(p + "sun_elevation_deg", "outside [-91, 91]");
+        f.sun_azimuth_deg = r.number(fj, p, "sun_azimuth_deg");
+        if (f.sun_azimuth_deg < 0 || f.sun_azimuth_deg >= 360)
+            r.fail(p + "sun_azimuth_deg", "outside [0, 360)");
+        f.sun_direction = r.vec3(fj, p, "sun_direction");
+        const double length = std::sqrt(f.sun_direction.x * f.sun_direction.x +
+                                        f.sun_direction.y * f.sun_direction.y +
+                                        f.sun_direction.z * f.sun_direction.z);
+        // JSON keeps 17 significant digits; anything this far off is not a unit vector.
+        if (std::abs(length - 1.0) > 1e-6) r.fail(p + "sun_direction", "not a unit vector");
+        f.sun_irradiance = r.vec3(fj, p, "sun_irradiance");
+        if (f.sun_irradiance.x < 0 || f.sun_irradiance.y < 0 || f.sun_irradiance.z < 0)
+            r.fail(p + "sun_irradiance", "must be >= 0");
+        f.sky_scale = r.non_negative(fj, p, "sky_scale");
+        f.direct = r.string(fj, p, "direct");
+        f.gi = r.string(fj, p, "gi");
+        f.render_seconds = r.non_negative(fj, p, "render_seconds");
+        m.frames.push_back(std::move(f));
+    }
+    return m;
+}
+
+}  // namespace sunlapse

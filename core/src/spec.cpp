@@ -1,0 +1,308 @@
+// Strict reading of the bake spec. Every message is one line:
+// "<file>: <key path>: <what is wrong>".
+#include "sunlapse/spec.h"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/gltf.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kMaxImageSide = 16384;
+constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
+
+std::string format_number(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+// Walks the JSON tree with the key path at hand, so each failure names it.
+class SpecReader {
+public:
+    explicit SpecReader(std::string where) : where_(std::move(where)) {}
+
+    [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+        throw Error(where_ + ": " + key + ": " + what);
+    }
+
+    // Rejects keys outside `allowed` and requires every key in `required`.
+    void check_keys(const json& object, const std::string& path, const std::set<std::string>& allowed,
+                    const std::set<std::string>& required) const {
+        for (const auto& [key, value] : object.items()) {
+            if (!allowed.count(key)) {
+                std::string list;
+                for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+                fail(join(path, key), "unknown key (allowed here: " + list + ")");
+            }
+        }
+        for (const auto& key : required)
+            if (!object.contains(key)) fail(join(path, key), "missing key");
+    }
+
+    const json& object(const json& parent, const std::string& path, const std::string& key) const {
+        const json& v = parent.at(key);
+        if (!v.is_object()) fail(join(path, key), "must be an object, got " + type_name(v));
+        return v;
+    }
+
+    std::string string(const json& parent, const std::string& path, const std::string& key) const {
+        const json& v = parent.at(key);
+        if (!v.is_string()) fail(join(path, key), "must be a string, got " + type_name(v));
+        return v.get<std::string>();
+    }
+
+    double number(const json& parent, const std::string& path, const std::string& key) const {
+        const json& v = parent.at(key);
+        if (!v.is_number()) fail(join(path, key), "must be a number, got " + type_name(v));
+        return v.get<double>();
+    }
+
+    int integer(const json& parent, const std::string& path, const std::string& key) const {
+        const json& v = parent.at(key);
+        if (!v.is_number_integer())
+            fail(join(path, key), "must be an integer, got " + type_name(v));
+        const auto i = v.get<long long>();
+        if (i < -1000000000LL || i > 1000000000LL)
+            fail(join(path, key), "integer out of range, got " + std::to_string(i));
+        return int(i);
+    }
+
+    double number_in(const json& parent, const std::string& path, const std::string& key,
+                     double lo, double hi) const {
+        const double v = number(parent, path, key);
+        if (!(v >= lo && v <= hi))
+            fail(join(path, key), "must be in [" + format_number(lo) + ", " + format_number(hi) +
+                                      "], got " + format_number(v));
+        return v;
+    }
+
+    int integer_in(const json& parent, const std::string& path, const std::string& key, int lo,
+                   int hi) const {
+        const int v = integer(parent, path, key);
+        if (v < lo) fail(join(path, key), "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
+        if (v > hi) fail(join(path, key), "must be <= " + std::to_string(hi) + ", got " + std::to_string(v));
+        return v;
+    }
+
+    static std::string join(const std::string& path, const std::string& key) {
+        return path.empty() ? key : path + "." + key;
+    }
+
+    static std::string type_name(const json& v) {
+        if (v.is_number_integer()) return "an integer (" + v.dump() + ")";
+        if (v.is_number()) return "a number (" + v.dump() + ")";
+        if (v.is_string()) return "a string (" + v.dump() + ")";
+        if (v.is_boolean()) return std::string("a boolean (") + v.dump() + ")";
+        if (v.is_null()) return "null";
+        if (v.is_array()) return "an array";
+        return "an object";
+    }
+
+private:
+    std::string where_;
+};
+
+bool is_leap_year(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+
+int days_in_month(int y, int m) {
+    static const int days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    return m == 2 && is_leap_year(y) ? 29 : days[m - 1];
+}
+
+// "where: line L, column C: not valid JSON: <reason>" from nlohmann's error.
+[[noreturn]] void fail_json(const std::string& where, const std::string& text,
+                            const json::parse_error& e) {
+    // e.byte is the 1-based index of the last character read.
+    const std::size_t end = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < end; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    std::string reason = e.what();
+    // Drop nlohmann's "[json.exception.parse_error.101] parse error at ...: " prefix.
+    const auto colon = reason.find(": ");
+    if (colon != std::string::npos) reason = reason.substr(colon + 2);
+    throw Error(where + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
+                ": not valid JSON: " + reason);
+}
+
+}  // namespace
+
+std::vector<int> BakeSpec::frame_minutes() const {
+    std::vector<int> minutes;
+    if (step_minutes <= 0) return minutes;
+    for (int m = first_minute; m <= last_minute; m += step_minutes) minutes.push_back(m);
+    return minutes;
+}
+
+BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
+                         const std::string& where, bool check_scene) {
+    json root;
+    try {
+        root = json::parse(json_text);
+    } catch (const json::parse_error& e) {
+        fail_json(where, json_text, e);
+    }
+    const SpecReader r(where);
+    if (!root.is_object()) r.fail("(top level)", "must be a JSON object, got " + SpecReader::type_name(root));
+    r.check_keys(root, "",
+                 {"scene", "camera", "location", "date", "minutes", "image", "render", "mode", "atlas",
+                  "jobs"},
+                 {"scene", "camera", "location", "date", "minutes", "image", "render", "mode"});
+
+    BakeSpec spec;
+    const std::string scene_text = r.string(root, "", "scene");
+    if (scene_text.empty()) r.fail("scene", "must not be empty");
+    spec.scene = fs::path(scene_text);
+    if (spec.scene.is_relative()) spec.scene = spec_dir / spec.scene;
+    spec.scene = fs::absolute(spec.scene).lexically_normal();
+
+    spec.camera = r.string(root, "", "camera");
+    if (spec.camera.empty()) r.fail("camera", "must not be empty");
+
+    const json& location = r.object(root, "", "location");
+    r.check_keys(location, "location", {"latitude", "longitude", "utc_offset_hours"},
+                 {"latitude", "longitude", "utc_offset_hours"});
+    spec.location.latitude_deg = r.number_in(location, "location", "latitude", -90, 90);
+    spec.location.longitude_deg = r.number_in(location, "location", "longitude", -180, 180);
+    spec.location.utc_offset_hours = r.number_in(location, "location", "utc_offset_hours", -14, 14);
+
+    spec.date = r.string(root, "", "date");
+    {
+        static const std::regex pattern(R"((\d{4})-(\d{2})-(\d{2}))");
+        std::smatch m;
+        if (!std::regex_match(spec.date, m, pattern))
+            r.fail("date", "must be YYYY-MM-DD, got \"" + spec.date + "\"");
+        spec.year = std::stoi(m[1]);
+        spec.month = std::stoi(m[2]);
+        spec.day = std::stoi(m[3]);
+        if (spec.year < kMinYear || spec.year > kMaxYear)
+            r.fail("date", "year must be in [" + std::to_string(kMinYear) + ", " +
+                               std::to_string(kMaxYear) + "], got " + spec.date);
+        if (spec.month < 1 || spec.month > 12)
+            r.fail("date", "no such month in " + spec.date);
+        if (spec.day < 1 || spec.day > days_in_month(spec.year, spec.month))
+            r.fail("date", "no such day: " + spec.date + " (" + std::to_string(spec.year) + "-" +
+                               m[2].str() + " has " +
+                               std::to_string(days_in_month(spec.year, spec.month)) + " days)");
+    }
+
+    const json& minutes = r.object(root, "", "minutes");
+    r.check_keys(minutes, "minutes", {"first", "last", "step"}, {"first", "last", "step"});
+    spec.first_minute = r.integer_in(minutes, "minutes", "first", 0, 1439);
+    spec.last_minute = r.integer_in(minutes, "minutes", "last", 0, 1439);
+    spec.step_minutes = r.integer(minutes, "minutes", "step");
+    if (spec.step_minutes <= 0)
+        r.fail("minutes.step", "must be > 0, got " + std::to_string(spec.step_minutes));
+    if (spec.first_minute > spec.last_minute)
+        r.fail("minutes.first", "must be <= minutes.last (" + std::to_string(spec.last_minute) +
+                                    "), got " + std::to_string(spec.first_minute));
+
+    const json& image = r.object(root, "", "image");
+    r.check_keys(image, "image", {"width", "height"}, {"width", "height"});
+    spec.width = r.integer_in(image, "image", "width", 1, kMaxImageSide);
+    spec.height = r.integer_in(image, "image", "height", 1, kMaxImageSide);
+
+    const json& render = r.object(root, "", "render");
+    r.check_keys(render, "render", {"renderer", "samples", "bounces"},
+                 {"renderer", "samples", "bounces"});
+    spec.renderer = r.string(render, "render", "renderer");
+    if (spec.renderer != "blender" && spec.renderer != "povray")
+        r.fail("render.renderer", "must be \"blender\" or \"povray\", got \"" + spec.renderer + "\"");
+    spec.samples = r.integer_in(render, "render", "samples", 1, 1 << 20);
+    spec.bounces = r.integer_in(render, "render", "bounces", 0, 1024);
+
+    spec.mode = r.string(root, "", "mode");
+    if (spec.mode != "screen" && spec.mode != "cubemap" && spec.mode != "atlas")
+        r.fail("mode", "must be \"screen\", \"cubemap\" or \"atlas\", got \"" + spec.mode + "\"");
+
+    if (root.contains("atlas")) {
+        const json& atlas = r.object(root, "", "atlas");
+        r.check_keys(atlas, "atlas", {"texels_per_meter"}, {"texels_per_meter"});
+        const double t = r.number(atlas, "atlas", "texels_per_meter");
+        if (!(t > 0 && t <= 4096))
+            r.fail("atlas.texels_per_meter", "must be in (0, 4096], got " + format_number(t));
+        spec.atlas_texels_per_meter = t;
+    }
+    if (root.contains("jobs")) spec.jobs = r.integer_in(root, "", "jobs", 1, 256);
+
+    if (check_scene) {
+        std::error_code ec;
+        if (!fs::is_regular_file(spec.scene, ec))
+            r.fail("scene", "no such file: " + spec.scene.string());
+        GltfScene scene;
+        try {
+            scene = load_gltf(spec.scene, /*geometry=*/false);
+        } catch (const Error& e) {
+            r.fail("scene", e.what());
+        }
+        if (!scene.find_camera(spec.camera)) {
+            std::string names;
+            for (const auto& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
+            r.fail("camera", "no camera node \"" + spec.camera + "\" in " + spec.scene.string() +
+                                 " (cameras: " + (names.empty() ? "none" : names) + ")");
+        }
+    }
+    return spec;
+}
+
+BakeSpec read_bake_spec(const fs::path& spec_path) {
+    const std::string text = read_text_file(spec_path);
+    fs::path dir = spec_path.parent_path();
+    if (dir.empty()) dir = ".";
+    return parse_bake_spec(text, dir, spec_path.string());
+}
+
+std::string canonical_spec_json(const BakeSpec& spec) {
+    // nlohmann's default object keeps keys sorted, so dump() is canonical.
+    json j;
+    j["scene"] = spec.scene.string();
+    j["camera"] = spec.camera;
+    j["location"] = {{"latitude", spec.location.latitude_deg},
+                     {"longitude", spec.location.longitude_deg},
+                     {"utc_offset_hours", spec.location.utc_offset_hours}};
+    j["date"] = spec.date;
+    j["minutes"] = {{"first", spec.first_minute}, {"last", spec.last_minute}, {"step", spec.step_minutes}};
+    j["image"] = {{"width", spec.width}, {"height", spec.height}};
+    j["render"] = {{"renderer", spec.renderer}, {"samples", spec.samples}, {"bounces", spec.bounces}};
+    j["mode"] = spec.mode;
+    if (spec.atlas_texels_per_meter) j["atlas"] = {{"texels_per_meter", *spec.atlas_texels_per_meter}};
+    return j.dump();
+}
+
+std::string fnv1a64_hex(const void* data, std::size_t size) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) {
+        h ^= bytes[i];
+        h *= 0x100000001b3ULL;
+    }
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+    return hex;
+}
+
+std::string spec_hash(const BakeSpec& spec) {
+    const std::string text = canonical_spec_json(spec);
+    return fnv1a64_hex(text.data(), text.size());
+}
+
+}  // namespace sunlapse
