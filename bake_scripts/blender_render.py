@@ -1,0 +1,503 @@
+"""Renders bake frames of a sunlapse manifest with Blender Cycles.
+
+    blender -b --factory-startup -noaudio -P bake_scripts/blender_render.py -- \
+        --manifest DIR/manifest.json --out DIR --frames 0,1,2 [--sky] [--threads N]
+
+For every listed frame it writes, as float32 linear RGB EXR at the manifest's
+image size through the manifest's camera:
+  DIR/direct/NNNN.exr  sun only, no bounces, sky off
+  DIR/gi/NNNN.exr      sun with up to `bounces` bounces, sky off
+and with --sky, once, DIR/sky.exr: the sky at scale 1 (uniform radiance
+sky_irradiance / pi), all bounces, sun off. NNNN is the frame index, 4 digits.
+
+Both images of a frame come from ONE Cycles render (docs/bake-blender.md has
+the measurement against two renders): direct = DiffDir x DiffCol, GI =
+Combined. Every material is a pure Lambert Diffuse BSDF, so those two passes
+hold all the light there is and GI - direct is exactly the indirect light of
+the same samples (the importer's subtraction is then noise-free).
+
+Each file is written under a temporary name in its own folder and renamed into
+place, so a killed render never leaves a partial NNNN.exr. A frame whose sun is
+below the horizon (zero irradiance) gets black images without a render.
+Prints `sunlapse: done frame N direct+gi SECONDS` per finished frame and
+`sunlapse: done sky SECONDS`; on failure one `blender_render: error: ...` line
+on stderr and exit status 1.
+
+The scene is imported once per process and the frames loop over it (Cycles'
+persistent data keeps its BVH between renders), so Blender's start-up is paid
+once per process, not per frame.
+"""
+
+import argparse
+import glob
+import json
+import math
+import os
+import struct
+import sys
+import time
+
+import bpy
+import numpy
+from mathutils import Vector
+
+# Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
+if not hasattr(numpy, "bool"):
+    numpy.bool = bool
+
+SUN_ANGULAR_DIAMETER_DEG = 0.53  # the real sun's, for its soft shadow edges
+
+
+class RenderError(Exception):
+    pass
+
+
+def process_age_seconds():
+    """Seconds since this Blender process started (Linux), i.e. how long
+    Blender's own start-up took when called first thing; None elsewhere."""
+    try:
+        with open("/proc/self/stat") as f:
+            start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+        return uptime - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    parser = argparse.ArgumentParser(prog="blender_render.py")
+    parser.add_argument("--manifest", required=True)
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--frames", default="", help="comma-separated frame indices")
+    parser.add_argument("--sky", action="store_true", help="also render sky.exr")
+    parser.add_argument("--threads", type=int, default=0, help="render threads (0: all)")
+    # For the measurement in docs/bake-blender.md only: direct and GI from two
+    # separate renders (max bounces 0, then the full bounces).
+    parser.add_argument("--two-renders", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    try:
+        args.frames = [int(f) for f in args.frames.split(",") if f.strip()]
+    except ValueError:
+        raise RenderError(f"--frames: expected comma-separated frame indices, got '{args.frames}'")
+    if not args.frames and not args.sky:
+        raise RenderError("nothing to render: give --frames and/or --sky")
+    if args.threads < 0:
+        raise RenderError(f"--threads: must be >= 0, got {args.threads}")
+    return args
+
+
+# ---------------------------------------------------------------- manifest
+
+def require(table, key, kind, where):
+    if key not in table:
+        raise RenderError(f"{where}: missing key '{key}'")
+    value = table[key]
+    if kind == "rgb":
+        if (not isinstance(value, list) or len(value) != 3
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+            raise RenderError(f"{where}: key '{key}' must be an array of 3 numbers")
+        if not all(math.isfinite(v) for v in value):
+            raise RenderError(f"{where}: key '{key}' must be finite")
+        return [float(v) for v in value]
+    if kind is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    elif kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    else:
+        ok = isinstance(value, kind)
+    if not ok:
+        raise RenderError(f"{where}: key '{key}' has the wrong type")
+    return value
+
+
+def read_manifest(path, want_frames, want_sky):
+    try:
+        with open(path) as f:
+            manifest = json.load(f)
+    except OSError as error:
+        raise RenderError(f"{path}: cannot read: {error.strerror}")
+    except json.JSONDecodeError as error:
+        raise RenderError(f"{path}: not JSON: {error}")
+    if not isinstance(manifest, dict):
+        raise RenderError(f"{path}: expected a JSON object")
+    settings = {
+        "scene": require(manifest, "scene", str, path),
+        "camera": require(manifest, "camera", str, path),
+        "width": require(manifest, "width", int, path),
+        "height": require(manifest, "height", int, path),
+        "samples": require(manifest, "samples", int, path),
+        "bounces": require(manifest, "bounces", int, path),
+    }
+    for key in ("width", "height", "samples"):
+        if settings[key] <= 0:
+            raise RenderError(f"{path}: key '{key}' must be positive, got {settings[key]}")
+    if settings["bounces"] < 0:
+        raise RenderError(f"{path}: key 'bounces' must be >= 0, got {settings['bounces']}")
+    if want_sky:
+        settings["sky_irradiance"] = require(manifest, "sky_irradiance", "rgb", path)
+    frames = {}
+    for i, frame in enumerate(require(manifest, "frames", list, path)):
+        where = f"{path}: frames[{i}]"
+        if not isinstance(frame, dict):
+            raise RenderError(f"{where}: expected an object")
+        index = require(frame, "index", int, where)
+        frames[index] = frame
+    selected = []
+    for index in want_frames:
+        if index not in frames:
+            raise RenderError(f"{path}: no frame with index {index}")
+        where = f"{path}: frame {index}"
+        frame = frames[index]
+        selected.append({
+            "index": index,
+            "sun_direction": require(frame, "sun_direction", "rgb", where),
+            "sun_irradiance": require(frame, "sun_irradiance", "rgb", where),
+        })
+    return settings, selected
+
+
+def gltf_camera_yfov(scene_path, camera_name):
+    """The named camera node's vertical field of view, read from the glTF
+    itself: Blender's importer turns it into a lens for its own sensor fit,
+    and we want the number exactly."""
+    try:
+        with open(scene_path, "rb") as f:
+            data = f.read()
+    except OSError as error:
+        raise RenderError(f"{scene_path}: cannot read scene: {error.strerror}")
+    try:
+        if data[:4] == b"glTF":
+            length, kind = struct.unpack("<II", data[12:20])
+            if kind != 0x4E4F534A:  # 'JSON'
+                raise ValueError("first chunk is not JSON")
+            gltf = json.loads(data[20:20 + length])
+        else:
+            gltf = json.loads(data)
+    except (ValueError, struct.error) as error:
+        raise RenderError(f"{scene_path}: not a glTF file: {error}")
+    for node in gltf.get("nodes", []):
+        if node.get("name") == camera_name and "camera" in node:
+            camera = gltf["cameras"][node["camera"]]
+            if camera.get("type") != "perspective":
+                raise RenderError(f"{scene_path}: camera '{camera_name}' is not perspective")
+            return float(camera["perspective"]["yfov"])
+    raise RenderError(f"{scene_path}: no camera node named '{camera_name}'")
+
+
+# ---------------------------------------------------------------- scene
+
+def import_scene(scene_path):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    result = bpy.ops.import_scene.gltf(filepath=scene_path)
+    if "FINISHED" not in result:
+        raise RenderError(f"{scene_path}: the glTF importer failed")
+    # The sun is the only light: lights that came with the scene would add
+    # light the runtime does not know about.
+    for obj in list(bpy.data.objects):
+        if obj.type == "LIGHT":
+            bpy.data.objects.remove(obj)
+
+
+def make_lambert(material):
+    """Rewires a material to a Lambert Diffuse BSDF (roughness 0, i.e. no
+    Oren-Nayar) fed by whatever fed the glTF base colour: the factor, the
+    texture, or the importer's texture x factor node. Principled at roughness 1
+    is not Lambert (its Disney diffuse has a retro-reflection lobe)."""
+    if not material.use_nodes:
+        material.use_nodes = True
+    tree = material.node_tree
+    principled = next((n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"), None)
+    output = next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output), None)
+    if output is None:
+        output = tree.nodes.new("ShaderNodeOutputMaterial")
+    diffuse = tree.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Roughness"].default_value = 0.0
+    if principled is not None:
+        base = principled.inputs["Base Color"]
+        if base.is_linked:
+            tree.links.new(base.links[0].from_socket, diffuse.inputs["Color"])
+        else:
+            diffuse.inputs["Color"].default_value = base.default_value
+    else:
+        diffuse.inputs["Color"].default_value = material.diffuse_color
+    for socket in output.inputs:
+        for link in list(socket.links):
+            tree.links.remove(link)
+    tree.links.new(diffuse.outputs["BSDF"], output.inputs["Surface"])
+
+
+def make_materials_lambert():
+    for material in bpy.data.materials:
+        make_lambert(material)
+    # glTF's default material (no material on a primitive) is white Lambert.
+    white = None
+    for obj in bpy.data.objects:
+        if obj.type != "MESH":
+            continue
+        if not obj.data.materials or all(m is None for m in obj.data.materials):
+            if white is None:
+                white = bpy.data.materials.new("sunlapse_default_white")
+                white.use_nodes = True
+                white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1, 1, 1, 1)
+                make_lambert(white)
+            obj.data.materials.clear()
+            obj.data.materials.append(white)
+
+
+def setup_camera(scene, name, yfov_radians):
+    camera = bpy.data.objects.get(name)
+    if camera is None or camera.type != "CAMERA":
+        cameras = [o.name for o in bpy.data.objects if o.type == "CAMERA"]
+        raise RenderError(f"camera '{name}' not found after import (cameras: {cameras})")
+    # Keep the vertical fov; the aspect comes from the image size.
+    camera.data.sensor_fit = "VERTICAL"
+    camera.data.angle_y = yfov_radians
+    scene.camera = camera
+
+
+def setup_render(scene, settings, threads):
+    scene.render.engine = "CYCLES"
+    scene.render.resolution_x = settings["width"]
+    scene.render.resolution_y = settings["height"]
+    scene.render.resolution_percentage = 100
+    scene.render.pixel_aspect_x = scene.render.pixel_aspect_y = 1.0
+    scene.render.film_transparent = False
+    scene.render.use_persistent_data = True  # keep the BVH between frames
+    scene.render.dither_intensity = 0.0
+    if threads > 0:
+        scene.render.threads_mode = "FIXED"
+        scene.render.threads = threads
+    cycles = scene.cycles
+    cycles.device = "CPU"
+    cycles.samples = settings["samples"]
+    cycles.use_adaptive_sampling = False  # `samples` means samples, every pixel
+    cycles.use_denoising = False          # Debian's build has no OpenImageDenoise
+    # One seed for every frame: the noise pattern stays put over the day, so
+    # it does not flicker and PCA over time does not spend components on it.
+    cycles.seed = 0
+    cycles.use_animated_seed = False
+    bounces = settings["bounces"]
+    cycles.max_bounces = bounces
+    cycles.diffuse_bounces = bounces
+    cycles.glossy_bounces = bounces
+    cycles.transmission_bounces = bounces
+    cycles.volume_bounces = 0
+    # Cycles clamps indirect samples at 10 by default; a sunlit floor is far
+    # brighter than that, and clamping would darken the indirect light.
+    cycles.sample_clamp_direct = 0.0
+    cycles.sample_clamp_indirect = 0.0
+    view_layer = scene.view_layers[0]
+    view_layer.use_pass_combined = True
+    view_layer.use_pass_diffuse_direct = True
+    view_layer.use_pass_diffuse_color = True
+    view_layer.cycles.denoising_store_passes = False
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.look = "None"
+    scene.view_settings.exposure = 0.0
+    scene.view_settings.gamma = 1.0
+
+
+def setup_world(scene):
+    world = bpy.data.worlds.new("sunlapse_sky")
+    world.use_nodes = True
+    background = world.node_tree.nodes["Background"]
+    scene.world = world
+    return background
+
+
+def setup_sun(scene):
+    light = bpy.data.lights.new("sunlapse_sun", "SUN")
+    light.angle = math.radians(SUN_ANGULAR_DIAMETER_DEG)
+    sun = bpy.data.objects.new("sunlapse_sun", light)
+    scene.collection.objects.link(sun)
+    return sun
+
+
+def gltf_to_blender(v):
+    # The glTF importer maps glTF (x, y, z) to Blender (x, -z, y).
+    return Vector((v[0], -v[2], v[1]))
+
+
+def aim_sun(sun, direction_gltf, irradiance_w_m2):
+    toward_sun = gltf_to_blender(direction_gltf).normalized()
+    # A Sun lamp shines down its local -Z: point local +Z at the sun.
+    sun.rotation_mode = "QUATERNION"
+    sun.rotation_quaternion = toward_sun.to_track_quat("Z", "Y")
+    # Cycles' sun strength is irradiance in W/m^2 on a surface facing it.
+    strength = max(irradiance_w_m2)
+    sun.data.energy = strength
+    sun.data.color = [c / strength for c in irradiance_w_m2]
+
+
+def setup_compositor(scene, out_dir):
+    """Render Layers -> (DiffDir x DiffCol -> slot 0, Combined -> slot 1) into
+    float32 RGB EXRs; the slot paths are set per render."""
+    scene.use_nodes = True
+    tree = scene.node_tree
+    tree.nodes.clear()
+    layers = tree.nodes.new("CompositorNodeRLayers")
+    multiply = tree.nodes.new("CompositorNodeMixRGB")
+    multiply.blend_type = "MULTIPLY"
+    multiply.use_clamp = False
+    multiply.inputs[0].default_value = 1.0
+    tree.links.new(layers.outputs["DiffDir"], multiply.inputs[1])
+    tree.links.new(layers.outputs["DiffCol"], multiply.inputs[2])
+    files = tree.nodes.new("CompositorNodeOutputFile")
+    files.base_path = out_dir
+    files.format.file_format = "OPEN_EXR"
+    files.format.color_depth = "32"
+    files.format.color_mode = "RGB"
+    files.format.exr_codec = "ZIP"
+    files.file_slots.clear()
+    files.file_slots.new("direct")
+    files.file_slots.new("gi")
+    tree.links.new(multiply.outputs[0], files.inputs[0])
+    tree.links.new(layers.outputs["Image"], files.inputs[1])
+    composite = tree.nodes.new("CompositorNodeComposite")
+    tree.links.new(layers.outputs["Image"], composite.inputs["Image"])
+    return files
+
+
+# ---------------------------------------------------------------- output
+
+class Renderer:
+    def __init__(self, scene, settings, out_dir, files_node):
+        self.scene = scene
+        self.settings = settings
+        self.out_dir = out_dir
+        self.files = files_node
+        self.tag = f".tmp-{os.getpid()}"
+
+    def render_slots(self):
+        """Renders once; returns the temporary (direct, gi) files written by
+        the compositor's file output."""
+        direct_prefix = os.path.join("direct", f"{self.tag}-direct-")
+        gi_prefix = os.path.join("gi", f"{self.tag}-gi-")
+        self.files.file_slots[0].path = direct_prefix
+        self.files.file_slots[1].path = gi_prefix
+        bpy.ops.render.render(write_still=False)
+        written = []
+        for prefix in (direct_prefix, gi_prefix):
+            matches = glob.glob(os.path.join(self.out_dir, glob.escape(prefix) + "*.exr"))
+            if len(matches) != 1:
+                raise RenderError(f"Blender's compositor did not write {prefix}*.exr in {self.out_dir}")
+            written.append(matches[0])
+        return written
+
+    def black_image(self, final_path):
+        """A black float EXR without rendering, written through a temporary."""
+        width, height = self.settings["width"], self.settings["height"]
+        image = bpy.data.images.get("sunlapse_black")
+        if image is None:
+            image = bpy.data.images.new("sunlapse_black", width, height, alpha=False, float_buffer=True)
+            image.pixels.foreach_set(numpy.zeros(width * height * 4, dtype=numpy.float32))
+        settings = self.scene.render.image_settings
+        settings.file_format = "OPEN_EXR"
+        settings.color_depth = "32"
+        settings.color_mode = "RGB"
+        settings.exr_codec = "ZIP"
+        temporary = os.path.join(os.path.dirname(final_path), f"{self.tag}-black.exr")
+        image.save_render(temporary, scene=self.scene)
+        os.replace(temporary, final_path)
+
+
+def render_frames(renderer, sun, world_background, frames, two_renders):
+    scene = renderer.scene
+    bounces = renderer.settings["bounces"]
+    world_background.inputs["Strength"].default_value = 0.0  # sky off
+    scene.world.cycles.sampling_method = "NONE"
+    sun.hide_render = False
+    timings = []
+    for frame in frames:
+        name = f"{frame['index']:04d}.exr"
+        direct_path = os.path.join(renderer.out_dir, "direct", name)
+        gi_path = os.path.join(renderer.out_dir, "gi", name)
+        start = time.monotonic()
+        if max(frame["sun_irradiance"]) <= 0.0:
+            # Night: no sun, and no indirect light from it either.
+            renderer.black_image(direct_path)
+            renderer.black_image(gi_path)
+        else:
+            aim_sun(sun, frame["sun_direction"], frame["sun_irradiance"])
+            if two_renders:
+                scene.cycles.max_bounces = 0
+                direct_slot, unused = renderer.render_slots()
+                os.remove(direct_slot)
+                os.replace(unused, direct_path)
+                scene.cycles.max_bounces = bounces
+                direct_slot, gi_slot = renderer.render_slots()
+                os.remove(direct_slot)
+                os.replace(gi_slot, gi_path)
+            else:
+                direct_slot, gi_slot = renderer.render_slots()
+                os.replace(direct_slot, direct_path)
+                os.replace(gi_slot, gi_path)
+        seconds = time.monotonic() - start
+        timings.append(seconds)
+        print(f"sunlapse: done frame {frame['index']} direct+gi {seconds:.2f}", flush=True)
+    return timings
+
+
+def render_sky(renderer, sun, world_background, sky_irradiance):
+    scene = renderer.scene
+    # A uniform sky whose horizontal irradiance is sky_irradiance:
+    # E = pi * L for a uniform radiance L over the upper hemisphere.
+    world_background.inputs["Color"].default_value = (*[c / math.pi for c in sky_irradiance], 1.0)
+    world_background.inputs["Strength"].default_value = 1.0
+    scene.world.cycles.sampling_method = "AUTOMATIC"
+    sun.hide_render = True
+    start = time.monotonic()
+    direct_slot, gi_slot = renderer.render_slots()
+    os.remove(direct_slot)
+    os.replace(gi_slot, os.path.join(renderer.out_dir, "sky.exr"))
+    seconds = time.monotonic() - start
+    print(f"sunlapse: done sky {seconds:.2f}", flush=True)
+    sun.hide_render = False
+    world_background.inputs["Strength"].default_value = 0.0
+    scene.world.cycles.sampling_method = "NONE"
+
+
+def main():
+    startup_seconds = process_age_seconds()
+    args = parse_args()
+    out_dir = os.path.abspath(args.out)
+    settings, frames = read_manifest(args.manifest, args.frames, args.sky)
+    scene_path = settings["scene"]
+    if not os.path.isabs(scene_path):
+        scene_path = os.path.join(os.path.dirname(os.path.abspath(args.manifest)), scene_path)
+    yfov = gltf_camera_yfov(scene_path, settings["camera"])
+    for sub in ("direct", "gi"):
+        os.makedirs(os.path.join(out_dir, sub), exist_ok=True)
+
+    import_start = time.monotonic()
+    import_scene(scene_path)
+    scene = bpy.context.scene
+    setup_camera(scene, settings["camera"], yfov)
+    make_materials_lambert()
+    setup_render(scene, settings, args.threads)
+    world_background = setup_world(scene)
+    sun = setup_sun(scene)
+    files = setup_compositor(scene, out_dir)
+    import_seconds = time.monotonic() - import_start
+    if startup_seconds is not None:
+        print(f"sunlapse: blender start-up {startup_seconds:.2f}", flush=True)
+    print(f"sunlapse: scene import {import_seconds:.2f}", flush=True)
+
+    renderer = Renderer(scene, settings, out_dir, files)
+    if args.sky:
+        render_sky(renderer, sun, world_background, settings["sky_irradiance"])
+    render_frames(renderer, sun, world_background, frames, args.two_renders)
+
+
+try:
+    main()
+except RenderError as error:
+    print(f"blender_render: error: {error}", file=sys.stderr, flush=True)
+    sys.exit(1)
+except Exception as error:  # Blender would otherwise print a traceback and exit 0
+    import traceback
+    traceback.print_exc()
+    print(f"blender_render: error: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
+    sys.exit(1)
