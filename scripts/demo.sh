@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The README's demo command: install, build, then the whole pipeline on the
+# demo hall — plan the day's sun, bake it with Blender Cycles, import it into a
+# pack, render a time-lapse of the day, and open the viewer where a display
+# exists. Small by default (200x150); --full bakes at 800x600.
+#
+#   bash scripts/demo.sh [--full] [--out DIR]
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+out=$root/demo
+spec=$root/scenes/hall.day.json
+while (($#)); do
+  case "$1" in
+    --full) spec=$root/scenes/hall.day.full.json ;;
+    --out) out=$2; shift ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) echo "demo.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
+  esac
+  shift
+done
+
+"$root/scripts/install-deps.sh"
+"$root/scripts/build.sh"
+sunlapse=${SUNLAPSE_BUILD_DIR:-$root/build}/bin/sunlapse
+
+mkdir -p "$out"
+echo "== plan: the sun over Kolding on the summer solstice"
+"$sunlapse" plan "$spec" -o "$out/bake" --plot "$out/sun.svg"
+
+if "$sunlapse" bake --help >/dev/null 2>&1; then
+  echo "== bake: Blender Cycles renders the day (resumable: rerun to continue)"
+  "$sunlapse" bake "$spec" -o "$out/bake" --jobs 2
+fi
+if "$sunlapse" import --help >/dev/null 2>&1; then
+  echo "== import: indirect light, keyframes, PCA -> one pack"
+  "$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --report "$out/report"
+  "$sunlapse" info "$out/hall.pack.exr"
+fi
+if "$sunlapse" render --help >/dev/null 2>&1; then
+  echo "== render: a time-lapse of the day"
+  "$sunlapse" render "$out/hall.pack.exr" --timelapse 240:1320:10 -o "$out/timelapse/frame.png"
+fi
+if [[ -n "${DISPLAY:-}" ]] && "$sunlapse" view --help >/dev/null 2>&1; then
+  echo "== view: scrub the day (close the window to finish)"
+  "$sunlapse" view "$out/hall.pack.exr"
+fi
+echo "== done: results in $out"
