@@ -1,0 +1,645 @@
+#include "sunlapse/bake.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/image.h"
+#include "sunlapse/plan.h"
+#include "sunlapse/process.h"
+#include "sunlapse/progress.h"
+#include "sunlapse/spec.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+
+Renderer parse_renderer(const std::string& name) {
+    if (name == "blender") return Renderer::blender;
+    if (name == "povray") return Renderer::povray;
+    throw Error("renderer: must be blender or povray, got \"" + name + "\"");
+}
+
+const char* renderer_name(Renderer renderer) {
+    return renderer == Renderer::blender ? "blender" : "povray";
+}
+
+fs::path default_scripts_dir() {
+    if (const char* dir = std::getenv("SUNLAPSE_BAKE_SCRIPTS"); dir && *dir) return dir;
+    return fs::path(SUNLAPSE_SOURCE_ROOT) / "bake_scripts";
+}
+
+namespace {
+
+std::string four_digits(int index) {
+    char text[16];
+    std::snprintf(text, sizeof text, "%04d", index);
+    return text;
+}
+
+std::string join_indices(const std::vector<int>& indices, const char* separator) {
+    std::string text;
+    for (int i : indices) {
+        if (!text.empty()) text += separator;
+        text += std::to_string(i);
+    }
+    return text;
+}
+
+}  // namespace
+
+std::string RenderBatch::label() const {
+    std::string text;
+    if (frames.size() == 1)
+        text = "frame " + std::to_string(frames.front());
+    else if (!frames.empty())
+        text = "frames " + std::to_string(frames.front()) + "-" + std::to_string(frames.back());
+    if (sky) text += text.empty() ? "the sky" : " and the sky";
+    return text;
+}
+
+std::string RenderBatch::log_name() const {
+    std::string name;
+    if (frames.size() == 1)
+        name = "frame-" + four_digits(frames.front());
+    else if (!frames.empty())
+        name = "frames-" + four_digits(frames.front()) + "-" + four_digits(frames.back());
+    if (sky) name += name.empty() ? "sky" : "-sky";
+    return name + ".log";
+}
+
+std::string RenderCommand::shell_line() const {
+    return "cd " + shell_quote(working_dir.string()) + " && " + shell_command(argv) + " >> " +
+           shell_quote(log_path.string()) + " 2>&1";
+}
+
+RenderCommand render_command(const BakeJob& job, const RenderBatch& batch,
+                             int threads_per_process) {
+    RenderCommand command;
+    if (job.renderer == Renderer::blender) {
+        command.argv = {job.blender_program,
+                        "-b",
+                        "--factory-startup",
+                        "-noaudio",
+                        "-P",
+                        (job.scripts_dir / "blender_render.py").string(),
+                        "--"};
+    } else {
+        command.argv = {job.python_program, (job.scripts_dir / "povray_render.py").string()};
+    }
+    const std::vector<std::string> common = {
+        "--manifest", (job.bake_dir / "manifest.json").string(), "--out", job.bake_dir.string()};
+    command.argv.insert(command.argv.end(), common.begin(), common.end());
+    if (!batch.frames.empty()) {
+        command.argv.push_back("--frames");
+        command.argv.push_back(join_indices(batch.frames, ","));
+    }
+    if (batch.sky) command.argv.push_back("--sky");
+    if (threads_per_process > 0) {
+        command.argv.push_back("--threads");
+        command.argv.push_back(std::to_string(threads_per_process));
+    }
+    command.working_dir = job.bake_dir;
+    command.log_path = job.bake_dir / "logs" / batch.log_name();
+    return command;
+}
+
+int threads_per_process(int total_threads, int jobs) {
+    if (total_threads <= 0) total_threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    return std::max(1, total_threads / std::max(1, jobs));
+}
+
+std::vector<RenderBatch> plan_batches(const std::vector<int>& frames, bool sky, int jobs,
+                                      int max_frames_per_process) {
+    std::vector<int> sorted = frames;
+    std::sort(sorted.begin(), sorted.end());
+    sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+    const std::size_t processes = std::size_t(std::max(1, jobs));
+    const std::size_t most = std::size_t(std::max(1, max_frames_per_process));
+    const std::size_t size =
+        std::clamp((sorted.size() + processes - 1) / processes, std::size_t(1), most);
+    std::vector<RenderBatch> batches;
+    for (std::size_t i = 0; i < sorted.size(); i += size) {
+        RenderBatch batch;
+        batch.frames.assign(sorted.begin() + std::ptrdiff_t(i),
+                            sorted.begin() + std::ptrdiff_t(std::min(sorted.size(), i + size)));
+        batches.push_back(std::move(batch));
+    }
+    if (sky) {
+        if (batches.empty()) batches.emplace_back();
+        batches.front().sky = true;
+    }
+    return batches;
+}
+
+std::vector<int> parse_frame_range(const std::string& text, int frame_count) {
+    const std::string usage =
+        "expected A:B with frame indices A and B (both optional, inclusive), e.g. 0:11";
+    const auto bad = [&](const std::string& why) {
+        return Error("--frames \"" + text + "\": " + why);
+    };
+    // An empty part takes `fallback`; anything but digits is an error.
+    const auto parse_index = [&](const std::string& part, int fallback) {
+        if (part.empty()) return fallback;
+        if (part.size() > 9 || part.find_first_not_of("0123456789") != std::string::npos)
+            throw bad(usage);
+        return std::stoi(part);
+    };
+    if (frame_count <= 0) throw bad("the plan has no frames");
+    const std::size_t colon = text.find(':');
+    if (text.empty() ||
+        (colon != std::string::npos && text.find(':', colon + 1) != std::string::npos))
+        throw bad(usage);
+    int first = 0, last = 0;
+    if (colon == std::string::npos) {
+        first = last = parse_index(text, 0);
+    } else {
+        first = parse_index(text.substr(0, colon), 0);
+        last = parse_index(text.substr(colon + 1), frame_count - 1);
+    }
+    if (first > last)
+        throw bad("first frame " + std::to_string(first) + " is after the last " +
+                  std::to_string(last));
+    if (last >= frame_count)
+        throw bad("frame " + std::to_string(last) + " is past the plan's last frame (" +
+                  std::to_string(frame_count - 1) + ")");
+    std::vector<int> indices;
+    for (int i = first; i <= last; ++i) indices.push_back(i);
+    return indices;
+}
+
+std::string direct_image_path(int frame_index) {
+    return "direct/" + four_digits(frame_index) + ".exr";
+}
+std::string gi_image_path(int frame_index) {
+    return "gi/" + four_digits(frame_index) + ".exr";
+}
+
+std::string frame_problem(const BakeJob& job, int frame_index) {
+    for (const std::string& relative :
+         {direct_image_path(frame_index), gi_image_path(frame_index)}) {
+        const std::string problem =
+            check_exr(job.bake_dir / relative, job.manifest.width, job.manifest.height);
+        if (!problem.empty()) return relative + ": " + problem;
+    }
+    return {};
+}
+
+std::string sky_problem(const BakeJob& job) {
+    const std::string problem =
+        check_exr(job.bake_dir / kSkyImagePath, job.manifest.width, job.manifest.height);
+    return problem.empty() ? problem : std::string(kSkyImagePath) + ": " + problem;
+}
+
+std::optional<DoneFrame> parse_done_line(const std::string& line) {
+    static const std::string marker = "sunlapse: done frame ";
+    const std::size_t at = line.find(marker);
+    if (at == std::string::npos) return std::nullopt;
+    DoneFrame done;
+    if (std::sscanf(line.c_str() + at + marker.size(), "%d direct+gi %lf", &done.frame_index,
+                    &done.seconds) != 2 ||
+        done.frame_index < 0 || !(done.seconds >= 0))
+        return std::nullopt;
+    return done;
+}
+
+namespace {
+
+fs::path manifest_path(const BakeJob& job) {
+    return job.bake_dir / "manifest.json";
+}
+
+void save_manifest(const BakeJob& job) {
+    write_manifest(manifest_path(job), job.manifest);
+}
+
+void mark_frame_done(BakeJob& job, int index, double seconds) {
+    ManifestFrame& frame = job.manifest.frames.at(std::size_t(index));
+    frame.direct = direct_image_path(index);
+    frame.gi = gi_image_path(index);
+    frame.render_seconds = seconds;
+}
+
+void append_log_header(const fs::path& log_path, const RenderCommand& command) {
+    std::error_code ec;
+    fs::create_directories(log_path.parent_path(), ec);
+    std::ofstream log(log_path, std::ios::app);
+    const std::time_t now = std::time(nullptr);
+    char when[64];
+    std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
+    log << "# sunlapse bake, " << when << ": " << shell_command(command.argv) << "\n";
+}
+
+// Render seconds by frame from every log in DIR/logs, later lines winning.
+std::map<int, double> render_seconds_from_logs(const fs::path& bake_dir) {
+    std::map<int, double> seconds;
+    std::vector<fs::path> logs;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(bake_dir / "logs", ec))
+        if (entry.path().extension() == ".log") logs.push_back(entry.path());
+    std::sort(logs.begin(), logs.end(), [](const fs::path& a, const fs::path& b) {
+        std::error_code e1, e2;
+        return fs::last_write_time(a, e1) < fs::last_write_time(b, e2);
+    });
+    for (const fs::path& log : logs) {
+        std::ifstream in(log);
+        for (std::string line; std::getline(in, line);)
+            if (auto done = parse_done_line(line)) seconds[done->frame_index] = done->seconds;
+    }
+    return seconds;
+}
+
+// One renderer process the runner is watching.
+struct RunningBatch {
+    RenderBatch batch;
+    RenderCommand command;
+    std::unique_ptr<ChildProcess> process;
+    std::chrono::steady_clock::time_point start;
+    std::streamoff log_offset = 0;
+    std::string partial_line;
+    std::map<int, double> done_seconds;  // frames it reported done
+    std::vector<int> counted;            // frames already marked done
+};
+
+std::string log_tail_text(const fs::path& log) {
+    const std::vector<std::string> tail = log_tail(log, 6);
+    std::string text;
+    for (const std::string& line : tail) {
+        if (line.rfind("# sunlapse bake", 0) == 0) continue;  // our own header
+        if (!text.empty()) text += " | ";
+        text += line;
+    }
+    return text.empty() ? "(empty)" : text;
+}
+
+class Runner {
+  public:
+    Runner(BakeJob& job, Progress* progress) : job_(job), progress_(progress) {}
+
+    void run(const std::vector<int>& frames, bool sky) {
+        const int per_process = threads_per_process(job_.threads, job_.jobs);
+        std::vector<RenderBatch> queue =
+            plan_batches(frames, sky, job_.jobs, job_.max_frames_per_process);
+        std::reverse(queue.begin(), queue.end());  // pop from the back, in frame order
+        std::vector<RunningBatch> running;
+        while (!queue.empty() || !running.empty()) {
+            if (interrupt_requested()) {
+                for (RunningBatch& r : running) r.process->kill();
+                running.clear();
+                throw Error("interrupted: finished frames are kept in " + job_.bake_dir.string() +
+                            "; rerun the same command to render the rest");
+            }
+            while (!failure_ && !queue.empty() && int(running.size()) < std::max(1, job_.jobs)) {
+                running.push_back(start(queue.back(), per_process));
+                queue.pop_back();
+            }
+            if (failure_) queue.clear();
+            for (RunningBatch& r : running) read_new_log_lines(r);
+            for (auto it = running.begin(); it != running.end();) {
+                if (it->process->poll()) {
+                    read_new_log_lines(*it);
+                    finish(*it);
+                    it = running.erase(it);
+                } else {
+                    ++it;
+                }
+            }
+            if (!running.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+        if (failure_) throw Error(*failure_);
+    }
+
+  private:
+    RunningBatch start(const RenderBatch& batch, int threads) {
+        RunningBatch r;
+        r.batch = batch;
+        r.command = render_command(job_, batch, threads);
+        append_log_header(r.command.log_path, r.command);
+        std::error_code ec;
+        r.log_offset = std::streamoff(fs::file_size(r.command.log_path, ec));
+        r.start = std::chrono::steady_clock::now();
+        r.process = std::make_unique<ChildProcess>(r.command.argv, r.command.log_path,
+                                                   r.command.working_dir);
+        return r;
+    }
+
+    void read_new_log_lines(RunningBatch& r) {
+        std::ifstream in(r.command.log_path, std::ios::binary);
+        if (!in) return;
+        in.seekg(r.log_offset);
+        std::string chunk((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        r.log_offset += std::streamoff(chunk.size());
+        r.partial_line += chunk;
+        std::size_t newline;
+        while ((newline = r.partial_line.find('\n')) != std::string::npos) {
+            const std::string line = r.partial_line.substr(0, newline);
+            r.partial_line.erase(0, newline + 1);
+            if (auto done = parse_done_line(line)) {
+                r.done_seconds[done->frame_index] = done->seconds;
+                const bool ours = std::find(r.batch.frames.begin(), r.batch.frames.end(),
+                                            done->frame_index) != r.batch.frames.end();
+                if (ours && frame_problem(job_, done->frame_index).empty())
+                    count_done(r, done->frame_index, done->seconds);
+            }
+        }
+    }
+
+    void count_done(RunningBatch& r, int index, double seconds) {
+        if (std::find(r.counted.begin(), r.counted.end(), index) != r.counted.end()) return;
+        r.counted.push_back(index);
+        mark_frame_done(job_, index, seconds);
+        save_manifest(job_);
+        if (progress_) progress_->advance(1);
+    }
+
+    void finish(RunningBatch& r) {
+        const double wall_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
+        const std::string program = renderer_name(job_.renderer);
+        const auto fail = [&](const std::string& what, const std::string& problem) {
+            if (failure_) return;
+            failure_ = what + " failed: " + program + " " + r.process->describe_exit() +
+                       (problem.empty() ? "" : " (" + problem + ")") + "; log " +
+                       r.command.log_path.string() + " ends: " + log_tail_text(r.command.log_path);
+        };
+        for (int index : r.batch.frames) {
+            const std::string problem = frame_problem(job_, index);
+            if (!problem.empty()) {
+                fail("frame " + std::to_string(index), problem);
+                continue;
+            }
+            const auto reported = r.done_seconds.find(index);
+            // Without the renderer's own figure, its share of the process's time.
+            count_done(
+                r, index,
+                reported != r.done_seconds.end()
+                    ? reported->second
+                    : wall_seconds / double(std::max<std::size_t>(1, r.batch.frames.size())));
+        }
+        if (r.batch.sky) {
+            const std::string problem = sky_problem(job_);
+            if (problem.empty()) {
+                job_.manifest.sky = kSkyImagePath;
+                save_manifest(job_);
+            } else {
+                fail("the sky image", problem);
+            }
+        }
+        // Outputs valid but a non-zero exit still means something went wrong.
+        if (!r.process->succeeded()) fail(r.batch.label(), "");
+    }
+
+    BakeJob& job_;
+    Progress* progress_;
+    std::optional<std::string> failure_;
+};
+
+}  // namespace
+
+void render_frames(BakeJob& job, const std::vector<int>& frame_indices, bool sky,
+                   Progress* progress) {
+    for (int index : frame_indices)
+        if (index < 0 || std::size_t(index) >= job.manifest.frames.size())
+            throw Error("render_frames: frame " + std::to_string(index) +
+                        " is not in the manifest (" + std::to_string(job.manifest.frames.size()) +
+                        " frames)");
+    if (frame_indices.empty() && !sky) return;
+    fs::create_directories(job.bake_dir / "logs");
+    Runner(job, progress).run(frame_indices, sky);
+}
+
+std::vector<int> frames_to_render(BakeJob& job, const std::vector<int>& selected) {
+    std::map<int, double> logged;
+    bool logs_read = false;
+    std::vector<int> todo;
+    for (ManifestFrame& frame : job.manifest.frames) {
+        if (frame_problem(job, frame.index).empty()) {
+            double seconds = frame.render_seconds;
+            if (seconds <= 0) {
+                if (!logs_read) logged = render_seconds_from_logs(job.bake_dir), logs_read = true;
+                const auto it = logged.find(frame.index);
+                seconds = it == logged.end() ? 0.0 : it->second;
+            }
+            mark_frame_done(job, frame.index, seconds);
+            continue;
+        }
+        frame.direct.clear();
+        frame.gi.clear();
+        frame.render_seconds = 0;
+        if (selected.empty() ||
+            std::find(selected.begin(), selected.end(), frame.index) != selected.end())
+            todo.push_back(frame.index);
+    }
+    job.manifest.sky = sky_problem(job).empty() ? kSkyImagePath : "";
+    return todo;
+}
+
+namespace {
+
+struct FolderLock {
+    int fd = -1;
+    ~FolderLock() {
+        if (fd >= 0) ::close(fd);
+    }
+};
+
+std::shared_ptr<const void> lock_bake_folder(const fs::path& dir) {
+    auto lock = std::make_shared<FolderLock>();
+    const fs::path path = dir / ".lock";
+    lock->fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock->fd < 0) throw Error(path.string() + ": cannot create the bake folder's lock file");
+    if (::flock(lock->fd, LOCK_EX | LOCK_NB) != 0) {
+        std::string holder;
+        char buffer[32] = {};
+        if (::pread(lock->fd, buffer, sizeof buffer - 1, 0) > 0) holder = buffer;
+        while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' '))
+            holder.pop_back();
+        throw Error(dir.string() + ": another sunlapse bake is rendering into this folder" +
+                    (holder.empty() ? "" : " (pid " + holder + ")"));
+    }
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::ftruncate(lock->fd, 0) == 0) {
+        [[maybe_unused]] auto n = ::pwrite(lock->fd, pid.data(), pid.size(), 0);
+    }
+    return lock;
+}
+
+void discard_outputs(const fs::path& dir) {
+    std::error_code ec;
+    for (const char* sub : {"direct", "gi", "logs", "povray"}) fs::remove_all(dir / sub, ec);
+    fs::remove(dir / kSkyImagePath, ec);
+}
+
+// The renderer's own words for its version: "Blender 3.4.1", "POV-Ray 3.7.0.10...".
+std::string renderer_version(const BakeJob& job) {
+    const std::vector<std::string> argv =
+        job.renderer == Renderer::blender
+            ? std::vector<std::string>{job.blender_program, "--version"}
+            : std::vector<std::string>{find_program("povray").string(), "--version"};
+    const std::string prefix = job.renderer == Renderer::blender ? "Blender " : "POV-Ray ";
+    const CapturedRun run = run_and_capture(argv);
+    std::istringstream lines(run.output);
+    std::string first;
+    for (std::string line; std::getline(lines, line);) {
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
+            line.pop_back();
+        if (line.rfind(prefix, 0) == 0) return line;
+        if (first.empty() && !line.empty()) first = line;
+    }
+    return first.empty() ? "unknown" : first;
+}
+
+}  // namespace
+
+BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
+    const BakeSpec spec = read_bake_spec(options.spec_path);
+    BakeJob job;
+    job.renderer = options.renderer ? *options.renderer : parse_renderer(spec.renderer);
+    job.jobs = options.jobs.value_or(spec.jobs.value_or(1));
+    if (job.jobs < 1) throw Error("--jobs: must be at least 1, got " + std::to_string(job.jobs));
+    if (options.threads < 0)
+        throw Error("--threads: must be >= 0, got " + std::to_string(options.threads));
+    job.threads = options.threads;
+    job.manifest = plan_day(spec);
+    job.manifest.renderer = renderer_name(job.renderer);
+    job.bake_dir = fs::absolute(options.out_dir).lexically_normal();
+
+    std::error_code ec;
+    fs::create_directories(job.bake_dir, ec);
+    if (ec) throw Error(job.bake_dir.string() + ": cannot create the bake folder: " + ec.message());
+    job.folder_lock = lock_bake_folder(job.bake_dir);
+
+    const fs::path existing_path = manifest_path(job);
+    if (fs::exists(existing_path)) {
+        std::optional<Manifest> old;
+        std::string refusal;
+        try {
+            old = read_manifest(existing_path);
+            if (old->spec_hash != job.manifest.spec_hash)
+                refusal = existing_path.string() +
+                          " was planned from a different spec (spec hash " + old->spec_hash +
+                          " there, " + job.manifest.spec_hash + " for " +
+                          options.spec_path.string() + ")";
+            else if (old->renderer != job.manifest.renderer)
+                refusal = existing_path.string() + " was baked with " + old->renderer + ", not " +
+                          job.manifest.renderer;
+        } catch (const Error& e) {
+            refusal = std::string(e.what()) + " (cannot resume from it)";
+        }
+        if (!refusal.empty() && !options.force)
+            throw Error(
+                refusal +
+                "; bake into another folder, or pass --force to discard its frames and re-bake");
+        if (!refusal.empty()) {
+            std::cerr << "bake: --force: " << refusal << "; discarding its images and logs\n";
+            discard_outputs(job.bake_dir);
+        } else {
+            // Same spec: keep what the old manifest knew that the disk cannot tell.
+            for (ManifestFrame& frame : job.manifest.frames)
+                if (std::size_t(frame.index) < old->frames.size())
+                    frame.render_seconds = old->frames[std::size_t(frame.index)].render_seconds;
+            job.manifest.renderer_version = old->renderer_version;
+        }
+    }
+    if (with_programs) {
+        if (job.renderer == Renderer::blender) {
+            job.blender_program = find_program("blender").string();
+        } else {
+            job.python_program = find_program("python3").string();
+            find_program("povray");  // the script runs it; name the package here
+        }
+        job.manifest.renderer_version = renderer_version(job);
+    }
+    frames_to_render(job, {});
+    save_manifest(job);
+    return job;
+}
+
+BakeSummary run_bake(const BakeOptions& options) {
+    const bool emit = !options.emit_jobs.empty();
+    // Plan and compare first, without the renderer: a folder that needs
+    // nothing can be verified on a machine that has none.
+    BakeJob job = prepare_bake(options, false);
+    const int frame_count = int(job.manifest.frames.size());
+    const std::vector<int> selected = options.frames.empty()
+                                          ? std::vector<int>()
+                                          : parse_frame_range(options.frames, frame_count);
+    std::vector<int> todo = frames_to_render(job, selected);
+    const bool sky = job.manifest.sky.empty();
+
+    BakeSummary summary;
+    summary.bake_dir = job.bake_dir;
+    summary.frame_count = frame_count;
+    summary.frames_selected = selected.empty() ? frame_count : int(selected.size());
+    summary.frames_skipped = summary.frames_selected - int(todo.size());
+
+    if (emit) {
+        // One frame per command: farm tasks are independent and each node pays its own start-up.
+        std::string text;
+        for (const RenderBatch& batch :
+             plan_batches(todo, sky, std::max<int>(1, int(todo.size())), 1)) {
+            text += render_command(job, batch, job.threads).shell_line() + "\n";
+            ++summary.commands_emitted;
+        }
+        fs::create_directories(job.bake_dir / "logs");
+        write_text_file(options.emit_jobs, text);
+        save_manifest(job);
+        std::cerr << "bake: wrote " << summary.commands_emitted << " commands to "
+                  << options.emit_jobs.string() << " (" << summary.frames_skipped
+                  << " frames already done); run each once, in any order, then rerun this "
+                     "command without --emit-jobs to verify and complete the manifest\n";
+        return summary;
+    }
+
+    if (!todo.empty() || sky) {
+        if (job.renderer == Renderer::blender) {
+            job.blender_program = find_program("blender").string();
+        } else {
+            job.python_program = find_program("python3").string();
+            find_program("povray");
+        }
+        job.manifest.renderer_version = renderer_version(job);
+        save_manifest(job);
+        const int per_process = threads_per_process(job.threads, job.jobs);
+        std::cerr << "bake: " << job.bake_dir.string() << ": " << summary.frames_skipped << " of "
+                  << summary.frames_selected << " frames already done; rendering " << todo.size()
+                  << (sky ? " and the sky" : "") << " with " << job.manifest.renderer_version
+                  << " (" << job.jobs << " process" << (job.jobs == 1 ? "" : "es") << " at once, "
+                  << per_process << " thread" << (per_process == 1 ? "" : "s") << " each)\n";
+        install_interrupt_handlers();
+        Progress progress("bake", int(todo.size()), options.terminal);
+        try {
+            render_frames(job, todo, sky, &progress);
+        } catch (...) {
+            progress.finish();
+            throw;
+        }
+        progress.finish();
+        summary.frames_rendered = int(todo.size());
+        summary.sky_rendered = sky;
+    }
+    const std::vector<int> missing = frames_to_render(job, {});
+    save_manifest(job);
+    summary.complete = missing.empty() && !job.manifest.sky.empty();
+    std::cerr << "bake: " << job.bake_dir.string() << ": " << (frame_count - int(missing.size()))
+              << " of " << frame_count << " frames done"
+              << (job.manifest.sky.empty() ? ", sky missing" : " and the sky")
+              << (summary.complete ? "; complete" : "") << "\n";
+    return summary;
+}
+
+}  // namespace sunlapse
