@@ -1,0 +1,75 @@
+#include "sunlapse/pack_writer.h"
+
+#include <algorithm>
+
+#include "sunlapse/pack_layout.h"
+
+namespace sunlapse {
+
+namespace {
+
+// The largest finite half float.
+constexpr float kHalfMax = 65504.0f;
+
+Image clamped_to_half_range(const Image& image) {
+    Image out = image;
+    for (float& v : out.pixels) v = std::clamp(v, -kHalfMax, kHalfMax);
+    return out;
+}
+
+Image stored_as_half(const Image& image) {
+    Image out = clamped_to_half_range(image);
+    round_to_half(out);
+    return out;
+}
+
+}  // namespace
+
+Pack as_stored(const Pack& pack) {
+    Pack out = pack;
+    for (Image& b : out.basis) b = stored_as_half(b);
+    if (out.mean) out.mean = stored_as_half(*out.mean);
+    out.sky = stored_as_half(out.sky);
+    return out;
+}
+
+void write_pack(const std::filesystem::path& path, const Pack& pack) {
+    validate_pack(pack, path.string());
+    ExrAttributes a;
+    a["format_version"] = pack.format_version;
+    a["mode"] = pack.mode;
+    a["camera"] = pack.camera;
+    a["scene"] = pack.scene;
+    a["scene_hash"] = pack.scene_hash;
+    a["width"] = pack.width;
+    a["height"] = pack.height;
+    a["components"] = pack.components();
+    a["keyframe_count"] = pack.keyframes();
+    a["has_mean"] = pack.mean ? 1 : 0;
+    a["keyframe_minutes"] =
+        std::vector<float>(pack.keyframe_minutes.begin(), pack.keyframe_minutes.end());
+    a["coefficients"] = pack.coefficients;
+    a["variance"] = pack.variance;
+    std::vector<float> minutes, direction, irradiance, sky_scale;
+    for (const PackSunSample& s : pack.sun) {
+        minutes.push_back(float(s.minute));
+        for (int c = 0; c < 3; ++c) {
+            direction.push_back(s.direction[c]);
+            irradiance.push_back(s.irradiance[c]);
+        }
+        sky_scale.push_back(s.sky_scale);
+    }
+    a["sun_minutes"] = minutes;
+    a["sun_direction"] = direction;
+    a["sun_irradiance"] = irradiance;
+    a["sun_sky_scale"] = sky_scale;
+
+    std::vector<ExrPart> parts;
+    for (int k = 0; k < pack.components(); ++k)
+        parts.push_back({basis_part_name(k), clamped_to_half_range(pack.basis[k])});
+    if (pack.mean) parts.push_back({"mean", clamped_to_half_range(*pack.mean)});
+    parts.push_back({"sky", clamped_to_half_range(pack.sky)});
+    write_exr_parts(path, parts, a, ExrPixelType::Half);
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,169 @@
+// The only importer file that uses Eigen, so its SIMD flags (importer/CMakeLists.txt)
+// cannot meet a differently-compiled copy of the same Eigen templates elsewhere.
+#include "sunlapse/temporal_basis.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cassert>
+#include <thread>
+
+namespace sunlapse {
+
+namespace {
+
+using MatrixF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;
+using MatrixD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
+
+int thread_count(std::size_t rows, const StreamingOptions& options) {
+    const std::size_t tile_rows = std::max<std::size_t>(1, options.tile_rows);
+    const std::size_t tiles = (rows + tile_rows - 1) / tile_rows;
+    return int(std::clamp<std::size_t>(std::size_t(std::max(1, options.threads)), 1,
+                                       std::max<std::size_t>(1, tiles)));
+}
+
+// Runs body(thread, row_begin, row_count) over all tiles, tiles interleaved
+// across threads (tile i on thread i % threads) so uneven tiles balance.
+template <typename Body>
+void for_each_tile(std::size_t rows, const StreamingOptions& options, Body body) {
+    const std::size_t tile_rows = std::max<std::size_t>(1, options.tile_rows);
+    const std::size_t tiles = (rows + tile_rows - 1) / tile_rows;
+    const int threads = thread_count(rows, options);
+    auto run = [&](int thread) {
+        for (std::size_t tile = std::size_t(thread); tile < tiles; tile += std::size_t(threads)) {
+            const std::size_t begin = tile * tile_rows;
+            body(thread, begin, std::min(tile_rows, rows - begin));
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(run, t);
+    run(0);
+    for (std::thread& t : pool) t.join();
+}
+
+MatrixD gram(std::size_t rows, int T, const TileSource& source, const StreamingOptions& options) {
+    const int threads = thread_count(rows, options);
+    std::vector<MatrixD> partial(std::size_t(threads), MatrixD::Zero(T, T));
+    std::vector<MatrixF> tile_buffer(static_cast<std::size_t>(threads));
+    std::vector<MatrixF> tile_gram(std::size_t(threads), MatrixF(T, T));
+    for_each_tile(rows, options, [&](int thread, std::size_t begin, std::size_t count) {
+        MatrixF& tile = tile_buffer[thread];
+        if (tile.rows() != Eigen::Index(count)) tile.resize(Eigen::Index(count), T);
+        source(begin, count, tile.data());
+        // Float products within a tile (fast), summed across tiles in double
+        // (4096-row float sums lose ~1e-7 relative; across 10^5 tiles they would not).
+        MatrixF& g = tile_gram[thread];
+        g.setZero();
+        g.selfadjointView<Eigen::Lower>().rankUpdate(tile.transpose());
+        partial[thread].triangularView<Eigen::Lower>() += g.cast<double>();
+    });
+    MatrixD G = MatrixD::Zero(T, T);
+    for (const MatrixD& p : partial) G += p;
+    G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+    return G;
+}
+
+}  // namespace
+
+double TemporalSpectrum::total() const {
+    double sum = 0;
+    for (double l : eigenvalues) sum += l;
+    return sum;
+}
+
+double TemporalSpectrum::captured(int components) const {
+    const double all = total();
+    if (all <= 0) return 1.0;
+    double sum = 0;
+    for (int k = 0; k < std::min<int>(components, int(eigenvalues.size())); ++k)
+        sum += eigenvalues[k];
+    return std::min(1.0, sum / all);
+}
+
+int TemporalSpectrum::components_for(double fraction) const {
+    const int T = int(eigenvalues.size());
+    for (int k = 1; k <= T; ++k)
+        if (captured(k) >= fraction) return k;
+    return T;
+}
+
+std::vector<double> gram_matrix(std::size_t rows, int frames, const TileSource& source,
+                                const StreamingOptions& options) {
+    assert(rows > 0 && frames > 0 && "gram_matrix: needs rows and frames");
+    const MatrixD G = gram(rows, frames, source, options);
+    std::vector<double> out(std::size_t(frames) * frames);
+    Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        out.data(), frames, frames) = G;
+    return out;
+}
+
+TemporalSpectrum temporal_spectrum(std::size_t rows, int frames, const TileSource& source,
+                                   bool centre, const StreamingOptions& options) {
+    assert(rows > 0 && frames > 0 && "temporal_spectrum: needs rows and frames");
+    const int T = frames;
+    MatrixD G = gram(rows, T, source, options);
+    if (centre) {
+        const MatrixD P = MatrixD::Identity(T, T) - MatrixD::Constant(T, T, 1.0 / T);
+        G = P * G * P;
+    }
+    Eigen::SelfAdjointEigenSolver<MatrixD> solver(G);
+    TemporalSpectrum spectrum;
+    spectrum.rows = rows;
+    spectrum.frames = T;
+    spectrum.centred = centre;
+    spectrum.eigenvalues.resize(std::size_t(T));
+    spectrum.eigenvectors.resize(std::size_t(T) * T);
+    // Eigen sorts ascending; we want descending.
+    for (int k = 0; k < T; ++k) {
+        const int from = T - 1 - k;
+        spectrum.eigenvalues[k] = std::max(0.0, solver.eigenvalues()(from));
+        Eigen::VectorXd v = solver.eigenvectors().col(from);
+        // Fix the sign so the coefficients' sum over time is positive: a
+        // deterministic basis, and component 0 of a non-negative day is non-negative.
+        if (v.sum() < 0) v = -v;
+        for (int t = 0; t < T; ++t) spectrum.eigenvectors[std::size_t(k) * T + t] = v(t);
+    }
+    return spectrum;
+}
+
+TemporalBasis temporal_basis(const TemporalSpectrum& spectrum, int components,
+                             const TileSource& source, const StreamingOptions& options) {
+    const int T = spectrum.frames;
+    const std::size_t N = spectrum.rows;
+    assert(components >= 0 && components <= T && "temporal_basis: 0 <= K <= T");
+    const int K = components;
+    TemporalBasis out;
+    out.components = K;
+    out.frames = T;
+    out.basis.assign(std::size_t(K), std::vector<float>(N, 0.0f));
+    if (spectrum.centred) out.mean.assign(N, 0.0f);
+    out.coefficients.resize(std::size_t(K) * T);
+    MatrixF V(T, K);
+    for (int k = 0; k < K; ++k)
+        for (int t = 0; t < T; ++t) {
+            V(t, k) = float(spectrum.eigenvectors[std::size_t(k) * T + t]);
+            out.coefficients[std::size_t(k) * T + t] = V(t, k);
+        }
+    // With centring, X_c V = X V - m (1^T V).
+    const Eigen::RowVectorXf column_sums = V.colwise().sum();
+    const int threads = thread_count(N, options);
+    std::vector<MatrixF> tile_buffer(static_cast<std::size_t>(threads));
+    std::vector<MatrixF> product(static_cast<std::size_t>(threads));
+    for_each_tile(N, options, [&](int thread, std::size_t begin, std::size_t count) {
+        MatrixF& tile = tile_buffer[thread];
+        if (tile.rows() != Eigen::Index(count)) tile.resize(Eigen::Index(count), T);
+        source(begin, count, tile.data());
+        MatrixF& BK = product[thread];
+        BK.noalias() = tile * V;
+        if (spectrum.centred) {
+            const Eigen::VectorXf m = tile.rowwise().mean();
+            BK.noalias() -= m * column_sums;
+            std::copy(m.data(), m.data() + count, out.mean.begin() + std::ptrdiff_t(begin));
+        }
+        for (int k = 0; k < K; ++k)
+            std::copy(BK.col(k).data(), BK.col(k).data() + count,
+                      out.basis[k].begin() + std::ptrdiff_t(begin));
+    });
+    return out;
+}
+
+}  // namespace sunlapse

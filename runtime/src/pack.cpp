@@ -1,0 +1,218 @@
+// Reading and validating packs. The layout (docs/pack.md):
+//   parts   "basis_<k>" for k = 0..K-1, "mean" (optional), "sky"; RGB half float
+//   header  format_version, mode, camera, scene, scene_hash (strings/ints),
+//           width, height, components (K), keyframe_count (T), has_mean,
+//           keyframe_minutes[T], coefficients[K*T], variance[T],
+//           sun_minutes[N], sun_direction[3N], sun_irradiance[3N], sun_sky_scale[N]
+#include <cmath>
+#include <glm/geometric.hpp>
+#include <set>
+
+#include "sunlapse/error.h"
+#include "sunlapse/pack.h"
+#include "sunlapse/pack_layout.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The largest image a pack may hold (pixels per part). Far above any bake we
+// make (4096 x 4096), far below what a corrupt header could ask for.
+constexpr std::size_t kMaxPackPixels = std::size_t(1) << 25;
+
+[[noreturn]] void fail(const std::string& where, const std::string& what) {
+    throw Error(where + ": " + what);
+}
+
+const ExrAttribute& attribute(const ExrAttributes& attributes, const std::string& where,
+                              const std::string& name) {
+    const auto it = attributes.find(name);
+    if (it == attributes.end()) fail(where, "missing header attribute '" + name + "'");
+    return it->second;
+}
+
+int int_attribute(const ExrAttributes& attributes, const std::string& where,
+                  const std::string& name) {
+    const int* value = std::get_if<int>(&attribute(attributes, where, name));
+    if (!value) fail(where, "header attribute '" + name + "' is not an int");
+    return *value;
+}
+
+std::string string_attribute(const ExrAttributes& attributes, const std::string& where,
+                             const std::string& name) {
+    const std::string* value = std::get_if<std::string>(&attribute(attributes, where, name));
+    if (!value) fail(where, "header attribute '" + name + "' is not a string");
+    return *value;
+}
+
+const std::vector<float>& floats_attribute(const ExrAttributes& attributes,
+                                           const std::string& where, const std::string& name,
+                                           std::size_t expected_size) {
+    const auto* value = std::get_if<std::vector<float>>(&attribute(attributes, where, name));
+    if (!value) fail(where, "header attribute '" + name + "' is not a float vector");
+    if (value->size() != expected_size)
+        fail(where, "header attribute '" + name + "' has " + std::to_string(value->size()) +
+                        " values, expected " + std::to_string(expected_size));
+    for (float v : *value)
+        if (!std::isfinite(v))
+            fail(where, "header attribute '" + name + "' has a non-finite value");
+    return *value;
+}
+
+int whole_minute(float value, const std::string& where, const std::string& name) {
+    if (value != std::floor(value) || value < 0 || value > 1440)
+        fail(where, name + " value " + std::to_string(value) +
+                        " is not a whole minute of the day (0..1440)");
+    return int(value);
+}
+
+void check_image(const Image& image, const Pack& pack, const std::string& where,
+                 const std::string& name) {
+    if (image.width != pack.width || image.height != pack.height)
+        fail(where, name + " is " + std::to_string(image.width) + "x" +
+                        std::to_string(image.height) + ", the header says " +
+                        std::to_string(pack.width) + "x" + std::to_string(pack.height));
+    if (image.channels != 3)
+        fail(where, name + " has " + std::to_string(image.channels) + " channels, expected RGB");
+    if (image.pixels.size() != image.pixel_count() * 3)
+        fail(where, name + " pixel buffer is short");
+    for (float v : image.pixels)
+        if (!std::isfinite(v)) fail(where, name + " has non-finite pixels");
+}
+
+}  // namespace
+
+void validate_pack(const Pack& pack, const std::string& where) {
+    if (pack.format_version != kPackFormatVersion)
+        fail(where, "pack format_version " + std::to_string(pack.format_version) +
+                        ", this build reads version " + std::to_string(kPackFormatVersion));
+    if (pack.mode != "screen" && pack.mode != "cubemap" && pack.mode != "atlas")
+        fail(where, "mode '" + pack.mode + "' is not screen, cubemap or atlas");
+    if (pack.width <= 0 || pack.height <= 0 ||
+        std::size_t(pack.width) * std::size_t(pack.height) > kMaxPackPixels)
+        fail(where, "image size " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
+                        " is absurd");
+    const std::size_t K = pack.basis.size();
+    const std::size_t T = pack.keyframe_minutes.size();
+    if (K > T)
+        fail(where, std::to_string(K) + " components but only " + std::to_string(T) +
+                        " keyframes (PCA of T frames has at most T components)");
+    if (pack.coefficients.size() != K * T)
+        fail(where, "coefficients has " + std::to_string(pack.coefficients.size()) +
+                        " values, expected K x T = " + std::to_string(K) + " x " +
+                        std::to_string(T));
+    for (float c : pack.coefficients)
+        if (!std::isfinite(c)) fail(where, "coefficients has a non-finite value");
+    if (pack.variance.size() != T)
+        fail(where, "variance has " + std::to_string(pack.variance.size()) +
+                        " values, expected one per keyframe (" + std::to_string(T) + ")");
+    for (std::size_t i = 0; i < pack.variance.size(); ++i) {
+        if (!std::isfinite(pack.variance[i]) || pack.variance[i] < 0)
+            fail(where, "variance[" + std::to_string(i) + "] is negative or non-finite");
+        if (i > 0 && pack.variance[i] > pack.variance[i - 1])
+            fail(where, "variance is not in descending order at " + std::to_string(i));
+    }
+    for (std::size_t t = 1; t < T; ++t)
+        if (pack.keyframe_minutes[t] <= pack.keyframe_minutes[t - 1])
+            fail(where, "keyframe_minutes are not strictly increasing at " + std::to_string(t));
+    std::set<int> sun_minutes;
+    for (std::size_t s = 0; s < pack.sun.size(); ++s) {
+        const PackSunSample& sample = pack.sun[s];
+        const std::string at = "sun table entry " + std::to_string(s);
+        if (s > 0 && sample.minute <= pack.sun[s - 1].minute)
+            fail(where, at + ": minutes are not strictly increasing");
+        const float length = glm::length(sample.direction);
+        if (!std::isfinite(length) || std::abs(length - 1.0f) > 1e-3f)
+            fail(where, at + ": direction is not a unit vector");
+        for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(sample.irradiance[c]) || sample.irradiance[c] < 0)
+                fail(where, at + ": irradiance is negative or non-finite");
+        if (!std::isfinite(sample.sky_scale) || sample.sky_scale < 0)
+            fail(where, at + ": sky_scale is negative or non-finite");
+        sun_minutes.insert(sample.minute);
+    }
+    for (int minute : pack.keyframe_minutes)
+        if (!sun_minutes.count(minute))
+            fail(where, "keyframe minute " + std::to_string(minute) +
+                            " is not a source frame in the sun table");
+    for (std::size_t k = 0; k < K; ++k)
+        check_image(pack.basis[k], pack, where, basis_part_name(int(k)));
+    if (pack.mean) check_image(*pack.mean, pack, where, "mean");
+    check_image(pack.sky, pack, where, "sky");
+}
+
+Pack read_pack(const fs::path& path) {
+    const std::string where = path.string();
+    // OpenEXR reports a truncated file as an unreadable part; the door turns that into Error.
+    ExrPartsFile file = read_exr_parts(path, kMaxPackPixels);
+    const ExrAttributes& a = file.attributes;
+
+    Pack pack;
+    pack.format_version = int_attribute(a, where, "format_version");
+    if (pack.format_version != kPackFormatVersion)
+        fail(where, "pack format_version " + std::to_string(pack.format_version) +
+                        ", this build reads version " + std::to_string(kPackFormatVersion));
+    pack.mode = string_attribute(a, where, "mode");
+    pack.camera = string_attribute(a, where, "camera");
+    pack.scene = string_attribute(a, where, "scene");
+    pack.scene_hash = string_attribute(a, where, "scene_hash");
+    pack.width = int_attribute(a, where, "width");
+    pack.height = int_attribute(a, where, "height");
+    const int K = int_attribute(a, where, "components");
+    const int T = int_attribute(a, where, "keyframe_count");
+    const int has_mean = int_attribute(a, where, "has_mean");
+    if (K < 0 || T < 0 || K > T || T > 1441)
+        fail(where, "components " + std::to_string(K) + " and keyframe_count " + std::to_string(T) +
+                        " are impossible (need 0 <= K <= T <= 1441)");
+    for (float m : floats_attribute(a, where, "keyframe_minutes", std::size_t(T)))
+        pack.keyframe_minutes.push_back(whole_minute(m, where, "keyframe_minutes"));
+    pack.coefficients = floats_attribute(a, where, "coefficients", std::size_t(K) * std::size_t(T));
+    pack.variance = floats_attribute(a, where, "variance", std::size_t(T));
+
+    const auto* sun_minutes = std::get_if<std::vector<float>>(&attribute(a, where, "sun_minutes"));
+    if (!sun_minutes) fail(where, "header attribute 'sun_minutes' is not a float vector");
+    const std::size_t N = sun_minutes->size();
+    if (N > 1441)
+        fail(where, "sun table has " + std::to_string(N) + " entries, more than a day's minutes");
+    const auto& minutes = floats_attribute(a, where, "sun_minutes", N);
+    const auto& direction = floats_attribute(a, where, "sun_direction", 3 * N);
+    const auto& irradiance = floats_attribute(a, where, "sun_irradiance", 3 * N);
+    const auto& sky_scale = floats_attribute(a, where, "sun_sky_scale", N);
+    for (std::size_t s = 0; s < N; ++s)
+        pack.sun.push_back(
+            {whole_minute(minutes[s], where, "sun_minutes"),
+             glm::vec3(direction[3 * s], direction[3 * s + 1], direction[3 * s + 2]),
+             glm::vec3(irradiance[3 * s], irradiance[3 * s + 1], irradiance[3 * s + 2]),
+             sky_scale[s]});
+
+    // Parts by name; every expected part exactly once, nothing else.
+    std::vector<bool> have_basis(std::size_t(K), false);
+    pack.basis.resize(std::size_t(K));
+    bool have_sky = false;
+    for (ExrPart& part : file.parts) {
+        const int k = basis_index_from_part_name(part.name);
+        if (k >= 0 && k < K && !have_basis[k]) {
+            have_basis[k] = true;
+            pack.basis[k] = std::move(part.image);
+        } else if (part.name == "mean" && has_mean && !pack.mean) {
+            pack.mean = std::move(part.image);
+        } else if (part.name == "sky" && !have_sky) {
+            have_sky = true;
+            pack.sky = std::move(part.image);
+        } else {
+            fail(where, "unexpected or repeated part '" + part.name + "' (header says " +
+                            std::to_string(K) + " components" + (has_mean ? " and a mean" : "") +
+                            ")");
+        }
+    }
+    for (int k = 0; k < K; ++k)
+        if (!have_basis[k]) fail(where, "missing part '" + basis_part_name(k) + "'");
+    if (has_mean && !pack.mean) fail(where, "missing part 'mean' (header has_mean = 1)");
+    if (!have_sky) fail(where, "missing part 'sky'");
+    validate_pack(pack, where);
+    return pack;
+}
+
+}  // namespace sunlapse

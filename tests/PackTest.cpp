@@ -1,0 +1,249 @@
+// Pack round trip (with half rounding modelled) and every corrupt pack refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <iterator>
+
+#include "sunlapse/error.h"
+#include "sunlapse/pack_layout.h"
+#include "sunlapse/pack_writer.h"
+#include "sunlapse/reconstruct.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image pattern(int w, int h, float scale) {
+    Image image(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c)
+                image.at(x, y, c) = scale * std::sin(0.37f * x + 0.91f * y + 1.3f * c) + 0.01f * x;
+    return image;
+}
+
+Pack sample_pack() {
+    Pack pack;
+    pack.width = 7;
+    pack.height = 5;
+    pack.camera = "Camera";
+    pack.scene = "/scenes/hall.glb";
+    pack.scene_hash = "0123456789abcdef";
+    pack.keyframe_minutes = {400, 430, 500};
+    pack.coefficients = {0.5f, 0.6f, 0.55f, -0.2f, 0.1f, 0.3f};
+    pack.variance = {9.0f, 1.0f, 0.01f};
+    pack.basis = {pattern(7, 5, 1.0f), pattern(7, 5, 0.123456f)};
+    pack.sky = pattern(7, 5, 2.0f);
+    for (int m = 400; m <= 500; m += 10)
+        pack.sun.push_back({m, glm::normalize(glm::vec3(1.0f, 0.01f * (m - 390), 0.0f)),
+                            glm::vec3(0.5f * m, 0.4f * m, 0.3f * m), 0.001f * m});
+    return pack;
+}
+
+// Rewrites a good pack's file with one header attribute replaced (or removed
+// when value is empty), so each corruption is exactly one change.
+void rewrite_with(const fs::path& good, const fs::path& bad, const std::string& name,
+                  std::optional<ExrAttribute> value, int drop_part = -1) {
+    ExrPartsFile file = read_exr_parts(good);
+    if (value)
+        file.attributes[name] = *value;
+    else
+        file.attributes.erase(name);
+    if (drop_part >= 0) file.parts.erase(file.parts.begin() + drop_part);
+    write_exr_parts(bad, file.parts, file.attributes, ExrPixelType::Half);
+}
+
+std::string refusal(const fs::path& path) {
+    try {
+        read_pack(path);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(accepted)";
+}
+
+class PackFile : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir = test::scratch_dir();
+        good = dir / "good.pack.exr";
+        write_pack(good, sample_pack());
+    }
+    fs::path dir, good;
+};
+
+TEST_F(PackFile, RoundTripEqualsTheHalfRoundedPack) {
+    const Pack original = sample_pack();
+    const Pack expected = as_stored(original);
+    const Pack read = read_pack(good);
+    EXPECT_EQ(read.format_version, kPackFormatVersion);
+    EXPECT_EQ(read.mode, "screen");
+    EXPECT_EQ(read.camera, original.camera);
+    EXPECT_EQ(read.scene, original.scene);
+    EXPECT_EQ(read.scene_hash, original.scene_hash);
+    EXPECT_EQ(read.width, 7);
+    EXPECT_EQ(read.height, 5);
+    EXPECT_EQ(read.keyframe_minutes, original.keyframe_minutes);
+    // Header floats are 32-bit: exact.
+    EXPECT_EQ(read.coefficients, original.coefficients);
+    EXPECT_EQ(read.variance, original.variance);
+    ASSERT_EQ(read.sun.size(), original.sun.size());
+    for (std::size_t s = 0; s < read.sun.size(); ++s) {
+        EXPECT_EQ(read.sun[s].minute, original.sun[s].minute);
+        EXPECT_EQ(read.sun[s].direction, original.sun[s].direction);
+        EXPECT_EQ(read.sun[s].irradiance, original.sun[s].irradiance);
+        EXPECT_EQ(read.sun[s].sky_scale, original.sun[s].sky_scale);
+    }
+    EXPECT_FALSE(read.mean.has_value());
+    ASSERT_EQ(read.components(), 2);
+    // Images: exactly the half-rounded values, and that rounding is not a no-op.
+    EXPECT_EQ(read.basis[0].pixels, expected.basis[0].pixels);
+    EXPECT_EQ(read.basis[1].pixels, expected.basis[1].pixels);
+    EXPECT_EQ(read.sky.pixels, expected.sky.pixels);
+    EXPECT_NE(read.basis[1].pixels, original.basis[1].pixels);
+    // And reconstruction from the file equals reconstruction from as_stored().
+    EXPECT_EQ(indirect_at(read, 465.0).pixels, indirect_at(expected, 465.0).pixels);
+}
+
+TEST_F(PackFile, MeanRoundTrips) {
+    Pack pack = sample_pack();
+    pack.mean = pattern(7, 5, 0.5f);
+    write_pack(dir / "mean.pack.exr", pack);
+    const Pack read = read_pack(dir / "mean.pack.exr");
+    ASSERT_TRUE(read.mean.has_value());
+    EXPECT_EQ(read.mean->pixels, as_stored(pack).mean->pixels);
+}
+
+TEST_F(PackFile, NightPackWithNoComponentsRoundTrips) {
+    Pack pack = sample_pack();
+    pack.keyframe_minutes.clear();
+    pack.coefficients.clear();
+    pack.variance.clear();
+    pack.basis.clear();
+    write_pack(dir / "night.pack.exr", pack);
+    const Pack read = read_pack(dir / "night.pack.exr");
+    EXPECT_EQ(read.components(), 0);
+    EXPECT_EQ(read.keyframes(), 0);
+    for (float v : indirect_at(read, 720).pixels) EXPECT_EQ(v, 0.0f);
+}
+
+TEST_F(PackFile, ValuesBeyondHalfRangeAreClampedNotInfinite) {
+    Pack pack = sample_pack();
+    pack.sky.pixels[0] = 1e6f;
+    write_pack(dir / "bright.pack.exr", pack);
+    EXPECT_EQ(read_pack(dir / "bright.pack.exr").sky.pixels[0], 65504.0f);
+}
+
+TEST_F(PackFile, TruncatedIsRefused) {
+    std::ifstream in(good, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (std::size_t keep :
+         {bytes.size() - 1, bytes.size() / 2, std::size_t(100), std::size_t(3)}) {
+        const fs::path cut = dir / ("cut" + std::to_string(keep) + ".exr");
+        std::ofstream(cut, std::ios::binary).write(bytes.data(), std::streamsize(keep));
+        const std::string message = refusal(cut);
+        EXPECT_NE(message, "(accepted)") << keep;
+        EXPECT_NE(message.find(cut.string()), std::string::npos) << message;
+    }
+}
+
+TEST_F(PackFile, WrongVersionIsRefused) {
+    rewrite_with(good, dir / "v2.exr", "format_version", ExrAttribute(2));
+    EXPECT_NE(refusal(dir / "v2.exr").find("format_version 2"), std::string::npos)
+        << refusal(dir / "v2.exr");
+}
+
+TEST_F(PackFile, MissingAttributeIsRefused) {
+    rewrite_with(good, dir / "nomode.exr", "mode", std::nullopt);
+    EXPECT_NE(refusal(dir / "nomode.exr").find("missing header attribute 'mode'"),
+              std::string::npos);
+}
+
+TEST_F(PackFile, DisagreeingCountsAreRefused) {
+    rewrite_with(good, dir / "k3.exr", "components", ExrAttribute(3));
+    EXPECT_NE(refusal(dir / "k3.exr").find("coefficients"), std::string::npos)
+        << refusal(dir / "k3.exr");
+
+    rewrite_with(good, dir / "t4.exr", "keyframe_count", ExrAttribute(4));
+    EXPECT_NE(refusal(dir / "t4.exr").find("keyframe_minutes"), std::string::npos);
+
+    rewrite_with(good, dir / "coef.exr", "coefficients", ExrAttribute(std::vector<float>{1, 2, 3}));
+    EXPECT_NE(refusal(dir / "coef.exr").find("'coefficients' has 3 values, expected 6"),
+              std::string::npos)
+        << refusal(dir / "coef.exr");
+
+    rewrite_with(good, dir / "sun.exr", "sun_sky_scale", ExrAttribute(std::vector<float>{0.1f}));
+    EXPECT_NE(refusal(dir / "sun.exr").find("sun_sky_scale"), std::string::npos);
+
+    // Header says 2 components, the file holds only basis_1 and sky.
+    rewrite_with(good, dir / "nobasis.exr", "mode", ExrAttribute(std::string("screen")), 0);
+    EXPECT_NE(refusal(dir / "nobasis.exr").find("missing part 'basis_0'"), std::string::npos)
+        << refusal(dir / "nobasis.exr");
+
+    rewrite_with(good, dir / "unsorted.exr", "keyframe_minutes",
+                 ExrAttribute(std::vector<float>{400, 500, 430}));
+    EXPECT_NE(refusal(dir / "unsorted.exr").find("strictly increasing"), std::string::npos);
+
+    rewrite_with(good, dir / "offtable.exr", "keyframe_minutes",
+                 ExrAttribute(std::vector<float>{400, 431, 500}));
+    EXPECT_NE(refusal(dir / "offtable.exr").find("keyframe minute 431"), std::string::npos);
+}
+
+TEST_F(PackFile, HeaderSizeDisagreeingWithPartsIsRefused) {
+    rewrite_with(good, dir / "w8.exr", "width", ExrAttribute(8));
+    EXPECT_NE(refusal(dir / "w8.exr").find("basis_0 is 7x5, the header says 8x5"),
+              std::string::npos)
+        << refusal(dir / "w8.exr");
+}
+
+TEST_F(PackFile, AbsurdDimensionsAreRefusedBeforeAllocating) {
+    rewrite_with(good, dir / "huge.exr", "width", ExrAttribute(1 << 30));
+    EXPECT_NE(refusal(dir / "huge.exr").find("absurd"), std::string::npos)
+        << refusal(dir / "huge.exr");
+
+    // A part whose data window claims 100000 x 100000 pixels: patch the first
+    // dataWindow attribute (name, type "box2i", size 16, then xMin yMin xMax yMax).
+    std::ifstream in(good, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string key("dataWindow\0box2i\0", 17);
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::int32_t huge = 99999;
+    std::memcpy(&bytes[at + key.size() + 4 + 8], &huge, 4);
+    std::memcpy(&bytes[at + key.size() + 4 + 12], &huge, 4);
+    const fs::path patched = dir / "window.exr";
+    std::ofstream(patched, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+    const std::string message = refusal(patched);
+    EXPECT_NE(message, "(accepted)");
+    EXPECT_NE(message.find(patched.string()), std::string::npos) << message;
+}
+
+TEST_F(PackFile, NotAnExrIsRefused) {
+    std::ofstream(dir / "text.exr") << "not an exr at all";
+    EXPECT_NE(refusal(dir / "text.exr").find("text.exr"), std::string::npos);
+    EXPECT_NE(refusal(dir / "absent.exr").find("no such file"), std::string::npos);
+}
+
+TEST(PackValidate, WriterRefusesAnInconsistentPack) {
+    Pack pack = sample_pack();
+    pack.coefficients.pop_back();
+    const fs::path out = test::scratch_dir() / "bad.exr";
+    EXPECT_THROW(write_pack(out, pack), Error);
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(PackLayout, PartNamesRoundTrip) {
+    EXPECT_EQ(basis_index_from_part_name(basis_part_name(0)), 0);
+    EXPECT_EQ(basis_index_from_part_name(basis_part_name(17)), 17);
+    EXPECT_EQ(basis_index_from_part_name("basis_07"), -1);
+    EXPECT_EQ(basis_index_from_part_name("basis_"), -1);
+    EXPECT_EQ(basis_index_from_part_name("sky"), -1);
+}
+
+}  // namespace
+}  // namespace sunlapse

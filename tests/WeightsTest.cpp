@@ -1,0 +1,101 @@
+// weights_at and sun_at: the interpolation every consumer of a pack shares.
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include "sunlapse/weights.h"
+
+namespace sunlapse {
+namespace {
+
+// Two components over three unevenly spaced keyframes (minutes 360, 420, 600).
+Pack three_keyframe_pack() {
+    Pack pack;
+    pack.width = pack.height = 1;
+    pack.keyframe_minutes = {360, 420, 600};
+    pack.coefficients = {1.0f, 3.0f, -3.0f,  // k = 0
+                         0.5f, 0.0f, 2.0f};  // k = 1
+    pack.basis = {Image(1, 1, 3, 1.0f), Image(1, 1, 3, 1.0f)};
+    return pack;
+}
+
+TEST(Weights, EqualTheCoefficientsAtKeyframes) {
+    const Pack pack = three_keyframe_pack();
+    for (int t = 0; t < 3; ++t) {
+        const std::vector<float> w = weights_at(pack, pack.keyframe_minutes[t]);
+        ASSERT_EQ(w.size(), 2u);
+        EXPECT_FLOAT_EQ(w[0], pack.coefficients[t]);
+        EXPECT_FLOAT_EQ(w[1], pack.coefficients[3 + t]);
+    }
+}
+
+TEST(Weights, InterpolateLinearlyOverUnevenSpacing) {
+    const Pack pack = three_keyframe_pack();
+    // A quarter of the way from 420 to 600 is minute 465.
+    const std::vector<float> w = weights_at(pack, 465.0);
+    EXPECT_FLOAT_EQ(w[0], 0.75f * 3.0f + 0.25f * -3.0f);
+    EXPECT_FLOAT_EQ(w[1], 0.75f * 0.0f + 0.25f * 2.0f);
+    // Fractional minutes: halfway through the first interval.
+    const std::vector<float> h = weights_at(pack, 390.0);
+    EXPECT_FLOAT_EQ(h[0], 2.0f);
+    EXPECT_FLOAT_EQ(h[1], 0.25f);
+}
+
+TEST(Weights, AreZeroOutsideTheKeyframeSpan) {
+    const Pack pack = three_keyframe_pack();
+    for (double minute : {0.0, 359.99, 600.01, 1439.0}) {
+        const std::vector<float> w = weights_at(pack, minute);
+        ASSERT_EQ(w.size(), 2u);
+        EXPECT_EQ(w[0], 0.0f) << minute;
+        EXPECT_EQ(w[1], 0.0f) << minute;
+    }
+}
+
+TEST(Weights, SingleKeyframeOnlyAtItsMinute) {
+    Pack pack;
+    pack.keyframe_minutes = {720};
+    pack.coefficients = {2.0f};
+    pack.basis = {Image(1, 1, 3, 1.0f)};
+    EXPECT_FLOAT_EQ(weights_at(pack, 720.0)[0], 2.0f);
+    EXPECT_EQ(weights_at(pack, 721.0)[0], 0.0f);
+}
+
+TEST(Weights, NightPackHasNoWeights) {
+    Pack pack;  // no components, no keyframes
+    EXPECT_TRUE(weights_at(pack, 720.0).empty());
+}
+
+TEST(SunAt, NormalisedInterpolationOfDirection) {
+    Pack pack;
+    pack.sun = {{600, glm::vec3(1, 0, 0), glm::vec3(100, 90, 80), 0.2f},
+                {610, glm::vec3(0, 1, 0), glm::vec3(300, 290, 280), 0.4f}};
+    const PackSunSample mid = sun_at(pack, 605.0);
+    EXPECT_NEAR(glm::length(mid.direction), 1.0f, 1e-6f);
+    EXPECT_NEAR(mid.direction.x, std::sqrt(0.5f), 1e-6f);
+    EXPECT_NEAR(mid.direction.y, std::sqrt(0.5f), 1e-6f);
+    EXPECT_FLOAT_EQ(mid.irradiance.x, 200.0f);
+    EXPECT_FLOAT_EQ(mid.irradiance.z, 180.0f);
+    EXPECT_FLOAT_EQ(mid.sky_scale, 0.3f);
+    EXPECT_EQ(mid.minute, 605);
+    // At a sample, exactly the sample.
+    const PackSunSample end = sun_at(pack, 610.0);
+    EXPECT_FLOAT_EQ(end.direction.y, 1.0f);
+    EXPECT_FLOAT_EQ(end.irradiance.y, 290.0f);
+}
+
+TEST(SunAt, NoSunOutsideTheTable) {
+    Pack pack;
+    pack.sun = {{600, glm::vec3(1, 0, 0), glm::vec3(100), 0.2f},
+                {610, glm::vec3(0, 1, 0), glm::vec3(300), 0.4f}};
+    const PackSunSample before = sun_at(pack, 500.0);
+    EXPECT_EQ(before.irradiance, glm::vec3(0.0f));
+    EXPECT_EQ(before.sky_scale, 0.0f);
+    EXPECT_EQ(before.direction, glm::vec3(1, 0, 0));
+    const PackSunSample after = sun_at(pack, 700.0);
+    EXPECT_EQ(after.irradiance, glm::vec3(0.0f));
+    EXPECT_EQ(after.direction, glm::vec3(0, 1, 0));
+    EXPECT_EQ(sun_at(Pack{}, 12.0).irradiance, glm::vec3(0.0f));
+}
+
+}  // namespace
+}  // namespace sunlapse
