@@ -1,0 +1,113 @@
+// The uniform blocks that the runtime's shaders read, declared without GL so
+// that their std140 layout is checked by a pure test (tests/UniformsTest.cpp).
+// Each struct mirrors a GLSL block byte for byte; change both together:
+//   SunlapseIndirectUniforms  <->  shaders/sunlapse_indirect.glsl, block SunlapseIndirect
+//   SceneFrameUniforms        <->  shaders/scene_common.glsl, block SceneFrame
+//   DrawUniforms              <->  shaders/scene_common.glsl, block Draw
+//
+// std140 rules used here: vec4 and mat4 columns align to 16 bytes; scalars to
+// 4; an array of scalars would get a 16-byte stride, so the K weights travel
+// packed four to a vec4.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <glm/mat4x4.hpp>
+#include <glm/vec4.hpp>
+
+namespace sunlapse {
+
+// Layers the texture array may hold: K basis images plus the mean image
+// (which is just one more layer with a constant weight of 1).
+inline constexpr int kMaxIndirectLayers = 64;
+
+// Uniform-buffer binding points and texture units; the GLSL uses the same numbers.
+inline constexpr int kSceneFrameBinding = 0;
+inline constexpr int kIndirectBinding = 1;
+inline constexpr int kDrawBinding = 2;
+inline constexpr int kIndirectArrayUnit = 0;
+inline constexpr int kSkyUnit = 1;
+inline constexpr int kShadowMapUnit = 2;
+inline constexpr int kAlbedoUnit = 3;
+inline constexpr int kLinearImageUnit = 4;
+inline constexpr int kShadowDepthUnit = 5;
+
+// How the indirect light of a fragment is looked up; cubemap and atlas modes
+// add values here and a branch in sunlapse_indirect.glsl.
+enum class IndirectLookup : std::int32_t {
+    ScreenPca = 0,       // sum_k c_k(t) B_k(screen uv), clamped at 0 (ours)
+    ScreenTwoFrame = 1,  // lerp of two full keyframe images (the paper's path)
+};
+
+// Which terms of L = L_direct + s(t) L_sky + max(0, sum c_k B_k) are drawn.
+enum LayerBits : std::int32_t {
+    kLayerDirect = 1,
+    kLayerIndirect = 2,
+    kLayerSky = 4,
+    kLayerAll = 7,
+};
+
+struct SunlapseIndirectUniforms {
+    // c_k(t) for layer k = 4 i + j in weights[i][j]; the mean layer's weight is 1.
+    glm::vec4 weights[kMaxIndirectLayers / 4];
+    // Layers used in the array, the IndirectLookup, and the two keyframe
+    // layers of the two-frame path.
+    std::int32_t layer_count = 0;
+    std::int32_t lookup = 0;
+    std::int32_t frame_a = 0;
+    std::int32_t frame_b = 0;
+    float sky_scale = 0;     // s(t)
+    float frame_alpha = 0;   // two-frame path: weight of frame_b
+    float pad0 = 0;
+    float pad1 = 0;
+};
+
+struct SceneFrameUniforms {
+    glm::mat4 view_projection{1.0f};        // world -> clip of the scene's camera
+    glm::mat4 light_view_projection{1.0f};  // world -> clip of the sun's shadow map
+    glm::vec4 sun_direction{0, 1, 0, 0};    // xyz: unit vector toward the sun, world
+    glm::vec4 sun_irradiance{0};            // rgb: W/m^2 on a surface facing the sun
+    glm::vec4 camera_position{0};           // xyz, world
+    glm::vec4 viewport{1, 1, 1, 1};         // width, height, 1/width, 1/height in pixels
+    // Shadow map: its size in texels, the world size of one texel, the depth
+    // range in metres of the orthographic volume, tan of the sun's angular radius.
+    float shadow_size_texels = 0;
+    float shadow_texel_world_m = 0;
+    float shadow_depth_range_m = 0;
+    float sun_tan_half_angle = 0;
+    std::int32_t shadow_filter = 0;   // ShadowFilter
+    std::int32_t pcf_radius_texels = 0;
+    std::int32_t terms = kLayerAll;  // LayerBits
+    float shadow_bias_texels = 0;
+    float exposure = 1;
+    float specular_strength = 0;  // Blinn-Phong, off (0) by default as in the bake
+    float specular_exponent = 32;
+    float pad0 = 0;
+};
+
+// Per draw call: the material and whether this is a dynamic (--add) object.
+struct DrawUniforms {
+    glm::vec4 base_color{1.0f};  // linear RGBA factor (glTF baseColorFactor)
+    std::int32_t has_albedo_texture = 0;
+    std::int32_t dynamic_object = 0;
+    std::int32_t pad0 = 0;
+    std::int32_t pad1 = 0;
+};
+
+// std140 checks: offsets must equal what the GLSL compiler computes.
+static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
+static_assert(offsetof(SunlapseIndirectUniforms, layer_count) == 256);
+static_assert(offsetof(SunlapseIndirectUniforms, sky_scale) == 272);
+static_assert(sizeof(SunlapseIndirectUniforms) == 288);
+static_assert(sizeof(SunlapseIndirectUniforms) % 16 == 0);
+static_assert(offsetof(SceneFrameUniforms, light_view_projection) == 64);
+static_assert(offsetof(SceneFrameUniforms, sun_direction) == 128);
+static_assert(offsetof(SceneFrameUniforms, viewport) == 176);
+static_assert(offsetof(SceneFrameUniforms, shadow_size_texels) == 192);
+static_assert(offsetof(SceneFrameUniforms, shadow_filter) == 208);
+static_assert(offsetof(SceneFrameUniforms, exposure) == 224);
+static_assert(sizeof(SceneFrameUniforms) == 240);
+static_assert(offsetof(DrawUniforms, has_albedo_texture) == 16);
+static_assert(sizeof(DrawUniforms) == 32);
+
+}  // namespace sunlapse

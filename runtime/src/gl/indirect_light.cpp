@@ -1,0 +1,157 @@
+// IndirectLight: the pack on the GPU (see renderer.h).
+#include <algorithm>
+#include <string>
+
+#include "gl/gl_program.h"
+#include "sunlapse/error.h"
+#include "sunlapse/reconstruct.h"
+#include "sunlapse/renderer.h"
+
+namespace sunlapse {
+
+struct IndirectLight::Impl {
+    IndirectLookup lookup = IndirectLookup::ScreenPca;
+    Pack timing;  // the pack without its images: keyframes, coefficients, sun table
+    int basis_layers = 0;  // K (+1 with a mean) in ScreenPca, T in ScreenTwoFrame
+    bool has_mean = false;
+    gl::GlName layers, sky, buffer, sampler;
+    std::size_t bytes = 0;
+    SunlapseIndirectUniforms uniforms;
+};
+
+namespace {
+
+// RGB16F: the pack stores half floats, so the upload loses nothing.
+constexpr std::size_t kBytesPerTexel = 6;
+
+void upload_layer(GLuint texture, int layer, const Image& image) {
+    std::vector<float> rgb(image.pixel_count() * 3);
+    for (std::size_t p = 0; p < image.pixel_count(); ++p)
+        for (int c = 0; c < 3; ++c)
+            rgb[p * 3 + c] = image.pixels[p * std::size_t(image.channels) + std::size_t(c)];
+    glTextureSubImage3D(texture, 0, 0, 0, layer, image.width, image.height, 1, GL_RGB, GL_FLOAT,
+                        rgb.data());
+}
+
+}  // namespace
+
+IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
+    : impl_(std::make_unique<Impl>()) {
+    if (pack.mode != "screen")
+        throw Error("the pack's mode is '" + pack.mode +
+                    "'; this runtime draws screen-mode packs only");
+    if (pack.width <= 0 || pack.height <= 0) throw Error("the pack has no image size");
+    Impl& m = *impl_;
+    m.lookup = lookup;
+    m.has_mean = pack.mean.has_value();
+    m.timing.keyframe_minutes = pack.keyframe_minutes;
+    m.timing.coefficients = pack.coefficients;
+    m.timing.sun = pack.sun;
+    m.timing.basis.resize(pack.basis.size());  // components() counts these; no pixels kept
+
+    std::vector<Image> layer_images;
+    if (lookup == IndirectLookup::ScreenPca) {
+        m.basis_layers = pack.components() + (m.has_mean ? 1 : 0);
+        if (m.basis_layers > kMaxIndirectLayers)
+            throw Error("the pack has " + std::to_string(pack.components()) +
+                        " components; the runtime takes at most " +
+                        std::to_string(kMaxIndirectLayers - 1));
+    } else {
+        m.basis_layers = pack.keyframes();
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    m.layers = gl::make_texture(GL_TEXTURE_2D_ARRAY);
+    glTextureStorage3D(m.layers.get(), 1, GL_RGB16F, pack.width, pack.height,
+                       std::max(m.basis_layers, 1));
+    if (lookup == IndirectLookup::ScreenPca) {
+        for (int k = 0; k < pack.components(); ++k) upload_layer(m.layers.get(), k, pack.basis[k]);
+        if (m.has_mean) upload_layer(m.layers.get(), pack.components(), *pack.mean);
+    } else {
+        // The paper's path keeps every keyframe's full indirect image.
+        const int T = pack.keyframes();
+        for (int t = 0; t < T; ++t) {
+            std::vector<float> column(std::size_t(pack.components()));
+            for (int k = 0; k < pack.components(); ++k)
+                column[std::size_t(k)] = pack.coefficients[std::size_t(k) * T + t];
+            upload_layer(m.layers.get(), t, indirect_from_weights(pack, column));
+        }
+    }
+    m.sky = gl::make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(m.sky.get(), 1, GL_RGB16F, pack.width, pack.height);
+    {
+        std::vector<float> rgb(pack.sky.pixel_count() * 3);
+        for (std::size_t p = 0; p < pack.sky.pixel_count(); ++p)
+            for (int c = 0; c < 3; ++c)
+                rgb[p * 3 + c] = pack.sky.pixels[p * std::size_t(pack.sky.channels) + std::size_t(c)];
+        glTextureSubImage2D(m.sky.get(), 0, 0, 0, pack.width, pack.height, GL_RGB, GL_FLOAT,
+                            rgb.data());
+    }
+    m.sampler = gl::make_sampler();
+    glSamplerParameteri(m.sampler.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glSamplerParameteri(m.sampler.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    m.bytes = std::size_t(pack.width) * std::size_t(pack.height) * kBytesPerTexel *
+              std::size_t(m.basis_layers + 1);
+
+    m.buffer = gl::make_buffer();
+    glNamedBufferStorage(m.buffer.get(), sizeof(SunlapseIndirectUniforms), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
+    m.uniforms.lookup = int(lookup);
+    if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+        throw Error("uploading the pack to the GPU failed (GL error " + std::to_string(e) +
+                    "; " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
+                    " x " + std::to_string(m.basis_layers) + " layers)");
+    set_minute(pack.keyframe_minutes.empty() ? 0.0 : pack.keyframe_minutes.front());
+}
+
+IndirectLight::~IndirectLight() = default;
+
+void IndirectLight::set_minute(double minute) {
+    set_inputs(frame_inputs_at(impl_->timing, minute));
+}
+
+void IndirectLight::set_inputs(const FrameInputs& inputs) {
+    Impl& m = *impl_;
+    SunlapseIndirectUniforms& u = m.uniforms;
+    u = SunlapseIndirectUniforms{};
+    u.lookup = int(m.lookup);
+    u.sky_scale = inputs.sky_scale;
+    const std::vector<int>& keys = m.timing.keyframe_minutes;
+    if (m.lookup == IndirectLookup::ScreenPca) {
+        const int K = int(m.timing.basis.size());
+        if (int(inputs.weights.size()) != K)
+            throw Error("IndirectLight: " + std::to_string(inputs.weights.size()) +
+                        " weights for a pack of " + std::to_string(K) + " components");
+        for (int k = 0; k < K; ++k) u.weights[k / 4][k % 4] = inputs.weights[std::size_t(k)];
+        // The mean is one more layer, always at weight 1 (as indirect_from_weights).
+        if (m.has_mean) u.weights[K / 4][K % 4] = 1.0f;
+        u.layer_count = m.basis_layers;
+    } else if (!keys.empty() && inputs.minute >= keys.front() && inputs.minute <= keys.back()) {
+        // The paper's eq. 3 with non-uniform keyframes: the two around the minute.
+        const auto after = std::upper_bound(keys.begin(), keys.end(), inputs.minute);
+        const int b = std::min(int(after - keys.begin()), int(keys.size()) - 1);
+        const int a = std::max(b - 1, 0);
+        u.frame_a = a;
+        u.frame_b = b;
+        u.frame_alpha = a == b ? 0.0f : float((inputs.minute - keys[a]) / (keys[b] - keys[a]));
+        u.layer_count = m.basis_layers;
+    }
+    glNamedBufferSubData(m.buffer.get(), 0, sizeof u, &u);
+}
+
+void IndirectLight::bind() const {
+    glBindBufferBase(GL_UNIFORM_BUFFER, kIndirectBinding, impl_->buffer.get());
+    glBindTextureUnit(kIndirectArrayUnit, impl_->layers.get());
+    glBindSampler(kIndirectArrayUnit, impl_->sampler.get());
+    glBindTextureUnit(kSkyUnit, impl_->sky.get());
+    glBindSampler(kSkyUnit, impl_->sampler.get());
+}
+
+IndirectLookup IndirectLight::lookup() const { return impl_->lookup; }
+std::size_t IndirectLight::texture_bytes() const { return impl_->bytes; }
+const SunlapseIndirectUniforms& IndirectLight::uniforms() const { return impl_->uniforms; }
+
+std::string IndirectLight::glsl_include() { return gl::shader_source("sunlapse_indirect.glsl"); }
+
+}  // namespace sunlapse

@@ -1,0 +1,476 @@
+// The GL renderer (see renderer.h and docs/runtime.md).
+#include "sunlapse/renderer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <limits>
+#include <string>
+
+#include "gl/gl_program.h"
+#include "sunlapse/error.h"
+
+namespace sunlapse {
+namespace {
+
+struct Vertex {
+    glm::vec3 position;
+    glm::vec3 normal;
+    glm::vec2 uv;
+};
+
+struct DrawItem {
+    GLsizei index_count = 0;
+    std::size_t first_index = 0;
+    GLint base_vertex = 0;
+    glm::vec4 base_color{1.0f};
+    int texture = -1;  // index into Renderer::Impl::albedo
+    bool dynamic = false;
+};
+
+// Per-vertex normals from the faces, for meshes that come without any.
+std::vector<glm::vec3> face_normals(const GltfMesh& mesh) {
+    std::vector<glm::vec3> n(mesh.positions.size(), glm::vec3(0.0f));
+    for (std::size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+        const glm::vec3& a = mesh.positions[mesh.indices[i]];
+        const glm::vec3& b = mesh.positions[mesh.indices[i + 1]];
+        const glm::vec3& c = mesh.positions[mesh.indices[i + 2]];
+        const glm::vec3 f = glm::cross(b - a, c - a);  // area-weighted
+        for (int j = 0; j < 3; ++j) n[mesh.indices[i + std::size_t(j)]] += f;
+    }
+    for (glm::vec3& v : n) v = glm::length(v) > 0 ? glm::normalize(v) : glm::vec3(0, 1, 0);
+    return n;
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+    RendererSettings settings;
+    float aspect = 1.0f;
+    GltfCamera camera;
+    IndirectLight indirect;
+
+    std::vector<Vertex> vertices;
+    std::vector<unsigned> indices;
+    std::vector<DrawItem> draws;
+    std::vector<gl::GlName> albedo;
+    std::size_t albedo_bytes = 0;
+    glm::vec3 bounds_min{std::numeric_limits<float>::max()};
+    glm::vec3 bounds_max{-std::numeric_limits<float>::max()};
+
+    gl::GlName scene_program, shadow_program, background_program, tonemap_program;
+    gl::GlName vao, vbo, ibo, empty_vao;
+    gl::GlName frame_ubo, draw_ubo;
+    GLint draw_stride = 0;
+    gl::GlName shadow_texture, shadow_fbo, shadow_compare_sampler, shadow_raw_sampler,
+        albedo_sampler;
+    gl::GlName color, depth, fbo;
+    mutable gl::GlName display_color, display_fbo;
+    mutable int display_w = 0, display_h = 0;
+    gl::GlName timer;
+    bool timer_pending = false;
+    int width = 0, height = 0;
+
+    Impl(const Pack& pack, RendererSettings s) : settings(s), indirect(pack, s.lookup) {}
+
+    void add_meshes(const GltfScene& scene, const glm::mat4& transform, bool dynamic) {
+        const int texture_base = int(albedo.size());
+        for (const Image& t : scene.textures) upload_albedo(t);
+        const glm::mat3 normal_transform = glm::transpose(glm::inverse(glm::mat3(transform)));
+        for (const GltfMesh& mesh : scene.meshes) {
+            if (mesh.indices.empty() || mesh.positions.empty()) continue;
+            DrawItem item;
+            item.index_count = GLsizei(mesh.indices.size());
+            item.first_index = indices.size();
+            item.base_vertex = GLint(vertices.size());
+            item.dynamic = dynamic;
+            if (mesh.material >= 0 && mesh.material < int(scene.materials.size())) {
+                const GltfMaterial& mat = scene.materials[std::size_t(mesh.material)];
+                item.base_color = mat.base_color;
+                if (mat.base_color_texture >= 0 &&
+                    mat.base_color_texture < int(scene.textures.size()))
+                    item.texture = texture_base + mat.base_color_texture;
+            }
+            const std::vector<glm::vec3> computed =
+                mesh.normals.size() == mesh.positions.size() ? std::vector<glm::vec3>{}
+                                                             : face_normals(mesh);
+            const std::vector<glm::vec3>& normals = computed.empty() ? mesh.normals : computed;
+            for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+                Vertex v;
+                v.position = glm::vec3(transform * glm::vec4(mesh.positions[i], 1.0f));
+                v.normal = glm::normalize(normal_transform * normals[i]);
+                v.uv = i < mesh.uv0.size() ? mesh.uv0[i] : glm::vec2(0.0f);
+                bounds_min = glm::min(bounds_min, v.position);
+                bounds_max = glm::max(bounds_max, v.position);
+                vertices.push_back(v);
+            }
+            indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
+            draws.push_back(item);
+        }
+        upload_geometry();
+    }
+
+    void upload_albedo(const Image& image) {
+        gl::GlName tex = gl::make_texture(GL_TEXTURE_2D);
+        const int w = std::max(image.width, 1), h = std::max(image.height, 1);
+        std::vector<unsigned char> rgba(std::size_t(w) * std::size_t(h) * 4, 255);
+        for (std::size_t p = 0; p < image.pixel_count(); ++p)
+            for (int c = 0; c < 4; ++c) {
+                const int src = image.channels == 1 ? 0 : (c < image.channels ? c : -1);
+                const float v = src < 0 ? 1.0f : image.pixels[p * std::size_t(image.channels) + std::size_t(src)];
+                rgba[p * 4 + std::size_t(c)] =
+                    (unsigned char)std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f);
+            }
+        const int levels = 1 + int(std::floor(std::log2(float(std::max(w, h)))));
+        // sRGB8: the texture unit decodes glTF's sRGB-encoded base colour to linear.
+        glTextureStorage2D(tex.get(), levels, GL_SRGB8_ALPHA8, w, h);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTextureSubImage2D(tex.get(), 0, 0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+        glGenerateTextureMipmap(tex.get());
+        albedo_bytes += std::size_t(w) * std::size_t(h) * 4 * 4 / 3;
+        albedo.push_back(std::move(tex));
+    }
+
+    void upload_geometry() {
+        vbo = gl::make_buffer();
+        ibo = gl::make_buffer();
+        glNamedBufferStorage(vbo.get(), GLsizeiptr(std::max<std::size_t>(vertices.size(), 1) * sizeof(Vertex)),
+                             vertices.empty() ? nullptr : vertices.data(), 0);
+        glNamedBufferStorage(ibo.get(), GLsizeiptr(std::max<std::size_t>(indices.size(), 1) * sizeof(unsigned)),
+                             indices.empty() ? nullptr : indices.data(), 0);
+        vao = gl::make_vertex_array();
+        const GLuint a = vao.get();
+        glVertexArrayVertexBuffer(a, 0, vbo.get(), 0, sizeof(Vertex));
+        glVertexArrayElementBuffer(a, ibo.get());
+        glEnableVertexArrayAttrib(a, 0);
+        glEnableVertexArrayAttrib(a, 1);
+        glEnableVertexArrayAttrib(a, 2);
+        glVertexArrayAttribFormat(a, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
+        glVertexArrayAttribFormat(a, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
+        glVertexArrayAttribFormat(a, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
+        for (GLuint i = 0; i < 3; ++i) glVertexArrayAttribBinding(a, i, 0);
+
+        // All draws' material blocks in one buffer, bound by range per draw.
+        GLint align = 256;
+        glGetIntegerv(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT, &align);
+        draw_stride = GLint((sizeof(DrawUniforms) + std::size_t(align) - 1) / std::size_t(align) *
+                            std::size_t(align));
+        std::vector<unsigned char> blocks(std::max<std::size_t>(draws.size(), 1) * std::size_t(draw_stride));
+        for (std::size_t i = 0; i < draws.size(); ++i) {
+            DrawUniforms d;
+            d.base_color = draws[i].base_color;
+            d.has_albedo_texture = draws[i].texture >= 0;
+            d.dynamic_object = draws[i].dynamic;
+            std::memcpy(blocks.data() + i * std::size_t(draw_stride), &d, sizeof d);
+        }
+        draw_ubo = gl::make_buffer();
+        glNamedBufferStorage(draw_ubo.get(), GLsizeiptr(blocks.size()), blocks.data(), 0);
+    }
+
+    void make_targets(int w, int h) {
+        width = w;
+        height = h;
+        color = gl::make_texture(GL_TEXTURE_2D);
+        glTextureStorage2D(color.get(), 1, GL_RGBA32F, w, h);
+        depth = gl::make_texture(GL_TEXTURE_2D);
+        glTextureStorage2D(depth.get(), 1, GL_DEPTH_COMPONENT32F, w, h);
+        fbo = gl::make_framebuffer();
+        glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT0, color.get(), 0);
+        glNamedFramebufferTexture(fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
+        check_framebuffer(fbo.get(), "frame");
+    }
+
+    static void check_framebuffer(GLuint f, const std::string& what) {
+        const GLenum status = glCheckNamedFramebufferStatus(f, GL_FRAMEBUFFER);
+        if (status != GL_FRAMEBUFFER_COMPLETE)
+            throw Error("the " + what + " framebuffer is incomplete (GL status " +
+                        std::to_string(status) + ")");
+    }
+
+    void make_shadow_map() {
+        const int size = settings.shadow_map_size;
+        shadow_texture = gl::make_texture(GL_TEXTURE_2D);
+        glTextureStorage2D(shadow_texture.get(), 1, GL_DEPTH_COMPONENT32F, size, size);
+        shadow_fbo = gl::make_framebuffer();
+        glNamedFramebufferTexture(shadow_fbo.get(), GL_DEPTH_ATTACHMENT, shadow_texture.get(), 0);
+        glNamedFramebufferDrawBuffer(shadow_fbo.get(), GL_NONE);
+        check_framebuffer(shadow_fbo.get(), "shadow map");
+        const float far_depth[4] = {1, 1, 1, 1};
+        shadow_compare_sampler = gl::make_sampler();
+        GLuint s = shadow_compare_sampler.get();
+        glSamplerParameteri(s, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glSamplerParameteri(s, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glSamplerParameteri(s, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+        glSamplerParameteri(s, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+        glSamplerParameterfv(s, GL_TEXTURE_BORDER_COLOR, far_depth);
+        glSamplerParameteri(s, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+        glSamplerParameteri(s, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+        shadow_raw_sampler = gl::make_sampler();
+        s = shadow_raw_sampler.get();
+        glSamplerParameteri(s, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glSamplerParameteri(s, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glSamplerParameteri(s, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+        glSamplerParameteri(s, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+        glSamplerParameterfv(s, GL_TEXTURE_BORDER_COLOR, far_depth);
+    }
+
+    // The sun's orthographic volume fitted tightly around the scene's bounds.
+    void fit_shadow(const glm::vec3& to_sun, SceneFrameUniforms& u) const {
+        const glm::vec3 center = 0.5f * (bounds_min + bounds_max);
+        const glm::vec3 up = std::abs(to_sun.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+        const glm::mat4 view = glm::lookAt(center + to_sun, center, up);
+        glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+        for (int i = 0; i < 8; ++i) {
+            const glm::vec3 corner((i & 1) ? bounds_max.x : bounds_min.x,
+                                   (i & 2) ? bounds_max.y : bounds_min.y,
+                                   (i & 4) ? bounds_max.z : bounds_min.z);
+            const glm::vec3 v = glm::vec3(view * glm::vec4(corner, 1.0f));
+            lo = glm::min(lo, v);
+            hi = glm::max(hi, v);
+        }
+        // Square texels: the larger side sets the world size of one texel.
+        const float half = 0.5f * std::max(hi.x - lo.x, hi.y - lo.y) * 1.01f + 1e-3f;
+        const glm::vec2 mid(0.5f * (lo.x + hi.x), 0.5f * (lo.y + hi.y));
+        const float near_m = -hi.z - 0.01f, far_m = -lo.z + 0.01f;
+        const glm::mat4 proj =
+            glm::ortho(mid.x - half, mid.x + half, mid.y - half, mid.y + half, near_m, far_m);
+        u.light_view_projection = proj * view;
+        u.shadow_size_texels = float(settings.shadow_map_size);
+        u.shadow_texel_world_m = 2.0f * half / float(settings.shadow_map_size);
+        u.shadow_depth_range_m = far_m - near_m;
+    }
+
+    glm::mat4 view_projection() const {
+        const glm::mat4 view = glm::inverse(camera.world);
+        // Near and far from the scene's bounds as the camera sees them.
+        float far_m = 0.0f, nearest = std::numeric_limits<float>::max();
+        for (int i = 0; i < 8; ++i) {
+            const glm::vec3 corner((i & 1) ? bounds_max.x : bounds_min.x,
+                                   (i & 2) ? bounds_max.y : bounds_min.y,
+                                   (i & 4) ? bounds_max.z : bounds_min.z);
+            const float d = -(view * glm::vec4(corner, 1.0f)).z;
+            far_m = std::max(far_m, d);
+            nearest = std::min(nearest, d);
+        }
+        far_m = std::max(far_m * 1.05f, 0.1f);
+        const float near_m = std::max(nearest * 0.9f, far_m / 5000.0f);
+        return glm::perspective(camera.yfov_radians, aspect, near_m, far_m) * view;
+    }
+
+    void draw_geometry(bool with_materials) {
+        glBindVertexArray(vao.get());
+        for (std::size_t i = 0; i < draws.size(); ++i) {
+            const DrawItem& d = draws[i];
+            if (with_materials) {
+                glBindBufferRange(GL_UNIFORM_BUFFER, kDrawBinding, draw_ubo.get(),
+                                  GLintptr(i) * draw_stride, sizeof(DrawUniforms));
+                if (d.texture >= 0) glBindTextureUnit(kAlbedoUnit, albedo[std::size_t(d.texture)].get());
+            }
+            glDrawElementsBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                                     reinterpret_cast<const void*>(d.first_index * sizeof(unsigned)),
+                                     d.base_vertex);
+        }
+    }
+};
+
+Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& camera,
+                   RendererSettings settings)
+    : impl_(std::make_unique<Impl>(pack, settings)) {
+    Impl& m = *impl_;
+    if (settings.shadow_map_size < 16 || settings.shadow_map_size > 16384)
+        throw Error("shadow map size " + std::to_string(settings.shadow_map_size) +
+                    " is outside 16..16384");
+    m.camera = camera;
+    m.aspect = float(pack.width) / float(pack.height);
+    m.scene_program = gl::make_program(gl::build_program("scene.vert", "scene.frag"));
+    m.shadow_program = gl::make_program(gl::build_program("shadow_depth.vert", "shadow_depth.frag"));
+    m.background_program =
+        gl::make_program(gl::build_program("background.vert", "background.frag"));
+    m.tonemap_program = gl::make_program(gl::build_program("fullscreen.vert", "tonemap.frag"));
+    m.empty_vao = gl::make_vertex_array();
+    m.frame_ubo = gl::make_buffer();
+    glNamedBufferStorage(m.frame_ubo.get(), sizeof(SceneFrameUniforms), nullptr,
+                         GL_DYNAMIC_STORAGE_BIT);
+    m.albedo_sampler = gl::make_sampler();
+    glSamplerParameteri(m.albedo_sampler.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glSamplerParameteri(m.albedo_sampler.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glSamplerParameteri(m.albedo_sampler.get(), GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glSamplerParameteri(m.albedo_sampler.get(), GL_TEXTURE_WRAP_T, GL_REPEAT);
+    m.timer = gl::make_query();
+    m.add_meshes(scene, glm::mat4(1.0f), false);
+    m.make_shadow_map();
+    m.make_targets(pack.width, pack.height);
+    if (const GLenum e = glGetError(); e != GL_NO_ERROR)
+        throw Error("setting up the renderer failed (GL error " + std::to_string(e) + ")");
+}
+
+Renderer::~Renderer() = default;
+
+void Renderer::add_object(const DynamicObject& object) {
+    const glm::mat4 transform = glm::scale(glm::translate(glm::mat4(1.0f), object.position_m),
+                                           glm::vec3(object.scale));
+    impl_->add_meshes(object.scene, transform, true);
+}
+
+void Renderer::set_output_size(int width, int height) {
+    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+        throw Error("output size " + std::to_string(width) + "x" + std::to_string(height) +
+                    " is not between 1x1 and 16384x16384");
+    const float aspect = float(width) / float(height);
+    if (std::abs(aspect / impl_->aspect - 1.0f) > 0.01f)
+        throw Error("output size " + std::to_string(width) + "x" + std::to_string(height) +
+                    " does not keep the pack's aspect " + std::to_string(impl_->aspect) +
+                    ": screen-mode images are renders of that camera");
+    if (width != impl_->width || height != impl_->height) impl_->make_targets(width, height);
+}
+
+int Renderer::width() const { return impl_->width; }
+int Renderer::height() const { return impl_->height; }
+
+void Renderer::render(const FrameInputs& inputs) {
+    Impl& m = *impl_;
+    m.indirect.set_inputs(inputs);
+
+    SceneFrameUniforms u;
+    u.view_projection = m.view_projection();
+    const glm::vec3 to_sun = glm::length(inputs.sun_direction) > 0
+                                 ? glm::normalize(inputs.sun_direction)
+                                 : glm::vec3(0, 1, 0);
+    m.fit_shadow(to_sun, u);
+    u.sun_direction = glm::vec4(to_sun, 0.0f);
+    u.sun_irradiance = glm::vec4(inputs.sun_irradiance, 0.0f);
+    u.camera_position = glm::vec4(m.camera.position(), 1.0f);
+    u.viewport = glm::vec4(float(m.width), float(m.height), 1.0f / float(m.width),
+                           1.0f / float(m.height));
+    u.sun_tan_half_angle =
+        std::tan(0.5f * glm::radians(m.settings.sun_angular_diameter_deg));
+    u.shadow_filter = int(m.settings.shadow_filter);
+    u.pcf_radius_texels = m.settings.pcf_radius_texels;
+    u.shadow_bias_texels = m.settings.shadow_bias_texels;
+    u.terms = inputs.terms;
+    u.specular_strength = m.settings.specular_strength;
+    u.specular_exponent = m.settings.specular_exponent;
+    glNamedBufferSubData(m.frame_ubo.get(), 0, sizeof u, &u);
+
+    glBeginQuery(GL_TIME_ELAPSED, m.timer.get());
+    glBindBufferBase(GL_UNIFORM_BUFFER, kSceneFrameBinding, m.frame_ubo.get());
+    glDisable(GL_CULL_FACE);  // two-sided, as the path tracer sees it
+    glEnable(GL_DEPTH_TEST);
+    glDepthMask(GL_TRUE);
+
+    const bool sun_lit = (inputs.terms & kLayerDirect) &&
+                         glm::dot(inputs.sun_irradiance, glm::vec3(1.0f)) > 0.0f;
+    glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo.get());
+    glViewport(0, 0, m.settings.shadow_map_size, m.settings.shadow_map_size);
+    glClearDepth(1.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    if (sun_lit) {
+        glDepthFunc(GL_LESS);
+        glEnable(GL_POLYGON_OFFSET_FILL);
+        glPolygonOffset(1.5f, 2.0f);  // slope-scaled, on top of the shader's normal offset
+        glUseProgram(m.shadow_program.get());
+        m.draw_geometry(false);
+        glDisable(GL_POLYGON_OFFSET_FILL);
+    }
+
+    glBindFramebuffer(GL_FRAMEBUFFER, m.fbo.get());
+    glViewport(0, 0, m.width, m.height);
+    const float black[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferfv(m.fbo.get(), GL_COLOR, 0, black);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glDepthFunc(GL_LESS);
+    m.indirect.bind();
+    glBindTextureUnit(kShadowMapUnit, m.shadow_texture.get());
+    glBindSampler(kShadowMapUnit, m.shadow_compare_sampler.get());
+    glBindTextureUnit(kShadowDepthUnit, m.shadow_texture.get());
+    glBindSampler(kShadowDepthUnit, m.shadow_raw_sampler.get());
+    glBindSampler(kAlbedoUnit, m.albedo_sampler.get());
+    glUseProgram(m.scene_program.get());
+    m.draw_geometry(true);
+
+    glDepthFunc(GL_LEQUAL);
+    glDepthMask(GL_FALSE);
+    glUseProgram(m.background_program.get());
+    glBindVertexArray(m.empty_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDepthMask(GL_TRUE);
+    glEndQuery(GL_TIME_ELAPSED);
+    m.timer_pending = true;
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+namespace {
+
+// RGBA float texture -> RGB image, row 0 at the top (GL's row 0 is the bottom).
+Image read_rgb(GLuint texture, int w, int h) {
+    std::vector<float> rgba(std::size_t(w) * std::size_t(h) * 4);
+    glGetTextureImage(texture, 0, GL_RGBA, GL_FLOAT, GLsizei(rgba.size() * sizeof(float)),
+                      rgba.data());
+    Image out(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c)
+                out.at(x, y, c) = rgba[(std::size_t(h - 1 - y) * std::size_t(w) + std::size_t(x)) * 4 +
+                                       std::size_t(c)];
+    return out;
+}
+
+}  // namespace
+
+Image Renderer::read_linear() const { return read_rgb(impl_->color.get(), impl_->width, impl_->height); }
+
+void Renderer::draw_display(unsigned framebuffer, int width, int height, float exposure) const {
+    const Impl& m = *impl_;
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    glViewport(0, 0, width, height);
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(m.tonemap_program.get());
+    glUniform1f(0, exposure);
+    glUniform2f(1, float(m.width) / float(width), float(m.height) / float(height));
+    glBindTextureUnit(kLinearImageUnit, m.color.get());
+    glBindSampler(kLinearImageUnit, 0);
+    glBindVertexArray(m.empty_vao.get());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glEnable(GL_DEPTH_TEST);
+}
+
+Image Renderer::read_display(float exposure) const {
+    const Impl& m = *impl_;
+    if (m.display_w != m.width || m.display_h != m.height) {
+        m.display_color = gl::make_texture(GL_TEXTURE_2D);
+        glTextureStorage2D(m.display_color.get(), 1, GL_RGBA32F, m.width, m.height);
+        m.display_fbo = gl::make_framebuffer();
+        glNamedFramebufferTexture(m.display_fbo.get(), GL_COLOR_ATTACHMENT0, m.display_color.get(), 0);
+        Impl::check_framebuffer(m.display_fbo.get(), "display");
+        m.display_w = m.width;
+        m.display_h = m.height;
+    }
+    draw_display(m.display_fbo.get(), m.width, m.height, exposure);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return read_rgb(m.display_color.get(), m.width, m.height);
+}
+
+std::size_t Renderer::indirect_texture_bytes() const { return impl_->indirect.texture_bytes(); }
+
+std::size_t Renderer::texture_bytes() const {
+    const Impl& m = *impl_;
+    const std::size_t shadow = std::size_t(m.settings.shadow_map_size) *
+                               std::size_t(m.settings.shadow_map_size) * 4;
+    const std::size_t frame = std::size_t(m.width) * std::size_t(m.height) * (16 + 4);
+    return m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes;
+}
+
+const IndirectLight& Renderer::indirect() const { return impl_->indirect; }
+
+double Renderer::last_gpu_ms() const {
+    if (!impl_->timer_pending) return 0.0;
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(impl_->timer.get(), GL_QUERY_RESULT, &ns);
+    return double(ns) * 1e-6;
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,46 @@
+#version 450 core
+#include "scene_common.glsl"
+#include "sunlapse_indirect.glsl"
+#include "shadow.glsl"
+
+layout(binding = 3) uniform sampler2D albedo_texture;  // sRGB8: the GPU decodes to linear
+
+in vec3 v_world;
+in vec3 v_normal;
+in vec2 v_uv;
+
+layout(location = 0) out vec4 out_radiance;  // linear RGB, the bake's units
+
+void main() {
+    vec3 albedo = base_color.rgb;
+    if (has_albedo_texture != 0) albedo *= texture(albedo_texture, v_uv).rgb;
+
+    // Two-sided shading as in Cycles: the normal faces the viewer.
+    vec3 n = normalize(v_normal);
+    vec3 to_eye = normalize(camera_position.xyz - v_world);
+    if (dot(n, to_eye) < 0.0) n = -n;
+
+    vec2 screen_uv = gl_FragCoord.xy * viewport.zw;
+    vec3 radiance = vec3(0.0);
+    if ((terms & TERM_DIRECT) != 0) {
+        vec3 l = sun_direction.xyz;
+        float ndl = dot(n, l);
+        if (ndl > 0.0) {
+            float visible = sun_visibility(v_world, n, ndl);
+            // Lambert: a white surface facing a sun of irradiance E has radiance E / pi.
+            vec3 brdf = albedo / PI;
+            if (specular_strength > 0.0) {
+                vec3 h = normalize(l + to_eye);
+                // Normalized Blinn-Phong, so the lobe integrates to specular_strength.
+                brdf += vec3(specular_strength * (specular_exponent + 8.0) / (8.0 * PI) *
+                             pow(max(dot(n, h), 0.0), specular_exponent));
+            }
+            radiance += brdf * sun_irradiance.rgb * ndl * visible;
+        }
+    }
+    // A dynamic object takes its indirect light and sky from the screen-space
+    // images behind it, as in the paper: no colour bleeding of its own.
+    if ((terms & TERM_SKY) != 0) radiance += sunlapse_sky(screen_uv);
+    if ((terms & TERM_INDIRECT) != 0) radiance += sunlapse_indirect(screen_uv);
+    out_radiance = vec4(radiance, 1.0);
+}
