@@ -50,12 +50,14 @@ Pack sample_pack() {
 void rewrite_with(const fs::path& good, const fs::path& bad, const std::string& name,
                   std::optional<ExrAttribute> value, int drop_part = -1) {
     ExrPartsFile file = read_exr_parts(good);
+    // OpenEXR's own per-part attributes come back too; the writer sets them again.
+    for (const char* own : {"name", "type", "chunkCount", "version"}) file.attributes.erase(own);
     if (value)
         file.attributes[name] = *value;
     else
         file.attributes.erase(name);
     if (drop_part >= 0) file.parts.erase(file.parts.begin() + drop_part);
-    write_exr_parts(bad, file.parts, file.attributes, ExrPixelType::Half);
+    write_exr_parts(bad, file.parts, file.attributes, ExrPixelType::Float);
 }
 
 std::string refusal(const fs::path& path) {
