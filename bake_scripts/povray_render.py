@@ -140,11 +140,6 @@ def main():
         with open(os.path.join(work, "scene.inc"), "w") as f:
             f.write(gltf_to_pov.scene_include(scene, manifest["scene"]))
         frames = {f["index"]: f for f in manifest["frames"]}
-        if args.sky:
-            path, seconds = render(manifest, work, "sky", frame_pov(manifest, scene, sky=True),
-                                   args.threads)
-            os.replace(path, os.path.join(out, "sky.exr"))
-            print(f"sunlapse: done sky {seconds:.2f}", flush=True)
         for index in args.frame_list:
             if index not in frames:
                 raise RuntimeError(f"frame {index} is not in {args.manifest}")
@@ -156,11 +151,21 @@ def main():
             os.replace(direct, os.path.join(out, "direct", "%04d.exr" % index))
             os.replace(gi, os.path.join(out, "gi", "%04d.exr" % index))
             print(f"sunlapse: done frame {index} direct+gi {direct_s + gi_s:.2f}", flush=True)
+        # After the frames: a failing frame is then the first thing its log reports.
+        if args.sky:
+            path, seconds = render(manifest, work, "sky", frame_pov(manifest, scene, sky=True),
+                                   args.threads)
+            os.replace(path, os.path.join(out, "sky.exr"))
+            print(f"sunlapse: done sky {seconds:.2f}", flush=True)
     except (gltf_to_pov.ConversionError, RuntimeError, OSError, KeyError, ValueError) as e:
         print(f"povray_render: error: {e}", flush=True)
         return 1
     finally:
         shutil.rmtree(work, ignore_errors=True)
+        try:
+            os.rmdir(os.path.dirname(work))  # only when no other process works there
+        except OSError:
+            pass
     return 0
 
 

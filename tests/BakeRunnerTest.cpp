@@ -1,0 +1,522 @@
+// The bake runner's logic without a real renderer: frame ranges, batching,
+// command lines, the process door, progress, and `sunlapse bake` end to end
+// against a fake `blender` (a Python script that copies a small valid EXR and
+// prints the real script's progress lines), so resume, refusal, failures and
+// --emit-jobs are tested in seconds. The real renderers: BakeRunnerBakeTest.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "bake_fixture.h"
+#include "sunlapse/bake.h"
+#include "sunlapse/error.h"
+#include "sunlapse/image.h"
+#include "sunlapse/process.h"
+#include "sunlapse/progress.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace sunlapse::test;
+
+std::string error_of(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+// --- frame ranges, batches, commands -------------------------------------
+
+TEST(FrameRange, InclusiveWithOpenEnds) {
+    EXPECT_EQ(parse_frame_range("1:3", 10), (std::vector<int>{1, 2, 3}));
+    EXPECT_EQ(parse_frame_range("7:", 10), (std::vector<int>{7, 8, 9}));
+    EXPECT_EQ(parse_frame_range(":1", 10), (std::vector<int>{0, 1}));
+    EXPECT_EQ(parse_frame_range("4", 10), (std::vector<int>{4}));
+    EXPECT_EQ(parse_frame_range(":", 3), (std::vector<int>{0, 1, 2}));
+}
+
+TEST(FrameRange, BadTextNamesTheOption) {
+    for (const char* text : {"", "a:b", "1:2:3", "-1:2", "1.5", "1:x"}) {
+        const std::string message = error_of([&] { parse_frame_range(text, 10); });
+        EXPECT_CONTAINS(message, "--frames \"" + std::string(text) + "\"") << text;
+        EXPECT_CONTAINS(message, "expected A:B") << text;
+    }
+    EXPECT_CONTAINS(error_of([] { parse_frame_range("5:2", 10); }),
+                    "first frame 5 is after the last 2");
+    EXPECT_CONTAINS(error_of([] { parse_frame_range("3:10", 10); }),
+                    "frame 10 is past the plan's last frame (9)");
+}
+
+TEST(Batches, SharedEvenlyCappedAndSkyFirst) {
+    std::vector<int> ten(10);
+    for (int i = 0; i < 10; ++i) ten[std::size_t(i)] = 9 - i;  // unsorted on purpose
+    auto batches = plan_batches(ten, true, 3, 8);
+    ASSERT_EQ(batches.size(), 3u);  // ceil(10 / 3) = 4 per process
+    EXPECT_EQ(batches[0].frames, (std::vector<int>{0, 1, 2, 3}));
+    EXPECT_EQ(batches[2].frames, (std::vector<int>{8, 9}));
+    EXPECT_TRUE(batches[0].sky);
+    EXPECT_FALSE(batches[1].sky);
+    // One process, but no batch longer than the cap.
+    batches = plan_batches(ten, false, 1, 4);
+    ASSERT_EQ(batches.size(), 3u);
+    EXPECT_EQ(batches[0].frames.size(), 4u);
+    EXPECT_EQ(batches[2].frames.size(), 2u);
+    // Only the sky missing: a batch of its own.
+    batches = plan_batches({}, true, 4, 8);
+    ASSERT_EQ(batches.size(), 1u);
+    EXPECT_TRUE(batches[0].frames.empty());
+    EXPECT_TRUE(batches[0].sky);
+    EXPECT_TRUE(plan_batches({}, false, 4, 8).empty());
+    // Duplicates render once.
+    batches = plan_batches({2, 2, 3}, false, 1, 8);
+    EXPECT_EQ(batches[0].frames, (std::vector<int>{2, 3}));
+}
+
+TEST(Batches, LabelsAndLogNames) {
+    RenderBatch b;
+    b.frames = {4};
+    EXPECT_EQ(b.label(), "frame 4");
+    EXPECT_EQ(b.log_name(), "frame-0004.log");
+    b.frames = {0, 1, 2, 3};
+    b.sky = true;
+    EXPECT_EQ(b.label(), "frames 0-3 and the sky");
+    EXPECT_EQ(b.log_name(), "frames-0000-0003-sky.log");
+    b.frames.clear();
+    EXPECT_EQ(b.label(), "the sky");
+    EXPECT_EQ(b.log_name(), "sky.log");
+}
+
+TEST(Batches, ThreadsShareTheTotal) {
+    EXPECT_EQ(threads_per_process(8, 3), 2);
+    EXPECT_EQ(threads_per_process(2, 4), 1);  // never zero
+    EXPECT_GE(threads_per_process(0, 1), 1);  // every core
+}
+
+TEST(RenderCommand, BlenderAndPovrayTakeTheSameArguments) {
+    BakeJob job;
+    job.bake_dir = "/farm/bake dir";
+    job.scripts_dir = "/src/bake_scripts";
+    RenderBatch batch;
+    batch.frames = {0, 1};
+    batch.sky = true;
+    const RenderCommand blender = render_command(job, batch, 2);
+    const std::vector<std::string> expected_blender = {"blender",
+                                                       "-b",
+                                                       "--factory-startup",
+                                                       "-noaudio",
+                                                       "-P",
+                                                       "/src/bake_scripts/blender_render.py",
+                                                       "--",
+                                                       "--manifest",
+                                                       "/farm/bake dir/manifest.json",
+                                                       "--out",
+                                                       "/farm/bake dir",
+                                                       "--frames",
+                                                       "0,1",
+                                                       "--sky",
+                                                       "--threads",
+                                                       "2"};
+    EXPECT_EQ(blender.argv, expected_blender);
+    EXPECT_EQ(blender.log_path, fs::path("/farm/bake dir/logs/frames-0000-0001-sky.log"));
+    // Self-contained: cd there, run, append to the log; the space is quoted.
+    EXPECT_EQ(blender.shell_line().rfind("cd '/farm/bake dir' && blender -b", 0), 0u)
+        << blender.shell_line();
+    EXPECT_CONTAINS(blender.shell_line(),
+                    " >> '/farm/bake dir/logs/frames-0000-0001-sky.log' 2>&1");
+
+    job.renderer = Renderer::povray;
+    batch.sky = false;
+    const RenderCommand povray = render_command(job, batch, 0);
+    const std::vector<std::string> expected_povray = {
+        "python3",    "/src/bake_scripts/povray_render.py",
+        "--manifest", "/farm/bake dir/manifest.json",
+        "--out",      "/farm/bake dir",
+        "--frames",   "0,1"};  // threads 0: the renderer's default
+    EXPECT_EQ(povray.argv, expected_povray);
+}
+
+TEST(DoneLine, ParsedWhereverItStands) {
+    auto done = parse_done_line("sunlapse: done frame 12 direct+gi 3.25");
+    ASSERT_TRUE(done);
+    EXPECT_EQ(done->frame_index, 12);
+    EXPECT_DOUBLE_EQ(done->seconds, 3.25);
+    done = parse_done_line("Info: sunlapse: done frame 0 direct+gi 0.5\r");
+    ASSERT_TRUE(done);
+    EXPECT_EQ(done->frame_index, 0);
+    EXPECT_FALSE(parse_done_line("sunlapse: done sky 0.70"));
+    EXPECT_FALSE(parse_done_line("sunlapse: done frame x direct+gi 1"));
+    EXPECT_FALSE(parse_done_line("Saved: direct/0001.exr"));
+}
+
+// --- the process door -----------------------------------------------------
+
+TEST(Process, MissingProgramNamesTheDebianPackage) {
+    ScopedEnv path("PATH", "/nonexistent");
+    EXPECT_EQ(error_of([] { find_program("blender"); }),
+              "blender: not found on PATH; install the Debian package 'blender' (apt-get install "
+              "blender)");
+    EXPECT_CONTAINS(error_of([] { find_program("povray"); }), "apt-get install povray");
+    EXPECT_EQ(error_of([] { find_program("no-such-tool"); }), "no-such-tool: not found on PATH");
+}
+
+TEST(Process, ExitStatusAndLog) {
+    const fs::path dir = scratch_dir();
+    ChildProcess child({"/bin/sh", "-c", "echo to-out; echo to-err >&2; exit 3"},
+                       dir / "logs" / "a.log");
+    child.wait();
+    EXPECT_FALSE(child.succeeded());
+    EXPECT_EQ(child.describe_exit(), "exited with status 3");
+    EXPECT_EQ(log_tail(dir / "logs" / "a.log", 5), (std::vector<std::string>{"to-out", "to-err"}));
+    EXPECT_EQ(log_tail(dir / "logs" / "a.log", 1), (std::vector<std::string>{"to-err"}));
+
+    ChildProcess ok({"/bin/sh", "-c", "pwd"}, dir / "b.log", dir / "logs");
+    ok.wait();
+    EXPECT_TRUE(ok.succeeded());
+    EXPECT_EQ(log_tail(dir / "b.log", 1).at(0), fs::canonical(dir / "logs").string());
+}
+
+TEST(Process, KillStopsTheWholeGroup) {
+    const fs::path dir = scratch_dir();
+    // The shell starts a grandchild; killing the group must stop both.
+    ChildProcess child({"/bin/sh", "-c", "sleep 30 & echo $! > grandchild.pid; wait"},
+                       dir / "k.log", dir);
+    ASSERT_TRUE(wait_until(
+        [&] {
+            return fs::exists(dir / "grandchild.pid") && fs::file_size(dir / "grandchild.pid") > 0;
+        },
+        10));
+    const auto start = std::chrono::steady_clock::now();
+    child.kill(0.5);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+    EXPECT_FALSE(child.running());
+    EXPECT_CONTAINS(child.describe_exit(), "killed by signal");
+    const int grandchild = std::stoi(read_text(dir / "grandchild.pid"));
+    // Reaped by init once killed; kill(pid, 0) fails for a dead process.
+    EXPECT_TRUE(wait_until([&] { return ::kill(grandchild, 0) != 0; }, 5));
+}
+
+TEST(Process, CaptureAndQuoting) {
+    const CapturedRun run = run_and_capture({"/bin/sh", "-c", "echo hello; exit 4"});
+    EXPECT_EQ(run.output, "hello\n");
+    EXPECT_EQ(run.exit_code, 4);
+    EXPECT_EQ(shell_quote("plain/path-1.exr"), "plain/path-1.exr");
+    EXPECT_EQ(shell_quote("it's here"), "'it'\\''s here'");
+    EXPECT_EQ(shell_quote(""), "''");
+    // What shell_command writes, sh reads back as the same arguments.
+    const std::vector<std::string> argv = {"/bin/sh", "-c",   "printf '%s|' \"$@\"", "x", "a b",
+                                           "it's",    "$HOME"};
+    EXPECT_EQ(run_and_capture({"/bin/sh", "-c", shell_command(argv)}).output, "a b|it's|$HOME|");
+}
+
+// --- progress -----------------------------------------------------------
+
+TEST(Progress, PlainLinesWhenNotATerminal) {
+    std::ostringstream out;
+    {
+        Progress progress("bake", 4, out, false);
+        progress.advance();
+        progress.advance(2);
+        EXPECT_EQ(progress.done(), 3);
+        EXPECT_GT(progress.items_per_minute(), 0);
+        EXPECT_GE(progress.eta_seconds(), 0);
+        progress.note("a message");
+    }
+    const std::string text = out.str();
+    EXPECT_EQ(text.find('\r'), std::string::npos);
+    EXPECT_CONTAINS(text, "bake: 1/4, ");
+    EXPECT_CONTAINS(text, "bake: 3/4, ");
+    EXPECT_CONTAINS(text, " per minute, ETA ");
+    EXPECT_CONTAINS(text, "a message\n");
+}
+
+TEST(Progress, RedrawnBarOnATerminal) {
+    std::ostringstream out;
+    Progress progress("import", 2, out, true);
+    progress.advance();
+    progress.advance();
+    progress.advance();  // never past the total
+    progress.finish();
+    const std::string text = out.str();
+    EXPECT_CONTAINS(text, "\rimport [##############--------------] 1/2");
+    EXPECT_CONTAINS(text, "\rimport [############################] 2/2");
+    EXPECT_EQ(text.back(), '\n');
+    EXPECT_EQ(text.find("3/2"), std::string::npos);
+    EXPECT_EQ(format_duration(42), "42s");
+    EXPECT_EQ(format_duration(185), "3m 05s");
+    EXPECT_EQ(format_duration(7800), "2h 10m");
+}
+
+// --- `sunlapse bake` against a fake Blender -------------------------------
+
+// Copies $FAKE_TEMPLATE into each frame's images the way the real script
+// does (temporary + rename), logs which frames it rendered, and fails on
+// request: FAKE_FAIL_FRAME exits 1 there, FAKE_SKIP_FRAME exits 0 without it.
+constexpr const char* kFakeBlender = R"PY(#!/usr/bin/env python3
+import os, shutil, sys, time
+if "--version" in sys.argv:
+    print("Blender 0.0 (fake)")
+    sys.exit(0)
+a = sys.argv[sys.argv.index("--") + 1:]
+opt = lambda name, default="": a[a.index(name) + 1] if name in a else default
+out = opt("--out")
+frames = [int(f) for f in opt("--frames").split(",") if f]
+template = os.environ["FAKE_TEMPLATE"]
+def put(relative):
+    final = os.path.join(out, relative)
+    os.makedirs(os.path.dirname(final), exist_ok=True)
+    temp = final + ".tmp-%d.exr" % os.getpid()
+    shutil.copy(template, temp)
+    os.replace(temp, final)
+if "--sky" in a:
+    put("sky.exr")
+for f in frames:
+    if str(f) == os.environ.get("FAKE_FAIL_FRAME"):
+        print("fake: exploding on frame %d" % f, flush=True)
+        sys.exit(1)
+    time.sleep(float(os.environ.get("FAKE_DELAY", "0")))
+    if str(f) == os.environ.get("FAKE_SKIP_FRAME"):
+        continue
+    put("direct/%04d.exr" % f)
+    put("gi/%04d.exr" % f)
+    with open(os.path.join(out, "fake-rendered.txt"), "a") as log:
+        log.write("%d\n" % f)
+    print("sunlapse: done frame %d direct+gi 0.5" % f, flush=True)
+)PY";
+
+class FakeBlenderBake : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = scratch_dir();
+        fs::create_directories(dir_ / "bin");
+        std::ofstream(dir_ / "bin" / "blender") << kFakeBlender;
+        fs::permissions(dir_ / "bin" / "blender", fs::perms::owner_all);
+        write_exr(dir_ / "template.exr", Image(64, 48, 3, 0.25f));
+        path_.emplace("PATH", (dir_ / "bin").string() + ":" + std::getenv("PATH"));
+        template_.emplace("FAKE_TEMPLATE", (dir_ / "template.exr").string());
+        ::unsetenv("FAKE_FAIL_FRAME");
+        ::unsetenv("FAKE_SKIP_FRAME");
+        ::unsetenv("FAKE_DELAY");
+        spec_ = write_tiny_spec(dir_, TinySpec{});
+        out_ = dir_ / "out";
+    }
+    void TearDown() override {
+        ::unsetenv("FAKE_FAIL_FRAME");
+        ::unsetenv("FAKE_SKIP_FRAME");
+        ::unsetenv("FAKE_DELAY");
+    }
+
+    RunResult bake(const std::string& extra = "") {
+        return run_cli("bake " + quoted(spec_) + " -o " + quoted(out_) + " " + extra);
+    }
+    std::vector<int> rendered() const {
+        std::vector<int> frames;
+        std::ifstream in(out_ / "fake-rendered.txt");
+        for (int f; in >> f;) frames.push_back(f);
+        return frames;
+    }
+    nlohmann::json manifest() const {
+        return nlohmann::json::parse(read_text(out_ / "manifest.json"));
+    }
+
+    fs::path dir_, spec_, out_;
+    std::optional<ScopedEnv> path_, template_;
+};
+
+TEST_F(FakeBlenderBake, RendersEveryFrameAndCompletesTheManifest) {
+    const RunResult r = bake("--jobs 2");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output,
+                    "rendering 4 and the sky with Blender 0.0 (fake) (2 processes at once");
+    EXPECT_CONTAINS(r.output, "4 of 4 frames done and the sky; complete");
+    auto sorted = rendered();
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted, (std::vector<int>{0, 1, 2, 3}));
+    const auto m = manifest();
+    EXPECT_EQ(m["renderer"], "blender");
+    EXPECT_EQ(m["renderer_version"], "Blender 0.0 (fake)");
+    EXPECT_EQ(m["sky"], "sky.exr");
+    ASSERT_EQ(m["frames"].size(), 4u);
+    for (int i = 0; i < 4; ++i) {
+        EXPECT_EQ(m["frames"][i]["direct"], direct_image_path(i));
+        EXPECT_EQ(m["frames"][i]["gi"], gi_image_path(i));
+        EXPECT_EQ(m["frames"][i]["render_seconds"], 0.5);  // the fake's own figure
+    }
+    // Two processes, two logs, each with our header and the renderer's lines.
+    EXPECT_TRUE(fs::exists(out_ / "logs" / "frames-0000-0001-sky.log"));
+    EXPECT_CONTAINS(read_text(out_ / "logs" / "frames-0002-0003.log"), "sunlapse: done frame 3");
+}
+
+TEST_F(FakeBlenderBake, RerunRendersOnlyWhatIsMissingOrBroken) {
+    ASSERT_EQ(bake().exit_code, 0);
+    const auto frame0_time = mtime(out_ / "gi" / "0000.exr");
+    RunResult r = bake();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(rendered().size(), 4u) << "a complete folder renders nothing";
+    // Break frame 2 (truncated), remove frame 1's direct image and the sky.
+    fs::resize_file(out_ / "gi" / "0002.exr", 100);
+    fs::remove(out_ / "direct" / "0001.exr");
+    fs::remove(out_ / "sky.exr");
+    r = bake();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "2 of 4 frames already done; rendering 2 and the sky");
+    EXPECT_EQ(rendered(), (std::vector<int>{0, 1, 2, 3, 1, 2}));
+    EXPECT_EQ(mtime(out_ / "gi" / "0000.exr"), frame0_time);
+    EXPECT_EQ(manifest()["sky"], "sky.exr");
+}
+
+TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {
+    ScopedEnv delay("FAKE_DELAY", "1");  // a second per frame: time to kill mid-bake
+    const pid_t pid = start_cli({"bake", spec_.string(), "-o", out_.string()}, dir_ / "first.log");
+    ASSERT_TRUE(wait_until([&] { return fs::exists(out_ / "gi" / "0000.exr"); }, 60))
+        << read_text(dir_ / "first.log");
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    const auto frame0_time = mtime(out_ / "gi" / "0000.exr");
+    // The fake renderer died with its parent: nothing writes any more.
+    const std::size_t rendered_at_kill = rendered().size();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    EXPECT_EQ(rendered().size(), rendered_at_kill) << "the renderer outlived a SIGKILLed bake";
+    ASSERT_LT(rendered_at_kill, 4u) << "killed too late to test resuming";
+
+    ::unsetenv("FAKE_DELAY");
+    const RunResult r = bake();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "complete");
+    EXPECT_EQ(mtime(out_ / "gi" / "0000.exr"), frame0_time) << "frame 0 was rendered again";
+    auto frames = rendered();
+    EXPECT_EQ(std::count(frames.begin(), frames.end(), 0), 1);
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    EXPECT_EQ(frames, (std::vector<int>{0, 1, 2, 3}));
+    for (const auto& f : manifest()["frames"]) EXPECT_FALSE(f["gi"].get<std::string>().empty());
+}
+
+TEST_F(FakeBlenderBake, ChangedSpecIsRefusedUnlessForced) {
+    ASSERT_EQ(bake().exit_code, 0);
+    const std::string old_hash = manifest()["spec_hash"];
+    TinySpec changed;
+    changed.samples = 32;
+    write_tiny_spec(dir_, changed);
+    RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output,
+                    "was planned from a different spec (spec hash " + old_hash + " there");
+    EXPECT_CONTAINS(r.output, "--force");
+    EXPECT_EQ(manifest()["spec_hash"], old_hash) << "a refused bake must not touch the folder";
+
+    r = bake("--force");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(manifest()["spec_hash"], old_hash);
+    EXPECT_EQ(rendered(), (std::vector<int>{0, 1, 2, 3, 0, 1, 2, 3}))
+        << "--force re-bakes every frame";
+}
+
+TEST_F(FakeBlenderBake, ChangedRendererIsRefused) {
+    ASSERT_EQ(bake().exit_code, 0);
+    const RunResult r = bake("--renderer povray");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "was baked with blender, not povray");
+    EXPECT_CONTAINS(r.output, "--force");
+}
+
+TEST_F(FakeBlenderBake, FailingRendererNamesTheFrameAndTheLogTail) {
+    ScopedEnv fail("FAKE_FAIL_FRAME", "2");
+    const RunResult r = bake("--jobs 2");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output,
+                    "sunlapse: error: frame 2 failed: blender exited with status 1 "
+                    "(direct/0002.exr: missing); log " +
+                        (out_ / "logs" / "frames-0002-0003.log").string() + " ends: ");
+    EXPECT_CONTAINS(r.output, "fake: exploding on frame 2");
+    // One line: the error is the last line and holds the whole tail.
+    EXPECT_EQ(std::count(r.output.begin() + std::ptrdiff_t(r.output.find("sunlapse: error:")),
+                         r.output.end(), '\n'),
+              1);
+    // The other process's frames finished and are in the manifest.
+    const auto m = manifest();
+    EXPECT_EQ(m["frames"][0]["gi"], "gi/0000.exr");
+    EXPECT_EQ(m["frames"][1]["gi"], "gi/0001.exr");
+    EXPECT_EQ(m["frames"][2]["gi"], "");
+    EXPECT_EQ(m["frames"][3]["gi"], "")
+        << "frames of a failed process after the failure are not done";
+}
+
+TEST_F(FakeBlenderBake, ExitZeroWithoutOutputIsAFailure) {
+    ScopedEnv skip("FAKE_SKIP_FRAME", "1");
+    const RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output,
+                    "frame 1 failed: blender exited with status 0 (direct/0001.exr: missing)");
+}
+
+TEST_F(FakeBlenderBake, MissingBlenderNamesThePackage) {
+    ScopedEnv path("PATH", "/nonexistent");
+    const RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "blender: not found on PATH; install the Debian package 'blender'");
+}
+
+TEST_F(FakeBlenderBake, FramesSelectsARange) {
+    const RunResult r = bake("--frames 1:2");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(rendered(), (std::vector<int>{1, 2}));
+    EXPECT_CONTAINS(r.output, "2 of 4 frames done and the sky\n");
+    const auto m = manifest();
+    EXPECT_EQ(m["frames"][0]["gi"], "");
+    EXPECT_EQ(m["frames"][1]["gi"], "gi/0001.exr");
+    EXPECT_CONTAINS(bake("--frames 2:9").output,
+                    "--frames \"2:9\": frame 9 is past the plan's last frame (3)");
+}
+
+TEST_F(FakeBlenderBake, EmittedJobsRunElsewhereThenBakeOnlyVerifies) {
+    const fs::path jobs = dir_ / "jobs.sh";
+    RunResult r = bake("--emit-jobs " + quoted(jobs));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "wrote 4 commands");
+    EXPECT_TRUE(rendered().empty()) << "--emit-jobs must not render";
+    std::vector<std::string> lines;
+    {
+        std::ifstream in(jobs);
+        for (std::string line; std::getline(in, line);) lines.push_back(line);
+    }
+    ASSERT_EQ(lines.size(), 4u);
+    EXPECT_CONTAINS(lines[0], "--frames 0 --sky");
+    EXPECT_CONTAINS(lines[3], "--frames 3");
+    // A farm runs each line by itself, in any order.
+    for (auto it = lines.rbegin(); it != lines.rend(); ++it)
+        ASSERT_EQ(std::system(("/bin/sh -c " + shell_quote(*it)).c_str()), 0) << *it;
+    EXPECT_EQ(rendered(), (std::vector<int>{3, 2, 1, 0}));
+
+    r = bake();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(rendered().size(), 4u) << "verifying must not render again";
+    EXPECT_CONTAINS(r.output, "4 of 4 frames done and the sky; complete");
+    const auto m = manifest();
+    EXPECT_EQ(m["sky"], "sky.exr");
+    for (const auto& f : m["frames"]) {
+        EXPECT_FALSE(f["direct"].get<std::string>().empty());
+        EXPECT_EQ(f["render_seconds"], 0.5) << "render seconds come from the jobs' logs";
+    }
+}
+
+TEST_F(FakeBlenderBake, SecondBakeIntoTheSameFolderIsRefusedWhileTheFirstRuns) {
+    ScopedEnv delay("FAKE_DELAY", "1");
+    const pid_t pid = start_cli({"bake", spec_.string(), "-o", out_.string()}, dir_ / "first.log");
+    ASSERT_TRUE(wait_until([&] { return fs::exists(out_ / "logs"); }, 60));
+    const RunResult r = bake();
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "another sunlapse bake is rendering into this folder (pid " +
+                                  std::to_string(pid) + ")");
+}
+
+}  // namespace
+}  // namespace sunlapse

@@ -1,0 +1,131 @@
+// Blender Cycles and POV-Ray render the same frame of the demo hall; their
+// direct images must agree on where the sunlight falls. One comparison tests
+// the POV-Ray converter's camera (position, orientation, vertical field of
+// view), its handedness (glTF right-handed -> POV-Ray left-handed) and the
+// sun's direction at once. A second check compares the brightness of the
+// pixels both call sunlit, testing that both renderers use the same units
+// (the sun's light colour E/pi in POV-Ray, docs/materials.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <nlohmann/json.hpp>
+
+#include "bake_fixture.h"
+#include "sunlapse/image.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace sunlapse::test;
+
+double luminance(const Image& image, int x, int y) {
+    return 0.2126 * image.at(x, y, 0) + 0.7152 * image.at(x, y, 1) + 0.0722 * image.at(x, y, 2);
+}
+
+std::vector<bool> lit_mask(const Image& image, double threshold, bool mirrored = false) {
+    std::vector<bool> lit(image.pixel_count());
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x)
+            lit[std::size_t(y) * image.width + x] =
+                luminance(image, mirrored ? image.width - 1 - x : x, y) > threshold;
+    return lit;
+}
+
+double intersection_over_union(const std::vector<bool>& a, const std::vector<bool>& b) {
+    std::size_t both = 0, either = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        both += a[i] && b[i];
+        either += a[i] || b[i];
+    }
+    return either == 0 ? 0.0 : double(both) / double(either);
+}
+
+struct RenderedFrame {
+    Image direct;
+    double sun_radiance = 0;  // luminance of E/pi: a white surface facing the sun
+};
+
+RenderedFrame bake_one_frame(const fs::path& dir, const std::string& renderer) {
+    TinySpec spec;
+    spec.renderer = renderer;
+    // 10:00 local summer time: the sun in the south-east shines through the
+    // east and south windows onto floor, pillars and benches.
+    spec.first_minute = spec.last_minute = 600;
+    spec.step_minutes = 10;
+    // Large enough that the sunlit patches are many pixels across, so their
+    // anti-aliased edges are a small part of them.
+    spec.width = 128;
+    spec.height = 96;
+    spec.bounces = 1;  // only the direct image is compared
+    const fs::path out = dir / renderer;
+    const RunResult r = run_cli("bake " + quoted(write_tiny_spec(dir, spec, renderer + ".json")) +
+                                " -o " + quoted(out));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    RenderedFrame frame;
+    frame.direct = read_image(out / "direct" / "0000.exr");
+    const auto manifest = nlohmann::json::parse(read_text(out / "manifest.json"));
+    const auto& e = manifest["frames"][0]["sun_irradiance"];
+    frame.sun_radiance =
+        (0.2126 * e[0].get<double>() + 0.7152 * e[1].get<double>() + 0.0722 * e[2].get<double>()) /
+        M_PI;
+    return frame;
+}
+
+TEST(RendererAgreement, DirectSunlightFallsOnTheSamePixels) {
+    if (!have_program("blender")) GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+    if (!have_program("povray")) GTEST_SKIP() << "povray is not on PATH (Debian package povray)";
+    const fs::path dir = scratch_dir();
+    const RenderedFrame blender = bake_one_frame(dir, "blender");
+    const RenderedFrame povray = bake_one_frame(dir, "povray");
+    ASSERT_TRUE(blender.direct.same_size(povray.direct));
+    ASSERT_GT(blender.sun_radiance, 0) << "the test frame must have the sun up";
+
+    // Lit: brighter than 1% of a white surface facing the sun. The darkest
+    // material (wood, luminance ~0.14) in full sun is ~14%, so every sunlit
+    // pixel but grazing ones counts; unlit pixels of a direct image are 0
+    // (no bounces, no sky), so the threshold only decides edge pixels.
+    const double threshold = 0.01 * blender.sun_radiance;
+    const auto lit_blender = lit_mask(blender.direct, threshold);
+    const auto lit_povray = lit_mask(povray.direct, threshold);
+    const std::size_t lit_count =
+        std::size_t(std::count(lit_blender.begin(), lit_blender.end(), true));
+    // A frame with hardly any sun in view would make the comparison meaningless.
+    ASSERT_GT(lit_count, blender.direct.pixel_count() / 50) << "too little sunlight in view";
+
+    const double iou = intersection_over_union(lit_blender, lit_povray);
+    const double iou_mirrored =
+        intersection_over_union(lit_blender, lit_mask(povray.direct, threshold, true));
+    std::printf(
+        "lit pixels: blender %zu, povray %zu of %zu; IoU %.3f, IoU with POV-Ray mirrored %.3f\n",
+        lit_count, std::size_t(std::count(lit_povray.begin(), lit_povray.end(), true)),
+        blender.direct.pixel_count(), iou, iou_mirrored);
+    // 0.8: the patches' edges differ (Cycles' sun has the real sun's 0.53
+    // degree disc and soft shadow edges, POV-Ray's parallel light is hard;
+    // pixel filters differ), and at 128x96 edges are ~15% of the lit pixels.
+    EXPECT_GE(iou, 0.8);
+    // The test can fail: a left-right mirror (the handedness bug it guards
+    // against) must score clearly worse than the real agreement.
+    EXPECT_LT(iou_mirrored, iou - 0.2);
+
+    // Same units: where both are sunlit, POV-Ray's radiance over Cycles'.
+    std::vector<double> ratios;
+    for (int y = 0; y < blender.direct.height; ++y)
+        for (int x = 0; x < blender.direct.width; ++x) {
+            const std::size_t i = std::size_t(y) * blender.direct.width + x;
+            if (lit_blender[i] && lit_povray[i])
+                ratios.push_back(luminance(povray.direct, x, y) / luminance(blender.direct, x, y));
+        }
+    ASSERT_FALSE(ratios.empty());
+    std::nth_element(ratios.begin(), ratios.begin() + std::ptrdiff_t(ratios.size() / 2),
+                     ratios.end());
+    const double median_ratio = ratios[ratios.size() / 2];
+    std::printf("median POV-Ray / Cycles radiance over pixels lit in both: %.3f\n", median_ratio);
+    // Lambert on both sides with the same albedo and E/pi: equal but for
+    // Cycles' noise at 16 samples and edge pixels; a wrong pi or a gamma
+    // left on would be off by a factor of 3 or more.
+    EXPECT_NEAR(median_ratio, 1.0, 0.1);
+}
+
+}  // namespace
+}  // namespace sunlapse
