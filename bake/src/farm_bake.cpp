@@ -111,7 +111,8 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     const SlurmSubmission submission = submit_slurm_array(job.bake_dir, tasks, options.slurm);
     summary.job_id = submission.job_id;
     summary.tasks_submitted = static_cast<int>(tasks.size());
-    std::cerr << "bake: submitted Slurm job " << submission.job_id << ": " << todo.size() << " frames"
+    std::cerr << "bake: submitted Slurm job " << submission.job_id << ": " << todo.size()
+              << (todo.size() == 1 ? " frame" : " frames")
               << (sky ? " and the sky" : "") << " (" << frame_count - static_cast<int>(todo.size()) << " of "
               << frame_count << " already done), " << threads << " CPU" << (threads == 1 ? "" : "s")
               << " per task; logs in " << (job.bake_dir / "logs").string() << "\n";

@@ -1,0 +1,226 @@
+// `sunlapse bake --farm slurm` against a real Slurm: munged, slurmctld and
+// slurmd on localhost from a generated slurm.conf (tests/slurm/), one per
+// test process. The demo hall at 64x48, 16 samples, three frames (morning,
+// noon, evening) and the sky: one array task each. Skips only where Slurm
+// cannot start at all (not installed, not root); any other start failure fails.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <memory>
+
+#include "bake_fixture.h"
+#include "local_slurm.h"
+#include "sunlapse/bake.h"
+#include "sunlapse/error.h"
+#include "sunlapse/farm.h"
+#include "sunlapse/files.h"
+#include "sunlapse/image.h"
+#include "sunlapse/manifest.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace sunlapse;
+using namespace sunlapse::farm;
+
+namespace {
+
+class SlurmFarmBake : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { slurm_ = std::make_unique<test::LocalSlurm>(); }
+    static void TearDownTestSuite() { slurm_.reset(); }
+
+    void SetUp() override {
+        if (!slurm_->cannot_start().empty()) GTEST_SKIP() << "Slurm cannot start here: " << slurm_->cannot_start();
+        ASSERT_TRUE(slurm_->running()) << "Slurm failed to start:\n" << slurm_->failure();
+        dir_ = test::scratch_dir();
+    }
+
+    FarmBakeOptions options(const std::string& out, const test::TinySpec& spec) const {
+        FarmBakeOptions o;
+        o.bake.spec_path = test::write_tiny_spec(dir_, spec);
+        o.bake.out_dir = dir_ / out;
+        o.bake.terminal = false;
+        o.poll_seconds = 0.2;
+        return o;
+    }
+
+    static test::TinySpec three_frames() {
+        test::TinySpec spec;
+        spec.first_minute = 360;  // 06:00, 12:00, 18:00 local: all with the sun up
+        spec.last_minute = 1080;
+        spec.step_minutes = 360;
+        return spec;
+    }
+
+    fs::path dir_;
+    static std::unique_ptr<test::LocalSlurm> slurm_;
+};
+std::unique_ptr<test::LocalSlurm> SlurmFarmBake::slurm_;
+
+BakeJob job_for(const fs::path& bake_dir) {
+    BakeJob job;
+    job.bake_dir = bake_dir;
+    job.manifest = read_manifest(bake_dir / "manifest.json");
+    return job;
+}
+
+// Every image of the bake, by path relative to DIR, with its mtime.
+std::map<std::string, fs::file_time_type> image_times(const fs::path& bake_dir, const Manifest& m) {
+    std::map<std::string, fs::file_time_type> times;
+    for (const ManifestFrame& f : m.frames)
+        for (const std::string& relative : {direct_image_path(f.index), gi_image_path(f.index)})
+            if (fs::exists(bake_dir / relative)) times[relative] = fs::last_write_time(bake_dir / relative);
+    if (fs::exists(bake_dir / kSkyImagePath)) times[kSkyImagePath] = fs::last_write_time(bake_dir / kSkyImagePath);
+    return times;
+}
+
+double largest_difference(const Image& a, const Image& b) {
+    double largest = 0;
+    for (std::size_t i = 0; i < a.pixels.size() && i < b.pixels.size(); ++i)
+        largest = std::max(largest, double(std::abs(a.pixels[i] - b.pixels[i])));
+    return largest;
+}
+
+}  // namespace
+
+TEST_F(SlurmFarmBake, BakesTheFramesTheLocalRunnerBakes) {
+    const FarmBakeOptions farm = options("farm", three_frames());
+    const test::RunResult local = test::run_cli("bake " + test::quoted(farm.bake.spec_path) + " -o " +
+                                                test::quoted(dir_ / "local") + " --threads 1");
+    ASSERT_EQ(local.exit_code, 0) << local.output;
+
+    const FarmBakeSummary summary = bake_on_slurm(farm);
+    EXPECT_EQ(summary.tasks_submitted, 4);  // three frames and the sky
+    EXPECT_TRUE(summary.failures.empty());
+    EXPECT_TRUE(summary.complete());
+
+    const Manifest local_manifest = read_manifest(dir_ / "local" / "manifest.json");
+    const Manifest farm_manifest = read_manifest(dir_ / "farm" / "manifest.json");
+    ASSERT_EQ(farm_manifest.frames.size(), 3u);
+    ASSERT_EQ(farm_manifest.frames.size(), local_manifest.frames.size());
+    EXPECT_EQ(farm_manifest.sky, local_manifest.sky);
+    EXPECT_EQ(farm_manifest.renderer_version, local_manifest.renderer_version);
+    const BakeJob farm_job = job_for(dir_ / "farm");
+    for (std::size_t i = 0; i < farm_manifest.frames.size(); ++i) {
+        const ManifestFrame& f = farm_manifest.frames[i];
+        const ManifestFrame& l = local_manifest.frames[i];
+        EXPECT_EQ(f.minute, l.minute);
+        EXPECT_EQ(f.direct, l.direct);
+        EXPECT_EQ(f.gi, l.gi);
+        EXPECT_FALSE(f.direct.empty());
+        EXPECT_EQ(frame_problem(farm_job, f.index), "");
+        EXPECT_GT(f.render_seconds, 0) << "frame " << f.index << ": render seconds not read from its log";
+        // The same renderer, scene, samples and seed: only float summation
+        // order may differ, so a hundredth of the brightest pixel is a wide
+        // bound that still catches a wrong sun, camera or frame.
+        for (const std::string& relative : {f.direct, f.gi}) {
+            const Image a = read_image(dir_ / "farm" / relative);
+            const Image b = read_image(dir_ / "local" / relative);
+            EXPECT_LE(largest_difference(a, b), 0.01 * test::max_of(b)) << relative;
+        }
+    }
+    EXPECT_EQ(sky_problem(farm_job), "");
+    // Each task left its Slurm log where failures are looked up.
+    const SlurmSubmission record = read_submission(dir_ / "farm");
+    EXPECT_EQ(record.job_id, summary.job_id);
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(fs::exists(task_log_path(dir_ / "farm", record.job_id, i))) << i;
+
+    // Nothing left to do: a rerun submits nothing.
+    const FarmBakeSummary again = bake_on_slurm(farm);
+    EXPECT_EQ(again.tasks_submitted, 0);
+    EXPECT_TRUE(again.complete());
+}
+
+TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
+    FarmBakeOptions farm = options("farm", three_frames());
+    farm.wait = false;
+    farm.slurm.max_parallel = 1;  // sky, frame 0, frame 1, frame 2, one after another
+    const FarmBakeSummary submitted = bake_on_slurm(farm);
+    ASSERT_FALSE(submitted.job_id.empty());
+    EXPECT_TRUE(submitted.job_live);
+    const SlurmSubmission record = read_submission(farm.bake.out_dir);
+    ASSERT_EQ(record.tasks.size(), 4u);
+    ASSERT_EQ(record.tasks[2].frame_index, 1);
+
+    // A second submission while the first is queued would render frames twice.
+    try {
+        bake_on_slurm(farm);
+        ADD_FAILURE() << "a second submission was accepted while job " << submitted.job_id << " runs";
+    } catch (const Error& e) {
+        EXPECT_CONTAINS(std::string(e.what()), "Slurm job " + submitted.job_id + " of an earlier bake still has");
+    }
+
+    // Cancel frame 1's task while its Blender runs: the renderer's log exists
+    // and it has not reported the frame done.
+    const fs::path frame1_log = farm.bake.out_dir / "logs" / "frame-0001.log";
+    const bool rendering = test::wait_until(
+        [&] {
+            const SlurmProgress p = query_slurm_progress(record);
+            return p.states.at(2) == TaskState::running && fs::exists(frame1_log) &&
+                   test::read_text(frame1_log).find("sunlapse: done frame 1") == std::string::npos;
+        },
+        180);
+    ASSERT_TRUE(rendering) << "frame 1's task never ran";
+    const test::RunResult cancel = test::run_command("scancel " + record.job_id + "_2");
+    ASSERT_EQ(cancel.exit_code, 0) << cancel.output;
+    wait_for_slurm(record, [](const SlurmProgress&) {}, 0.2);
+
+    const FarmBakeSummary status = slurm_bake_status(farm);
+    EXPECT_FALSE(status.job_live);
+    EXPECT_EQ(status.frames_valid, 2);
+    EXPECT_TRUE(status.sky_valid);
+    ASSERT_EQ(status.failures.size(), 1u);
+    EXPECT_CONTAINS(status.failures[0], "frame 1 (Slurm array task " + record.job_id + "_2, CANCELLED; direct/0001.exr");
+    EXPECT_CONTAINS(status.failures[0], "CANCELLED AT");  // slurmstepd's line, from the log's tail
+
+    const auto before = image_times(farm.bake.out_dir, job_for(farm.bake.out_dir).manifest);
+    ASSERT_EQ(before.size(), 5u);  // frames 0 and 2 (direct, gi) and the sky
+    ASSERT_EQ(before.count(direct_image_path(1)), 0u);
+
+    farm.wait = true;
+    const FarmBakeSummary rerun = bake_on_slurm(farm);
+    EXPECT_EQ(rerun.tasks_submitted, 1);
+    EXPECT_TRUE(rerun.complete());
+    const SlurmSubmission second = read_submission(farm.bake.out_dir);
+    ASSERT_EQ(second.tasks.size(), 1u);
+    EXPECT_EQ(second.tasks[0].frame_index, 1);
+
+    const auto after = image_times(farm.bake.out_dir, job_for(farm.bake.out_dir).manifest);
+    EXPECT_EQ(after.size(), 7u);
+    for (const auto& [relative, time] : before) EXPECT_EQ(after.at(relative), time) << relative << " was rendered again";
+    const Manifest m = read_manifest(farm.bake.out_dir / "manifest.json");
+    EXPECT_EQ(m.frames[1].direct, direct_image_path(1));
+}
+
+TEST_F(SlurmFarmBake, FailedTasksAreNamedWithTheirFrameAndSlurmLog) {
+    // A Blender that starts and then fails, found on the nodes' PATH (sbatch
+    // passes this process's environment on).
+    const fs::path bin = dir_ / "bin";
+    fs::create_directories(bin);
+    write_text_file(bin / "blender",
+                    "#!/bin/sh\n"
+                    "if [ \"$1\" = --version ]; then echo 'Blender 9.9 (fake)'; exit 0; fi\n"
+                    "echo 'fake blender: out of memory on purpose' >&2\n"
+                    "exit 1\n");
+    fs::permissions(bin / "blender", fs::perms::owner_all);
+    const test::ScopedEnv path("PATH", bin.string() + ":" + std::getenv("PATH"));
+
+    test::TinySpec spec;
+    spec.first_minute = spec.last_minute = 720;  // one frame
+    const FarmBakeOptions farm = options("farm", spec);
+    try {
+        bake_on_slurm(farm);
+        FAIL() << "a failing renderer passed";
+    } catch (const Error& e) {
+        const std::string message = e.what();
+        EXPECT_CONTAINS(message, "2 of 2 Slurm tasks of job");
+        EXPECT_CONTAINS(message, "sky (Slurm array task");
+    }
+    const SlurmSubmission record = read_submission(farm.bake.out_dir);
+    const FarmBakeSummary status = slurm_bake_status(farm);
+    ASSERT_EQ(status.failures.size(), 2u);
+    EXPECT_CONTAINS(status.failures[1], "frame 0 (Slurm array task " + record.job_id + "_1, FAILED; direct/0000.exr");
+    // The renderer's own last words, copied from its log into the Slurm log.
+    EXPECT_CONTAINS(status.failures[1], "fake blender: out of memory on purpose");
+    EXPECT_EQ(status.frames_valid, 0);
+}
