@@ -185,6 +185,9 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
         if (why.empty()) return;
         failures.push_back(why);
     }
+    if (!client)
+        throw Error("no EGL: libEGL.so.1 loads but no EGL driver answers (" + failures.back() +
+                    "); install one (Mesa: libegl-mesa0; NVIDIA: the driver's EGL)");
     std::string message = "no EGL display offers " + kRequired + ":";
     for (std::size_t i = 0; i < failures.size(); ++i)
         message += (i ? "; " : " ") + failures[i];

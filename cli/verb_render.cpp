@@ -1,0 +1,118 @@
+// sunlapse render PACK [--scene S.glb] (--minute M | --time HH:MM | --timelapse FROM:TO:STEP)
+//                [--size WxH] [--only LIST] [--add OBJ.glb@X,Y,Z[,SCALE]]... [--exposure E]
+//                -o OUT.exr|OUT.png
+// Headless (EGL): the pack's indirect light under real-time direct light.
+// EXR output is linear radiance; PNG is tone-mapped (docs/runtime.md).
+// Built only with the GL runtime (SUNLAPSE_BUILD_GL).
+#if SUNLAPSE_HAVE_GL
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/process.h"
+#include "sunlapse/render_job.h"
+#include "verbs.h"
+
+namespace sunlapse::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RenderOptions {
+    std::string pack, scene, time, size, only = "direct,indirect,sky", timelapse, output;
+    std::vector<std::string> adds;
+    double minute = -1;
+    float exposure = 0;
+    int shadow_map_size = 2048;
+    std::string shadow_filter = "pcss";
+    bool paper_path = false;
+};
+
+ShadowFilter parse_filter(const std::string& name) {
+    if (name == "hardware") return ShadowFilter::Hardware;
+    if (name == "pcf") return ShadowFilter::Pcf;
+    if (name == "pcss") return ShadowFilter::Pcss;
+    throw Error("--shadow-filter '" + name + "': expected hardware, pcf or pcss");
+}
+
+void run_render(const RenderOptions& o, CLI::App* verb) {
+    RenderJob job;
+    job.pack = o.pack;
+    job.scene = o.scene;
+    job.output = o.output;
+    const bool has_minute = verb->count("--minute") > 0;
+    const bool has_time = verb->count("--time") > 0;
+    const bool has_lapse = verb->count("--timelapse") > 0;
+    if (int(has_minute) + int(has_time) + int(has_lapse) != 1)
+        throw Error("give exactly one of --minute M, --time HH:MM, --timelapse FROM:TO:STEP");
+    if (has_minute) job.minutes = {check_minute(o.minute, "--minute")};
+    if (has_time) job.minutes = {double(parse_clock_time(o.time))};
+    if (has_lapse) {
+        job.minutes = parse_timelapse(o.timelapse).minutes();
+        job.timelapse = true;
+    }
+    if (!o.size.empty()) job.size = parse_size(o.size);
+    job.terms = parse_terms(o.only);
+    for (const std::string& a : o.adds) job.adds.push_back(parse_add(a));
+    if (verb->count("--exposure")) job.exposure = o.exposure;
+    job.settings.shadow_map_size = o.shadow_map_size;
+    job.settings.shadow_filter = parse_filter(o.shadow_filter);
+    if (o.paper_path) job.settings.lookup = IndirectLookup::ScreenTwoFrame;
+
+    const RenderResult r =
+        run_render_job(job, [](const std::string& w) { std::cerr << "sunlapse: warning: " << w << "\n"; });
+    for (const fs::path& p : r.written) std::printf("wrote %s\n", p.string().c_str());
+    if (fs::path(o.output).extension() == ".png")
+        std::printf("exposure %g, on %s\n", double(r.exposure), r.gl_renderer.c_str());
+
+    if (job.timelapse && fs::path(o.output).extension() == ".png") {
+        const fs::path video = fs::path(o.output).replace_extension(".mp4");
+        std::string ffmpeg;
+        try {
+            ffmpeg = find_program("ffmpeg").string();
+        } catch (const Error&) {
+            std::cerr << "sunlapse: warning: ffmpeg is not installed; wrote the frames only\n";
+            return;
+        }
+        write_atomically(video, [&](const fs::path& temp) {
+            std::vector<std::string> argv = timelapse_video_command(o.output, temp);
+            argv[0] = ffmpeg;
+            const CapturedRun run = run_and_capture(argv);
+            if (run.exit_code != 0)
+                throw Error("ffmpeg could not encode " + video.string() + ": " + run.output);
+        });
+        std::printf("wrote %s\n", video.string().c_str());
+    }
+}
+
+const Registration registration(60, [](CLI::App& app) {
+    auto o = std::make_shared<RenderOptions>();
+    CLI::App* verb = app.add_subcommand(
+        "render", "Render a pack headless at a minute (or a time-lapse) to EXR (linear) or PNG");
+    verb->add_option("pack", o->pack, "The pack (.pack.exr) from `sunlapse import`")->required();
+    verb->add_option("--scene", o->scene, "Scene glTF (default: the one the pack was baked from)");
+    verb->add_option("--minute", o->minute, "Minute of the day, 0 to 1439 (fractions allowed)");
+    verb->add_option("--time", o->time, "Time of day, HH:MM");
+    verb->add_option("--timelapse", o->timelapse,
+                     "FROM:TO:STEP minutes: numbered frames OUT_0000.ext..., and OUT.mp4 "
+                     "for PNG when ffmpeg is installed");
+    verb->add_option("--size", o->size, "Output WxH (default: the pack's; same aspect)");
+    verb->add_option("--only", o->only, "Comma list of direct, indirect, sky (default: all)");
+    verb->add_option("--add", o->adds, "Dynamic object OBJ.glb@X,Y,Z[,SCALE] (repeatable)");
+    verb->add_option("--exposure", o->exposure,
+                     "Exposure for PNG (default: automatic, from the middle frame)");
+    verb->add_option("--shadow-map", o->shadow_map_size, "Shadow map size in texels (default 2048)");
+    verb->add_option("--shadow-filter", o->shadow_filter, "hardware, pcf or pcss (default pcss)");
+    verb->add_flag("--paper-path", o->paper_path,
+                   "Indirect light from two full keyframe images (the paper's method)");
+    verb->add_option("-o,--output", o->output, "OUT.exr or OUT.png")->required();
+    verb->callback([o, verb] { run_render(*o, verb); });
+});
+
+}  // namespace
+}  // namespace sunlapse::cli
+
+#endif  // SUNLAPSE_HAVE_GL

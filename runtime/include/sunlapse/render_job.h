@@ -1,0 +1,41 @@
+// `sunlapse render` as a library call: a pack, its scene, one minute or a
+// time-lapse, into EXR (linear) or PNG (tone-mapped) files, headless.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sunlapse/render_options.h"
+#include "sunlapse/renderer.h"
+
+namespace sunlapse {
+
+struct RenderJob {
+    std::filesystem::path pack;
+    std::filesystem::path scene;       // empty: the pack's own
+    std::vector<double> minutes;       // one, or a time-lapse's
+    bool timelapse = false;            // numbered outputs OUT_0000.ext ...
+    PixelSize size;                    // 0x0: the pack's
+    int terms = kLayerAll;             // LayerBits
+    std::vector<AddSpec> adds;
+    std::optional<float> exposure;     // unset: auto_exposure() of the middle frame
+    std::filesystem::path output;      // .exr or .png
+    RendererSettings settings;
+};
+
+struct RenderResult {
+    std::vector<std::filesystem::path> written;
+    float exposure = 1;        // what PNGs were tone-mapped with
+    std::string gl_renderer;   // the driver that drew them
+};
+
+// Checks everything it can before starting GL (output type, minutes, pack,
+// scene, camera, size), then renders. Every problem is one Error; warnings
+// (a scene that is not the baked one) go to warn().
+RenderResult run_render_job(const RenderJob& job,
+                            const std::function<void(const std::string&)>& warn);
+
+}  // namespace sunlapse

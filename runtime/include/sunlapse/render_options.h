@@ -1,0 +1,53 @@
+// The words of `sunlapse render` and `sunlapse view`, parsed (pure: no GL),
+// each bad value one Error that names the option and says what is expected.
+#pragma once
+
+#include <filesystem>
+#include <glm/vec3.hpp>
+#include <string>
+#include <vector>
+
+namespace sunlapse {
+
+inline constexpr int kMinutesPerDay = 1440;
+
+// "HH:MM" (00:00 .. 23:59) -> minutes since midnight.
+int parse_clock_time(const std::string& text);
+// Checks 0 <= minute <= 1439 (fractions allowed); throws Error naming `option`.
+double check_minute(double minute, const std::string& option);
+// "HH:MM" for a minute of the day (fractions dropped).
+std::string clock_text(double minute);
+
+struct PixelSize {
+    int width = 0, height = 0;
+};
+// "WxH", each 1..16384.
+PixelSize parse_size(const std::string& text);
+
+// "direct,indirect,sky" (any non-empty subset, any order) -> LayerBits.
+int parse_terms(const std::string& text);
+
+// --add OBJ.glb@X,Y,Z[,SCALE]: where a dynamic object goes, metres, world axes.
+struct AddSpec {
+    std::filesystem::path object;
+    glm::vec3 position_m{0.0f};
+    float scale = 1.0f;
+};
+AddSpec parse_add(const std::string& text);
+
+// --timelapse FROM:TO:STEP in minutes of the day: FROM <= TO, STEP > 0.
+struct Timelapse {
+    double from = 0, to = 0, step = 1;
+    std::vector<double> minutes() const;  // from, from + step, ... <= to
+};
+Timelapse parse_timelapse(const std::string& text);
+
+// OUT.png -> OUT_0007.png: the numbered frames of a time-lapse.
+std::filesystem::path timelapse_frame_path(const std::filesystem::path& out, int index);
+// The ffmpeg command that turns those frames into OUT.mp4 (H.264, yuv420p,
+// even-sized), writing `video`.
+std::vector<std::string> timelapse_video_command(const std::filesystem::path& out,
+                                                 const std::filesystem::path& video,
+                                                 int frames_per_second = 24);
+
+}  // namespace sunlapse

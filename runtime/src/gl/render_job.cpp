@@ -1,0 +1,72 @@
+#include "sunlapse/render_job.h"
+
+#include <algorithm>
+
+#include "sunlapse/error.h"
+#include "sunlapse/gl_context.h"
+#include "sunlapse/pack_scene.h"
+#include "sunlapse/tonemap.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+
+RenderResult run_render_job(const RenderJob& job,
+                            const std::function<void(const std::string&)>& warn) {
+    std::string ext = job.output.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (ext != ".exr" && ext != ".png")
+        throw Error("-o " + job.output.string() +
+                    ": expected a .exr (linear) or .png (tone-mapped) file name");
+    if (job.minutes.empty()) throw Error("no minute to render: pass --minute, --time or --timelapse");
+    for (double m : job.minutes) check_minute(m, "minute");
+    if (job.exposure && !(*job.exposure > 0)) throw Error("--exposure must be positive");
+
+    const Pack pack = read_pack(job.pack);
+    const PackScene scene = load_pack_scene(pack, job.pack, job.scene, warn);
+    std::vector<DynamicObject> objects;
+    for (const AddSpec& add : job.adds) {
+        DynamicObject object;
+        object.scene = load_gltf(add.object);
+        object.position_m = add.position_m;
+        object.scale = add.scale;
+        objects.push_back(std::move(object));
+    }
+    const PixelSize size =
+        job.size.width > 0 ? job.size : PixelSize{pack.width, pack.height};
+    const double aspect = double(size.width) / size.height;
+    const double pack_aspect = double(pack.width) / pack.height;
+    if (std::abs(aspect / pack_aspect - 1.0) > 0.01)
+        throw Error("--size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+                    " does not keep the pack's aspect (" + std::to_string(pack.width) + "x" +
+                    std::to_string(pack.height) +
+                    "): its images are renders of camera '" + pack.camera + "' at that shape");
+
+    gl::HeadlessContext context;
+    Renderer renderer(pack, scene.scene, scene.camera, job.settings);
+    for (const DynamicObject& o : objects) renderer.add_object(o);
+    renderer.set_output_size(size.width, size.height);
+
+    RenderResult result;
+    result.gl_renderer = context.info().gl_renderer;
+    if (job.exposure) {
+        result.exposure = *job.exposure;
+    } else {
+        // One exposure for the whole sequence, so a time-lapse does not flicker.
+        renderer.render(frame_inputs_at(pack, job.minutes[job.minutes.size() / 2], job.terms));
+        result.exposure = auto_exposure(renderer.read_linear());
+    }
+    for (std::size_t i = 0; i < job.minutes.size(); ++i) {
+        renderer.render(frame_inputs_at(pack, job.minutes[i], job.terms));
+        const fs::path out =
+            job.timelapse ? timelapse_frame_path(job.output, int(i)) : job.output;
+        if (ext == ".exr")
+            write_exr(out, renderer.read_linear());
+        else
+            write_png(out, renderer.read_display(result.exposure));
+        result.written.push_back(out);
+    }
+    return result;
+}
+
+}  // namespace sunlapse

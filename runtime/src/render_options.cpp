@@ -1,0 +1,149 @@
+#include "sunlapse/render_options.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "sunlapse/error.h"
+#include "sunlapse/uniforms.h"
+
+namespace sunlapse {
+namespace {
+
+// A whole-string float; false on any trailing garbage.
+bool parse_float(const std::string& text, double& value) {
+    if (text.empty()) return false;
+    std::size_t used = 0;
+    try {
+        value = std::stod(text, &used);
+    } catch (...) {
+        return false;
+    }
+    return used == text.size() && std::isfinite(value);
+}
+
+std::vector<std::string> split(const std::string& text, char separator) {
+    std::vector<std::string> parts;
+    std::string part;
+    std::istringstream in(text);
+    while (std::getline(in, part, separator)) parts.push_back(part);
+    if (!text.empty() && text.back() == separator) parts.push_back("");
+    return parts;
+}
+
+}  // namespace
+
+int parse_clock_time(const std::string& text) {
+    int h = -1, m = -1;
+    char tail = 0;
+    if (text.size() < 4 || std::sscanf(text.c_str(), "%d:%d%c", &h, &m, &tail) != 2 ||
+        text.find(':') == std::string::npos || text.size() - text.find(':') != 3 || h < 0 ||
+        h > 23 || m < 0 || m > 59)
+        throw Error("--time '" + text + "': expected HH:MM between 00:00 and 23:59");
+    return h * 60 + m;
+}
+
+double check_minute(double minute, const std::string& option) {
+    if (!(minute >= 0.0 && minute <= kMinutesPerDay - 1)) {
+        std::ostringstream s;
+        s << option << " " << minute << " is outside the day: expected 0 to "
+          << kMinutesPerDay - 1 << " (minutes since midnight)";
+        throw Error(s.str());
+    }
+    return minute;
+}
+
+std::string clock_text(double minute) {
+    const int m = int(std::floor(minute));
+    char buffer[16];
+    std::snprintf(buffer, sizeof buffer, "%02d:%02d", (m / 60) % 24, m % 60);
+    return buffer;
+}
+
+PixelSize parse_size(const std::string& text) {
+    PixelSize s;
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%dx%d%c", &s.width, &s.height, &tail) != 2 || s.width < 1 ||
+        s.height < 1 || s.width > 16384 || s.height > 16384)
+        throw Error("--size '" + text + "': expected WxH, each between 1 and 16384");
+    return s;
+}
+
+int parse_terms(const std::string& text) {
+    int bits = 0;
+    for (const std::string& word : split(text, ',')) {
+        if (word == "direct") bits |= kLayerDirect;
+        else if (word == "indirect") bits |= kLayerIndirect;
+        else if (word == "sky") bits |= kLayerSky;
+        else
+            throw Error("--only '" + text + "': '" + word +
+                        "' is not a term; expected a comma list of direct, indirect, sky");
+    }
+    if (bits == 0) throw Error("--only is empty; expected a comma list of direct, indirect, sky");
+    return bits;
+}
+
+AddSpec parse_add(const std::string& text) {
+    const std::string expected = "; expected OBJ.glb@X,Y,Z or OBJ.glb@X,Y,Z,SCALE (metres)";
+    const auto at = text.rfind('@');
+    if (at == std::string::npos || at == 0)
+        throw Error("--add '" + text + "': no object before '@'" + expected);
+    AddSpec spec;
+    spec.object = text.substr(0, at);
+    const std::vector<std::string> numbers = split(text.substr(at + 1), ',');
+    if (numbers.size() != 3 && numbers.size() != 4)
+        throw Error("--add '" + text + "': " + std::to_string(numbers.size()) + " numbers after '@'" +
+                    expected);
+    double v[4] = {0, 0, 0, 1};
+    for (std::size_t i = 0; i < numbers.size(); ++i)
+        if (!parse_float(numbers[i], v[i]))
+            throw Error("--add '" + text + "': '" + numbers[i] + "' is not a number" + expected);
+    if (!(v[3] > 0)) throw Error("--add '" + text + "': the scale must be positive");
+    spec.position_m = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+    spec.scale = float(v[3]);
+    return spec;
+}
+
+std::vector<double> Timelapse::minutes() const {
+    std::vector<double> out;
+    for (long i = 0;; ++i) {
+        const double m = from + double(i) * step;
+        if (m > to + 1e-9) break;
+        out.push_back(m);
+    }
+    return out;
+}
+
+Timelapse parse_timelapse(const std::string& text) {
+    const std::string expected =
+        "; expected FROM:TO:STEP in minutes since midnight, e.g. 360:1200:10";
+    const std::vector<std::string> parts = split(text, ':');
+    Timelapse t;
+    if (parts.size() != 3 || !parse_float(parts[0], t.from) || !parse_float(parts[1], t.to) ||
+        !parse_float(parts[2], t.step))
+        throw Error("--timelapse '" + text + "'" + expected);
+    check_minute(t.from, "--timelapse FROM");
+    check_minute(t.to, "--timelapse TO");
+    if (t.to < t.from) throw Error("--timelapse '" + text + "': TO is before FROM" + expected);
+    if (!(t.step > 0)) throw Error("--timelapse '" + text + "': STEP must be positive" + expected);
+    return t;
+}
+
+std::filesystem::path timelapse_frame_path(const std::filesystem::path& out, int index) {
+    char number[16];
+    std::snprintf(number, sizeof number, "_%04d", index);
+    return out.parent_path() / (out.stem().string() + number + out.extension().string());
+}
+
+std::vector<std::string> timelapse_video_command(const std::filesystem::path& out,
+                                                 const std::filesystem::path& video,
+                                                 int frames_per_second) {
+    const std::filesystem::path pattern =
+        out.parent_path() / (out.stem().string() + "_%04d" + out.extension().string());
+    // H.264 in yuv420p needs even sizes; pad by at most one pixel.
+    return {"ffmpeg", "-y", "-loglevel", "error", "-framerate", std::to_string(frames_per_second),
+            "-i", pattern.string(), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264",
+            "-pix_fmt", "yuv420p", video.string()};
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,209 @@
+// `sunlapse render` end to end on a tiny hand-made scene and pack, and each
+// error it promises a clear message for.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+#include <cstdio>
+
+#include "sunlapse/error.h"
+#include "sunlapse/gl_context.h"
+#include "sunlapse/image.h"
+#include "sunlapse/pack_writer.h"
+#include "test_support.h"
+#include "tiny_scene.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_cli;
+
+class RenderCliGLTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        try {
+            gl::HeadlessContext probe;
+        } catch (const Error& e) {
+            GTEST_SKIP() << "no headless OpenGL 4.5: " << e.what();
+        }
+        dir = test::scratch_dir();
+        scene = dir / "scene.gltf";
+        test::write_tiny_scene(scene);
+        pack = dir / "scene.pack.exr";
+        write_pack(pack, test::tiny_pack(32, 24, 3, scene));
+    }
+    std::string q(const fs::path& p) const { return "'" + p.string() + "'"; }
+    fs::path dir, scene, pack;
+};
+
+// run_cli with VAR=value set for the child (to take EGL or GL away from it).
+test::RunResult run_cli_env(const std::string& assignment, const std::string& args) {
+    const std::string command = assignment + " '" + SUNLAPSE_CLI + "' " + args + " 2>&1";
+    test::RunResult result;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe) return result;
+    char buffer[4096];
+    while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
+    const int status = ::pclose(pipe);
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return result;
+}
+
+bool contains(const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+}
+
+TEST_F(RenderCliGLTest, RendersExrAndPng) {
+    const auto exr = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "out.exr"));
+    ASSERT_EQ(exr.exit_code, 0) << exr.output;
+    const Image linear = read_image(dir / "out.exr");
+    EXPECT_EQ(linear.width, 32);
+    EXPECT_EQ(linear.height, 24);
+    float lo = 1e30f, hi = 0;
+    for (float v : linear.pixels) lo = std::min(lo, v), hi = std::max(hi, v);
+    EXPECT_GT(lo, 0.0f);    // sky and mean light reach every pixel
+    EXPECT_GT(hi, 100.0f);  // the sunlit floor: ~E/pi * 0.7
+    const auto png = run_cli("render " + q(pack) + " --time 11:40 --size 64x48 -o " + q(dir / "out.png"));
+    ASSERT_EQ(png.exit_code, 0) << png.output;
+    const Image display = read_image(dir / "out.png");
+    EXPECT_EQ(display.width, 64);
+    float dlo = 1, dhi = 0;
+    for (float v : display.pixels) dlo = std::min(dlo, v), dhi = std::max(dhi, v);
+    EXPECT_GT(dhi - dlo, 0.2f) << "the PNG is flat";
+}
+
+TEST_F(RenderCliGLTest, OnlySelectsTerms) {
+    ASSERT_EQ(run_cli("render " + q(pack) + " --minute 700 --only sky -o " + q(dir / "sky.exr")).exit_code, 0);
+    const Image sky = read_image(dir / "sky.exr");
+    // The pack's sky is 1.5 everywhere; s(700) from its sun table.
+    EXPECT_NEAR(sky.at(5, 5, 0), sky.at(20, 15, 2), 1e-4);
+    const auto bad = run_cli("render " + q(pack) + " --minute 700 --only sun -o " + q(dir / "x.exr"));
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_TRUE(contains(bad.output, "'sun' is not a term")) << bad.output;
+}
+
+TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
+    const auto r = run_cli("render " + q(pack) + " --timelapse 600:700:50 -o " + q(dir / "day.png"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (int i = 0; i < 3; ++i) {
+        char name[32];
+        std::snprintf(name, sizeof name, "day_%04d.png", i);
+        EXPECT_TRUE(fs::exists(dir / name)) << name;
+    }
+    EXPECT_FALSE(fs::exists(dir / "day_0003.png"));
+    if (test::have_program("ffmpeg")) {
+        EXPECT_TRUE(fs::exists(dir / "day.mp4")) << r.output;
+        EXPECT_GT(fs::file_size(dir / "day.mp4"), 100u);
+    }
+}
+
+TEST_F(RenderCliGLTest, MissingPack) {
+    const auto r = run_cli("render " + q(dir / "nope.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "nope.pack.exr")) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "o.exr"));
+}
+
+TEST_F(RenderCliGLTest, CorruptPack) {
+    std::ofstream(dir / "bad.pack.exr") << "not an exr at all";
+    const auto r = run_cli("render " + q(dir / "bad.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "bad.pack.exr")) << r.output;
+    EXPECT_FALSE(contains(r.output, "internal error")) << r.output;
+}
+
+TEST_F(RenderCliGLTest, SceneWithoutThePacksCamera) {
+    test::TinySceneOptions other;
+    other.camera_name = "Overview";
+    test::write_tiny_scene(dir / "other.gltf", other);
+    const auto r = run_cli("render " + q(pack) + " --scene " + q(dir / "other.gltf") +
+                           " --minute 700 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "has no camera 'Camera'")) << r.output;
+    EXPECT_TRUE(contains(r.output, "'Overview'")) << r.output;
+}
+
+TEST_F(RenderCliGLTest, ChangedSceneRendersWithAWarning) {
+    test::TinySceneOptions no_box;
+    no_box.with_box = false;
+    test::write_tiny_scene(dir / "changed.gltf", no_box);
+    const auto r = run_cli("render " + q(pack) + " --scene " + q(dir / "changed.gltf") +
+                           " --minute 700 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, "warning: scene")) << r.output;
+    EXPECT_TRUE(contains(r.output, "not the file the pack was baked from")) << r.output;
+}
+
+TEST_F(RenderCliGLTest, SizeOfAnotherAspect) {
+    const auto r = run_cli("render " + q(pack) + " --minute 700 --size 64x64 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "does not keep the pack's aspect (32x24)")) << r.output;
+    const auto bad = run_cli("render " + q(pack) + " --minute 700 --size 64by48 -o " + q(dir / "o.exr"));
+    EXPECT_TRUE(contains(bad.output, "expected WxH")) << bad.output;
+}
+
+TEST_F(RenderCliGLTest, MinuteOutsideTheDay) {
+    const auto r = run_cli("render " + q(pack) + " --minute 1440 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "--minute 1440 is outside the day")) << r.output;
+    const auto t = run_cli("render " + q(pack) + " --time 24:10 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(t.exit_code, 2);
+    EXPECT_TRUE(contains(t.output, "--time '24:10': expected HH:MM")) << t.output;
+    const auto neither = run_cli("render " + q(pack) + " -o " + q(dir / "o.exr"));
+    EXPECT_TRUE(contains(neither.output, "exactly one of --minute")) << neither.output;
+}
+
+TEST_F(RenderCliGLTest, BadAddSyntax) {
+    const auto r = run_cli("render " + q(pack) + " --minute 700 --add " + q(scene.string() + "@1,2") +
+                           " -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "2 numbers after '@'")) << r.output;
+    const auto missing = run_cli("render " + q(pack) + " --minute 700 --add " +
+                                 q((dir / "nothing.glb").string() + "@0,0,0") + " -o " + q(dir / "o.exr"));
+    EXPECT_EQ(missing.exit_code, 2);
+    EXPECT_TRUE(contains(missing.output, "nothing.glb")) << missing.output;
+}
+
+TEST_F(RenderCliGLTest, AddedObjectShowsUp) {
+    test::TinySceneOptions box_only;
+    box_only.floor_half_m = 0.01f;  // a negligible floor: the object is the box
+    test::write_tiny_scene(dir / "object.gltf", box_only);
+    ASSERT_EQ(run_cli("render " + q(pack) + " --minute 720 --only direct -o " + q(dir / "a.exr")).exit_code, 0);
+    const auto r = run_cli("render " + q(pack) + " --minute 720 --only direct --add " +
+                           q((dir / "object.gltf").string() + "@3,0,0") + " -o " + q(dir / "b.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Image a = read_image(dir / "a.exr"), b = read_image(dir / "b.exr");
+    int changed = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) changed += std::abs(a.pixels[i] - b.pixels[i]) > 1.0f;
+    EXPECT_GT(changed, 10);
+}
+
+TEST_F(RenderCliGLTest, OutputMustBeExrOrPng) {
+    const auto r = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "o.jpg"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "expected a .exr (linear) or .png")) << r.output;
+}
+
+TEST_F(RenderCliGLTest, NoEglSaysSo) {
+    // glvnd finds no vendor library: EGL exists but offers no display.
+    const auto r = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "o.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto none = run_cli_env("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json",
+                                        "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
+    EXPECT_EQ(none.exit_code, 2);
+    EXPECT_TRUE(contains(none.output, "error: no EGL")) << none.output;
+    EXPECT_FALSE(fs::exists(dir / "n.exr"));
+}
+
+TEST_F(RenderCliGLTest, NoGl45SaysWhatWasFound) {
+    const auto old = run_cli_env("MESA_GL_VERSION_OVERRIDE=3.3",
+                                       "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
+    EXPECT_EQ(old.exit_code, 2);
+    EXPECT_TRUE(contains(old.output, "OpenGL 4.5 core")) << old.output;
+    EXPECT_TRUE(contains(old.output, "3.3")) << old.output;
+}
+
+}  // namespace
+}  // namespace sunlapse
