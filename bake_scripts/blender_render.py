@@ -422,6 +422,7 @@ def render_frames(renderer, sun, world_background, frames, two_renders):
         else:
             aim_sun(sun, frame["sun_direction"], frame["sun_irradiance"])
             if two_renders:
+                scene.render.use_persistent_data = False
                 scene.cycles.max_bounces = 0
                 direct_slot, unused = renderer.render_slots()
                 os.remove(direct_slot)

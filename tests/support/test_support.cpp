@@ -30,7 +30,11 @@ fs::path conformance_dir() {
 }
 
 RunResult run_cli(const std::string& args) {
-    const std::string command = std::string("'") + SUNLAPSE_CLI + "' " + args + " 2>&1";
+    return run_command(std::string("'") + SUNLAPSE_CLI + "' " + args);
+}
+
+RunResult run_command(const std::string& command_line) {
+    const std::string command = command_line + " 2>&1";
     RunResult result;
     FILE* pipe = ::popen(command.c_str(), "r");
     if (!pipe) return result;

@@ -24,6 +24,9 @@ struct RunResult {
 // Runs the built `sunlapse` binary with args (a shell-quoted string).
 RunResult run_cli(const std::string& args);
 
+// Runs a shell command line, stdout and stderr together.
+RunResult run_command(const std::string& command);
+
 // True when `program` is on PATH.
 bool have_program(const std::string& program);
 

@@ -1,0 +1,340 @@
+// bake_scripts/blender_render.py run directly (no `sunlapse bake`) on a
+// hand-made manifest for the demo hall: 64x48, 16 samples, four frames (a
+// night, a low morning sun from the east, the same sun mirrored into the
+// afternoon west, a noon sun), plus the sky. Rendered once for the suite.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "sunlapse/gltf.h"
+#include "sunlapse/image.h"
+#include "sunlapse/manifest.h"
+#include "sunlapse/sun.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace sunlapse;
+
+namespace {
+
+constexpr int kWidth = 64, kHeight = 48;
+constexpr int kNight = 0, kMorning = 1, kAfternoon = 2, kNoon = 3;
+
+struct FrameSun {
+    int index;
+    int minute;
+    double elevation_deg, azimuth_deg;
+};
+// Morning and afternoon mirror each other about the hall's north-south axis;
+// 12 degrees is low enough for the sun to cross the 8 m hall and reach the
+// opposite wall.
+const FrameSun kSuns[] = {{kNight, 120, -10, 20},
+                          {kMorning, 420, 12, 95},
+                          {kAfternoon, 1020, 12, 265},
+                          {kNoon, 780, 50, 180}};
+
+Manifest hall_manifest() {
+    Manifest m;
+    m.scene = fs::canonical(test::source_root() / "scenes/hall.glb").string();
+    m.camera = "ViewCamera";
+    m.mode = "screen";
+    m.date = "2024-06-21";
+    m.width = kWidth;
+    m.height = kHeight;
+    m.renderer = "blender";
+    m.samples = 16;
+    m.bounces = 3;
+    m.sky_irradiance = sky_irradiance_at_scale_one_w_m2();
+    for (const FrameSun& s : kSuns) {
+        ManifestFrame f;
+        f.index = s.index;
+        f.minute = s.minute;
+        f.sun_elevation_deg = s.elevation_deg;
+        f.sun_azimuth_deg = s.azimuth_deg;
+        f.sun_direction = direction_from_elevation_azimuth(s.elevation_deg, s.azimuth_deg);
+        f.sun_irradiance =
+            s.elevation_deg > 0 ? direct_normal_irradiance_w_m2(s.elevation_deg) : glm::dvec3(0);
+        f.sky_scale = s.elevation_deg > 0 ? sky_scale(s.elevation_deg) : 0;
+        m.frames.push_back(f);
+    }
+    return m;
+}
+
+std::string quoted(const fs::path& p) {
+    return "'" + p.string() + "'";
+}
+
+test::RunResult run_blender_render(const fs::path& manifest, const fs::path& out,
+                                   const std::string& extra) {
+    const fs::path script = test::source_root() / "bake_scripts/blender_render.py";
+    return test::run_command("blender -b --factory-startup -noaudio -P " + quoted(script) +
+                             " -- --manifest " + quoted(manifest) + " --out " + quoted(out) + " " +
+                             extra);
+}
+
+double channel_mean(const Image& image, int c) {
+    double sum = 0;
+    for (std::size_t i = 0; i < image.pixel_count(); ++i)
+        sum += image.pixels[i * image.channels + c];
+    return sum / double(image.pixel_count());
+}
+
+float luminance_at(const Image& image, int x, int y) {
+    return 0.2126f * image.at(x, y, 0) + 0.7152f * image.at(x, y, 1) + 0.0722f * image.at(x, y, 2);
+}
+
+// Sunlit pixels of a direct image: radiance well above zero. Direct light is
+// exactly 0 in shadow (no bounces), and a sunlit Lambert surface of albedo
+// >= 0.25 under ~100 W/m^2 (cos at a 12 degree sun) is > 5; 0.5 W/m^2/sr
+// keeps only those.
+constexpr float kLitLuminance = 0.5f;
+
+struct LitStats {
+    int count = 0;
+    double centroid_x = 0;  // 0 = left edge, 1 = right edge
+};
+
+LitStats lit_stats(const Image& direct) {
+    LitStats s;
+    for (int y = 0; y < direct.height; ++y)
+        for (int x = 0; x < direct.width; ++x)
+            if (luminance_at(direct, x, y) > kLitLuminance) {
+                ++s.count;
+                s.centroid_x += (x + 0.5) / direct.width;
+            }
+    if (s.count) s.centroid_x /= s.count;
+    return s;
+}
+
+// Pixels whose colour is the sunlit red wall's: red far above green. No other
+// material in the hall is red (the table's wood has R/G about 2).
+int red_wall_lit_pixels(const Image& direct) {
+    int n = 0;
+    for (int y = 0; y < direct.height; ++y)
+        for (int x = 0; x < direct.width; ++x)
+            if (luminance_at(direct, x, y) > kLitLuminance &&
+                direct.at(x, y, 0) > 6 * direct.at(x, y, 1))
+                ++n;
+    return n;
+}
+
+class BlenderRender : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        if (!test::have_program("blender")) return;
+        dir_ = fs::current_path() / "scratch" / "BlenderRender";
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        manifest_ = hall_manifest();
+        write_manifest(dir_ / "manifest.json", manifest_);
+        result_ =
+            run_blender_render(dir_ / "manifest.json", dir_, "--frames 0,1,2,3 --sky --threads 2");
+    }
+    void SetUp() override {
+        if (!test::have_program("blender"))
+            GTEST_SKIP() << "blender is not installed (apt-get install blender)";
+        ASSERT_EQ(result_.exit_code, 0) << result_.output;
+    }
+    static Image direct(int index) { return read_image(frame_path("direct", index)); }
+    static Image gi(int index) { return read_image(frame_path("gi", index)); }
+    static fs::path frame_path(const std::string& kind, int index) {
+        char name[16];
+        std::snprintf(name, sizeof name, "%04d.exr", index);
+        return dir_ / kind / name;
+    }
+
+    static inline fs::path dir_;
+    static inline Manifest manifest_;
+    static inline test::RunResult result_;
+};
+
+TEST_F(BlenderRender, EveryImageIsPresentFiniteAndTheRightSize) {
+    std::vector<fs::path> files = {dir_ / "sky.exr"};
+    for (const FrameSun& s : kSuns) {
+        files.push_back(frame_path("direct", s.index));
+        files.push_back(frame_path("gi", s.index));
+    }
+    for (const fs::path& file : files) {
+        SCOPED_TRACE(file.string());
+        ASSERT_TRUE(fs::exists(file));
+        const Image image = read_image(file);
+        EXPECT_EQ(image.width, kWidth);
+        EXPECT_EQ(image.height, kHeight);
+        EXPECT_GE(image.channels, 3);
+        EXPECT_TRUE(std::all_of(image.pixels.begin(), image.pixels.end(),
+                                [](float v) { return std::isfinite(v); }));
+    }
+    // Temporaries are renamed into place, none is left behind.
+    for (const char* sub : {"direct", "gi"})
+        for (const auto& entry : fs::directory_iterator(dir_ / sub))
+            EXPECT_EQ(entry.path().filename().string().rfind(".tmp", 0), std::string::npos)
+                << entry.path();
+}
+
+TEST_F(BlenderRender, PrintsOneDoneLinePerFrame) {
+    for (const FrameSun& s : kSuns)
+        EXPECT_NE(
+            result_.output.find("sunlapse: done frame " + std::to_string(s.index) + " direct+gi "),
+            std::string::npos)
+            << result_.output;
+    EXPECT_NE(result_.output.find("sunlapse: done sky "), std::string::npos);
+}
+
+TEST_F(BlenderRender, GiHoldsTheDirectLightAndMore) {
+    for (int index : {kMorning, kAfternoon, kNoon}) {
+        SCOPED_TRACE("frame " + std::to_string(index));
+        const Image d = direct(index), g = gi(index);
+        for (int c = 0; c < 3; ++c) {
+            // In a closed hall with walls of albedo 0.35-0.8, three bounces add
+            // far more than 5% to the direct light; 5% catches bounces that were
+            // silently off while allowing for any scene change.
+            EXPECT_GT(channel_mean(g, c), 1.05 * channel_mean(d, c)) << "channel " << c;
+        }
+        // Both come from the same samples of one render, so GI - direct (the
+        // indirect light) is non-negative in every pixel, not just on average;
+        // 1e-4 of the brightest pixel allows float rounding in the compositor.
+        const float peak = *std::max_element(g.pixels.begin(), g.pixels.end());
+        float most_negative = 0;
+        for (std::size_t i = 0; i < g.pixels.size(); ++i)
+            most_negative = std::min(most_negative, g.pixels[i] - d.pixels[i]);
+        EXPECT_GE(most_negative, -1e-4f * peak);
+    }
+}
+
+TEST_F(BlenderRender, NightFrameIsBlack) {
+    for (const Image& image : {direct(kNight), gi(kNight)})
+        EXPECT_TRUE(std::all_of(image.pixels.begin(), image.pixels.end(),
+                                [](float v) { return v == 0.0f; }));
+    // ...and written without starting a render.
+    EXPECT_NE(result_.output.find("sunlapse: done frame 0 direct+gi 0.0"), std::string::npos)
+        << result_.output;
+}
+
+TEST_F(BlenderRender, SkySeenThroughTheWindowsHasTheManifestRadiance) {
+    const Image sky = read_image(dir_ / "sky.exr");
+    // The camera looks through the south windows at the uniform sky, whose
+    // radiance is sky_irradiance / pi; pixels wholly inside a window show it
+    // exactly (nothing is between them and the sky), up to float rounding: 0.5%.
+    for (int c = 0; c < 3; ++c) {
+        float peak = 0;
+        for (int y = 0; y < sky.height; ++y)
+            for (int x = 0; x < sky.width; ++x) peak = std::max(peak, sky.at(x, y, c));
+        EXPECT_NEAR(peak, manifest_.sky_irradiance[c] / M_PI,
+                    0.005 * manifest_.sky_irradiance[c] / M_PI)
+            << "channel " << c;
+        EXPECT_GT(channel_mean(sky, c), 0.0);
+    }
+}
+
+TEST_F(BlenderRender, SunlitFloorHasLambertRadiance) {
+    // Cycles' sun strength is irradiance: a sunlit Lambert floor of albedo rho
+    // under a sun at elevation e shows radiance rho * E * sin(e) / pi. Floor
+    // pixels are told apart by their colour ratio (the floor's R/G differs
+    // from the stone's and plaster's by >10%). Direct light has no noise
+    // inside a lit area, so fully lit floor pixels show exactly that value;
+    // pixels on a shadow edge keep the ratio but are darker (k of 16 samples
+    // see the sun), and none may be brighter.
+    const GltfScene scene = load_gltf(manifest_.scene, true);
+    const auto floor = std::find_if(scene.materials.begin(), scene.materials.end(),
+                                    [](const GltfMaterial& m) { return m.name == "Floor"; });
+    ASSERT_NE(floor, scene.materials.end());
+    for (int index : {kMorning, kNoon}) {
+        SCOPED_TRACE("frame " + std::to_string(index));
+        const ManifestFrame& frame = manifest_.frames[std::size_t(index)];
+        const double sin_e = std::sin(frame.sun_elevation_deg * M_PI / 180);
+        glm::dvec3 expected;
+        for (int c = 0; c < 3; ++c)
+            expected[c] = floor->base_color[c] * frame.sun_irradiance[c] * sin_e / M_PI;
+        const double expected_ratio = expected.r / expected.g;
+        // 1.5%: float rounding of the colours and the 0.53 degree sun disc's
+        // spread of cosines are far below it; a wrong cosine (sin(e) vs
+        // cos(e)), a missing 1/pi or a Principled diffuse would be far above.
+        const double tolerance = 0.015 * expected.r;
+        const Image d = direct(index);
+        int fully_lit = 0, too_bright = 0;
+        for (int y = 0; y < d.height; ++y)
+            for (int x = 0; x < d.width; ++x) {
+                const float r = d.at(x, y, 0), g = d.at(x, y, 1);
+                if (g <= 0.1f || std::abs(r / g - expected_ratio) > 0.01 * expected_ratio) continue;
+                if (std::abs(r - expected.r) <= tolerance) ++fully_lit;
+                if (r > expected.r + tolerance) ++too_bright;
+            }
+        // The morning patches near the camera cover hundreds of pixels, the
+        // noon patches at the far end a few dozen; 5 is well inside both.
+        EXPECT_GE(fully_lit, 5) << "expected floor radiance " << expected.r;
+        EXPECT_EQ(too_bright, 0) << "expected floor radiance " << expected.r;
+    }
+}
+
+TEST_F(BlenderRender, SunlitPatchMovesFromWestToEastOverTheDay) {
+    // The camera stands at the north end looking south: image right is west.
+    // The morning sun (east) shines in through the east windows onto the
+    // floor west of them and onto the red west wall; the afternoon sun does the
+    // mirror image. So the lit pixels sit right of centre in the morning and
+    // left of it in the afternoon, and only the morning lights the red wall.
+    const LitStats morning = lit_stats(direct(kMorning));
+    const LitStats afternoon = lit_stats(direct(kAfternoon));
+    ASSERT_GT(morning.count, 20);
+    ASSERT_GT(afternoon.count, 20);
+    // The hall is mirror-symmetric but for the red wall, so the two centroids
+    // mirror about 0.5 (measured: 0.67 and 0.32). Any wrong axis or sign flips
+    // the order; 0.15 of the image width also catches a sun that barely moves.
+    EXPECT_GT(morning.centroid_x, afternoon.centroid_x + 0.15)
+        << "morning " << morning.centroid_x << ", afternoon " << afternoon.centroid_x;
+    EXPECT_GT(red_wall_lit_pixels(direct(kMorning)), 10);
+    EXPECT_EQ(red_wall_lit_pixels(direct(kAfternoon)), 0);
+}
+
+// Bad input: one clear line naming what is wrong, a non-zero exit.
+class BlenderRenderBadInput : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        if (!test::have_program("blender"))
+            GTEST_SKIP() << "blender is not installed (apt-get install blender)";
+        dir_ = test::scratch_dir();
+    }
+    test::RunResult run_with(const Manifest& m, const std::string& frames) {
+        write_manifest(dir_ / "manifest.json", m);
+        return run_blender_render(dir_ / "manifest.json", dir_, "--frames " + frames);
+    }
+    fs::path dir_;
+};
+
+TEST_F(BlenderRenderBadInput, FrameNotInTheManifest) {
+    const auto r = run_with(hall_manifest(), "7");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("blender_render: error: "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("no frame with index 7"), std::string::npos) << r.output;
+}
+
+TEST_F(BlenderRenderBadInput, CameraNotInTheScene) {
+    Manifest m = hall_manifest();
+    m.camera = "NoSuchCamera";
+    const auto r = run_with(m, "1");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("no camera node named 'NoSuchCamera'"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir_ / "direct/0001.exr"));
+}
+
+TEST_F(BlenderRenderBadInput, MissingKey) {
+    std::ofstream(dir_ / "manifest.json") << R"({"scene": "x.glb", "camera": "C", "width": 4})";
+    const auto r = run_blender_render(dir_ / "manifest.json", dir_, "--frames 0");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("missing key 'height'"), std::string::npos) << r.output;
+}
+
+TEST_F(BlenderRenderBadInput, SceneFileMissing) {
+    Manifest m = hall_manifest();
+    m.scene = (dir_ / "absent.glb").string();
+    const auto r = run_with(m, "1");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("absent.glb: cannot read scene"), std::string::npos) << r.output;
+}
+
+}  // namespace
