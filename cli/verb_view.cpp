@@ -1,0 +1,55 @@
+// sunlapse view PACK [--scene S.glb] [--minute M] [--exposure E]
+//               [--screenshot-after N --screenshot FILE]
+// A window: the pack over its scene at any minute (docs/runtime.md, "Viewer").
+// Built only with the GL runtime (SUNLAPSE_BUILD_GL).
+#if SUNLAPSE_HAVE_GL
+#include <memory>
+
+#include "sunlapse/error.h"
+#include "sunlapse/render_options.h"
+#include "sunlapse/viewer.h"
+#include "verbs.h"
+
+namespace sunlapse::cli {
+namespace {
+
+struct ViewArgs {
+    std::string pack, scene, time, screenshot;
+    double minute = 0;
+    float exposure = 0;
+    int screenshot_after = 0;
+};
+
+const Registration registration(70, [](CLI::App& app) {
+    auto a = std::make_shared<ViewArgs>();
+    CLI::App* verb = app.add_subcommand("view", "Look at a pack over its scene in a window");
+    verb->add_option("pack", a->pack, "The pack (.pack.exr)")->required();
+    verb->add_option("--scene", a->scene, "Scene glTF (default: the one the pack was baked from)");
+    verb->add_option("--minute", a->minute, "Start at this minute of the day (0 to 1439)");
+    verb->add_option("--time", a->time, "Start at this time of day, HH:MM");
+    verb->add_option("--exposure", a->exposure, "Start exposure (default: automatic)");
+    verb->add_option("--screenshot-after", a->screenshot_after,
+                     "Scripted: after N frames save --screenshot and close");
+    verb->add_option("--screenshot", a->screenshot, "Screenshot file (.png)");
+    verb->callback([a, verb] {
+        ViewerOptions o;
+        o.pack = a->pack;
+        o.scene = a->scene;
+        if (verb->count("--minute") && verb->count("--time"))
+            throw Error("give --minute or --time, not both");
+        if (verb->count("--minute")) o.minute = check_minute(a->minute, "--minute");
+        if (verb->count("--time")) o.minute = parse_clock_time(a->time);
+        if (verb->count("--exposure")) o.exposure = a->exposure;
+        if (a->screenshot_after < 0) throw Error("--screenshot-after must be 0 or more frames");
+        if (a->screenshot_after > 0 && a->screenshot.empty())
+            throw Error("--screenshot-after needs --screenshot FILE.png");
+        o.screenshot_after_frames = a->screenshot_after;
+        o.screenshot = a->screenshot;
+        run_viewer(o);
+    });
+});
+
+}  // namespace
+}  // namespace sunlapse::cli
+
+#endif  // SUNLAPSE_HAVE_GL

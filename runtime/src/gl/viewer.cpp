@@ -1,0 +1,170 @@
+// The viewer (see viewer.h). Part of the GLFW door: keys come from GLFW here.
+#include "sunlapse/viewer.h"
+
+#include <epoxy/gl.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "sunlapse/error.h"
+#include "sunlapse/gl_context.h"
+#include "sunlapse/pack_scene.h"
+#include "sunlapse/render_options.h"
+#include "sunlapse/tonemap.h"
+
+namespace sunlapse {
+namespace {
+
+// True on the frame a key goes down (GLFW reports levels, not edges).
+struct KeyEdges {
+    bool down[GLFW_KEY_LAST + 1] = {};
+    bool pressed(GLFWwindow* w, int key) {
+        const bool now = glfwGetKey(w, key) == GLFW_PRESS;
+        const bool edge = now && !down[key];
+        down[key] = now;
+        return edge;
+    }
+};
+
+struct ImGuiSession {
+    explicit ImGuiSession(GLFWwindow* window) {
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini left in the user's folder
+        ImGui::StyleColorsDark();
+        ImGui_ImplGlfw_InitForOpenGL(window, true);
+        ImGui_ImplOpenGL3_Init("#version 450");
+    }
+    ~ImGuiSession() {
+        ImGui_ImplOpenGL3_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+    }
+};
+
+}  // namespace
+
+void run_viewer(const ViewerOptions& o) {
+    const Pack pack = read_pack(o.pack);
+    const PackScene scene = load_pack_scene(pack, o.pack, o.scene, [](const std::string& w) {
+        std::cerr << "sunlapse: warning: " << w << "\n";
+    });
+    double minute = o.minute.value_or(
+        pack.keyframe_minutes.empty()
+            ? 720.0
+            : 0.5 * (pack.keyframe_minutes.front() + pack.keyframe_minutes.back()));
+    check_minute(minute, "--minute");
+
+    const float aspect = float(pack.width) / float(pack.height);
+    const int window_w = 1024, window_h = int(std::lround(1024.0f / aspect));
+    gl::Window window(window_w, window_h, "sunlapse view — " + o.pack.filename().string());
+    GLFWwindow* handle = static_cast<GLFWwindow*>(window.native_handle());
+    Renderer renderer(pack, scene.scene, scene.camera, o.settings);
+    ImGuiSession imgui(handle);
+
+    bool direct = true, indirect = true, sky = true, playing = false;
+    float speed_minutes_per_s = 30.0f;
+    float exposure = 1.0f;
+    if (o.exposure) {
+        exposure = *o.exposure;
+    } else {
+        renderer.render(frame_inputs_at(pack, minute));
+        exposure = auto_exposure(renderer.read_linear());
+    }
+    float log_exposure = std::log10(exposure);
+    KeyEdges keys;
+    std::string status;
+    double last_time = window.time_seconds();
+    int frame = 0;
+    while (!window.should_close()) {
+        window.poll_events();
+        const double now = window.time_seconds();
+        const double dt = now - last_time;
+        last_time = now;
+        const bool typing = ImGui::GetIO().WantCaptureKeyboard;
+        bool screenshot = false;
+        if (!typing) {
+            if (keys.pressed(handle, GLFW_KEY_SPACE)) playing = !playing;
+            if (keys.pressed(handle, GLFW_KEY_LEFT)) minute -= 5;
+            if (keys.pressed(handle, GLFW_KEY_RIGHT)) minute += 5;
+            if (keys.pressed(handle, GLFW_KEY_1)) direct = !direct;
+            if (keys.pressed(handle, GLFW_KEY_2)) indirect = !indirect;
+            if (keys.pressed(handle, GLFW_KEY_3)) sky = !sky;
+            if (keys.pressed(handle, GLFW_KEY_S)) screenshot = true;
+            if (keys.pressed(handle, GLFW_KEY_ESCAPE)) window.request_close();
+        }
+        if (playing) minute += dt * speed_minutes_per_s;
+        minute = std::fmod(std::fmod(minute, double(kMinutesPerDay)) + kMinutesPerDay,
+                           double(kMinutesPerDay));
+        minute = std::min(minute, double(kMinutesPerDay - 1));
+
+        int fb_w = 0, fb_h = 0;
+        window.framebuffer_size(fb_w, fb_h);
+        // Keep the pack's aspect inside the window; the rest stays black.
+        int out_w = std::max(fb_w, 1), out_h = std::max(int(std::lround(out_w / aspect)), 1);
+        if (out_h > fb_h && fb_h > 0) {
+            out_h = fb_h;
+            out_w = std::max(int(std::lround(out_h * aspect)), 1);
+        }
+        if (out_w != renderer.width() || out_h != renderer.height())
+            renderer.set_output_size(out_w, out_h);
+        const int terms = (direct ? kLayerDirect : 0) | (indirect ? kLayerIndirect : 0) |
+                          (sky ? kLayerSky : 0);
+        renderer.render(frame_inputs_at(pack, minute, terms));
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, fb_w, fb_h);
+        glClearColor(0, 0, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT);
+        renderer.draw_display(0, out_w, out_h, exposure);
+
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::NewFrame();
+        ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_Once);
+        ImGui::Begin("sunlapse", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+        ImGui::Text("%s  (minute %.1f)", clock_text(minute).c_str(), minute);
+        float m = float(minute);
+        if (ImGui::SliderFloat("minute", &m, 0.0f, float(kMinutesPerDay - 1), "%.0f")) minute = m;
+        ImGui::Checkbox("play [space]", &playing);
+        ImGui::SameLine();
+        ImGui::SliderFloat("min/s", &speed_minutes_per_s, 1.0f, 240.0f, "%.0f");
+        ImGui::Checkbox("direct [1]", &direct);
+        ImGui::SameLine();
+        ImGui::Checkbox("indirect [2]", &indirect);
+        ImGui::SameLine();
+        ImGui::Checkbox("sky [3]", &sky);
+        if (ImGui::SliderFloat("log10 exposure", &log_exposure, -5.0f, 2.0f, "%.2f"))
+            exposure = std::pow(10.0f, log_exposure);
+        if (ImGui::Button("screenshot [s]")) screenshot = true;
+        if (!status.empty()) ImGui::TextUnformatted(status.c_str());
+        ImGui::Text("%.1f ms/frame, %s", 1000.0 * dt, window.info().gl_renderer.c_str());
+        ImGui::End();
+        ImGui::Render();
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+        ++frame;
+        const bool scripted = o.screenshot_after_frames > 0 && frame >= o.screenshot_after_frames;
+        if (screenshot || scripted) {
+            std::filesystem::path path = o.screenshot;
+            if (path.empty()) {
+                std::string hhmm = clock_text(minute);
+                hhmm.erase(std::remove(hhmm.begin(), hhmm.end(), ':'), hhmm.end());
+                path = "sunlapse_view_" + hhmm + ".png";
+            }
+            write_png(path, renderer.read_display(exposure));
+            status = "saved " + path.string();
+            std::printf("wrote %s\n", path.string().c_str());
+            if (scripted) window.request_close();
+        }
+        window.swap_buffers();
+    }
+}
+
+}  // namespace sunlapse
