@@ -1,0 +1,230 @@
+// Every bad spec input through the real CLI: a non-zero exit, one line that
+// names the key, and no manifest written (an existing one survives).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "mini_gltf.h"
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/spec.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json good_spec() {
+    return json::parse(R"({
+      "scene": "room.gltf",
+      "camera": "ViewCamera",
+      "location": {"latitude": 55.49, "longitude": 9.47, "utc_offset_hours": 2},
+      "date": "2024-06-21",
+      "minutes": {"first": 240, "last": 1320, "step": 60},
+      "image": {"width": 64, "height": 48},
+      "render": {"renderer": "blender", "samples": 8, "bounces": 2},
+      "mode": "screen"})");
+}
+
+struct Folder {
+    fs::path dir, spec, out, manifest;
+};
+
+Folder prepare(const std::string& spec_text) {
+    Folder f;
+    f.dir = test::scratch_dir();
+    f.spec = f.dir / "spec.json";
+    f.out = f.dir / "out";
+    f.manifest = f.out / "manifest.json";
+    test::write_camera_only_gltf(f.dir / "room.gltf", "ViewCamera");
+    std::ofstream(f.spec) << spec_text;
+    return f;
+}
+
+std::string plan_args(const Folder& f) { return "plan '" + f.spec.string() + "' -o '" + f.out.string() + "'"; }
+
+TEST(Spec, GoodSpecPlansAndWritesTheManifest) {
+    const Folder f = prepare(good_spec().dump(2));
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(fs::exists(f.manifest));
+}
+
+// A bad input: change one key (value) or remove it (nullopt), and what the
+// one-line message must contain.
+struct BadSpec {
+    std::string name;
+    std::string pointer;  // JSON pointer of the key to change
+    std::optional<json> value;
+    std::string expected;  // substring of the message, starting with the key
+};
+
+std::ostream& operator<<(std::ostream& o, const BadSpec& b) { return o << b.name; }
+
+class SpecRejects : public ::testing::TestWithParam<BadSpec> {};
+
+TEST_P(SpecRejects, NamesTheKeyExitsNonZeroAndWritesNothing) {
+    const BadSpec& bad = GetParam();
+    json spec = good_spec();
+    const json::json_pointer pointer(bad.pointer);
+    if (bad.value) {
+        spec[pointer] = *bad.value;
+    } else {
+        spec[pointer.parent_pointer()].erase(pointer.back());
+    }
+    const Folder f = prepare(spec.dump(2));
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("spec.json: " + bad.expected), std::string::npos) << r.output;
+    // One line: the message itself, nothing else.
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    EXPECT_FALSE(fs::exists(f.out)) << "plan wrote output for a bad spec";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EachBadInput, SpecRejects,
+    ::testing::Values(
+        BadSpec{"UnknownTopLevelKey", "/colour", json("red"), "colour: unknown key"},
+        BadSpec{"UnknownNestedKey", "/location/altitude", json(10), "location.altitude: unknown key"},
+        BadSpec{"MissingCamera", "/camera", std::nullopt, "camera: missing key"},
+        BadSpec{"MissingStep", "/minutes/step", std::nullopt, "minutes.step: missing key"},
+        BadSpec{"MissingRender", "/render", std::nullopt, "render: missing key"},
+        BadSpec{"WidthIsAString", "/image/width", json("64"), "image.width: must be an integer"},
+        BadSpec{"StepIsFractional", "/minutes/step", json(2.5), "minutes.step: must be an integer"},
+        BadSpec{"LatitudeIsAString", "/location/latitude", json("55"), "location.latitude: must be a number"},
+        BadSpec{"LocationIsANumber", "/location", json(3), "location: must be an object"},
+        BadSpec{"ImpossibleDate", "/date", json("2023-02-29"), "date: no such day: 2023-02-29"},
+        BadSpec{"NoSuchMonth", "/date", json("2024-13-01"), "date: no such month"},
+        BadSpec{"DateNotIso", "/date", json("21/06/2024"), "date: must be YYYY-MM-DD"},
+        BadSpec{"LatitudeAbove90", "/location/latitude", json(90.5), "location.latitude: must be in [-90, 90]"},
+        BadSpec{"LatitudeBelowMinus90", "/location/latitude", json(-91), "location.latitude: must be in [-90, 90]"},
+        BadSpec{"LongitudeAbove180", "/location/longitude", json(181), "location.longitude: must be in [-180, 180]"},
+        BadSpec{"LongitudeBelowMinus180", "/location/longitude", json(-180.5), "location.longitude: must be in [-180, 180]"},
+        BadSpec{"StepZero", "/minutes/step", json(0), "minutes.step: must be > 0, got 0"},
+        BadSpec{"StepNegative", "/minutes/step", json(-5), "minutes.step: must be > 0, got -5"},
+        BadSpec{"FirstAfterLast", "/minutes/first", json(1321), "minutes.first: must be <= minutes.last (1320), got 1321"},
+        BadSpec{"LastIs1440", "/minutes/last", json(1440), "minutes.last: must be <= 1439, got 1440"},
+        BadSpec{"WidthZero", "/image/width", json(0), "image.width: must be >= 1, got 0"},
+        BadSpec{"HeightNegative", "/image/height", json(-48), "image.height: must be >= 1, got -48"},
+        BadSpec{"WidthAbsurd", "/image/width", json(16385), "image.width: must be <= 16384, got 16385"},
+        BadSpec{"HeightAbsurd", "/image/height", json(100000), "image.height: must be <= 16384"},
+        BadSpec{"UnknownRenderer", "/render/renderer", json("cycles"), "render.renderer: must be \"blender\" or \"povray\", got \"cycles\""},
+        BadSpec{"UnknownMode", "/mode", json("lightmap"), "mode: must be \"screen\", \"cubemap\" or \"atlas\""},
+        BadSpec{"SamplesZero", "/render/samples", json(0), "render.samples: must be >= 1"},
+        BadSpec{"BouncesNegative", "/render/bounces", json(-1), "render.bounces: must be >= 0"},
+        BadSpec{"UtcOffsetAbsurd", "/location/utc_offset_hours", json(15), "location.utc_offset_hours: must be in [-14, 14]"},
+        BadSpec{"SceneFileMissing", "/scene", json("nowhere.glb"), "scene: no such file"},
+        BadSpec{"CameraNotInScene", "/camera", json("Balcony"), "camera: no camera node \"Balcony\""},
+        BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}), "atlas.texels: unknown key"},
+        BadSpec{"JobsZero", "/jobs", json(0), "jobs: must be >= 1"}),
+    [](const ::testing::TestParamInfo<BadSpec>& info) { return info.param.name; });
+
+TEST(Spec, UnreadableJsonNamesLineAndColumn) {
+    // Line 3 lacks the comma after the date value; the parser stops at the
+    // end of the unexpected token, "mode" on line 4, columns 3-8.
+    const Folder f = prepare("{\n  \"scene\": \"room.gltf\",\n  \"date\": \"2024-06-21\"\n  \"mode\": \"screen\"\n}\n");
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("spec.json: line 4, column 8: not valid JSON"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(f.out));
+}
+
+TEST(Spec, EmptyFileAndTopLevelArrayAreRejected) {
+    {
+        const Folder f = prepare("");
+        const auto r = test::run_cli(plan_args(f));
+        EXPECT_NE(r.exit_code, 0);
+        EXPECT_NE(r.output.find("not valid JSON"), std::string::npos) << r.output;
+    }
+    {
+        const Folder f = prepare("[1, 2]");
+        const auto r = test::run_cli(plan_args(f));
+        EXPECT_NE(r.exit_code, 0);
+        EXPECT_NE(r.output.find("must be a JSON object"), std::string::npos) << r.output;
+    }
+}
+
+TEST(Spec, MissingSpecFileIsNamed) {
+    const fs::path dir = test::scratch_dir();
+    const auto r = test::run_cli("plan '" + (dir / "absent.json").string() + "' -o '" + (dir / "out").string() + "'");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("absent.json: cannot open"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Spec, ExistingManifestSurvivesAFailedPlan) {
+    const Folder f = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    const std::string before = read_text_file(f.manifest);
+    json bad = good_spec();
+    bad["minutes"]["step"] = 0;
+    std::ofstream(f.spec) << bad.dump(2);
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_EQ(read_text_file(f.manifest), before);
+    // And no temporary left beside it.
+    int files = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(f.out)) ++files;
+    EXPECT_EQ(files, 1);
+}
+
+TEST(Spec, SceneIsResolvedAgainstTheSpecFolderAndStoredAbsolute) {
+    const Folder f = prepare(good_spec().dump());
+    // Run from another folder: the relative scene path must still resolve.
+    const BakeSpec spec = read_bake_spec(f.spec);
+    EXPECT_TRUE(spec.scene.is_absolute());
+    EXPECT_EQ(fs::canonical(spec.scene), fs::canonical(f.dir / "room.gltf"));
+}
+
+TEST(Spec, OptionalAtlasAndJobsAreRead) {
+    json j = good_spec();
+    j["atlas"] = {{"texels_per_meter", 32}};
+    j["jobs"] = 3;
+    const BakeSpec spec = parse_bake_spec(j.dump(), ".", "spec.json", /*check_scene=*/false);
+    ASSERT_TRUE(spec.atlas_texels_per_meter);
+    EXPECT_EQ(*spec.atlas_texels_per_meter, 32);
+    ASSERT_TRUE(spec.jobs);
+    EXPECT_EQ(*spec.jobs, 3);
+    const BakeSpec plain = parse_bake_spec(good_spec().dump(), ".", "spec.json", false);
+    EXPECT_FALSE(plain.atlas_texels_per_meter);
+    EXPECT_FALSE(plain.jobs);
+}
+
+TEST(Spec, FrameMinutesStepFromFirstUpToLast) {
+    json j = good_spec();
+    j["minutes"] = {{"first", 0}, {"last", 10}, {"step", 4}};
+    EXPECT_EQ(parse_bake_spec(j.dump(), ".", "s", false).frame_minutes(), (std::vector<int>{0, 4, 8}));
+    j["minutes"] = {{"first", 700}, {"last", 700}, {"step", 5}};
+    EXPECT_EQ(parse_bake_spec(j.dump(), ".", "s", false).frame_minutes(), (std::vector<int>{700}));
+}
+
+TEST(Spec, HashFollowsWhatIsRenderedOnly) {
+    const BakeSpec a = parse_bake_spec(good_spec().dump(), "/tmp", "s", false);
+    // Key order and whitespace do not matter.
+    const BakeSpec b = parse_bake_spec(good_spec().dump(4), "/tmp", "s", false);
+    EXPECT_EQ(spec_hash(a), spec_hash(b));
+    EXPECT_EQ(spec_hash(a).size(), 16u);
+    json j = good_spec();
+    j["render"]["samples"] = 9;
+    EXPECT_NE(spec_hash(parse_bake_spec(j.dump(), "/tmp", "s", false)), spec_hash(a));
+    j = good_spec();
+    j["jobs"] = 4;  // how many processes render does not change the images
+    EXPECT_EQ(spec_hash(parse_bake_spec(j.dump(), "/tmp", "s", false)), spec_hash(a));
+    // The same relative scene from another folder is another scene.
+    EXPECT_NE(spec_hash(parse_bake_spec(good_spec().dump(), "/var", "s", false)), spec_hash(a));
+}
+
+TEST(Spec, LeapDayOfALeapYearIsFine) {
+    json j = good_spec();
+    j["date"] = "2024-02-29";
+    EXPECT_NO_THROW(parse_bake_spec(j.dump(), ".", "s", false));
+    j["date"] = "2100-02-29";  // 2100 is not a leap year
+    EXPECT_THROW(parse_bake_spec(j.dump(), ".", "s", false), Error);
+}
+
+}  // namespace
+}  // namespace sunlapse
