@@ -148,13 +148,21 @@ def normalize(v):
     return tuple(x / length for x in v) if length > 0 else v
 
 
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
 def to_pov(v):
     """glTF (right-handed) to POV-Ray (left-handed): mirror z."""
     return (v[0], v[1], -v[2])
 
 
 def pov_vector(v):
-    return "<%.7g, %.7g, %.7g>" % tuple(v)
+    return "<%.9g, %.9g, %.9g>" % tuple(v)
 
 
 def walk_nodes(document):
@@ -202,9 +210,12 @@ def camera_pov(node, world, camera, width, height):
     yfov = camera["perspective"]["yfov"]
     aspect = width / height
     position = to_pov(transform_point(world, (0.0, 0.0, 0.0)))
-    right = normalize(to_pov(transform_direction(world, (1.0, 0.0, 0.0))))
-    up = normalize(to_pov(transform_direction(world, (0.0, 1.0, 0.0))))
     forward = normalize(to_pov(transform_direction(world, (0.0, 0.0, -1.0))))
+    right = to_pov(transform_direction(world, (1.0, 0.0, 0.0)))
+    # Exactly perpendicular (POV-Ray warns otherwise). The mirror made the
+    # basis left-handed, right x up = forward, so up = forward x right.
+    right = normalize(tuple(r - dot(right, forward) * f for r, f in zip(right, forward)))
+    up = cross(forward, right)
     # POV's `angle` is the horizontal field of view; keep glTF's vertical one.
     angle_deg = math.degrees(2.0 * math.atan(aspect * math.tan(yfov / 2.0)))
     return ("#declare SL_Camera = camera {\n  perspective\n  location %s\n  right %s\n  up %s\n"

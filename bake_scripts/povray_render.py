@@ -153,7 +153,7 @@ def main():
             print(f"sunlapse: done frame {index} direct+gi {direct_s + gi_s:.2f}", flush=True)
         # After the frames: a failing frame is then the first thing its log reports.
         if args.sky:
-            path, seconds = render(manifest, work, "sky", frame_pov(manifest, scene, sky=True),
+            path, seconds = render(manifest, work, "sky", frame_pov(manifest, scene, radiosity=True, sky=True),
                                    args.threads)
             os.replace(path, os.path.join(out, "sky.exr"))
             print(f"sunlapse: done sky {seconds:.2f}", flush=True)
