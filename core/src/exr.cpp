@@ -84,8 +84,21 @@ Imf::Header header_for(const Image& image, ExrPixelType type) {
     return header;
 }
 
-Imf::FrameBuffer const_frame_buffer(const Image& image) {
-    return frame_buffer_for(const_cast<Image&>(image), {0, 0, image.width, image.height}, false);
+// OpenEXR converts pixel types when reading but not when writing: the frame
+// buffer must hold the file's type. Half output therefore goes through a
+// converted copy that lives in `halves` for the duration of the write.
+Imf::FrameBuffer output_frame_buffer(const Image& image, ExrPixelType type,
+                                     std::vector<Imath::half>& halves) {
+    if (type == ExrPixelType::Float)
+        return frame_buffer_for(const_cast<Image&>(image), {0, 0, image.width, image.height}, false);
+    halves.assign(image.pixels.begin(), image.pixels.end());
+    Imf::FrameBuffer fb;
+    const std::size_t xs = sizeof(Imath::half) * image.channels;
+    const std::size_t ys = xs * image.width;
+    char* base = reinterpret_cast<char*>(halves.data());
+    for (int c = 0; c < image.channels; ++c)
+        fb.insert(kRgba[c], Imf::Slice(Imf::HALF, base + c * sizeof(Imath::half), xs, ys));
+    return fb;
 }
 
 void check_writable(const fs::path& path, const Image& image) {
@@ -146,7 +159,8 @@ void write_exr(const fs::path& path, const Image& image, ExrPixelType type) {
     write_atomically(path, [&](const fs::path& temp) {
         try {
             Imf::OutputFile file(temp.c_str(), header_for(image, type));
-            file.setFrameBuffer(const_frame_buffer(image));
+            std::vector<Imath::half> halves;
+            file.setFrameBuffer(output_frame_buffer(image, type, halves));
             file.writePixels(image.height);
         } catch (const std::exception& ex) {
             throw Error(path.string() + ": cannot write EXR (" + ex.what() + ")");
@@ -204,7 +218,8 @@ void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
             Imf::MultiPartOutputFile file(temp.c_str(), headers.data(), int(headers.size()));
             for (std::size_t i = 0; i < parts.size(); ++i) {
                 Imf::OutputPart out(file, int(i));
-                out.setFrameBuffer(const_frame_buffer(parts[i].image));
+                std::vector<Imath::half> halves;
+                out.setFrameBuffer(output_frame_buffer(parts[i].image, type, halves));
                 out.writePixels(parts[i].image.height);
             }
         } catch (const Error&) {
