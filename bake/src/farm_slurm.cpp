@@ -21,6 +21,9 @@ constexpr int kRecordFormatVersion = 1;
 // Lines of a failed task's Slurm log quoted in its failure line: enough for
 // a renderer's last error and the signal that ended it.
 constexpr int kLogTailLines = 4;
+// How long squeue may fail in a row while waiting before the bake gives up
+// watching (slurmctld's own SlurmctldTimeout defaults to 120 s).
+constexpr int kSqueueSilenceSeconds = 120;
 
 // #SBATCH lines are read by sbatch's own tokenizer, which honours double
 // quotes; a path with a double quote in it cannot be written there.
@@ -353,8 +356,21 @@ void wait_for_slurm(const SlurmSubmission& submission,
                     const std::function<void(const SlurmProgress&)>& report, double poll_seconds) {
     SlurmProgress last;
     bool first = true;
+    auto failing_since = std::chrono::steady_clock::time_point::max();
     for (;;) {
-        SlurmProgress now = query_slurm_progress(submission);
+        SlurmProgress now;
+        try {
+            now = query_slurm_progress(submission);
+            failing_since = std::chrono::steady_clock::time_point::max();
+        } catch (const Error&) {
+            // A controller restarting or failing over answers nothing for a
+            // while; the job runs on meanwhile, so only a long silence ends the wait.
+            const auto now_time = std::chrono::steady_clock::now();
+            failing_since = std::min(failing_since, now_time);
+            if (now_time - failing_since > std::chrono::seconds(kSqueueSilenceSeconds)) throw;
+            std::this_thread::sleep_for(std::chrono::duration<double>(poll_seconds));
+            continue;
+        }
         if (first || now.queued != last.queued || now.running != last.running ||
             now.finished != last.finished)
             report(now);
