@@ -167,3 +167,16 @@ TemporalBasis temporal_basis(const TemporalSpectrum& spectrum, int components,
 }
 
 }  // namespace sunlapse
+
+namespace sunlapse {
+
+TileSource image_columns(std::vector<const Image*> frames) {
+    return [frames = std::move(frames)](std::size_t begin, std::size_t count, float* tile) {
+        for (std::size_t t = 0; t < frames.size(); ++t) {
+            const float* column = frames[t]->pixels.data() + begin;
+            std::copy(column, column + count, tile + t * count);
+        }
+    };
+}
+
+}  // namespace sunlapse

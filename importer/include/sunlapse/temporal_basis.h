@@ -69,3 +69,13 @@ std::vector<double> gram_matrix(std::size_t rows, int frames, const TileSource& 
                                 const StreamingOptions& options = {});
 
 }  // namespace sunlapse
+
+#include "sunlapse/image.h"
+
+namespace sunlapse {
+
+// X with one column per image (all the same size): rows are pixel channels.
+// The images must outlive the source.
+TileSource image_columns(std::vector<const Image*> frames);
+
+}  // namespace sunlapse

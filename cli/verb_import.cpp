@@ -1,0 +1,111 @@
+// sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
+//     [--components K | --variance V] [--quality invisible|none]
+//     [--max-failing N|F%] [--reference denoised|baked] [--fix-nonfinite] [--report DIR]
+// A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "sunlapse/import.h"
+#include "sunlapse/import_report.h"
+#include "sunlapse/pack_writer.h"
+#include "sunlapse/progress.h"
+#include "verbs.h"
+
+namespace sunlapse::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ImportVerbOptions {
+    std::string bake_dir;
+    std::string out;
+    std::string keyframes = "adaptive";
+    std::optional<int> components;
+    std::optional<double> variance;
+    std::string quality = "invisible";
+    std::string max_failing;
+    std::string reference = "denoised";
+    bool fix_nonfinite = false;
+    std::string report_dir;
+};
+
+void run(const ImportVerbOptions& o) {
+    ImportOptions options;
+    options.keyframes = o.keyframes == "all" ? KeyframeMode::All : KeyframeMode::Adaptive;
+    options.components = o.components;
+    if (o.variance) options.variance = *o.variance;
+    options.quality = o.quality == "none" ? QualityMode::None : QualityMode::Invisible;
+    if (!o.max_failing.empty()) options.max_failing = MaxFailing::parse(o.max_failing);
+    options.reference = o.reference == "baked" ? ReferenceMode::AsBaked : ReferenceMode::Denoised;
+    options.fix_nonfinite = o.fix_nonfinite;
+
+    const bool terminal = stderr_is_terminal();
+    std::unique_ptr<Progress> bar;
+    ImportProgress progress;
+    progress.begin = [&](const std::string& stage, int items) {
+        bar.reset();
+        if (items > 0) bar = std::make_unique<Progress>("import: " + stage, items, terminal);
+    };
+    progress.advance = [&](int items) {
+        if (bar) bar->advance(items);
+    };
+    progress.end = [&] { bar.reset(); };
+    progress.note = [&](const std::string& line) {
+        if (bar)
+            bar->note(line);
+        else
+            std::cerr << "sunlapse import: " << line << "\n";
+    };
+
+    ImportResult result = import_bake(o.bake_dir, options, progress);
+    write_pack(o.out, result.pack);
+    result.report.pack_bytes = fs::file_size(o.out);
+    if (!o.report_dir.empty()) write_import_report(o.report_dir, result.report);
+    std::cout << "wrote " << o.out << ": " << result.pack.components() << " components, "
+              << result.pack.keyframes() << " keyframes, " << result.report.pack_bytes
+              << " bytes (raw indirect " << result.report.raw_bytes << " bytes, "
+              << summary_ratio(result.report) << ")\n";
+    if (!o.report_dir.empty())
+        std::cout << "report: " << (fs::path(o.report_dir) / "index.html").string() << "\n";
+    if (options.quality == QualityMode::Invisible && !result.report.all_pass) {
+        std::cerr
+            << "sunlapse import: warning: some frames remain visibly different (see the report)\n";
+        set_exit_code(1);
+    }
+}
+
+const Registration registration(30, [](CLI::App& app) {
+    auto o = std::make_shared<ImportVerbOptions>();
+    CLI::App* verb = app.add_subcommand(
+        "import", "Bake folder -> one pack: indirect light, keyframes, PCA over time, verified");
+    verb->add_option("bake", o->bake_dir, "Bake folder (manifest.json and its images)")->required();
+    verb->add_option("-o,--out", o->out, "Pack file to write (.exr)")->required();
+    verb->add_option("--keyframes", o->keyframes, "adaptive (bisection, default) or all")
+        ->check(CLI::IsMember({"adaptive", "all"}));
+    auto* k = verb->add_option("--components", o->components,
+                               "Components K (the closed loop's start with --quality invisible)")
+                  ->check(CLI::PositiveNumber);
+    auto* v = verb->add_option("--variance", o->variance,
+                               "Smallest K capturing this fraction of the variance (default 0.99)")
+                  ->check(CLI::Range(1e-9, 1.0));
+    k->excludes(v);
+    v->excludes(k);
+    verb->add_option("--quality", o->quality,
+                     "invisible (default: every frame judged, K and keyframes grown) or none")
+        ->check(CLI::IsMember({"invisible", "none"}));
+    verb->add_option(
+        "--max-failing", o->max_failing,
+        "Failing pixels a frame may have: a count (100) or a fraction (0.02%, the default)");
+    verb->add_option("--reference", o->reference,
+                     "Judge against the denoised frames (default) or the frames as baked")
+        ->check(CLI::IsMember({"denoised", "baked"}));
+    verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
+    verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
+    verb->callback([o] { run(*o); });
+});
+
+}  // namespace
+}  // namespace sunlapse::cli

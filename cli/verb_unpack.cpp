@@ -1,0 +1,42 @@
+// sunlapse unpack PACK --minute M -o OUT.exr: the pack's indirect light at any
+// minute, reconstructed on the CPU (sunlapse/reconstruct.h), as a float EXR.
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "sunlapse/error.h"
+#include "sunlapse/reconstruct.h"
+#include "verbs.h"
+
+namespace sunlapse::cli {
+namespace {
+
+struct UnpackVerbOptions {
+    std::string pack;
+    double minute = 0;
+    std::string out;
+};
+
+void run(const UnpackVerbOptions& o) {
+    if (!(o.minute >= 0 && o.minute <= 1440))
+        throw Error("--minute: " + std::to_string(o.minute) +
+                    " is not a minute of the day (0..1440)");
+    const Pack pack = read_pack(o.pack);
+    write_exr(o.out, indirect_at(pack, o.minute), ExrPixelType::Float);
+    std::cout << "wrote " << o.out << ": indirect light at minute " << o.minute << "\n";
+}
+
+const Registration registration(45, [](CLI::App& app) {
+    auto o = std::make_shared<UnpackVerbOptions>();
+    CLI::App* verb =
+        app.add_subcommand("unpack", "The pack's indirect light at a minute, as an EXR");
+    verb->add_option("pack", o->pack, "Pack file (.exr)")->required();
+    verb->add_option("--minute", o->minute,
+                     "Local clock minutes since midnight (fractions allowed)")
+        ->required();
+    verb->add_option("-o,--out", o->out, "EXR file to write")->required();
+    verb->callback([o] { run(*o); });
+});
+
+}  // namespace
+}  // namespace sunlapse::cli

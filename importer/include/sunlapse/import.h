@@ -1,0 +1,113 @@
+// `sunlapse import`: a bake folder in, one verified pack out (paper §3.2,
+// §4.2-4.3, and the closed loop beyond it). Stages, in order:
+//   read        read_bake(): check every file, indirect = GI - direct
+//   reference   denoise_to_reference(): the noise-free frames every judgement uses
+//   keyframes   KeyframeSelector over the usable frames (adaptive) or all of them
+//   pca         TemporalBasis of the keyframes' reference frames
+//   closed loop reconstruct EVERY usable frame from the pack as stored (half
+//               basis, interpolated coefficients), judge it; grow K, then
+//               keyframes, until all pass; then the smallest K that passes
+//   verify      per-frame failing pixels and PSNR for the report
+// docs/import.md describes each stage and its measured choices.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sunlapse/composite_judge.h"
+#include "sunlapse/noise_floor.h"
+#include "sunlapse/pack.h"
+
+namespace sunlapse {
+
+// `--max-failing`: a pixel count ("100") or a fraction of the image ("0.02%").
+struct MaxFailing {
+    bool is_fraction = true;
+    double value = 0.0002;  // default 0.02 %: 96 pixels at 800x600, near Yee's 100
+    long pixels_for(long image_pixels) const;
+    // Throws Error naming the option for anything else.
+    static MaxFailing parse(const std::string& text);
+    std::string text() const;
+};
+
+enum class KeyframeMode { Adaptive, All };
+enum class QualityMode { Invisible, None };
+enum class ReferenceMode { Denoised, AsBaked };
+
+struct ImportOptions {
+    KeyframeMode keyframes = KeyframeMode::Adaptive;
+    std::optional<int> components;  // K (the closed loop's start when invisible)
+    double variance = 0.99;         // smallest K reaching it, when components is unset
+    QualityMode quality = QualityMode::Invisible;
+    MaxFailing max_failing;
+    ReferenceMode reference = ReferenceMode::Denoised;
+    bool fix_nonfinite = false;
+    PdiffOptions metric;  // viewing conditions
+    StreamingOptions streaming;
+};
+
+// Progress per stage: begin(stage, items), then advance(n) as items finish.
+struct ImportProgress {
+    std::function<void(const std::string& stage, int items)> begin;
+    std::function<void(int items)> advance;
+    std::function<void()> end;
+    std::function<void(const std::string& line)> note;
+};
+
+struct FrameReport {
+    int index = 0;
+    int minute = 0;
+    bool usable = false;  // rendered and sun up: judged
+    bool keyframe = false;
+    long failing_pixels = 0;  // against the reference, from the pack as stored
+    double psnr_db = 0;       // display composites, reconstruction vs reference (peak 1)
+    double noise_rms = 0;     // rms of bake - reference, linear units (0 when not denoised)
+};
+
+struct ClosedLoopStep {
+    int components = 0;
+    int keyframes = 0;
+    bool passed = false;
+    int first_failing_frame = -1;  // index of the frame that failed first, or -1
+    long failing_pixels = 0;       // of that frame
+};
+
+struct StageTiming {
+    std::string stage;
+    double seconds = 0;
+};
+
+struct ImportReport {
+    std::string bake_dir;
+    int width = 0, height = 0;
+    std::vector<FrameReport> frames;
+    std::vector<double> eigenvalues;        // of the final keyframe PCA, descending
+    std::vector<double> variance_captured;  // [K-1] = fraction captured by K components
+    int components = 0, keyframes = 0;
+    bool all_pass = true;
+    long max_failing_pixels = 0;
+    float exposure = 1;
+    NoiseFloor noise;
+    std::vector<ClosedLoopStep> closed_loop;
+    std::vector<StageTiming> timings;
+    std::vector<std::string> notes;
+    std::uint64_t raw_bytes = 0;   // the usable frames' indirect light as float RGB
+    std::uint64_t pack_bytes = 0;  // filled in once the pack is written
+    // The worst frame (most failing pixels, then lowest PSNR) as the viewer sees it.
+    int worst_frame = -1;
+    Image worst_reference, worst_reconstruction, worst_failure_map;
+};
+
+struct ImportResult {
+    Pack pack;
+    ImportReport report;
+};
+
+// Everything except writing: throws Error for a bad bake before any work.
+ImportResult import_bake(const std::filesystem::path& bake_dir, const ImportOptions& options,
+                         const ImportProgress& progress = {});
+
+}  // namespace sunlapse

@@ -1,0 +1,28 @@
+// `sunlapse import --report DIR`: what the import did, for a person.
+//   report.json            per source frame: keyframe, failing pixels, PSNR,
+//                          noise rms; per K: variance captured; sizes raw /
+//                          pack / ratio; per-stage timings; the closed loop's steps
+//   variance.svg           eigenvalue spectrum on a log scale (paper Fig. 5)
+//   keyframes_per_hour.svg keyframes in each hour of the day (paper Fig. 6)
+//   error.svg              failing pixels and PSNR of every frame over the day
+//   worst_frame.png        reference | reconstruction | failure map (red), the worst frame
+//   index.html             all of the above on one page
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "sunlapse/import.h"
+
+namespace sunlapse {
+
+nlohmann::json report_json(const ImportReport& report);
+
+// "0.61 % of raw, 99.39 % smaller" (needs pack_bytes and raw_bytes).
+std::string summary_ratio(const ImportReport& report);
+
+// Writes every file above (each atomically); creates DIR.
+void write_import_report(const std::filesystem::path& dir, const ImportReport& report);
+
+}  // namespace sunlapse

@@ -1,0 +1,157 @@
+#include "sunlapse/bake_reader.h"
+
+#include <cmath>
+
+#include "sunlapse/error.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// More negative energy than this fraction of the positive means GI and direct
+// do not belong together (different sun, different scene), not noise.
+constexpr double kSuspiciousNegativeFraction = 0.05;
+
+std::string frame_label(const ManifestFrame& frame) {
+    char clock[16];
+    std::snprintf(clock, sizeof clock, "%02d:%02d", frame.minute / 60, frame.minute % 60);
+    return "frame " + std::to_string(frame.index) + " (minute " + std::to_string(frame.minute) +
+           ", " + clock + ")";
+}
+
+// Reads one bake image, checking what the manifest promises about it.
+Image read_checked(const fs::path& dir, const std::string& relative, const std::string& label,
+                   const std::string& role, const Manifest& m, const BakeReadOptions& options,
+                   Bake& bake) {
+    if (relative.empty())
+        throw Error(label + ": the manifest names no " + role + " file (frame not rendered)");
+    const fs::path path = dir / relative;
+    const std::string where = label + ": " + role + " file " + path.string();
+    const std::string problem = check_exr(path, m.width, m.height, /*read_pixels=*/false);
+    if (!problem.empty()) {
+        if (problem == "missing") throw Error(where + ": missing");
+        if (problem.rfind("size ", 0) == 0)
+            throw Error(where + ": " + problem + " (the manifest's size)");
+        throw Error(where + ": " + problem);
+    }
+    Image image;
+    try {
+        image = read_image(path);
+    } catch (const Error& e) {
+        // The door's message starts with the path, which `where` already names.
+        const std::string what = e.what();
+        const std::string prefix = path.string() + ": ";
+        throw Error(where + ": " +
+                    (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
+    }
+    if (image.channels < 3) throw Error(where + ": missing R, G, B channels");
+    if (image.channels == 4) {
+        // Alpha plays no part in light; keep RGB.
+        Image rgb(image.width, image.height, 3);
+        for (std::size_t i = 0; i < image.pixel_count(); ++i)
+            for (int c = 0; c < 3; ++c) rgb.pixels[i * 3 + c] = image.pixels[i * 4 + c];
+        image = std::move(rgb);
+    }
+    long bad = 0;
+    int first_x = -1, first_y = -1;
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            bool finite = true;
+            for (int c = 0; c < 3; ++c) finite = finite && std::isfinite(image.at(x, y, c));
+            if (finite) continue;
+            if (bad++ == 0) first_x = x, first_y = y;
+            if (options.fix_nonfinite)
+                for (int c = 0; c < 3; ++c) image.at(x, y, c) = 0.0f;
+        }
+    if (bad > 0) {
+        const std::string what = std::to_string(bad) + " non-finite pixel" + (bad == 1 ? "" : "s") +
+                                 ", first at x " + std::to_string(first_x) + ", y " +
+                                 std::to_string(first_y);
+        if (!options.fix_nonfinite)
+            throw Error(where + ": " + what + " (--fix-nonfinite zeroes them)");
+        bake.nonfinite_fixed += bad;
+        bake.notes.push_back(where + ": zeroed " + what);
+    }
+    return image;
+}
+
+}  // namespace
+
+IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::string& where) {
+    if (!gi.same_size(direct) || gi.channels != 3 || direct.channels != 3)
+        throw Error(where + ": GI is " + std::to_string(gi.width) + "x" +
+                    std::to_string(gi.height) + ", direct is " + std::to_string(direct.width) +
+                    "x" + std::to_string(direct.height) + " (both must be the same size, RGB)");
+    IndirectFrame out;
+    out.image = Image(gi.width, gi.height, 3);
+    for (std::size_t i = 0; i < gi.pixels.size(); ++i) {
+        const float v = gi.pixels[i] - direct.pixels[i];
+        out.image.pixels[i] = v;
+        if (v < 0) {
+            ++out.negative_values;
+            out.negative_sum += v;
+        } else {
+            out.positive_sum += v;
+        }
+    }
+    return out;
+}
+
+Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
+               const FrameReadCallback& on_frame) {
+    Bake bake;
+    bake.dir = dir;
+    const fs::path manifest_path = dir / "manifest.json";
+    if (!fs::is_directory(dir)) throw Error(dir.string() + ": not a bake folder (no such folder)");
+    if (!fs::exists(manifest_path))
+        throw Error(manifest_path.string() + ": missing (not a bake folder?)");
+    bake.manifest = read_manifest(manifest_path);
+    const Manifest& m = bake.manifest;
+    if (m.frames.empty())
+        throw Error(manifest_path.string() + ": frames: empty, nothing to import");
+    for (std::size_t f = 1; f < m.frames.size(); ++f)
+        if (m.frames[f].minute <= m.frames[f - 1].minute)
+            throw Error(manifest_path.string() +
+                        ": frames: minutes are not strictly increasing at " +
+                        frame_label(m.frames[f]));
+    bake.sky = read_checked(dir, m.sky, "sky", "sky", m, options, bake);
+    int unrendered = 0;
+    for (const ManifestFrame& frame : m.frames) {
+        const std::string label = frame_label(frame);
+        if (frame.direct.empty() && frame.gi.empty()) {
+            ++unrendered;
+            bake.rendered.push_back(false);
+            bake.direct.emplace_back();
+            bake.indirect.emplace_back();
+            if (on_frame) on_frame(frame.index);
+            continue;
+        }
+        bake.rendered.push_back(true);
+        Image direct = read_checked(dir, frame.direct, label, "direct", m, options, bake);
+        const Image gi = read_checked(dir, frame.gi, label, "gi", m, options, bake);
+        IndirectFrame indirect = subtract_direct(gi, direct, label);
+        if (-indirect.negative_sum > kSuspiciousNegativeFraction * indirect.positive_sum &&
+            -indirect.negative_sum > 0)
+            bake.notes.push_back(label + ": GI is below direct for " +
+                                 std::to_string(indirect.negative_values) +
+                                 " values (negative energy " +
+                                 std::to_string(-indirect.negative_sum /
+                                                std::max(1e-30, indirect.positive_sum) * 100) +
+                                 "% of the positive): do the direct and GI renders match?");
+        bake.direct.push_back(std::move(direct));
+        bake.indirect.push_back(std::move(indirect.image));
+        if (on_frame) on_frame(frame.index);
+    }
+    if (unrendered == int(m.frames.size()))
+        throw Error(manifest_path.string() +
+                    ": no frame names its direct and gi files (not baked yet?)");
+    if (unrendered > 0)
+        bake.notes.push_back(
+            std::to_string(unrendered) + " of " + std::to_string(m.frames.size()) +
+            " frames were not rendered (an adaptive bake): interpolated, not judged");
+    return bake;
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,426 @@
+#include "sunlapse/import.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <set>
+
+#include "sunlapse/error.h"
+#include "sunlapse/gltf.h"
+#include "sunlapse/keyframes.h"
+#include "sunlapse/pack_writer.h"
+#include "sunlapse/reconstruct.h"
+#include "sunlapse/temporal_basis.h"
+#include "sunlapse/weights.h"
+
+namespace sunlapse {
+
+namespace fs = std::filesystem;
+
+long MaxFailing::pixels_for(long image_pixels) const {
+    if (!is_fraction) return long(value);
+    return long(std::floor(value * double(image_pixels)));
+}
+
+MaxFailing MaxFailing::parse(const std::string& text) {
+    MaxFailing out;
+    const bool percent = !text.empty() && text.back() == '%';
+    const std::string number = percent ? text.substr(0, text.size() - 1) : text;
+    std::size_t used = 0;
+    double value = 0;
+    try {
+        value = std::stod(number, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (number.empty() || used != number.size() || !std::isfinite(value) || value < 0 ||
+        (percent && value > 100) || (!percent && value != std::floor(value)))
+        throw Error("--max-failing: '" + text +
+                    "' is neither a whole pixel count (e.g. 100) nor a percentage (e.g. 0.02%)");
+    out.is_fraction = percent;
+    out.value = percent ? value / 100.0 : value;
+    return out;
+}
+
+std::string MaxFailing::text() const {
+    if (!is_fraction) return std::to_string(long(value)) + " pixels";
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g%%", value * 100.0);
+    return buffer;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+class Importer {
+  public:
+    Importer(const fs::path& dir, const ImportOptions& options, const ImportProgress& progress)
+        : dir_(dir), options_(options), progress_(progress) {}
+
+    ImportResult run();
+
+  private:
+    void begin(const std::string& stage, int items) {
+        stage_ = stage;
+        stage_start_ = Clock::now();
+        if (progress_.begin) progress_.begin(stage, items);
+    }
+    void advance(int items) {
+        if (progress_.advance) progress_.advance(items);
+    }
+    void end() {
+        if (progress_.end) progress_.end();
+        report_.timings.push_back({stage_, seconds_since(stage_start_)});
+    }
+    void note(const std::string& line) {
+        report_.notes.push_back(line);
+        if (progress_.note) progress_.note(line);
+    }
+
+    int minute(int t) const { return bake_.manifest.frames[t].minute; }
+    Image interpolated(int a, int b, int t) const;
+    bool interval_invisible(int a, int b);
+    Pack base_pack() const;
+    Pack build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const;
+    // The usable frames that fail from `stored`; judges last failures first and,
+    // with stop_early, returns at the first failure.
+    std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early);
+    bool passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K, Pack* out);
+    void verify(const Pack& stored, const std::vector<int>& keys);
+
+    fs::path dir_;
+    const ImportOptions& options_;
+    const ImportProgress& progress_;
+    std::string stage_;
+    Clock::time_point stage_start_;
+    Bake bake_;
+    std::vector<bool> usable_;
+    std::unique_ptr<CompositeJudge> judge_;
+    std::vector<int> last_failures_;
+    ImportReport report_;
+};
+
+Image Importer::interpolated(int a, int b, int t) const {
+    const double alpha = double(minute(t) - minute(a)) / double(minute(b) - minute(a));
+    const Image& ia = bake_.indirect[a];
+    const Image& ib = bake_.indirect[b];
+    Image out(ia.width, ia.height, 3);
+    const float wa = float(1.0 - alpha), wb = float(alpha);
+    for (std::size_t i = 0; i < out.pixels.size(); ++i)
+        out.pixels[i] = wa * ia.pixels[i] + wb * ib.pixels[i];
+    return out;
+}
+
+bool Importer::interval_invisible(int a, int b) {
+    // The middle frame first: it is the likeliest to fail, and a failure ends the test.
+    const int mid = a + (b - a) / 2;
+    std::vector<int> order{mid};
+    for (int t = a + 1; t < b; ++t)
+        if (t != mid) order.push_back(t);
+    for (int t : order) {
+        if (!usable_[t]) continue;
+        if (!judge_->passes(judge_->judge(t, interpolated(a, b, t)))) return false;
+    }
+    advance(b - a);
+    return true;
+}
+
+Pack Importer::base_pack() const {
+    const Manifest& m = bake_.manifest;
+    Pack pack;
+    pack.mode = m.mode.empty() ? "screen" : m.mode;
+    pack.width = m.width;
+    pack.height = m.height;
+    pack.camera = m.camera;
+    pack.scene = m.scene;
+    std::error_code ec;
+    if (!m.scene.empty() && fs::is_regular_file(m.scene, ec)) pack.scene_hash = file_hash(m.scene);
+    pack.sky = bake_.sky;
+    for (const ManifestFrame& f : m.frames) {
+        PackSunSample s;
+        s.minute = f.minute;
+        const glm::dvec3 d = f.sun_direction;
+        const double length = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+        s.direction = length > 0 ? glm::vec3(d / length) : glm::vec3(0, 1, 0);
+        s.irradiance = glm::vec3(f.sun_irradiance);
+        s.sky_scale = float(f.sky_scale);
+        pack.sun.push_back(s);
+    }
+    return pack;
+}
+
+Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const {
+    Pack pack = base_pack();
+    const int T = int(keys.size());
+    for (int t : keys) pack.keyframe_minutes.push_back(minute(t));
+    for (double l : spectrum.eigenvalues) pack.variance.push_back(float(l));
+    if (K == 0) return pack;
+    std::vector<const Image*> columns;
+    for (int t : keys) columns.push_back(&bake_.indirect[t]);
+    const TemporalBasis basis =
+        temporal_basis(spectrum, K, image_columns(columns), options_.streaming);
+    pack.coefficients.resize(std::size_t(K) * T);
+    for (int k = 0; k < K; ++k) {
+        // Unit peak per basis image keeps half's range safe whatever the scene's
+        // units; the scale moves into the (32-bit) coefficients.
+        float peak = 0;
+        for (float v : basis.basis[k]) peak = std::max(peak, std::abs(v));
+        const float scale = peak > 0 ? peak : 1.0f;
+        Image image(pack.width, pack.height, 3);
+        for (std::size_t i = 0; i < image.pixels.size(); ++i)
+            image.pixels[i] = basis.basis[k][i] / scale;
+        pack.basis.push_back(std::move(image));
+        for (int t = 0; t < T; ++t)
+            pack.coefficients[std::size_t(k) * T + t] =
+                basis.coefficients[std::size_t(k) * T + t] * scale;
+    }
+    return pack;
+}
+
+std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool stop_early) {
+    std::vector<int> order = last_failures_;
+    for (int t = 0; t < int(usable_.size()); ++t)
+        if (usable_[t] &&
+            std::find(last_failures_.begin(), last_failures_.end(), t) == last_failures_.end())
+            order.push_back(t);
+    std::vector<std::pair<int, long>> failed;
+    for (int t : order) {
+        const Image candidate = indirect_at(stored, minute(t));
+        const PdiffResult result = judge_->judge(t, candidate);
+        if (judge_->passes(result)) continue;
+        failed.emplace_back(t, result.pixels_failed);
+        if (stop_early) break;
+    }
+    last_failures_.clear();
+    for (const auto& f : failed) last_failures_.push_back(f.first);
+    return failed;
+}
+
+bool Importer::passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K,
+                      Pack* out) {
+    *out = build(keys, spectrum, K);
+    const auto failed = failing(as_stored(*out), /*stop_early=*/true);
+    ClosedLoopStep step{K, int(keys.size()), failed.empty(), -1, 0};
+    if (!failed.empty()) {
+        step.first_failing_frame = failed.front().first;
+        step.failing_pixels = failed.front().second;
+    }
+    report_.closed_loop.push_back(step);
+    note("closed loop: K = " + std::to_string(K) + ", " + std::to_string(keys.size()) +
+         " keyframes: " +
+         (failed.empty() ? std::string("every frame passes")
+                         : "frame " + std::to_string(step.first_failing_frame) + " fails (" +
+                               std::to_string(step.failing_pixels) + " pixels)"));
+    advance(1);
+    return failed.empty();
+}
+
+void Importer::verify(const Pack& stored, const std::vector<int>& keys) {
+    begin("verify", int(std::count(usable_.begin(), usable_.end(), true)));
+    const std::set<int> key_set(keys.begin(), keys.end());
+    double worst_psnr = std::numeric_limits<double>::infinity();
+    long worst_failed = -1;
+    for (int t = 0; t < int(bake_.manifest.frames.size()); ++t) {
+        FrameReport& f = report_.frames[t];
+        f.keyframe = key_set.count(t) > 0;
+        if (!usable_[t]) continue;
+        const Image candidate = indirect_at(stored, minute(t));
+        const PdiffResult result = judge_->judge(t, candidate);
+        f.failing_pixels = result.pixels_failed;
+        f.psnr_db =
+            CompositeJudge::psnr_db(judge_->reference_display(t), judge_->display(t, candidate));
+        if (!judge_->passes(result)) report_.all_pass = false;
+        if (f.failing_pixels > worst_failed ||
+            (f.failing_pixels == worst_failed && f.psnr_db < worst_psnr)) {
+            worst_failed = f.failing_pixels;
+            worst_psnr = f.psnr_db;
+            report_.worst_frame = t;
+        }
+        advance(1);
+    }
+    if (report_.worst_frame >= 0) {
+        const int t = report_.worst_frame;
+        const Image candidate = indirect_at(stored, minute(t));
+        const PdiffResult result = judge_->judge(t, candidate, /*want_failure_map=*/true);
+        report_.worst_reference = judge_->reference_display(t);
+        report_.worst_reconstruction = judge_->display(t, candidate);
+        // Failed pixels red over a dimmed copy of the reference, so one sees where.
+        Image map = report_.worst_reference;
+        for (std::size_t i = 0; i < map.pixel_count(); ++i) {
+            const bool failed = !result.failure_map.empty() && result.failure_map[i] != 0;
+            for (int c = 0; c < 3; ++c)
+                map.pixels[i * 3 + c] =
+                    failed ? (c == 0 ? 1.0f : 0.0f) : 0.35f * map.pixels[i * 3 + c];
+        }
+        report_.worst_failure_map = std::move(map);
+    }
+    end();
+}
+
+ImportResult Importer::run() {
+    // Stage 1-2: read, check, subtract.
+    {
+        const fs::path manifest_path = dir_ / "manifest.json";
+        // Frame count for the bar; read_bake re-reads and checks it properly.
+        int frames = 0;
+        try {
+            frames = int(read_manifest(manifest_path).frames.size());
+        } catch (const Error&) {
+            frames = 0;  // read_bake() reports it with the right message
+        }
+        begin("read", frames);
+        bake_ = read_bake(dir_, BakeReadOptions{options_.fix_nonfinite}, [&](int) { advance(1); });
+        end();
+        for (const std::string& n : bake_.notes) note(n);
+    }
+    const Manifest& m = bake_.manifest;
+    const int frames = int(m.frames.size());
+    report_.bake_dir = dir_.string();
+    report_.width = m.width;
+    report_.height = m.height;
+    report_.raw_bytes =
+        std::uint64_t(frames) * std::uint64_t(m.width) * std::uint64_t(m.height) * 3u * 4u;
+    report_.max_failing_pixels = options_.max_failing.pixels_for(long(m.width) * long(m.height));
+    usable_.assign(std::size_t(frames), false);
+    report_.frames.resize(std::size_t(frames));
+    for (int t = 0; t < frames; ++t) {
+        usable_[t] = bake_.rendered[t] && m.frames[t].sun_up();
+        report_.frames[t].index = m.frames[t].index;
+        report_.frames[t].minute = m.frames[t].minute;
+        report_.frames[t].usable = usable_[t];
+    }
+    std::vector<int> usable_frames = all_keyframes(usable_);
+
+    // The reference every judgement uses.
+    begin("reference", 1);
+    if (options_.reference == ReferenceMode::Denoised && !usable_frames.empty()) {
+        std::vector<Image*> images;
+        for (int t : usable_frames) images.push_back(&bake_.indirect[t]);
+        report_.noise = denoise_to_reference(images, options_.streaming);
+        for (std::size_t i = 0; i < usable_frames.size(); ++i)
+            report_.frames[usable_frames[i]].noise_rms = report_.noise.frame_noise_rms[i];
+    } else {
+        report_.noise.reason = usable_frames.empty()
+                                   ? "no usable frames"
+                                   : "judged against the frames as baked (--reference baked)";
+    }
+    note("reference: " + report_.noise.reason);
+    JudgeOptions judge_options;
+    judge_options.metric = options_.metric;
+    judge_options.max_failing_pixels = report_.max_failing_pixels;
+    judge_ = std::make_unique<CompositeJudge>(bake_, bake_.indirect, usable_, judge_options);
+    report_.exposure = judge_->exposure();
+    advance(1);
+    end();
+
+    // Keyframes.
+    std::vector<int> keys;
+    begin("keyframes", int(usable_frames.size()) - int(usable_runs(usable_).size()));
+    if (options_.keyframes == KeyframeMode::All) {
+        keys = usable_frames;
+    } else {
+        KeyframeSelector selector{[this](int a, int b) { return interval_invisible(a, b); }};
+        keys = selector.select(usable_);
+    }
+    end();
+    note("keyframes: " + std::to_string(keys.size()) + " of " +
+         std::to_string(usable_frames.size()) + " usable frames (" + std::to_string(frames) +
+         " in the bake)");
+
+    // PCA and the closed loop.
+    Pack pack = base_pack();
+    TemporalSpectrum spectrum;
+    if (keys.empty()) {
+        note("no usable frames (night, or nothing rendered): the pack holds no indirect light");
+        begin("pca", 1);
+        advance(1);
+        end();
+    } else {
+        begin("pca", 1);
+        auto spectrum_of = [&](const std::vector<int>& ks) {
+            std::vector<const Image*> columns;
+            for (int t : ks) columns.push_back(&bake_.indirect[t]);
+            return temporal_spectrum(bake_.indirect[ks[0]].pixels.size(), int(ks.size()),
+                                     image_columns(columns), false, options_.streaming);
+        };
+        spectrum = spectrum_of(keys);
+        int K =
+            options_.components ? *options_.components : spectrum.components_for(options_.variance);
+        K = std::clamp(K, 1, int(keys.size()));
+        advance(1);
+        end();
+        if (options_.quality == QualityMode::None) {
+            pack = build(keys, spectrum, K);
+        } else {
+            begin("closed loop", 0);
+            for (;;) {
+                if (passes(keys, spectrum, K, &pack)) {
+                    // The smallest K that passes (fewer components never pass more often).
+                    int lo = 1, hi = K;
+                    Pack candidate;
+                    while (lo < hi) {
+                        const int mid = (lo + hi) / 2;
+                        if (passes(keys, spectrum, mid, &candidate)) {
+                            hi = mid;
+                            pack = candidate;
+                        } else {
+                            lo = mid + 1;
+                        }
+                    }
+                    if (pack.components() != hi) pack = build(keys, spectrum, hi);
+                    break;
+                }
+                if (K < int(keys.size())) {
+                    ++K;
+                    continue;
+                }
+                // Every component kept and still failing: interpolation between
+                // keyframes is what fails, so the failing frames become keyframes.
+                const auto failed = failing(as_stored(pack), /*stop_early=*/false);
+                std::set<int> grown(keys.begin(), keys.end());
+                for (const auto& f : failed) grown.insert(f.first);
+                if (grown.size() == keys.size()) {
+                    report_.all_pass = false;
+                    note("closed loop: " + std::to_string(failed.size()) +
+                         " frames still fail with every frame a keyframe and every component kept "
+                         "(half-float storage is visible there); writing the best pack");
+                    break;
+                }
+                keys.assign(grown.begin(), grown.end());
+                spectrum = spectrum_of(keys);
+                note("closed loop: " + std::to_string(failed.size()) +
+                     " failing frames become keyframes");
+            }
+            end();
+        }
+    }
+    report_.components = pack.components();
+    report_.keyframes = pack.keyframes();
+    report_.eigenvalues = spectrum.eigenvalues;
+    for (int k = 1; k <= spectrum.frames; ++k)
+        report_.variance_captured.push_back(spectrum.captured(k));
+    verify(as_stored(pack), keys);
+    if (options_.quality == QualityMode::None) report_.all_pass = true;  // not asked
+    return ImportResult{std::move(pack), std::move(report_)};
+}
+
+}  // namespace
+
+ImportResult import_bake(const fs::path& bake_dir, const ImportOptions& options,
+                         const ImportProgress& progress) {
+    if (options.components && *options.components < 1)
+        throw Error("--components: must be at least 1, got " + std::to_string(*options.components));
+    if (!(options.variance > 0 && options.variance <= 1))
+        throw Error("--variance: must be in (0, 1], got " + std::to_string(options.variance));
+    Importer importer(bake_dir, options, progress);
+    return importer.run();
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,204 @@
+// `sunlapse import` on synthetic bakes through the real CLI: a good bake makes a
+// pack that info and unpack read; each bad bake is refused with one line that
+// names the frame and the file, and nothing is written.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+
+#include "sunlapse/pack.h"
+#include "sunlapse/reconstruct.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A smooth day of 6 frames with rank-2 indirect light.
+test::SyntheticDay small_day() {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(600, 10, 6);
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.3f + 0.02f * f; }, [](int f) { return 0.1f * std::sin(0.5f * f); }});
+    return day;
+}
+
+std::string read_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void write_bytes(const fs::path& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+class ImportCli : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir = test::scratch_dir();
+        bake = dir / "bake";
+        pack = dir / "day.pack.exr";
+        test::write_synthetic_bake(bake, small_day());
+    }
+    // Runs import on the bake and expects a refusal whose one line contains `expected`.
+    void expect_refused(const std::string& expected, const std::string& extra = "") {
+        const test::RunResult r =
+            test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        EXPECT_NE(r.output.find("sunlapse: error: "), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find(expected), std::string::npos)
+            << "wanted: " << expected << "\ngot: " << r.output;
+        EXPECT_FALSE(fs::exists(pack)) << "a refused import must write nothing";
+    }
+    fs::path dir, bake, pack;
+};
+
+TEST_F(ImportCli, GoodBakeMakesAPackThatInfoAndUnpackRead) {
+    const test::RunResult r =
+        test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Pack p = read_pack(pack);
+    EXPECT_GE(p.components(), 1);
+    EXPECT_EQ(p.sun.size(), 6u);
+
+    const test::RunResult info = test::run_cli("info '" + pack.string() + "' --json");
+    ASSERT_EQ(info.exit_code, 0) << info.output;
+    const nlohmann::json j = nlohmann::json::parse(info.output);
+    EXPECT_EQ(j.at("components").get<int>(), p.components());
+    EXPECT_EQ(j.at("keyframe_minutes").get<std::vector<int>>(), p.keyframe_minutes);
+    EXPECT_EQ(j.at("format_version").get<int>(), kPackFormatVersion);
+
+    const test::RunResult text = test::run_cli("info '" + pack.string() + "'");
+    EXPECT_EQ(text.exit_code, 0);
+    EXPECT_NE(text.output.find("components (K)"), std::string::npos) << text.output;
+
+    const fs::path out = dir / "m625.exr";
+    const test::RunResult unpack =
+        test::run_cli("unpack '" + pack.string() + "' --minute 625 -o '" + out.string() + "'");
+    ASSERT_EQ(unpack.exit_code, 0) << unpack.output;
+    EXPECT_EQ(read_image(out).pixels, indirect_at(p, 625).pixels);
+
+    const test::RunResult bad_minute =
+        test::run_cli("unpack '" + pack.string() + "' --minute 2000 -o '" + out.string() + "'");
+    EXPECT_EQ(bad_minute.exit_code, 2);
+    EXPECT_NE(bad_minute.output.find("--minute"), std::string::npos);
+}
+
+TEST_F(ImportCli, MissingManifest) {
+    fs::remove(bake / "manifest.json");
+    expect_refused("manifest.json: missing");
+}
+
+TEST_F(ImportCli, ManifestThatDoesNotParse) {
+    write_bytes(bake / "manifest.json", "{ \"frames\": [ ");
+    expect_refused("not valid JSON");
+}
+
+TEST_F(ImportCli, ManifestLackingAField) {
+    nlohmann::json j = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    j["frames"][2].erase("sky_scale");
+    write_bytes(bake / "manifest.json", j.dump());
+    expect_refused("frames[2].sky_scale: missing");
+}
+
+TEST_F(ImportCli, MissingFile) {
+    fs::remove(bake / "gi" / "0002.exr");
+    expect_refused("frame 2 (minute 620, 10:20): gi file " + (bake / "gi/0002.exr").string() +
+                   ": missing");
+}
+
+TEST_F(ImportCli, UnreadableFile) {
+    write_bytes(bake / "direct" / "0003.exr", "this is not an EXR file");
+    expect_refused("frame 3 (minute 630, 10:30): direct file " +
+                   (bake / "direct/0003.exr").string() + ": unreadable");
+}
+
+TEST_F(ImportCli, TruncatedFile) {
+    const std::string bytes = read_bytes(bake / "gi" / "0001.exr");
+    write_bytes(bake / "gi" / "0001.exr", bytes.substr(0, bytes.size() / 2));
+    expect_refused("frame 1 (minute 610, 10:10): gi file " + (bake / "gi/0001.exr").string() +
+                   ": unreadable");
+}
+
+TEST_F(ImportCli, WrongSize) {
+    write_exr(bake / "gi" / "0004.exr", Image(16, 12, 3, 0.5f));
+    expect_refused("frame 4 (minute 640, 10:40): gi file " + (bake / "gi/0004.exr").string() +
+                   ": size 16x12, expected 32x24");
+}
+
+TEST_F(ImportCli, MissingChannels) {
+    // Rename the R, G, B channels of one file to U, V, W (same order, so the
+    // file stays valid): the channel list follows "channels\0chlist\0" and a
+    // 4-byte size; each entry is a name, its NUL and 16 bytes.
+    std::string bytes = read_bytes(bake / "direct" / "0001.exr");
+    const std::string key("channels\0chlist\0", 16);
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t first = at + key.size() + 4;
+    ASSERT_EQ(bytes[first], 'B');
+    bytes[first] = 'U';
+    bytes[first + 18] = 'V';
+    bytes[first + 36] = 'W';
+    write_bytes(bake / "direct" / "0001.exr", bytes);
+    expect_refused("frame 1 (minute 610, 10:10): direct file " +
+                   (bake / "direct/0001.exr").string() + ": missing R, G, B channels");
+}
+
+TEST_F(ImportCli, NonFinitePixelsAreRefusedThenFixed) {
+    Image gi = read_image(bake / "gi" / "0005.exr");
+    gi.at(5, 2, 1) = std::nanf("");
+    gi.at(7, 2, 0) = INFINITY;
+    gi.at(1, 9, 2) = -INFINITY;
+    write_exr(bake / "gi" / "0005.exr", gi);
+    expect_refused("frame 5 (minute 650, 10:50): gi file " + (bake / "gi/0005.exr").string() +
+                   ": 3 non-finite pixels, first at x 5, y 2 (--fix-nonfinite zeroes them)");
+
+    const test::RunResult r =
+        test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' --fix-nonfinite");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("zeroed 3 non-finite pixels, first at x 5, y 2"), std::string::npos)
+        << r.output;
+    EXPECT_TRUE(fs::exists(pack));
+}
+
+TEST_F(ImportCli, FrameNamingOnlyOneFile) {
+    nlohmann::json j = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    j["frames"][3]["gi"] = "";
+    write_bytes(bake / "manifest.json", j.dump());
+    expect_refused("frame 3 (minute 630, 10:30): the manifest names no gi file");
+}
+
+TEST_F(ImportCli, BadMaxFailing) {
+    expect_refused("--max-failing: 'lots'", "--max-failing lots");
+}
+
+TEST_F(ImportCli, NotABakeFolder) {
+    const test::RunResult r =
+        test::run_cli("import '" + (dir / "nothing").string() + "' -o '" + pack.string() + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("not a bake folder"), std::string::npos) << r.output;
+}
+
+TEST_F(ImportCli, ReportHasEveryPart) {
+    const fs::path report = dir / "report";
+    const test::RunResult r = test::run_cli("import '" + bake.string() + "' -o '" + pack.string() +
+                                            "' --report '" + report.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (const char* name : {"report.json", "variance.svg", "keyframes_per_hour.svg", "error.svg",
+                             "worst_frame.png", "index.html"})
+        EXPECT_TRUE(fs::exists(report / name)) << name;
+    const nlohmann::json j = nlohmann::json::parse(read_bytes(report / "report.json"));
+    ASSERT_EQ(j.at("frames").size(), 6u);
+    EXPECT_TRUE(j.at("frames")[0].at("keyframe").get<bool>());  // a day's first frame is always one
+    EXPECT_EQ(j.at("sizes").at("pack_bytes").get<std::uint64_t>(), fs::file_size(pack));
+    EXPECT_GT(j.at("sizes").at("raw_float_bytes").get<std::uint64_t>(), 0u);
+    EXPECT_TRUE(j.at("timings_seconds").contains("closed loop"));
+    EXPECT_FALSE(j.at("per_component").empty());
+}
+
+}  // namespace
+}  // namespace sunlapse

@@ -1,0 +1,144 @@
+// Synthetic bake folders for the importer's tests: a manifest plus
+// direct/NNNN.exr, gi/NNNN.exr and sky.exr written through the image door,
+// with indirect light we choose (so the right answer is known).
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <glm/geometric.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "sunlapse/image.h"
+#include "sunlapse/manifest.h"
+
+namespace sunlapse::test {
+
+struct SyntheticDay {
+    int width = 32, height = 24;
+    std::vector<int> minutes;  // one frame each
+    std::vector<bool> sun_up;  // empty: sun up all day
+    // Indirect light of frame f (GI = direct + indirect); direct of frame f.
+    std::function<Image(int f)> indirect;
+    std::function<Image(int f)> direct;
+    float sky_level = 0.05f;
+    float noise_sigma = 0;  // Gaussian noise added to GI (Monte Carlo stand-in)
+    unsigned seed = 1;
+};
+
+// Smooth spatial patterns, values in [0, 1].
+inline Image smooth_pattern(int w, int h, int which) {
+    Image image(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float u = (x + 0.5f) / w, v = (y + 0.5f) / h;
+            float value = 0;
+            switch (which % 4) {
+                case 0:
+                    value = 0.5f + 0.5f * std::sin(3.1f * u + 0.7f);
+                    break;
+                case 1:
+                    value = v;
+                    break;
+                case 2:
+                    value = std::exp(-8.0f * ((u - 0.3f) * (u - 0.3f) + (v - 0.6f) * (v - 0.6f)));
+                    break;
+                default:
+                    value = 0.5f + 0.5f * std::cos(5.0f * u * v);
+                    break;
+            }
+            image.at(x, y, 0) = value;
+            image.at(x, y, 1) = 0.9f * value;
+            image.at(x, y, 2) = 0.8f * value + 0.05f;
+        }
+    return image;
+}
+
+// A direct-light image: a lit rectangle whose brightness follows the sun.
+inline Image sunlit_direct(int w, int h, float level) {
+    Image image(w, h, 3, 0.0f);
+    for (int y = h / 4; y < 3 * h / 4; ++y)
+        for (int x = w / 5; x < 3 * w / 5; ++x)
+            for (int c = 0; c < 3; ++c) image.at(x, y, c) = level;
+    return image;
+}
+
+inline std::string frame_file(const std::string& folder, int f) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%s/%04d.exr", folder.c_str(), f);
+    return name;
+}
+
+inline Manifest write_synthetic_bake(const std::filesystem::path& dir, const SyntheticDay& day) {
+    std::filesystem::create_directories(dir / "direct");
+    std::filesystem::create_directories(dir / "gi");
+    Manifest m;
+    m.spec_hash = "synthetic";
+    m.scene = "synthetic.glb";
+    m.camera = "Camera";
+    m.mode = "screen";
+    m.date = "2026-06-21";
+    m.width = day.width;
+    m.height = day.height;
+    m.renderer = "synthetic";
+    m.samples = 1;
+    m.bounces = 1;
+    m.sky_irradiance = glm::dvec3(100.0);
+    m.renderer_version = "test";
+    m.sky = "sky.exr";
+    write_exr(dir / m.sky, Image(day.width, day.height, 3, day.sky_level));
+    std::mt19937 rng(day.seed);
+    std::normal_distribution<float> noise(0.0f, 1.0f);
+    for (int f = 0; f < int(day.minutes.size()); ++f) {
+        ManifestFrame frame;
+        frame.index = f;
+        frame.minute = day.minutes[f];
+        const bool up = day.sun_up.empty() || day.sun_up[f];
+        frame.sun_elevation_deg = up ? 30.0 : -10.0;
+        frame.sun_azimuth_deg = 180.0;
+        frame.sun_direction = glm::normalize(glm::dvec3(0.1 * f, up ? 0.5 : -0.2, -1.0));
+        frame.sun_irradiance = up ? glm::dvec3(800, 750, 700) : glm::dvec3(0.0);
+        frame.sky_scale = up ? 0.5 : 0.0;
+        frame.direct = frame_file("direct", f);
+        frame.gi = frame_file("gi", f);
+        const Image direct =
+            day.direct ? day.direct(f) : sunlit_direct(day.width, day.height, up ? 1.0f : 0.0f);
+        Image gi = direct;
+        const Image indirect = day.indirect(f);
+        for (std::size_t i = 0; i < gi.pixels.size(); ++i) {
+            gi.pixels[i] += indirect.pixels[i];
+            if (day.noise_sigma > 0 && up) gi.pixels[i] += day.noise_sigma * noise(rng);
+        }
+        write_exr(dir / frame.direct, direct);
+        write_exr(dir / frame.gi, gi);
+        m.frames.push_back(frame);
+    }
+    write_manifest(dir / "manifest.json", m);
+    return m;
+}
+
+// Minutes start, start + step, ... (count of them).
+inline std::vector<int> minutes_from(int start, int step, int count) {
+    std::vector<int> out;
+    for (int i = 0; i < count; ++i) out.push_back(start + i * step);
+    return out;
+}
+
+// Indirect = sum_j weights[j](f) * smooth_pattern(j), scaled.
+inline std::function<Image(int)> low_rank_indirect(int w, int h,
+                                                   std::vector<std::function<float(int)>> weights) {
+    return [=](int f) {
+        Image out(w, h, 3, 0.0f);
+        for (std::size_t j = 0; j < weights.size(); ++j) {
+            const Image p = smooth_pattern(w, h, int(j));
+            const float a = weights[j](f);
+            for (std::size_t i = 0; i < out.pixels.size(); ++i) out.pixels[i] += a * p.pixels[i];
+        }
+        return out;
+    };
+}
+
+}  // namespace sunlapse::test
