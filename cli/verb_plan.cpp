@@ -32,8 +32,8 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
     auto event_line = [&](const char* what, const std::optional<double>& minute) {
         if (!minute) return;
         const SunPosition p = sun_position(spec.location, spec.year, spec.month, spec.day, *minute);
-        std::printf("%s %s (minute %.1f, azimuth %.1f deg)\n", what, clock_hh_mm(*minute).c_str(), *minute,
-                    p.azimuth_deg);
+        std::printf("%s %s (minute %.1f, azimuth %.1f deg)\n", what, clock_hh_mm(*minute).c_str(),
+                    *minute, p.azimuth_deg);
     };
     event_line("sunrise", events.sunrise_minute);
     event_line("sunset ", events.sunset_minute);
@@ -45,8 +45,9 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
     for (std::size_t i = 0; i < manifest.frames.size(); ++i) {
         const ManifestFrame& f = manifest.frames[i];
         const bool edge = i == 0 || i + 1 == manifest.frames.size();
-        const bool turns = (i > 0 && manifest.frames[i - 1].sun_up() != f.sun_up()) ||
-                           (i + 1 < manifest.frames.size() && manifest.frames[i + 1].sun_up() != f.sun_up());
+        const bool turns =
+            (i > 0 && manifest.frames[i - 1].sun_up() != f.sun_up()) ||
+            (i + 1 < manifest.frames.size() && manifest.frames[i + 1].sun_up() != f.sun_up());
         if (!all_frames && !edge && !turns && f.minute % 60 != 0) continue;
         std::printf("%5d %6d %5s %8.3f %8.3f %8.2f %8.2f %8.2f %9.4f\n", f.index, f.minute,
                     clock_hh_mm(f.minute).c_str(), f.sun_elevation_deg, f.sun_azimuth_deg,
@@ -65,17 +66,20 @@ void run_plan(const PlanOptions& o) {
     write_manifest(manifest_path, manifest);
     if (!o.plot.empty()) write_sun_plot(o.plot, spec, manifest);
     print_table(spec, manifest, o.all_frames);
-    for (const std::string& w : plan_warnings(spec, manifest)) std::cerr << "sunlapse: warning: " << w << "\n";
+    for (const std::string& w : plan_warnings(spec, manifest))
+        std::cerr << "sunlapse: warning: " << w << "\n";
     std::printf("wrote %s\n", manifest_path.string().c_str());
     if (!o.plot.empty()) std::printf("wrote %s\n", o.plot.c_str());
 }
 
 const Registration registration(10, [](CLI::App& app) {
     auto options = std::make_shared<PlanOptions>();
-    CLI::App* verb = app.add_subcommand("plan", "Plan a day of sunlight: bake spec -> DIR/manifest.json");
+    CLI::App* verb =
+        app.add_subcommand("plan", "Plan a day of sunlight: bake spec -> DIR/manifest.json");
     verb->add_option("spec", options->spec, "Bake spec (JSON, see docs/spec.md)")->required();
     verb->add_option("-o,--out", options->out_dir, "Output folder for manifest.json")->required();
-    verb->add_option("--plot", options->plot, "Also draw elevation, irradiance and sky scale (.svg)");
+    verb->add_option("--plot", options->plot,
+                     "Also draw elevation, irradiance and sky scale (.svg)");
     verb->add_flag("--all", options->all_frames, "Print every frame, not just the hours");
     verb->callback([options] { run_plan(*options); });
 });

@@ -22,17 +22,20 @@ using nlohmann::json;
 
 // Builds buffer views and accessors over one .bin file.
 class GltfWriter {
-public:
+  public:
     json doc = {{"asset", {{"version", "2.0"}}}};
 
     template <typename T>
-    int accessor(const std::vector<T>& values, int component_type, const std::string& type, int count,
-                 bool normalized = false, const json& min = nullptr, const json& max = nullptr) {
-        while (bytes_.size() % 4) bytes_.push_back(0);  // glTF aligns accessors to their component size
+    int accessor(const std::vector<T>& values, int component_type, const std::string& type,
+                 int count, bool normalized = false, const json& min = nullptr,
+                 const json& max = nullptr) {
+        while (bytes_.size() % 4)
+            bytes_.push_back(0);  // glTF aligns accessors to their component size
         const std::size_t offset = bytes_.size();
         bytes_.resize(offset + values.size() * sizeof(T));
         std::memcpy(bytes_.data() + offset, values.data(), values.size() * sizeof(T));
-        doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", values.size() * sizeof(T)}});
+        doc["bufferViews"].push_back(
+            {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", values.size() * sizeof(T)}});
         json a = {{"bufferView", doc["bufferViews"].size() - 1},
                   {"componentType", component_type},
                   {"type", type},
@@ -46,12 +49,14 @@ public:
 
     void write(const fs::path& gltf) {
         const fs::path bin = gltf.parent_path() / (gltf.stem().string() + ".bin");
-        std::ofstream(bin, std::ios::binary).write(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
-        doc["buffers"] = json::array({{{"uri", bin.filename().string()}, {"byteLength", bytes_.size()}}});
+        std::ofstream(bin, std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes_.data()), bytes_.size());
+        doc["buffers"] =
+            json::array({{{"uri", bin.filename().string()}, {"byteLength", bytes_.size()}}});
         std::ofstream(gltf) << doc.dump(1);
     }
 
-private:
+  private:
     std::vector<unsigned char> bytes_;
 };
 
@@ -68,53 +73,64 @@ fs::path write_hierarchy_scene(const fs::path& dir) {
     const int nor = w.accessor(normals, kFloat, "VEC3", 3);
     const int uv0 = w.accessor(std::vector<float>{0, 0, 1, 0, 0.5f, 1}, kFloat, "VEC2", 3);
     // Lightmap UVs quantised to normalised unsigned shorts (KHR_mesh_quantization style).
-    const int uv1 = w.accessor(std::vector<uint16_t>{0, 65535, 65535, 0, 32768, 32768}, kUnsignedShort, "VEC2",
-                               3, /*normalized=*/true);
+    const int uv1 = w.accessor(std::vector<uint16_t>{0, 65535, 65535, 0, 32768, 32768},
+                               kUnsignedShort, "VEC2", 3, /*normalized=*/true);
     const int i8 = w.accessor(std::vector<uint8_t>{0, 1, 2, 0}, kUnsignedByte, "SCALAR", 3);
     const int i16 = w.accessor(std::vector<uint16_t>{2, 1, 0, 0}, kUnsignedShort, "SCALAR", 3);
     const int i32 = w.accessor(std::vector<uint32_t>{0, 1, 2}, kUnsignedInt, "SCALAR", 3);
 
     auto prim = [&](int indices, int material) {
-        json p = {{"attributes", {{"POSITION", pos}, {"NORMAL", nor}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}}},
+        json p = {{"attributes",
+                   {{"POSITION", pos}, {"NORMAL", nor}, {"TEXCOORD_0", uv0}, {"TEXCOORD_1", uv1}}},
                   {"indices", indices}};
         if (material >= 0) p["material"] = material;
         return p;
     };
-    w.doc["meshes"] = json::array({{{"name", "tri"}, {"primitives", json::array({prim(i8, 0), prim(i16, 1)})}},
-                                   {{"name", "tri32"}, {"primitives", json::array({prim(i32, -1)})}}});
+    w.doc["meshes"] =
+        json::array({{{"name", "tri"}, {"primitives", json::array({prim(i8, 0), prim(i16, 1)})}},
+                     {{"name", "tri32"}, {"primitives", json::array({prim(i32, -1)})}}});
     w.doc["materials"] = json::array(
-        {{{"name", "red"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.1, 0.1, 1.0}},
-                                                     {"roughnessFactor", 0.5}, {"metallicFactor", 0.0}}}},
-         {{"name", "textured"},
-          {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+        {{{"name", "red"},
+          {"pbrMetallicRoughness",
+           {{"baseColorFactor", {0.8, 0.1, 0.1, 1.0}},
+            {"roughnessFactor", 0.5},
+            {"metallicFactor", 0.0}}}},
+         {{"name", "textured"}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
     w.doc["textures"] = json::array({{{"source", 0}}});
     w.doc["images"] = json::array({{{"uri", "tex.png"}}});
     const float h = std::sqrt(0.5f);
     w.doc["nodes"] = json::array({
         // 0: parent, 90 degrees about +Z, then moved to x = 10.
-        {{"name", "Parent"}, {"translation", {10, 0, 0}}, {"rotation", {0, 0, h, h}}, {"children", {1, 2, 3}}},
+        {{"name", "Parent"},
+         {"translation", {10, 0, 0}},
+         {"rotation", {0, 0, h, h}},
+         {"children", {1, 2, 3}}},
         // 1: child given as a matrix: scale x by 2, move up by 1 (column-major).
-        {{"name", "Stretched"}, {"mesh", 0}, {"matrix", {2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 1}}},
+        {{"name", "Stretched"},
+         {"mesh", 0},
+         {"matrix", {2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 1}}},
         // 2: the camera, 5 m along the parent's local +X.
         {{"name", "ViewCamera"}, {"camera", 0}, {"translation", {5, 0, 0}}},
         // 3: a mirrored copy (scale x by -1).
         {{"name", "Mirror"}, {"mesh", 1}, {"scale", {-1, 1, 1}}},
     });
-    w.doc["cameras"] = json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.6}, {"znear", 0.1}}}}});
+    w.doc["cameras"] =
+        json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.6}, {"znear", 0.1}}}}});
     w.doc["scenes"] = json::array({{{"nodes", {0}}}});
     w.doc["scene"] = 0;
 
     Image texture(2, 1, 3);
-    texture.at(0, 0, 0) = 1.0f;               // red
-    texture.at(1, 0, 1) = 128.0f / 255.0f;    // half green
-    texture.at(1, 0, 2) = 1.0f;               // blue
+    texture.at(0, 0, 0) = 1.0f;             // red
+    texture.at(1, 0, 1) = 128.0f / 255.0f;  // half green
+    texture.at(1, 0, 2) = 1.0f;             // blue
     write_png(dir / "tex.png", texture);
     const fs::path gltf = dir / "hierarchy.gltf";
     w.write(gltf);
     return gltf;
 }
 
-void expect_vec3(const glm::vec3& got, const glm::vec3& want, float tolerance, const std::string& what) {
+void expect_vec3(const glm::vec3& got, const glm::vec3& want, float tolerance,
+                 const std::string& what) {
     EXPECT_NEAR(got.x, want.x, tolerance) << what;
     EXPECT_NEAR(got.y, want.y, tolerance) << what;
     EXPECT_NEAR(got.z, want.z, tolerance) << what;
@@ -238,14 +254,16 @@ TEST(Gltf, MissingNormalsAreComputedFromTheFaces) {
     const fs::path dir = test::scratch_dir();
     GltfWriter w;
     const int pos = w.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0, -1}, kFloat, "VEC3", 3);
-    w.doc["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}}})}}});
+    w.doc["meshes"] =
+        json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}}})}}});
     w.doc["nodes"] = json::array({{{"name", "Floor"}, {"mesh", 0}}});
     w.doc["scenes"] = json::array({{{"nodes", {0}}}});
     w.write(dir / "floor.gltf");
     const GltfScene scene = load_gltf(dir / "floor.gltf");
     ASSERT_EQ(scene.meshes.size(), 1u);
     // Counter-clockwise seen from above: the face normal is +Y.
-    for (const glm::vec3& n : scene.meshes[0].normals) expect_vec3(n, {0, 1, 0}, kTolerance, "face normal");
+    for (const glm::vec3& n : scene.meshes[0].normals)
+        expect_vec3(n, {0, 1, 0}, kTolerance, "face normal");
     EXPECT_EQ(scene.meshes[0].indices, (std::vector<unsigned>{0, 1, 2}));
     EXPECT_TRUE(scene.meshes[0].uv0.empty());
 }
@@ -263,20 +281,24 @@ TEST(Gltf, BadFilesAreErrorsNamingTheFile) {
         load_gltf(dir / "junk.gltf");
         FAIL() << "no error for junk";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("junk.gltf: not a readable glTF file"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("junk.gltf: not a readable glTF file"),
+                  std::string::npos)
+            << e.what();
     }
     // An index past the vertices is caught at the door, not by a renderer later.
     GltfWriter w;
     const int pos = w.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, kFloat, "VEC3", 3);
     const int idx = w.accessor(std::vector<uint16_t>{0, 1, 7, 0}, kUnsignedShort, "SCALAR", 3);
-    w.doc["meshes"] = json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}})}}});
+    w.doc["meshes"] = json::array(
+        {{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}})}}});
     w.doc["nodes"] = json::array({{{"mesh", 0}}});
     w.write(dir / "badindex.gltf");
     try {
         load_gltf(dir / "badindex.gltf");
         FAIL() << "no error for an index out of range";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("index 7 past the vertex count"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("index 7 past the vertex count"), std::string::npos)
+            << e.what();
     }
 }
 

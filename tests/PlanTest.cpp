@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <glm/geometric.hpp>
 #include <fstream>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -21,10 +21,12 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json day_spec(double latitude, double longitude, double utc_offset, const std::string& date, int step = 5) {
+json day_spec(double latitude, double longitude, double utc_offset, const std::string& date,
+              int step = 5) {
     return {{"scene", "room.gltf"},
             {"camera", "ViewCamera"},
-            {"location", {{"latitude", latitude}, {"longitude", longitude}, {"utc_offset_hours", utc_offset}}},
+            {"location",
+             {{"latitude", latitude}, {"longitude", longitude}, {"utc_offset_hours", utc_offset}}},
             {"date", date},
             {"minutes", {{"first", 0}, {"last", 1435}, {"step", step}}},
             {"image", {{"width", 64}, {"height", 48}}},
@@ -32,9 +34,13 @@ json day_spec(double latitude, double longitude, double utc_offset, const std::s
             {"mode", "screen"}};
 }
 
-BakeSpec parse(const json& j) { return parse_bake_spec(j.dump(), "/scenes", "spec.json", /*check_scene=*/false); }
+BakeSpec parse(const json& j) {
+    return parse_bake_spec(j.dump(), "/scenes", "spec.json", /*check_scene=*/false);
+}
 
-BakeSpec kolding_solstice() { return parse(day_spec(55.49, 9.47, 2, "2024-06-21")); }
+BakeSpec kolding_solstice() {
+    return parse(day_spec(55.49, 9.47, 2, "2024-06-21"));
+}
 
 // PyEphem's sunrise and sunset for a place and date (tests/data/sunrise_reference.tsv).
 std::pair<double, double> reference_sun_events(double latitude, const std::string& date) {
@@ -144,7 +150,8 @@ TEST(Plan, NightOnlyMinutesWarn) {
     const BakeSpec spec = parse(j);
     const auto warnings = plan_warnings(spec, plan_day(spec));
     ASSERT_EQ(warnings.size(), 1u);
-    EXPECT_NE(warnings[0].find("below the horizon in every frame"), std::string::npos) << warnings[0];
+    EXPECT_NE(warnings[0].find("below the horizon in every frame"), std::string::npos)
+        << warnings[0];
 }
 
 TEST(Plan, ManifestRoundTripsExactly) {
@@ -239,8 +246,9 @@ TEST(Plan, CliWritesTheManifestTheTableAndThePlot) {
     const fs::path dir = test::scratch_dir();
     test::write_camera_only_gltf(dir / "room.gltf", "ViewCamera");
     write_text_file(dir / "day.json", day_spec(55.49, 9.47, 2, "2024-06-21").dump(2));
-    const auto r = test::run_cli("plan '" + (dir / "day.json").string() + "' -o '" + (dir / "out").string() +
-                                 "' --plot '" + (dir / "out" / "sun.svg").string() + "'");
+    const auto r =
+        test::run_cli("plan '" + (dir / "day.json").string() + "' -o '" + (dir / "out").string() +
+                      "' --plot '" + (dir / "out" / "sun.svg").string() + "'");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("sunrise 04:39"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("sunset  22:09"), std::string::npos) << r.output;
@@ -250,8 +258,8 @@ TEST(Plan, CliWritesTheManifestTheTableAndThePlot) {
     EXPECT_EQ(fs::canonical(m.scene), fs::canonical(dir / "room.gltf"));
     const std::string svg = read_text_file(dir / "out" / "sun.svg");
     EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
-    for (const char* part : {"<svg", "Sun elevation", "irradiance (W/m^2)", "Sky scale", ">red<", ">green<",
-                             ">blue<", ">sky scale<", ">12:00<", "</svg>"})
+    for (const char* part : {"<svg", "Sun elevation", "irradiance (W/m^2)", "Sky scale", ">red<",
+                             ">green<", ">blue<", ">sky scale<", ">12:00<", "</svg>"})
         EXPECT_NE(svg.find(part), std::string::npos) << part;
 }
 
@@ -259,7 +267,8 @@ TEST(Plan, CliWarnsOnPolarNight) {
     const fs::path dir = test::scratch_dir();
     test::write_camera_only_gltf(dir / "room.gltf", "ViewCamera");
     write_text_file(dir / "night.json", day_spec(78.22, 15.65, 1, "2024-12-21", 60).dump());
-    const auto r = test::run_cli("plan '" + (dir / "night.json").string() + "' -o '" + (dir / "out").string() + "'");
+    const auto r = test::run_cli("plan '" + (dir / "night.json").string() + "' -o '" +
+                                 (dir / "out").string() + "'");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("sunlapse: warning: polar night"), std::string::npos) << r.output;
     EXPECT_TRUE(fs::exists(dir / "out" / "manifest.json"));
@@ -269,8 +278,9 @@ TEST(Plan, CliRefusesAPlotItCannotWriteBeforeWritingAnything) {
     const fs::path dir = test::scratch_dir();
     test::write_camera_only_gltf(dir / "room.gltf", "ViewCamera");
     write_text_file(dir / "day.json", day_spec(55.49, 9.47, 2, "2024-06-21").dump());
-    const auto r = test::run_cli("plan '" + (dir / "day.json").string() + "' -o '" + (dir / "out").string() +
-                                 "' --plot '" + (dir / "sun.png").string() + "'");
+    const auto r =
+        test::run_cli("plan '" + (dir / "day.json").string() + "' -o '" + (dir / "out").string() +
+                      "' --plot '" + (dir / "sun.png").string() + "'");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.output.find("--plot: "), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
@@ -287,7 +297,8 @@ TEST(SvgPlot, LogAxisLegendAndGapsInTheData) {
     EXPECT_NE(svg.find("Variance &lt;spectrum&gt;"), std::string::npos);  // escaped
     EXPECT_NE(svg.find(">variance<"), std::string::npos);                 // legend
     // Decades from 0.1 to 100 as ticks.
-    for (const char* tick : {">0.1<", ">1<", ">10<", ">100<"}) EXPECT_NE(svg.find(tick), std::string::npos) << tick;
+    for (const char* tick : {">0.1<", ">1<", ">10<", ">100<"})
+        EXPECT_NE(svg.find(tick), std::string::npos) << tick;
     // The zero cannot sit on a log axis: the line breaks there (two moves).
     const auto path_at = svg.find("<path d=\"");
     ASSERT_NE(path_at, std::string::npos);

@@ -45,7 +45,9 @@ Folder prepare(const std::string& spec_text) {
     return f;
 }
 
-std::string plan_args(const Folder& f) { return "plan '" + f.spec.string() + "' -o '" + f.out.string() + "'"; }
+std::string plan_args(const Folder& f) {
+    return "plan '" + f.spec.string() + "' -o '" + f.out.string() + "'";
+}
 
 TEST(Spec, GoodSpecPlansAndWritesTheManifest) {
     const Folder f = prepare(good_spec().dump(2));
@@ -63,7 +65,9 @@ struct BadSpec {
     std::string expected;  // substring of the message, starting with the key
 };
 
-std::ostream& operator<<(std::ostream& o, const BadSpec& b) { return o << b.name; }
+std::ostream& operator<<(std::ostream& o, const BadSpec& b) {
+    return o << b.name;
+}
 
 class SpecRejects : public ::testing::TestWithParam<BadSpec> {};
 
@@ -89,47 +93,64 @@ INSTANTIATE_TEST_SUITE_P(
     EachBadInput, SpecRejects,
     ::testing::Values(
         BadSpec{"UnknownTopLevelKey", "/colour", json("red"), "colour: unknown key"},
-        BadSpec{"UnknownNestedKey", "/location/altitude", json(10), "location.altitude: unknown key"},
+        BadSpec{"UnknownNestedKey", "/location/altitude", json(10),
+                "location.altitude: unknown key"},
         BadSpec{"MissingCamera", "/camera", std::nullopt, "camera: missing key"},
         BadSpec{"MissingStep", "/minutes/step", std::nullopt, "minutes.step: missing key"},
         BadSpec{"MissingRender", "/render", std::nullopt, "render: missing key"},
         BadSpec{"WidthIsAString", "/image/width", json("64"), "image.width: must be an integer"},
         BadSpec{"StepIsFractional", "/minutes/step", json(2.5), "minutes.step: must be an integer"},
-        BadSpec{"LatitudeIsAString", "/location/latitude", json("55"), "location.latitude: must be a number"},
+        BadSpec{"LatitudeIsAString", "/location/latitude", json("55"),
+                "location.latitude: must be a number"},
         BadSpec{"LocationIsANumber", "/location", json(3), "location: must be an object"},
         BadSpec{"ImpossibleDate", "/date", json("2023-02-29"), "date: no such day: 2023-02-29"},
         BadSpec{"NoSuchMonth", "/date", json("2024-13-01"), "date: no such month"},
         BadSpec{"DateNotIso", "/date", json("21/06/2024"), "date: must be YYYY-MM-DD"},
-        BadSpec{"LatitudeAbove90", "/location/latitude", json(90.5), "location.latitude: must be in [-90, 90]"},
-        BadSpec{"LatitudeBelowMinus90", "/location/latitude", json(-91), "location.latitude: must be in [-90, 90]"},
-        BadSpec{"LongitudeAbove180", "/location/longitude", json(181), "location.longitude: must be in [-180, 180]"},
-        BadSpec{"LongitudeBelowMinus180", "/location/longitude", json(-180.5), "location.longitude: must be in [-180, 180]"},
+        BadSpec{"LatitudeAbove90", "/location/latitude", json(90.5),
+                "location.latitude: must be in [-90, 90]"},
+        BadSpec{"LatitudeBelowMinus90", "/location/latitude", json(-91),
+                "location.latitude: must be in [-90, 90]"},
+        BadSpec{"LongitudeAbove180", "/location/longitude", json(181),
+                "location.longitude: must be in [-180, 180]"},
+        BadSpec{"LongitudeBelowMinus180", "/location/longitude", json(-180.5),
+                "location.longitude: must be in [-180, 180]"},
         BadSpec{"StepZero", "/minutes/step", json(0), "minutes.step: must be > 0, got 0"},
         BadSpec{"StepNegative", "/minutes/step", json(-5), "minutes.step: must be > 0, got -5"},
-        BadSpec{"FirstAfterLast", "/minutes/first", json(1321), "minutes.first: must be <= minutes.last (1320), got 1321"},
-        BadSpec{"LastIs1440", "/minutes/last", json(1440), "minutes.last: must be <= 1439, got 1440"},
+        BadSpec{"FirstAfterLast", "/minutes/first", json(1321),
+                "minutes.first: must be <= minutes.last (1320), got 1321"},
+        BadSpec{"LastIs1440", "/minutes/last", json(1440),
+                "minutes.last: must be <= 1439, got 1440"},
         BadSpec{"WidthZero", "/image/width", json(0), "image.width: must be >= 1, got 0"},
-        BadSpec{"HeightNegative", "/image/height", json(-48), "image.height: must be >= 1, got -48"},
-        BadSpec{"WidthAbsurd", "/image/width", json(16385), "image.width: must be <= 16384, got 16385"},
+        BadSpec{"HeightNegative", "/image/height", json(-48),
+                "image.height: must be >= 1, got -48"},
+        BadSpec{"WidthAbsurd", "/image/width", json(16385),
+                "image.width: must be <= 16384, got 16385"},
         BadSpec{"HeightAbsurd", "/image/height", json(100000), "image.height: must be <= 16384"},
-        BadSpec{"UnknownRenderer", "/render/renderer", json("cycles"), "render.renderer: must be \"blender\" or \"povray\", got \"cycles\""},
-        BadSpec{"UnknownMode", "/mode", json("lightmap"), "mode: must be \"screen\", \"cubemap\" or \"atlas\""},
+        BadSpec{"UnknownRenderer", "/render/renderer", json("cycles"),
+                "render.renderer: must be \"blender\" or \"povray\", got \"cycles\""},
+        BadSpec{"UnknownMode", "/mode", json("lightmap"),
+                "mode: must be \"screen\", \"cubemap\" or \"atlas\""},
         BadSpec{"SamplesZero", "/render/samples", json(0), "render.samples: must be >= 1"},
         BadSpec{"BouncesNegative", "/render/bounces", json(-1), "render.bounces: must be >= 0"},
-        BadSpec{"UtcOffsetAbsurd", "/location/utc_offset_hours", json(15), "location.utc_offset_hours: must be in [-14, 14]"},
+        BadSpec{"UtcOffsetAbsurd", "/location/utc_offset_hours", json(15),
+                "location.utc_offset_hours: must be in [-14, 14]"},
         BadSpec{"SceneFileMissing", "/scene", json("nowhere.glb"), "scene: no such file"},
-        BadSpec{"CameraNotInScene", "/camera", json("Balcony"), "camera: no camera node \"Balcony\""},
-        BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}), "atlas.texels: unknown key"},
+        BadSpec{"CameraNotInScene", "/camera", json("Balcony"),
+                "camera: no camera node \"Balcony\""},
+        BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}),
+                "atlas.texels: unknown key"},
         BadSpec{"JobsZero", "/jobs", json(0), "jobs: must be >= 1"}),
     [](const ::testing::TestParamInfo<BadSpec>& info) { return info.param.name; });
 
 TEST(Spec, UnreadableJsonNamesLineAndColumn) {
     // Line 3 lacks the comma after the date value; the parser stops at the
     // end of the unexpected token, "mode" on line 4, columns 3-8.
-    const Folder f = prepare("{\n  \"scene\": \"room.gltf\",\n  \"date\": \"2024-06-21\"\n  \"mode\": \"screen\"\n}\n");
+    const Folder f = prepare(
+        "{\n  \"scene\": \"room.gltf\",\n  \"date\": \"2024-06-21\"\n  \"mode\": \"screen\"\n}\n");
     const auto r = test::run_cli(plan_args(f));
     EXPECT_NE(r.exit_code, 0);
-    EXPECT_NE(r.output.find("spec.json: line 4, column 8: not valid JSON"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("spec.json: line 4, column 8: not valid JSON"), std::string::npos)
+        << r.output;
     EXPECT_FALSE(fs::exists(f.out));
 }
 
@@ -150,7 +171,8 @@ TEST(Spec, EmptyFileAndTopLevelArrayAreRejected) {
 
 TEST(Spec, MissingSpecFileIsNamed) {
     const fs::path dir = test::scratch_dir();
-    const auto r = test::run_cli("plan '" + (dir / "absent.json").string() + "' -o '" + (dir / "out").string() + "'");
+    const auto r = test::run_cli("plan '" + (dir / "absent.json").string() + "' -o '" +
+                                 (dir / "out").string() + "'");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.output.find("absent.json: cannot open"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
@@ -197,7 +219,8 @@ TEST(Spec, OptionalAtlasAndJobsAreRead) {
 TEST(Spec, FrameMinutesStepFromFirstUpToLast) {
     json j = good_spec();
     j["minutes"] = {{"first", 0}, {"last", 10}, {"step", 4}};
-    EXPECT_EQ(parse_bake_spec(j.dump(), ".", "s", false).frame_minutes(), (std::vector<int>{0, 4, 8}));
+    EXPECT_EQ(parse_bake_spec(j.dump(), ".", "s", false).frame_minutes(),
+              (std::vector<int>{0, 4, 8}));
     j["minutes"] = {{"first", 700}, {"last", 700}, {"step", 5}};
     EXPECT_EQ(parse_bake_spec(j.dump(), ".", "s", false).frame_minutes(), (std::vector<int>{700}));
 }

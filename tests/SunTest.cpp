@@ -35,8 +35,9 @@ std::vector<ReferenceRow> read_reference() {
         if (line.empty() || line[0] == '#' || line.rfind("latitude", 0) == 0) continue;
         std::istringstream s(line);
         ReferenceRow r;
-        s >> r.location.latitude_deg >> r.location.longitude_deg >> r.location.utc_offset_hours >> r.date >>
-            r.minute >> r.geometric_elevation_deg >> r.apparent_elevation_deg >> r.azimuth_deg;
+        s >> r.location.latitude_deg >> r.location.longitude_deg >> r.location.utc_offset_hours >>
+            r.date >> r.minute >> r.geometric_elevation_deg >> r.apparent_elevation_deg >>
+            r.azimuth_deg;
         EXPECT_TRUE(s) << "unparsable reference line: " << line;
         std::sscanf(r.date.c_str(), "%d-%d-%d", &r.year, &r.month, &r.day);
         rows.push_back(r);
@@ -47,7 +48,8 @@ std::vector<ReferenceRow> read_reference() {
 double angle_between_deg(const glm::dvec3& a, const glm::dvec3& b) {
     // atan2 of |a x b| and a.b stays accurate for tiny angles, unlike acos.
     const glm::dvec3 c{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-    return std::atan2(std::sqrt(c.x * c.x + c.y * c.y + c.z * c.z), a.x * b.x + a.y * b.y + a.z * b.z) *
+    return std::atan2(std::sqrt(c.x * c.x + c.y * c.y + c.z * c.z),
+                      a.x * b.x + a.y * b.y + a.z * b.z) *
            180.0 / 3.14159265358979323846;
 }
 
@@ -86,15 +88,18 @@ TEST(Sun, GeometricPositionMatchesPyEphemWithin005Degrees) {
         const double dd = angle_between_deg(
             direction_from_elevation_azimuth(p.geometric_elevation_deg, p.azimuth_deg),
             direction_from_elevation_azimuth(r.geometric_elevation_deg, r.azimuth_deg));
-        EXPECT_LE(de, kToleranceDeg) << r.date << " minute " << r.minute << " lat " << r.location.latitude_deg;
-        EXPECT_LE(dd, kToleranceDeg) << r.date << " minute " << r.minute << " lat " << r.location.latitude_deg;
+        EXPECT_LE(de, kToleranceDeg)
+            << r.date << " minute " << r.minute << " lat " << r.location.latitude_deg;
+        EXPECT_LE(dd, kToleranceDeg)
+            << r.date << " minute " << r.minute << " lat " << r.location.latitude_deg;
         worst_elevation = std::max(worst_elevation, de);
         worst_direction = std::max(worst_direction, dd);
         ++compared;
     }
     EXPECT_GT(compared, 300);
-    std::printf("compared %d positions: worst elevation error %.4f deg, worst direction error %.4f deg\n",
-                compared, worst_elevation, worst_direction);
+    std::printf(
+        "compared %d positions: worst elevation error %.4f deg, worst direction error %.4f deg\n",
+        compared, worst_elevation, worst_direction);
 }
 
 TEST(Sun, AzimuthMatchesPyEphemAwayFromTheZenith) {
@@ -118,7 +123,8 @@ TEST(Sun, ApparentElevationMatchesPyEphemRefractionWithin005DegreesAbove1Degree)
         if (r.apparent_elevation_deg <= 1.0) continue;
         const SunPosition p = sun_position(r.location, r.year, r.month, r.day, r.minute);
         const double d = std::abs(p.elevation_deg - r.apparent_elevation_deg);
-        EXPECT_LE(d, kToleranceDeg) << r.date << " minute " << r.minute << " elevation " << r.apparent_elevation_deg;
+        EXPECT_LE(d, kToleranceDeg)
+            << r.date << " minute " << r.minute << " elevation " << r.apparent_elevation_deg;
         worst = std::max(worst, d);
     }
     std::printf("worst apparent elevation error above 1 deg: %.4f deg\n", worst);
@@ -183,7 +189,8 @@ TEST(Sun, IrradianceIsZeroBelowTheHorizonAndMonotoneInElevation) {
     glm::dvec3 previous(0.0);
     for (double e = 0.05; e <= 90.0; e += 0.05) {
         const glm::dvec3 now = direct_normal_irradiance_w_m2(e);
-        for (int c = 0; c < 3; ++c) EXPECT_GT(now[c], previous[c]) << "elevation " << e << " channel " << c;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_GT(now[c], previous[c]) << "elevation " << e << " channel " << c;
         previous = now;
     }
     // A clear-sky sun at the zenith gives roughly 900-1050 W/m^2 (green, ~ luminance).
@@ -200,7 +207,8 @@ TEST(Sun, SunColourIsWarmerAtLowElevation) {
         EXPECT_GT(ratio, previous_ratio) << e;
         previous_ratio = ratio;
     }
-    const glm::dvec3 low = direct_normal_irradiance_w_m2(2), high = direct_normal_irradiance_w_m2(60);
+    const glm::dvec3 low = direct_normal_irradiance_w_m2(2),
+                     high = direct_normal_irradiance_w_m2(60);
     EXPECT_GT(low.x / low.z, 2.0 * high.x / high.z);
     EXPECT_GT(high.x / high.z, 1.0);  // even at noon the beam is a little warm
 }
@@ -219,7 +227,8 @@ TEST(Sun, SkyScaleIsOneAtTheReferenceZeroAtNightAndMonotone) {
     const glm::dvec3 sky = sky_irradiance_at_scale_one_w_m2();
     EXPECT_GT(sky.z, sky.y);
     EXPECT_GT(sky.y, sky.x);
-    EXPECT_NEAR(luminance(sky), luminance(diffuse_horizontal_irradiance_w_m2(kSkyReferenceElevationDeg)), 1e-12);
+    EXPECT_NEAR(luminance(sky),
+                luminance(diffuse_horizontal_irradiance_w_m2(kSkyReferenceElevationDeg)), 1e-12);
     // Clear-sky diffuse horizontal irradiance at 45 deg is of order 100 W/m^2.
     EXPECT_GT(luminance(sky), 50);
     EXPECT_LT(luminance(sky), 200);
@@ -231,7 +240,8 @@ TEST(Sun, PolarNightAndMidnightSun) {
     EXPECT_TRUE(winter.polar_night);
     EXPECT_FALSE(winter.sunrise_minute);
     for (int m = 0; m < 1440; m += 10)
-        EXPECT_EQ(direct_normal_irradiance_w_m2(sun_position(longyearbyen, 2024, 12, 21, m).elevation_deg),
+        EXPECT_EQ(direct_normal_irradiance_w_m2(
+                      sun_position(longyearbyen, 2024, 12, 21, m).elevation_deg),
                   glm::dvec3(0.0));
     const SunEvents summer = sun_events({78.22, 15.65, 2}, 2024, 6, 21);
     EXPECT_TRUE(summer.midnight_sun);
@@ -256,7 +266,8 @@ TEST(Sun, SunriseAndSunsetMatchPyEphemWithinAMinute) {
         std::sscanf(date.c_str(), "%d-%d-%d", &y, &mo, &d);
         const SunEvents e = sun_events(l, y, mo, d);
         // PyEphem's "next setting" after local midnight is the first one of the day.
-        for (const auto& [reference, mine] : {std::pair{rise, e.sunrise_minute}, std::pair{set, e.sunset_minute}}) {
+        for (const auto& [reference, mine] :
+             {std::pair{rise, e.sunrise_minute}, std::pair{set, e.sunset_minute}}) {
             if (reference == "none") {
                 EXPECT_FALSE(mine) << date << " lat " << l.latitude_deg;
                 continue;

@@ -41,7 +41,8 @@ Manifest plan_day(const BakeSpec& spec) {
     m.bounces = spec.bounces;
     m.sky_irradiance = sky_irradiance_at_scale_one_w_m2();
     const std::vector<int> minutes = spec.frame_minutes();
-    for (std::size_t i = 0; i < minutes.size(); ++i) m.frames.push_back(plan_frame(spec, int(i), minutes[i]));
+    for (std::size_t i = 0; i < minutes.size(); ++i)
+        m.frames.push_back(plan_frame(spec, int(i), minutes[i]));
     return m;
 }
 
@@ -51,8 +52,8 @@ std::vector<std::string> plan_warnings(const BakeSpec& spec, const Manifest& man
     for (const ManifestFrame& f : manifest.frames) any_up = any_up || f.sun_up();
     const SunEvents events = sun_events(spec.location, spec.year, spec.month, spec.day);
     if (events.polar_night) {
-        warnings.push_back("polar night: the sun does not rise on " + spec.date +
-                           " at latitude " + std::to_string(spec.location.latitude_deg) +
+        warnings.push_back("polar night: the sun does not rise on " + spec.date + " at latitude " +
+                           std::to_string(spec.location.latitude_deg) +
                            "; every frame is dark (no sun, no sky)");
     } else if (!any_up) {
         warnings.push_back("the sun is below the horizon in every frame (minutes " +

@@ -10,7 +10,8 @@ namespace sunlapse {
 
 void check_sun_plot_path(const std::filesystem::path& path) {
     if (path.extension() != ".svg")
-        throw Error("--plot: " + path.string() + ": only SVG plots are written; name the file *.svg");
+        throw Error("--plot: " + path.string() +
+                    ": only SVG plots are written; name the file *.svg");
 }
 
 std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest) {
@@ -23,14 +24,17 @@ std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest) {
         blue.push_back(f.sun_irradiance.z);
         sky.push_back(f.sky_scale);
     }
-    const std::string where = spec.date + ", lat " + std::to_string(spec.location.latitude_deg).substr(0, 7) +
-                              ", lon " + std::to_string(spec.location.longitude_deg).substr(0, 7);
+    char where_text[96], offset_text[32];
+    std::snprintf(where_text, sizeof where_text, "%s, lat %.4g, lon %.4g", spec.date.c_str(),
+                  spec.location.latitude_deg, spec.location.longitude_deg);
+    std::snprintf(offset_text, sizeof offset_text, "local time (UTC%+g)",
+                  spec.location.utc_offset_hours);
+    const std::string where = where_text;
     const double span = spec.last_minute - spec.first_minute;
     auto chart = [&](std::string title, std::string y_label) {
         SvgPlot p;
         p.title = std::move(title);
-        p.x_label = "local time (UTC" + std::string(spec.location.utc_offset_hours >= 0 ? "+" : "") +
-                    std::to_string(spec.location.utc_offset_hours).substr(0, 5) + ")";
+        p.x_label = offset_text;
         p.y_label = std::move(y_label);
         p.x_min = spec.first_minute;
         p.x_max = std::max<double>(spec.last_minute, spec.first_minute + 1);
@@ -50,7 +54,8 @@ std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest) {
     return svg_document({elev, irr, sky_chart}, 900, 300);
 }
 
-void write_sun_plot(const std::filesystem::path& path, const BakeSpec& spec, const Manifest& manifest) {
+void write_sun_plot(const std::filesystem::path& path, const BakeSpec& spec,
+                    const Manifest& manifest) {
     check_sun_plot_path(path);
     write_svg_file(path, sun_plot_svg(spec, manifest));
 }

@@ -17,11 +17,20 @@ std::string escape(const std::string& text) {
     std::string out;
     for (char c : text) {
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -95,15 +104,17 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
 
     auto px = [&](double x) { return left + ml + (x - x0) / (x1 - x0) * pw; };
     auto py = [&](double y) {
-        const double t = log_y ? (std::log10(y) - std::log10(y0)) / (std::log10(y1) - std::log10(y0))
-                               : (y - y0) / (y1 - y0);
+        const double t = log_y
+                             ? (std::log10(y) - std::log10(y0)) / (std::log10(y1) - std::log10(y0))
+                             : (y - y0) / (y1 - y0);
         return top + mt + (1 - t) * ph;
     };
 
     std::ostringstream o;
     o << "<g font-family=\"sans-serif\" font-size=\"12\">\n";
     o << "<text x=\"" << num(left + ml + pw / 2) << "\" y=\"" << num(top + 18)
-      << "\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">" << escape(title) << "</text>\n";
+      << "\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">" << escape(title)
+      << "</text>\n";
     // Grid and ticks.
     const double xs = x_tick_step.value_or(nice_step(x1 - x0, 8));
     for (double x = std::ceil(x0 / xs - 1e-9) * xs; x <= x1 + 1e-9 * xs; x += xs) {
@@ -118,11 +129,12 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
         for (double y = y0; y <= y1 * 1.0001; y *= 10) yticks.push_back(y);
     } else {
         const double ys = nice_step(y1 - y0, 5);
-        for (double y = std::ceil(y0 / ys - 1e-9) * ys; y <= y1 + 1e-9 * ys; y += ys) yticks.push_back(y);
+        for (double y = std::ceil(y0 / ys - 1e-9) * ys; y <= y1 + 1e-9 * ys; y += ys)
+            yticks.push_back(y);
     }
     for (double y : yticks) {
-        o << "<line x1=\"" << num(left + ml) << "\" y1=\"" << num(py(y)) << "\" x2=\"" << num(left + ml + pw)
-          << "\" y2=\"" << num(py(y)) << "\" stroke=\"#ddd\"/>\n";
+        o << "<line x1=\"" << num(left + ml) << "\" y1=\"" << num(py(y)) << "\" x2=\""
+          << num(left + ml + pw) << "\" y2=\"" << num(py(y)) << "\" stroke=\"#ddd\"/>\n";
         o << "<text x=\"" << num(left + ml - 6) << "\" y=\"" << num(py(y) + 4)
           << "\" text-anchor=\"end\">" << tick_text(y) << "</text>\n";
     }
@@ -132,31 +144,32 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
     o << "<text x=\"" << num(left + ml + pw / 2) << "\" y=\"" << num(top + mt + ph + 36)
       << "\" text-anchor=\"middle\">" << escape(x_label) << "</text>\n";
     const double ylx = left + 16, yly = top + mt + ph / 2;
-    o << "<text x=\"" << num(ylx) << "\" y=\"" << num(yly) << "\" text-anchor=\"middle\" transform=\"rotate(-90 "
-      << num(ylx) << " " << num(yly) << ")\">" << escape(y_label) << "</text>\n";
+    o << "<text x=\"" << num(ylx) << "\" y=\"" << num(yly)
+      << "\" text-anchor=\"middle\" transform=\"rotate(-90 " << num(ylx) << " " << num(yly)
+      << ")\">" << escape(y_label) << "</text>\n";
 
-    // Series, clipped to the plot area; a gap in the data breaks the line.
-    static int clip_counter = 0;
-    const std::string clip = "clip" + std::to_string(clip_counter++);
-    o << "<clipPath id=\"" << clip << "\"><rect x=\"" << num(left + ml) << "\" y=\"" << num(top + mt)
-      << "\" width=\"" << num(pw) << "\" height=\"" << num(ph) << "\"/></clipPath>\n";
+    // Series. Points outside an explicit axis range are dropped and y is
+    // clamped to the frame, rather than using <clipPath>, which some SVG
+    // rasterisers (ImageMagick's) do not honour. A gap in the data breaks the line.
     for (const SvgSeries& s : series_) {
         std::string path;
         bool pen_down = false;
         std::ostringstream dots;
         for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
-            const bool ok = std::isfinite(s.x[i]) && std::isfinite(s.y[i]) && (!log_y || s.y[i] > 0);
+            const bool ok = std::isfinite(s.x[i]) && std::isfinite(s.y[i]) &&
+                            (!log_y || s.y[i] > 0) && s.x[i] >= x0 && s.x[i] <= x1;
             if (!ok) {
                 pen_down = false;
                 continue;
             }
-            path += (pen_down ? "L" : "M") + num(px(s.x[i])) + " " + num(py(s.y[i])) + " ";
+            const double y = std::clamp(s.y[i], y0, y1);
+            path += (pen_down ? "L" : "M") + num(px(s.x[i])) + " " + num(py(y)) + " ";
             pen_down = true;
             if (s.markers)
-                dots << "<circle cx=\"" << num(px(s.x[i])) << "\" cy=\"" << num(py(s.y[i]))
+                dots << "<circle cx=\"" << num(px(s.x[i])) << "\" cy=\"" << num(py(y))
                      << "\" r=\"2.5\" fill=\"" << escape(s.color) << "\"/>\n";
         }
-        o << "<g clip-path=\"url(#" << clip << ")\">";
+        o << "<g>";
         if (!path.empty())
             o << "<path d=\"" << path << "\" fill=\"none\" stroke=\"" << escape(s.color)
               << "\" stroke-width=\"2\"" << (s.dashed ? " stroke-dasharray=\"6 4\"" : "") << "/>";
@@ -165,17 +178,20 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
     // Legend to the right of the plot.
     for (std::size_t i = 0; i < series_.size(); ++i) {
         const double lx = left + ml + pw + 12, ly = top + mt + 12 + 18 * double(i);
-        o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(lx + 24) << "\" y2=\""
-          << num(ly) << "\" stroke=\"" << escape(series_[i].color) << "\" stroke-width=\"2\""
-          << (series_[i].dashed ? " stroke-dasharray=\"6 4\"" : "") << "/>\n";
-        o << "<text x=\"" << num(lx + 30) << "\" y=\"" << num(ly + 4) << "\">" << escape(series_[i].label)
-          << "</text>\n";
+        o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(lx + 24)
+          << "\" y2=\"" << num(ly) << "\" stroke=\"" << escape(series_[i].color)
+          << "\" stroke-width=\"2\"" << (series_[i].dashed ? " stroke-dasharray=\"6 4\"" : "")
+          << "/>\n";
+        o << "<text x=\"" << num(lx + 30) << "\" y=\"" << num(ly + 4) << "\">"
+          << escape(series_[i].label) << "</text>\n";
     }
     o << "</g>\n";
     return o.str();
 }
 
-std::string SvgPlot::svg(int width, int height) const { return svg_document({*this}, width, height); }
+std::string SvgPlot::svg(int width, int height) const {
+    return svg_document({*this}, width, height);
+}
 
 std::string svg_document(const std::vector<SvgPlot>& charts, int width, int panel_height) {
     const int height = panel_height * int(std::max<std::size_t>(charts.size(), 1));

@@ -30,24 +30,29 @@ bool skip_image_decoding(tinygltf::Image*, const int, std::string*, std::string*
 }
 
 glm::dmat4 local_matrix(const tinygltf::Node& node) {
-    if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());  // column-major, as glm
+    if (node.matrix.size() == 16)
+        return glm::make_mat4(node.matrix.data());  // column-major, as glm
     glm::dmat4 m(1.0);
     if (node.translation.size() == 3)
-        m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+        m = glm::translate(
+            m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
     if (node.rotation.size() == 4) {
         // glTF stores quaternions as x, y, z, w; glm's constructor takes w first.
         const glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
         m = m * glm::mat4_cast(q);
     }
-    if (node.scale.size() == 3) m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    if (node.scale.size() == 3)
+        m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
     return m;
 }
 
 class ModelReader {
-public:
+  public:
     ModelReader(const tinygltf::Model& model, const fs::path& path) : model_(model), path_(path) {}
 
-    [[noreturn]] void fail(const std::string& what) const { throw Error(path_.string() + ": " + what); }
+    [[noreturn]] void fail(const std::string& what) const {
+        throw Error(path_.string() + ": " + what);
+    }
 
     // Reads an accessor as `components` floats per element, undoing the
     // normalisation of integer types (KHR_mesh_quantization-style UVs).
@@ -72,7 +77,9 @@ public:
         for (std::size_t i = 0; i < a.count; ++i) {
             const unsigned char* e = base + i * stride;
             switch (a.componentType) {
-                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out[i] = *e; break;
+                case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                    out[i] = *e;
+                    break;
                 case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
                     uint16_t v;
                     std::memcpy(&v, e, 2);
@@ -85,7 +92,8 @@ public:
                     out[i] = v;
                     break;
                 }
-                default: fail(what + ": indices must be unsigned byte, short or int");
+                default:
+                    fail(what + ": indices must be unsigned byte, short or int");
             }
         }
         return out;
@@ -98,7 +106,7 @@ public:
         return a;
     }
 
-private:
+  private:
     std::pair<const unsigned char*, std::size_t> element_bytes(const tinygltf::Accessor& a,
                                                                const std::string& what) const {
         if (a.bufferView < 0 || a.bufferView >= int(model_.bufferViews.size()))
@@ -113,7 +121,8 @@ private:
             std::size_t(tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType))) *
             tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
         const std::size_t start = view.byteOffset + a.byteOffset;
-        const std::size_t end = a.count == 0 ? start : start + (a.count - 1) * stride + element_size;
+        const std::size_t end =
+            a.count == 0 ? start : start + (a.count - 1) * stride + element_size;
         if (end > buffer.data.size() || end > view.byteOffset + view.byteLength)
             fail(what + ": accessor runs past the end of its buffer");
         return {buffer.data.data() + start, std::size_t(stride)};
@@ -145,7 +154,8 @@ private:
                 std::memcpy(&v, element + 2 * c, 2);
                 return a.normalized ? std::max(v / 32767.0f, -1.0f) : float(v);
             }
-            default: fail(what + ": unsupported component type " + std::to_string(a.componentType));
+            default:
+                fail(what + ": unsupported component type " + std::to_string(a.componentType));
         }
     }
 
@@ -161,11 +171,14 @@ std::vector<unsigned> triangles(int mode, const std::vector<unsigned>& in) {
     } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
         for (std::size_t i = 2; i < in.size(); ++i) {
             // Every other triangle of a strip is wound the other way.
-            if (i % 2 == 0) out.insert(out.end(), {in[i - 2], in[i - 1], in[i]});
-            else out.insert(out.end(), {in[i - 1], in[i - 2], in[i]});
+            if (i % 2 == 0)
+                out.insert(out.end(), {in[i - 2], in[i - 1], in[i]});
+            else
+                out.insert(out.end(), {in[i - 1], in[i - 2], in[i]});
         }
     } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
-        for (std::size_t i = 2; i < in.size(); ++i) out.insert(out.end(), {in[0], in[i - 1], in[i]});
+        for (std::size_t i = 2; i < in.size(); ++i)
+            out.insert(out.end(), {in[0], in[i - 1], in[i]});
     }
     return out;
 }
@@ -189,7 +202,8 @@ Image decoded_texture(const tinygltf::Model& model, const tinygltf::Texture& tex
         return im.image[i] * scale;
     };
     const std::size_t needed = std::size_t(im.width) * im.height * src_channels * (sixteen ? 2 : 1);
-    if (im.image.size() < needed || src_channels < 1 || src_channels > 4) return Image(1, 1, 4, 1.0f);
+    if (im.image.size() < needed || src_channels < 1 || src_channels > 4)
+        return Image(1, 1, 4, 1.0f);
     for (std::size_t p = 0; p < out.pixel_count(); ++p) {
         const std::size_t s = p * src_channels;
         float rgba[4] = {1, 1, 1, 1};
@@ -214,8 +228,9 @@ void grow_bounds(GltfScene& scene, bool& empty, const glm::vec3& p) {
     }
 }
 
-void add_primitive(const ModelReader& reader, const tinygltf::Primitive& prim, const glm::dmat4& world,
-                   const std::string& node_name, const std::string& what, GltfScene& scene) {
+void add_primitive(const ModelReader& reader, const tinygltf::Primitive& prim,
+                   const glm::dmat4& world, const std::string& node_name, const std::string& what,
+                   GltfScene& scene) {
     if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
         prim.mode != TINYGLTF_MODE_TRIANGLE_FAN)
         return;
@@ -230,7 +245,8 @@ void add_primitive(const ModelReader& reader, const tinygltf::Primitive& prim, c
     if (prim.indices >= 0) {
         raw = reader.indices(prim.indices, what + " indices");
         for (unsigned i : raw)
-            if (i >= n) reader.fail(what + ": index " + std::to_string(i) + " past the vertex count");
+            if (i >= n)
+                reader.fail(what + ": index " + std::to_string(i) + " past the vertex count");
     } else {
         raw.resize(n);
         for (std::size_t i = 0; i < n; ++i) raw[i] = unsigned(i);
@@ -245,23 +261,26 @@ void add_primitive(const ModelReader& reader, const tinygltf::Primitive& prim, c
 
     mesh.positions.resize(n);
     for (std::size_t i = 0; i < n; ++i)
-        mesh.positions[i] = glm::vec3(world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0));
+        mesh.positions[i] =
+            glm::vec3(world * glm::dvec4(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0));
 
     const auto normal = prim.attributes.find("NORMAL");
     mesh.normals.assign(n, glm::vec3(0.0f));
     if (normal != prim.attributes.end()) {
         const std::vector<float> nn = reader.floats(normal->second, 3, what + " NORMAL");
         if (nn.size() != p.size()) reader.fail(what + ": NORMAL and POSITION counts differ");
-        // Normals transform by the inverse transpose, so non-uniform scale keeps them perpendicular.
+        // Normals transform by the inverse transpose, so non-uniform scale keeps them
+        // perpendicular.
         const glm::dmat3 normal_matrix = glm::inverseTranspose(linear);
         for (std::size_t i = 0; i < n; ++i)
-            mesh.normals[i] = glm::vec3(normal_matrix * glm::dvec3(nn[3 * i], nn[3 * i + 1], nn[3 * i + 2]));
+            mesh.normals[i] =
+                glm::vec3(normal_matrix * glm::dvec3(nn[3 * i], nn[3 * i + 1], nn[3 * i + 2]));
     } else {
         // No normals: area-weighted face normals, as glTF asks for flat shading.
         for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
             const unsigned a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-            const glm::vec3 face =
-                glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+            const glm::vec3 face = glm::cross(mesh.positions[b] - mesh.positions[a],
+                                              mesh.positions[c] - mesh.positions[a]);
             mesh.normals[a] += face;
             mesh.normals[b] += face;
             mesh.normals[c] += face;
@@ -271,7 +290,8 @@ void add_primitive(const ModelReader& reader, const tinygltf::Primitive& prim, c
         const float length = glm::length(v);
         v = length > 0 ? v / length : glm::vec3(0, 1, 0);
     }
-    for (const auto& [attribute, target] : {std::pair{"TEXCOORD_0", &mesh.uv0}, std::pair{"TEXCOORD_1", &mesh.uv1}}) {
+    for (const auto& [attribute, target] :
+         {std::pair{"TEXCOORD_0", &mesh.uv0}, std::pair{"TEXCOORD_1", &mesh.uv1}}) {
         const auto uv = prim.attributes.find(attribute);
         if (uv == prim.attributes.end()) continue;
         const std::vector<float> t = reader.floats(uv->second, 2, what + " " + attribute);
@@ -343,7 +363,8 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
             mat.metallic = float(pbr.metallicFactor);
             scene.materials.push_back(mat);
         }
-        for (const tinygltf::Texture& t : model.textures) scene.textures.push_back(decoded_texture(model, t));
+        for (const tinygltf::Texture& t : model.textures)
+            scene.textures.push_back(decoded_texture(model, t));
     }
 
     // Roots: the default scene's, else the first scene's, else every node no
@@ -351,7 +372,8 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
     std::vector<int> roots;
     if (!model.scenes.empty()) {
         const int s = model.defaultScene >= 0 && model.defaultScene < int(model.scenes.size())
-                          ? model.defaultScene : 0;
+                          ? model.defaultScene
+                          : 0;
         roots = model.scenes[s].nodes;
     } else {
         std::vector<bool> is_child(model.nodes.size(), false);
@@ -370,7 +392,8 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
         std::string parent_name;
     };
     std::vector<Pending> stack;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::dmat4(1.0), ""});
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it)
+        stack.push_back({*it, glm::dmat4(1.0), ""});
     while (!stack.empty()) {
         const Pending item = stack.back();
         stack.pop_back();
@@ -378,7 +401,8 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
             reader.fail("node index " + std::to_string(item.node) + " out of range");
         // glTF forbids cycles; a broken file must not loop forever.
         if (++depth_guard[item.node] > 1)
-            reader.fail("node " + std::to_string(item.node) + " is reached twice (cycle or shared node)");
+            reader.fail("node " + std::to_string(item.node) +
+                        " is reached twice (cycle or shared node)");
         const tinygltf::Node& node = model.nodes[item.node];
         const glm::dmat4 world = item.parent_world * local_matrix(node);
         const std::string name = node.name.empty() ? item.parent_name : node.name;
@@ -387,17 +411,22 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
             const tinygltf::Camera& cam = model.cameras[node.camera];
             GltfCamera c;
             // Unnamed camera nodes (exporters' orientation helpers) take their parent's name.
-            c.name = !node.name.empty() ? node.name : !item.parent_name.empty() ? item.parent_name : cam.name;
-            if (cam.type == "perspective" && cam.perspective.yfov > 0) c.yfov_radians = float(cam.perspective.yfov);
+            c.name = !node.name.empty()          ? node.name
+                     : !item.parent_name.empty() ? item.parent_name
+                                                 : cam.name;
+            if (cam.type == "perspective" && cam.perspective.yfov > 0)
+                c.yfov_radians = float(cam.perspective.yfov);
             c.world = glm::mat4(world);
             scene.cameras.push_back(c);
         }
         if (node.mesh >= 0 && node.mesh < int(model.meshes.size())) {
             const tinygltf::Mesh& mesh = model.meshes[node.mesh];
             for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-                const std::string what = "mesh \"" + mesh.name + "\" primitive " + std::to_string(p);
+                const std::string what =
+                    "mesh \"" + mesh.name + "\" primitive " + std::to_string(p);
                 if (geometry) {
-                    add_primitive(reader, mesh.primitives[p], world, name.empty() ? mesh.name : name, what, scene);
+                    add_primitive(reader, mesh.primitives[p], world,
+                                  name.empty() ? mesh.name : name, what, scene);
                 } else {
                     bounds_from_accessor(model, mesh.primitives[p], world, scene, empty_bounds);
                 }

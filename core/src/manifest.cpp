@@ -16,10 +16,12 @@ using nlohmann::json;
 
 namespace {
 
-json vec3_json(const glm::dvec3& v) { return json::array({v.x, v.y, v.z}); }
+json vec3_json(const glm::dvec3& v) {
+    return json::array({v.x, v.y, v.z});
+}
 
 class ManifestReader {
-public:
+  public:
     explicit ManifestReader(std::string where) : where_(std::move(where)) {}
 
     [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -71,7 +73,7 @@ public:
         return out;
     }
 
-private:
+  private:
     std::string where_;
 };
 
@@ -140,7 +142,8 @@ Manifest read_manifest(const fs::path& path) {
     m.location.latitude_deg = r.number(loc, "location.", "latitude_deg");
     m.location.longitude_deg = r.number(loc, "location.", "longitude_deg");
     m.location.utc_offset_hours = r.number(loc, "location.", "utc_offset_hours");
-    if (std::abs(m.location.latitude_deg) > 90) r.fail("location.latitude_deg", "outside [-90, 90]");
+    if (std::abs(m.location.latitude_deg) > 90)
+        r.fail("location.latitude_deg", "outside [-90, 90]");
     if (std::abs(m.location.longitude_deg) > 180)
         r.fail("location.longitude_deg", "outside [-180, 180]");
     m.date = r.string(j, "", "date");
@@ -166,13 +169,16 @@ Manifest read_manifest(const fs::path& path) {
         if (!fj.is_object()) r.fail("frames[" + std::to_string(i) + "]", "must be an object");
         ManifestFrame f;
         f.index = r.integer(fj, p, "index");
-        if (f.index != int(i)) r.fail(p + "index", "is " + std::to_string(f.index) + ", expected " + std::to_string(i));
+        if (f.index != int(i))
+            r.fail(p + "index",
+                   "is " + std::to_string(f.index) + ", expected " + std::to_string(i));
         f.minute = r.integer(fj, p, "minute");
         if (f.minute < 0 || f.minute >= 1440) r.fail(p + "minute", "outside [0, 1440)");
         if (f.minute <= previous_minute) r.fail(p + "minute", "not after the previous frame's");
         previous_minute = f.minute;
         f.sun_elevation_deg = r.number(fj, p, "sun_elevation_deg");
-        if (std::abs(f.sun_elevation_deg) > 91) r.fail(p + "sun_elevation_deg", "outside [-91, 91]");
+        if (std::abs(f.sun_elevation_deg) > 91)
+            r.fail(p + "sun_elevation_deg", "outside [-91, 91]");
         f.sun_azimuth_deg = r.number(fj, p, "sun_azimuth_deg");
         if (f.sun_azimuth_deg < 0 || f.sun_azimuth_deg >= 360)
             r.fail(p + "sun_azimuth_deg", "outside [0, 360)");

@@ -31,7 +31,7 @@ std::string format_number(double v) {
 
 // Walks the JSON tree with the key path at hand, so each failure names it.
 class SpecReader {
-public:
+  public:
     explicit SpecReader(std::string where) : where_(std::move(where)) {}
 
     [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -39,7 +39,8 @@ public:
     }
 
     // Rejects keys outside `allowed` and requires every key in `required`.
-    void check_keys(const json& object, const std::string& path, const std::set<std::string>& allowed,
+    void check_keys(const json& object, const std::string& path,
+                    const std::set<std::string>& allowed,
                     const std::set<std::string>& required) const {
         for (const auto& [key, value] : object.items()) {
             if (!allowed.count(key)) {
@@ -80,8 +81,8 @@ public:
         return int(i);
     }
 
-    double number_in(const json& parent, const std::string& path, const std::string& key,
-                     double lo, double hi) const {
+    double number_in(const json& parent, const std::string& path, const std::string& key, double lo,
+                     double hi) const {
         const double v = number(parent, path, key);
         if (!(v >= lo && v <= hi))
             fail(join(path, key), "must be in [" + format_number(lo) + ", " + format_number(hi) +
@@ -92,8 +93,12 @@ public:
     int integer_in(const json& parent, const std::string& path, const std::string& key, int lo,
                    int hi) const {
         const int v = integer(parent, path, key);
-        if (v < lo) fail(join(path, key), "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
-        if (v > hi) fail(join(path, key), "must be <= " + std::to_string(hi) + ", got " + std::to_string(v));
+        if (v < lo)
+            fail(join(path, key),
+                 "must be >= " + std::to_string(lo) + ", got " + std::to_string(v));
+        if (v > hi)
+            fail(join(path, key),
+                 "must be <= " + std::to_string(hi) + ", got " + std::to_string(v));
         return v;
     }
 
@@ -111,11 +116,13 @@ public:
         return "an object";
     }
 
-private:
+  private:
     std::string where_;
 };
 
-bool is_leap_year(int y) { return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0; }
+bool is_leap_year(int y) {
+    return (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+}
 
 int days_in_month(int y, int m) {
     static const int days[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
@@ -162,10 +169,11 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         fail_json(where, json_text, e);
     }
     const SpecReader r(where);
-    if (!root.is_object()) r.fail("(top level)", "must be a JSON object, got " + SpecReader::type_name(root));
+    if (!root.is_object())
+        r.fail("(top level)", "must be a JSON object, got " + SpecReader::type_name(root));
     r.check_keys(root, "",
-                 {"scene", "camera", "location", "date", "minutes", "image", "render", "mode", "atlas",
-                  "jobs"},
+                 {"scene", "camera", "location", "date", "minutes", "image", "render", "mode",
+                  "atlas", "jobs"},
                  {"scene", "camera", "location", "date", "minutes", "image", "render", "mode"});
 
     BakeSpec spec;
@@ -197,8 +205,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         if (spec.year < kMinYear || spec.year > kMaxYear)
             r.fail("date", "year must be in [" + std::to_string(kMinYear) + ", " +
                                std::to_string(kMaxYear) + "], got " + spec.date);
-        if (spec.month < 1 || spec.month > 12)
-            r.fail("date", "no such month in " + spec.date);
+        if (spec.month < 1 || spec.month > 12) r.fail("date", "no such month in " + spec.date);
         if (spec.day < 1 || spec.day > days_in_month(spec.year, spec.month))
             r.fail("date", "no such day: " + spec.date + " (" + std::to_string(spec.year) + "-" +
                                m[2].str() + " has " +
@@ -226,7 +233,8 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                  {"renderer", "samples", "bounces"});
     spec.renderer = r.string(render, "render", "renderer");
     if (spec.renderer != "blender" && spec.renderer != "povray")
-        r.fail("render.renderer", "must be \"blender\" or \"povray\", got \"" + spec.renderer + "\"");
+        r.fail("render.renderer",
+               "must be \"blender\" or \"povray\", got \"" + spec.renderer + "\"");
     spec.samples = r.integer_in(render, "render", "samples", 1, 1 << 20);
     spec.bounces = r.integer_in(render, "render", "bounces", 0, 1024);
 
@@ -280,11 +288,14 @@ std::string canonical_spec_json(const BakeSpec& spec) {
                      {"longitude", spec.location.longitude_deg},
                      {"utc_offset_hours", spec.location.utc_offset_hours}};
     j["date"] = spec.date;
-    j["minutes"] = {{"first", spec.first_minute}, {"last", spec.last_minute}, {"step", spec.step_minutes}};
+    j["minutes"] = {
+        {"first", spec.first_minute}, {"last", spec.last_minute}, {"step", spec.step_minutes}};
     j["image"] = {{"width", spec.width}, {"height", spec.height}};
-    j["render"] = {{"renderer", spec.renderer}, {"samples", spec.samples}, {"bounces", spec.bounces}};
+    j["render"] = {
+        {"renderer", spec.renderer}, {"samples", spec.samples}, {"bounces", spec.bounces}};
     j["mode"] = spec.mode;
-    if (spec.atlas_texels_per_meter) j["atlas"] = {{"texels_per_meter", *spec.atlas_texels_per_meter}};
+    if (spec.atlas_texels_per_meter)
+        j["atlas"] = {{"texels_per_meter", *spec.atlas_texels_per_meter}};
     return j.dump();
 }
 

@@ -14,8 +14,12 @@ namespace sunlapse {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-double radians(double deg) { return deg * kPi / 180.0; }
-double degrees(double rad) { return rad * 180.0 / kPi; }
+double radians(double deg) {
+    return deg * kPi / 180.0;
+}
+double degrees(double rad) {
+    return rad * 180.0 / kPi;
+}
 double wrap_360(double deg) {
     const double w = std::fmod(deg, 360.0);
     return w < 0 ? w + 360.0 : w;
@@ -93,7 +97,8 @@ glm::dvec3 optical_depth_per_channel() {
     glm::dvec3 tau;
     for (int c = 0; c < 3; ++c) {
         const double l = kChannelWavelengthUm[c];
-        tau[c] = rayleigh_optical_depth(l) + aerosol_at_550 * std::pow(l / 0.550, -kAngstromExponent);
+        tau[c] =
+            rayleigh_optical_depth(l) + aerosol_at_550 * std::pow(l / 0.550, -kAngstromExponent);
     }
     return tau;
 }
@@ -143,7 +148,8 @@ SunPosition sun_position(const Location& location, int year, int month, int day,
 
     // East-north-up components of the unit vector toward the sun; atan2 keeps
     // the azimuth well defined near the poles, where NOAA's acos form is not.
-    const double up = std::sin(lat) * std::sin(dec) + std::cos(lat) * std::cos(dec) * std::cos(hour_angle);
+    const double up =
+        std::sin(lat) * std::sin(dec) + std::cos(lat) * std::cos(dec) * std::cos(hour_angle);
     const double east = -std::cos(dec) * std::sin(hour_angle);
     const double north =
         std::sin(dec) * std::cos(lat) - std::cos(dec) * std::sin(lat) * std::cos(hour_angle);
@@ -158,7 +164,8 @@ SunPosition sun_position(const Location& location, int year, int month, int day,
 
 double air_mass_kasten_young(double apparent_elevation_deg) {
     const double zenith_deg = 90.0 - apparent_elevation_deg;
-    return 1.0 / (std::cos(radians(zenith_deg)) + 0.50572 * std::pow(96.07995 - zenith_deg, -1.6364));
+    return 1.0 /
+           (std::cos(radians(zenith_deg)) + 0.50572 * std::pow(96.07995 - zenith_deg, -1.6364));
 }
 
 glm::dvec3 direct_normal_irradiance_w_m2(double apparent_elevation_deg) {
@@ -175,7 +182,9 @@ glm::dvec3 diffuse_horizontal_irradiance_w_m2(double apparent_elevation_deg) {
            (glm::dvec3(1.0) - beam_transmittance(el));
 }
 
-double luminance(const glm::dvec3& rgb) { return 0.2126 * rgb.x + 0.7152 * rgb.y + 0.0722 * rgb.z; }
+double luminance(const glm::dvec3& rgb) {
+    return 0.2126 * rgb.x + 0.7152 * rgb.y + 0.0722 * rgb.z;
+}
 
 glm::dvec3 sky_irradiance_at_scale_one_w_m2() {
     return diffuse_horizontal_irradiance_w_m2(kSkyReferenceElevationDeg);
@@ -190,7 +199,8 @@ SunEvents sun_events(const Location& location, int year, int month, int day) {
     // Upper limb on the horizon: 34' of refraction plus 16' of semi-diameter.
     constexpr double kHorizonDeg = -0.833;
     auto height = [&](double minute) {
-        return sun_position(location, year, month, day, minute).geometric_elevation_deg - kHorizonDeg;
+        return sun_position(location, year, month, day, minute).geometric_elevation_deg -
+               kHorizonDeg;
     };
     auto crossing = [&](double a, double b) {
         double fa = height(a);

@@ -17,6 +17,7 @@ void check_sun_plot_path(const std::filesystem::path& path);
 // irradiance per channel (W/m^2), sky scale.
 std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest);
 
-void write_sun_plot(const std::filesystem::path& path, const BakeSpec& spec, const Manifest& manifest);
+void write_sun_plot(const std::filesystem::path& path, const BakeSpec& spec,
+                    const Manifest& manifest);
 
 }  // namespace sunlapse

@@ -13,15 +13,16 @@
 namespace sunlapse {
 
 struct SvgSeries {
-    std::string label;          // legend text
+    std::string label;              // legend text
     std::string color = "#1f77b4";  // any SVG colour
-    std::vector<double> x, y;   // same length; non-finite y (or y <= 0 on a log axis) breaks the line
+    std::vector<double> x,
+        y;  // same length; non-finite y (or y <= 0 on a log axis) breaks the line
     bool dashed = false;
-    bool markers = false;       // a dot at every point
+    bool markers = false;  // a dot at every point
 };
 
 class SvgPlot {
-public:
+  public:
     std::string title;
     std::string x_label, y_label;
     bool log_y = false;
@@ -41,12 +42,13 @@ public:
     // The chart alone as a whole SVG document.
     std::string svg(int width = 800, int height = 400) const;
 
-private:
+  private:
     std::vector<SvgSeries> series_;
 };
 
 // Charts stacked vertically in one SVG document, each panel_height px tall.
-std::string svg_document(const std::vector<SvgPlot>& charts, int width = 800, int panel_height = 300);
+std::string svg_document(const std::vector<SvgPlot>& charts, int width = 800,
+                         int panel_height = 300);
 
 // Writes SVG text atomically; throws Error unless the path ends in .svg.
 void write_svg_file(const std::filesystem::path& path, const std::string& svg_text);
