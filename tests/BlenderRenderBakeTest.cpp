@@ -2,13 +2,17 @@
 // hand-made manifest for the demo hall: 64x48, 16 samples, four frames (a
 // night, a low morning sun from the east, the same sun mirrored into the
 // afternoon west, a noon sun), plus the sky. Rendered once for the suite.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -64,6 +68,13 @@ Manifest hall_manifest() {
         m.frames.push_back(f);
     }
     return m;
+}
+
+std::string read_text(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
 }
 
 std::string quoted(const fs::path& p) {
@@ -126,15 +137,38 @@ int red_wall_lit_pixels(const Image& direct) {
 
 class BlenderRender : public ::testing::Test {
   protected:
+    // CTest runs every test of this file as its own process, possibly several
+    // at once; they share one render. The first to take the lock renders, the
+    // others find the key (manifest + script + scene) unchanged and reuse it.
     static void SetUpTestSuite() {
         if (!test::have_program("blender")) return;
-        dir_ = fs::current_path() / "scratch" / "BlenderRender";
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
+        const fs::path scratch = fs::current_path() / "scratch";
+        fs::create_directories(scratch);
+        dir_ = scratch / "BlenderRender";
+        const int lock = ::open((scratch / "BlenderRender.lock").c_str(), O_CREAT | O_RDWR, 0644);
+        if (lock < 0) return;  // SetUp reports the missing render
+        ::flock(lock, LOCK_EX);
         manifest_ = hall_manifest();
-        write_manifest(dir_ / "manifest.json", manifest_);
-        result_ =
-            run_blender_render(dir_ / "manifest.json", dir_, "--frames 0,1,2,3 --sky --threads 2");
+        const fs::path script = test::source_root() / "bake_scripts/blender_render.py";
+        const fs::path manifest_path = scratch / "BlenderRender.manifest.json";
+        write_manifest(manifest_path, manifest_);
+        const std::string key =
+            read_text(manifest_path) + file_hash(script) + file_hash(manifest_.scene);
+        if (read_text(dir_ / "key") == key) {
+            result_.output = read_text(dir_ / "log");
+            result_.exit_code = std::stoi(read_text(dir_ / "exit_code"));
+        } else {
+            fs::remove_all(dir_);
+            fs::create_directories(dir_);
+            fs::copy_file(manifest_path, dir_ / "manifest.json");
+            result_ = run_blender_render(dir_ / "manifest.json", dir_,
+                                         "--frames 0,1,2,3 --sky --threads 2");
+            std::ofstream(dir_ / "log") << result_.output;
+            std::ofstream(dir_ / "exit_code") << result_.exit_code;
+            std::ofstream(dir_ / "key") << key;
+        }
+        ::flock(lock, LOCK_UN);
+        ::close(lock);
     }
     void SetUp() override {
         if (!test::have_program("blender"))
