@@ -111,6 +111,8 @@ TEST(Sun, AzimuthMatchesPyEphemAwayFromTheZenith) {
         d = std::min(d, 360 - d);
         EXPECT_LE(d * std::cos(r.geometric_elevation_deg * 3.14159265358979 / 180), kToleranceDeg)
             << r.date << " minute " << r.minute;
+        // The same 0.05 degrees of sky at the highest elevation allowed here,
+        // 80 degrees, is 0.05 / cos(80) = 0.29 degrees of azimuth.
         EXPECT_LE(d, 0.3) << r.date << " minute " << r.minute;
     }
 }
@@ -256,6 +258,7 @@ TEST(Sun, SunriseAndSunsetMatchPyEphemWithinAMinute) {
     ASSERT_TRUE(in) << path;
     std::string line;
     int compared = 0;
+    double worst_minutes = 0;
     while (std::getline(in, line)) {
         if (line.empty() || line[0] == '#' || line.rfind("latitude", 0) == 0) continue;
         std::istringstream s(line);
@@ -275,10 +278,13 @@ TEST(Sun, SunriseAndSunsetMatchPyEphemWithinAMinute) {
             ASSERT_TRUE(mine) << date << " lat " << l.latitude_deg;
             // One minute: NOAA's own stated accuracy for rise and set times.
             EXPECT_NEAR(*mine, std::stod(reference), 1.0) << date << " lat " << l.latitude_deg;
+            worst_minutes = std::max(worst_minutes, std::abs(*mine - std::stod(reference)));
             ++compared;
         }
     }
     EXPECT_GT(compared, 20);
+    std::printf("compared %d sunrises and sunsets: worst error %.2f minutes\n", compared,
+                worst_minutes);
 }
 
 }  // namespace
