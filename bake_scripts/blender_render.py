@@ -42,7 +42,7 @@ import numpy
 from mathutils import Vector
 
 # Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
-if not hasattr(numpy, "bool"):
+if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
     numpy.bool = bool
 
 SUN_ANGULAR_DIAMETER_DEG = 0.53  # the real sun's, for its soft shadow edges

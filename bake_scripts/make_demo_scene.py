@@ -31,7 +31,7 @@ import numpy
 from mathutils import Vector
 
 # Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
-if not hasattr(numpy, "bool"):
+if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
     numpy.bool = bool
 
 HALL_WIDTH_X_M = 8.0    # east-west

@@ -152,7 +152,7 @@ def write_spec(context):
 
     # Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
     import numpy
-    if not hasattr(numpy, "bool"):
+    if "bool" not in numpy.__dict__:
         numpy.bool = bool
     temporary_scene = scene_path + ".tmp.glb"
     result = bpy.ops.export_scene.gltf(

@@ -17,7 +17,7 @@ import addon_utils
 import bpy
 import numpy
 
-if not hasattr(numpy, "bool"):  # Debian's Blender 3.4 glTF add-on vs numpy 1.24
+if "bool" not in numpy.__dict__:  # Debian's Blender 3.4 glTF add-on vs numpy 1.24
     numpy.bool = bool
 
 argv = sys.argv[sys.argv.index("--") + 1:]
