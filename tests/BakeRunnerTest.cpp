@@ -398,6 +398,27 @@ TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {
     for (const auto& f : manifest()["frames"]) EXPECT_FALSE(f["gi"].get<std::string>().empty());
 }
 
+TEST_F(FakeBlenderBake, InterruptStopsTheRenderersAndKeepsFinishedFrames) {
+    ScopedEnv delay("FAKE_DELAY", "1");
+    const pid_t pid = start_cli({"bake", spec_.string(), "-o", out_.string()}, dir_ / "first.log");
+    ASSERT_TRUE(wait_until([&] { return fs::exists(out_ / "gi" / "0000.exr"); }, 60))
+        << read_text(dir_ / "first.log");
+    ::kill(pid, SIGINT);
+    int status = 0;
+    ASSERT_TRUE(wait_until([&] { return ::waitpid(pid, &status, WNOHANG) == pid; }, 30))
+        << "the bake ignored SIGINT";
+    EXPECT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 2);
+    EXPECT_CONTAINS(read_text(dir_ / "first.log"),
+                    "sunlapse: error: interrupted: finished frames are kept in " + out_.string() +
+                        "; rerun the same command to render the rest");
+    const std::size_t rendered_at_stop = rendered().size();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    EXPECT_EQ(rendered().size(), rendered_at_stop) << "a renderer outlived the interrupted bake";
+    EXPECT_EQ(manifest()["frames"][0]["gi"], "gi/0000.exr")
+        << "the finished frame is in the manifest";
+}
+
 TEST_F(FakeBlenderBake, ChangedSpecIsRefusedUnlessForced) {
     ASSERT_EQ(bake().exit_code, 0);
     const std::string old_hash = manifest()["spec_hash"];

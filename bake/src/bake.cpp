@@ -298,7 +298,13 @@ class Runner {
         std::vector<RunningBatch> running;
         while (!queue.empty() || !running.empty()) {
             if (interrupt_requested()) {
-                for (RunningBatch& r : running) r.process->kill();
+                // Keep what the killed processes had finished (temporary +
+                // rename: any image there is whole).
+                for (RunningBatch& r : running) {
+                    r.process->kill();
+                    read_new_log_lines(r);
+                    finish(r, false);
+                }
                 running.clear();
                 throw Error("interrupted: finished frames are kept in " + job_.bake_dir.string() +
                             "; rerun the same command to render the rest");
@@ -312,7 +318,7 @@ class Runner {
             for (auto it = running.begin(); it != running.end();) {
                 if (it->process->poll()) {
                     read_new_log_lines(*it);
-                    finish(*it);
+                    finish(*it, true);
                     it = running.erase(it);
                 } else {
                     ++it;
@@ -366,12 +372,14 @@ class Runner {
         if (progress_) progress_->advance(1);
     }
 
-    void finish(RunningBatch& r) {
+    // Records the batch's valid frames (and sky); with report_failures, the
+    // first frame that is not valid becomes the bake's failure.
+    void finish(RunningBatch& r, bool report_failures) {
         const double wall_seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - r.start).count();
         const std::string program = renderer_name(job_.renderer);
         const auto fail = [&](const std::string& what, const std::string& problem) {
-            if (failure_) return;
+            if (failure_ || !report_failures) return;
             failure_ = what + " failed: " + program + " " + r.process->describe_exit() +
                        (problem.empty() ? "" : " (" + problem + ")") + "; log " +
                        r.command.log_path.string() + " ends: " + log_tail_text(r.command.log_path);
