@@ -98,7 +98,7 @@ namespace sunlapse::pdiff::detail {
 // Daly's masking: (1 + (0.0153 (392.498 c)^0.7)^4)^(1/4)
 //               = (1 + 2^(2.8 log2(392.498 c) + 4 log2 0.0153))^(1/4).
 [[gnu::always_inline]] inline float masking_inline(float contrast) {
-    const float log2_0_0153_times_4 = -24.112876f;  // 4 * log2(0.0153)
+    const float log2_0_0153_times_4 = -24.121298f;  // 4 * log2(0.0153)
     const float t = 2.8f * log2_inline(392.498f * contrast) + log2_0_0153_times_4;
     return sqrt_inline(sqrt_inline(1.0f + exp2_inline(t)));
 }
