@@ -30,6 +30,7 @@ struct ImportVerbOptions {
     std::string reference = "denoised";
     bool fix_nonfinite = false;
     std::string report_dir;
+    std::optional<double> fov_degrees;
 };
 
 void run(const ImportVerbOptions& o) {
@@ -41,6 +42,7 @@ void run(const ImportVerbOptions& o) {
     if (!o.max_failing.empty()) options.max_failing = MaxFailing::parse(o.max_failing);
     options.reference = o.reference == "baked" ? ReferenceMode::AsBaked : ReferenceMode::Denoised;
     options.fix_nonfinite = o.fix_nonfinite;
+    options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
     std::unique_ptr<Progress> bar;
@@ -102,6 +104,9 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--reference", o->reference,
                      "Judge against the denoised frames (default) or the frames as baked")
         ->check(CLI::IsMember({"denoised", "baked"}));
+    verb->add_option("--fov", o->fov_degrees,
+                     "Viewer's field of view across the image, degrees (default 45 x width / 800)")
+        ->check(CLI::Range(0.01, 179.0));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -19,6 +19,11 @@ namespace sunlapse {
 
 namespace fs = std::filesystem;
 
+double default_fov_degrees(int width) {
+    // Yee's default 45 degrees over the paper's 800 pixels; capped below 180.
+    return std::min(179.0, 45.0 * double(width) / 800.0);
+}
+
 long MaxFailing::pixels_for(long image_pixels) const {
     if (!is_fraction) return long(value);
     return long(std::floor(value * double(image_pixels)));
@@ -314,6 +319,8 @@ ImportResult Importer::run() {
     note("reference: " + report_.noise.reason);
     JudgeOptions judge_options;
     judge_options.metric = options_.metric;
+    judge_options.metric.fov_degrees =
+        options_.fov_degrees ? *options_.fov_degrees : default_fov_degrees(m.width);
     judge_options.max_failing_pixels = report_.max_failing_pixels;
     judge_ = std::make_unique<CompositeJudge>(bake_, bake_.indirect, usable_, judge_options);
     report_.exposure = judge_->exposure();

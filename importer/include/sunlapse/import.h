@@ -24,6 +24,9 @@
 namespace sunlapse {
 
 // `--max-failing`: a pixel count ("100") or a fraction of the image ("0.02%").
+// Degrees across `width` pixels at the reference density (see ImportOptions).
+double default_fov_degrees(int width);
+
 struct MaxFailing {
     bool is_fraction = true;
     double value = 0.0002;  // default 0.02 %: 96 pixels at 800x600, near Yee's 100
@@ -45,7 +48,14 @@ struct ImportOptions {
     MaxFailing max_failing;
     ReferenceMode reference = ReferenceMode::Denoised;
     bool fix_nonfinite = false;
-    PdiffOptions metric;  // viewing conditions
+    PdiffOptions metric;  // viewing conditions, except the field of view:
+    // The viewer's field of view across the image. Unset: 45 degrees x width /
+    // 800, i.e. the angular pixel density of Yee's default (45 degrees) at the
+    // paper's 800-pixel width, whatever the bake's size. A 64x48 test bake is
+    // then judged as the same view would be at 800x600; with a fixed 45 degrees
+    // its pixels would span 0.7 degrees each, where the eye's contrast
+    // sensitivity is so low that the metric passes almost anything.
+    std::optional<double> fov_degrees;
     StreamingOptions streaming;
 };
 

@@ -1,0 +1,104 @@
+// The closed loop: it really grows K when a frame fails, and it does not
+// chase Monte Carlo noise (a noisy but low-rank day still compresses).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "sunlapse/import.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+// Three temporal components, each strong enough to see on its own.
+test::SyntheticDay rank3_day() {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(480, 20, 12);
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int) { return 0.3f; }, [](int f) { return 0.3f * std::sin(0.6f * f); },
+         [](int f) { return 0.3f * std::cos(1.3f * f); }});
+    return day;
+}
+
+ImportResult run(const test::SyntheticDay& day, ImportOptions options, const std::string& name) {
+    const auto dir = test::scratch_dir() / name;
+    test::write_synthetic_bake(dir, day);
+    return import_bake(dir, options);
+}
+
+TEST(ClosedLoop, GrowsKUntilEveryFramePasses) {
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.components = 1;
+
+    // Without the loop, one component leaves frames visibly wrong...
+    options.quality = QualityMode::None;
+    const ImportResult open = run(rank3_day(), options, "open");
+    EXPECT_EQ(open.pack.components(), 1);
+    long worst = 0;
+    for (const FrameReport& f : open.report.frames) worst = std::max(worst, f.failing_pixels);
+    EXPECT_GT(worst, open.report.max_failing_pixels);
+
+    // ...with it, K grows to three and every frame passes.
+    options.quality = QualityMode::Invisible;
+    const ImportResult closed = run(rank3_day(), options, "closed");
+    EXPECT_EQ(closed.pack.components(), 3);
+    EXPECT_TRUE(closed.report.all_pass);
+    ASSERT_GE(closed.report.closed_loop.size(), 3u);
+    EXPECT_EQ(closed.report.closed_loop[0].components, 1);
+    EXPECT_FALSE(closed.report.closed_loop[0].passed);
+    EXPECT_GE(closed.report.closed_loop[0].first_failing_frame, 0);
+    for (const FrameReport& f : closed.report.frames)
+        EXPECT_LE(f.failing_pixels, closed.report.max_failing_pixels) << "frame " << f.index;
+}
+
+TEST(ClosedLoop, StartingHighFindsTheSmallestPassingK) {
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.components = 10;
+    const ImportResult r = run(rank3_day(), options, "high");
+    EXPECT_EQ(r.pack.components(), 3);
+    EXPECT_TRUE(r.report.all_pass);
+}
+
+// A rank-2 day with render noise the metric can see.
+test::SyntheticDay noisy_day() {
+    test::SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = test::minutes_from(420, 15, 40);
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.15f * std::sin(0.2f * f); }});
+    day.noise_sigma = 0.05f;
+    day.seed = 11;
+    return day;
+}
+
+TEST(ClosedLoop, NoisyLowRankDayStillCompresses) {
+    ImportOptions options;
+    const ImportResult r = run(noisy_day(), options, "denoised");
+    EXPECT_TRUE(r.report.noise.applied) << r.report.noise.reason;
+    EXPECT_EQ(r.report.noise.signal_components, 2);
+    EXPECT_TRUE(r.report.all_pass);
+    EXPECT_LE(r.pack.components(), 2);
+    EXPECT_LT(r.pack.keyframes(), 20);  // fewer than half the frames
+    // The reference is the clean day: the noise it removed is about sigma.
+    const FrameReport& f = r.report.frames[10];
+    EXPECT_NEAR(f.noise_rms, 0.05, 0.01);
+}
+
+TEST(ClosedLoop, JudgedAgainstTheNoisyFramesItWouldChaseNoise) {
+    // The control: the same day judged against the frames as baked needs far
+    // more (the noise itself is what fails), which is why the reference is denoised.
+    ImportOptions options;
+    options.reference = ReferenceMode::AsBaked;
+    const ImportResult r = run(noisy_day(), options, "as_baked");
+    EXPECT_GT(r.pack.keyframes() * std::max(1, r.pack.components()), 2 * 20)
+        << r.pack.keyframes() << " keyframes, " << r.pack.components() << " components";
+}
+
+}  // namespace
+}  // namespace sunlapse

@@ -1,0 +1,145 @@
+// Keyframes: the bisection itself (with a known answer), and through the
+// importer with the real metric: a sequence linear in time needs exactly its
+// two ends, a kink needs a keyframe at it, night needs none.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "sunlapse/import.h"
+#include "sunlapse/keyframes.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+// An interval is acceptable when it does not straddle any of `kinks`.
+KeyframeSelector selector_with_kinks(std::vector<int> kinks, int* calls = nullptr) {
+    return KeyframeSelector{[kinks, calls](int a, int b) {
+        if (calls) ++*calls;
+        for (int k : kinks)
+            if (a < k && k < b) return false;
+        return true;
+    }};
+}
+
+TEST(KeyframeSelector, StraightRunNeedsOnlyItsEnds) {
+    EXPECT_EQ(selector_with_kinks({}).select(std::vector<bool>(30, true)),
+              (std::vector<int>{0, 29}));
+}
+
+TEST(KeyframeSelector, EveryKinkBecomesAKeyframe) {
+    const std::vector<int> keys = selector_with_kinks({7, 22}).select(std::vector<bool>(30, true));
+    EXPECT_TRUE(std::is_sorted(keys.begin(), keys.end()));
+    EXPECT_NE(std::find(keys.begin(), keys.end(), 7), keys.end());
+    EXPECT_NE(std::find(keys.begin(), keys.end(), 22), keys.end());
+    EXPECT_LT(keys.size(), 12u);  // bisection, not every frame
+}
+
+TEST(KeyframeSelector, NightCollapsesAndRunsAreSeparate) {
+    std::vector<bool> usable(20, false);
+    EXPECT_TRUE(selector_with_kinks({}).select(usable).empty());
+    EXPECT_TRUE(all_keyframes(usable).empty());
+    for (int i = 5; i <= 14; ++i) usable[i] = true;
+    EXPECT_EQ(selector_with_kinks({}).select(usable), (std::vector<int>{5, 14}));
+    usable[10] = false;  // two runs: 5..9 and 11..14
+    EXPECT_EQ(selector_with_kinks({}).select(usable), (std::vector<int>{5, 9, 11, 14}));
+    usable.assign(20, false);
+    usable[3] = true;  // a single usable frame is its own keyframe
+    EXPECT_EQ(selector_with_kinks({}).select(usable), (std::vector<int>{3}));
+}
+
+TEST(AdaptiveBake, RendersOnlyWhatTheBisectionAsks) {
+    std::vector<int> rendered_order;
+    int render_calls = 0;
+    const auto render = [&](const std::vector<int>& frames) {
+        ++render_calls;
+        rendered_order.insert(rendered_order.end(), frames.begin(), frames.end());
+    };
+    // Linear day: the ends and one middle frame.
+    const auto linear =
+        adaptive_bake(std::vector<bool>(33, true), render, [](int, int, int) { return true; });
+    EXPECT_EQ(linear, (std::vector<int>{0, 16, 32}));
+    EXPECT_EQ(render_calls, 2);
+    // A middle frame judged visible forces the split, level by level.
+    render_calls = 0;
+    const auto split = adaptive_bake(std::vector<bool>(33, true), render,
+                                     [](int a, int, int b) { return !(a == 0 && b == 32); });
+    EXPECT_EQ(split, (std::vector<int>{0, 8, 16, 24, 32}));
+    EXPECT_EQ(render_calls, 3);
+    // Night renders nothing.
+    render_calls = 0;
+    EXPECT_TRUE(adaptive_bake(std::vector<bool>(10, false), render, [](int, int, int) {
+                    return true;
+                }).empty());
+    EXPECT_EQ(render_calls, 0);
+}
+
+// Through the importer, with the perceptual metric judging tone-mapped composites.
+ImportResult import_day(const test::SyntheticDay& day, KeyframeMode mode = KeyframeMode::Adaptive) {
+    const auto dir = test::scratch_dir() / "bake";
+    test::write_synthetic_bake(dir, day);
+    ImportOptions options;
+    options.keyframes = mode;
+    options.quality = QualityMode::None;  // the keyframes alone
+    options.components = 2;
+    return import_bake(dir, options);
+}
+
+TEST(Keyframes, LinearInTimeNeedsExactlyItsTwoEnds) {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(480, 15, 21);
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.05f + 0.04f * f; }, [](int f) { return 0.5f - 0.02f * f; }});
+    const ImportResult r = import_day(day);
+    EXPECT_EQ(r.pack.keyframe_minutes, (std::vector<int>{480, 780}));
+    // The same day with --keyframes all keeps every frame (the test can tell).
+    EXPECT_EQ(import_day(day, KeyframeMode::All).pack.keyframes(), 21);
+}
+
+TEST(Keyframes, AKinkNeedsAKeyframeAtIt) {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(480, 15, 21);
+    // Indirect light rises until frame 13 (minute 675), then falls steeply.
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return f <= 13 ? 0.1f + 0.05f * f : 0.75f - 0.15f * (f - 13); }});
+    const ImportResult r = import_day(day);
+    const auto& keys = r.pack.keyframe_minutes;
+    std::string listed;
+    for (int m : keys) listed += std::to_string(m) + " ";
+    EXPECT_NE(std::find(keys.begin(), keys.end(), 675), keys.end())
+        << "keyframes miss the kink: " << listed;
+    EXPECT_LT(keys.size(), 21u);
+    EXPECT_EQ(keys.front(), 480);
+    EXPECT_EQ(keys.back(), 780);
+}
+
+TEST(Keyframes, NightCollapsesToNoKeyframes) {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(0, 60, 6);
+    day.sun_up = std::vector<bool>(6, false);
+    day.indirect = [&](int) { return Image(day.width, day.height, 3, 0.0f); };
+    const ImportResult r = import_day(day);
+    EXPECT_EQ(r.pack.keyframes(), 0);
+    EXPECT_EQ(r.pack.components(), 0);
+    EXPECT_EQ(r.pack.sun.size(), 6u);
+
+    // Night at both ends of a day: keyframes only where the sun is up.
+    test::SyntheticDay dawn_to_dusk = day;
+    dawn_to_dusk.minutes = test::minutes_from(240, 30, 16);
+    dawn_to_dusk.sun_up = std::vector<bool>(16, true);
+    for (int f : {0, 1, 2, 14, 15}) dawn_to_dusk.sun_up[f] = false;
+    dawn_to_dusk.indirect = [&](int f) {
+        const bool up = f >= 3 && f <= 13;
+        return Image(day.width, day.height, 3, up ? 0.2f : 0.0f);
+    };
+    const ImportResult d = import_day(dawn_to_dusk);
+    ASSERT_FALSE(d.pack.keyframe_minutes.empty());
+    EXPECT_EQ(d.pack.keyframe_minutes.front(), 240 + 3 * 30);
+    EXPECT_EQ(d.pack.keyframe_minutes.back(), 240 + 13 * 30);
+}
+
+}  // namespace
+}  // namespace sunlapse
