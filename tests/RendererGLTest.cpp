@@ -451,6 +451,35 @@ TEST_F(RendererGLTest, AddedObjectCastsShadowAndTakesScreenIndirect) {
         EXPECT_FLOAT_EQ(indirect_after.at(top.x, top.y, c), indirect_before.at(top.x, top.y, c));
 }
 
+// The demo hall through load_gltf: drawn from its own camera, sunlit where
+// the sun gets in, and never brighter than a white surface facing the sun.
+TEST_F(RendererGLTest, DrawsTheDemoHall) {
+    const auto path = test::source_root() / "scenes" / "hall.glb";
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is missing";
+    const GltfScene hall = load_gltf(path);
+    const GltfCamera* camera = hall.find_camera("ViewCamera");
+    ASSERT_NE(camera, nullptr);
+    Pack pack = random_pack(80, 60, 1, 31);
+    Renderer renderer(pack, hall, *camera);
+    FrameInputs in;
+    in.weights = {0.0f};
+    in.terms = kLayerDirect;
+    in.sun_direction = glm::normalize(glm::vec3(0.3f, 0.6f, 0.6f));
+    in.sun_irradiance = {800, 800, 800};
+    renderer.render(in);
+    const Image img = renderer.read_linear();
+    int lit = 0;
+    float brightest = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            brightest = std::max(brightest, img.at(x, y, 0));
+            lit += img.at(x, y, 0) > 1.0f;
+        }
+    EXPECT_GT(lit, 20) << "no sunlit pixel in the hall";
+    // Lambert's upper bound, E/pi, plus float rounding.
+    EXPECT_LE(brightest, 800.0f / kPi * 1.0001f);
+}
+
 TEST_F(RendererGLTest, OutputSizeMustKeepTheAspect) {
     const Pack pack = random_pack(32, 24, 1, 23);
     Renderer renderer(pack, floor_scene({1, 1, 1, 1}), top_camera());

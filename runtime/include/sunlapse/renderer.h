@@ -63,6 +63,10 @@ public:
     // Binds the uniform buffer and the two textures where the include expects them.
     void bind() const;
 
+    // Nearest-texel lookups (the default) are exact, and cheapest, when the
+    // frame has the pack's pixel size; switch to bilinear for any other size.
+    void set_linear_filtering(bool linear);
+
     IndirectLookup lookup() const;
     // Bytes of texture memory the uploaded images take (array + sky).
     std::size_t texture_bytes() const;

@@ -21,16 +21,22 @@ struct IndirectLight::Impl {
 
 namespace {
 
-// RGB16F: the pack stores half floats, so the upload loses nothing.
-constexpr std::size_t kBytesPerTexel = 6;
+// Half floats: the pack stores halves, so the upload loses nothing. RGBA,
+// not RGB: GPUs pad RGB16F to 8 bytes anyway, so this is what it costs.
+constexpr GLenum kTexelFormat = GL_RGBA16F;
+constexpr std::size_t kBytesPerTexel = 8;
 
-void upload_layer(GLuint texture, int layer, const Image& image) {
-    std::vector<float> rgb(image.pixel_count() * 3);
+std::vector<float> rgba_of(const Image& image) {
+    std::vector<float> rgba(image.pixel_count() * 4, 0.0f);
     for (std::size_t p = 0; p < image.pixel_count(); ++p)
         for (int c = 0; c < 3; ++c)
-            rgb[p * 3 + c] = image.pixels[p * std::size_t(image.channels) + std::size_t(c)];
-    glTextureSubImage3D(texture, 0, 0, 0, layer, image.width, image.height, 1, GL_RGB, GL_FLOAT,
-                        rgb.data());
+            rgba[p * 4 + c] = image.pixels[p * std::size_t(image.channels) + std::size_t(c)];
+    return rgba;
+}
+
+void upload_layer(GLuint texture, int layer, const Image& image) {
+    glTextureSubImage3D(texture, 0, 0, 0, layer, image.width, image.height, 1, GL_RGBA, GL_FLOAT,
+                        rgba_of(image).data());
 }
 
 }  // namespace
@@ -61,7 +67,7 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     }
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     m.layers = gl::make_texture(GL_TEXTURE_2D_ARRAY);
-    glTextureStorage3D(m.layers.get(), 1, GL_RGB16F, pack.width, pack.height,
+    glTextureStorage3D(m.layers.get(), 1, kTexelFormat, pack.width, pack.height,
                        std::max(m.basis_layers, 1));
     if (lookup == IndirectLookup::ScreenPca) {
         for (int k = 0; k < pack.components(); ++k) upload_layer(m.layers.get(), k, pack.basis[k]);
@@ -77,18 +83,11 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
         }
     }
     m.sky = gl::make_texture(GL_TEXTURE_2D);
-    glTextureStorage2D(m.sky.get(), 1, GL_RGB16F, pack.width, pack.height);
-    {
-        std::vector<float> rgb(pack.sky.pixel_count() * 3);
-        for (std::size_t p = 0; p < pack.sky.pixel_count(); ++p)
-            for (int c = 0; c < 3; ++c)
-                rgb[p * 3 + c] = pack.sky.pixels[p * std::size_t(pack.sky.channels) + std::size_t(c)];
-        glTextureSubImage2D(m.sky.get(), 0, 0, 0, pack.width, pack.height, GL_RGB, GL_FLOAT,
-                            rgb.data());
-    }
+    glTextureStorage2D(m.sky.get(), 1, kTexelFormat, pack.width, pack.height);
+    glTextureSubImage2D(m.sky.get(), 0, 0, 0, pack.width, pack.height, GL_RGBA, GL_FLOAT,
+                        rgba_of(pack.sky).data());
     m.sampler = gl::make_sampler();
-    glSamplerParameteri(m.sampler.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    glSamplerParameteri(m.sampler.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    set_linear_filtering(false);
     glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     m.bytes = std::size_t(pack.width) * std::size_t(pack.height) * kBytesPerTexel *
@@ -146,6 +145,12 @@ void IndirectLight::bind() const {
     glBindSampler(kIndirectArrayUnit, impl_->sampler.get());
     glBindTextureUnit(kSkyUnit, impl_->sky.get());
     glBindSampler(kSkyUnit, impl_->sampler.get());
+}
+
+void IndirectLight::set_linear_filtering(bool linear) {
+    const GLint filter = linear ? GL_LINEAR : GL_NEAREST;
+    glSamplerParameteri(impl_->sampler.get(), GL_TEXTURE_MIN_FILTER, filter);
+    glSamplerParameteri(impl_->sampler.get(), GL_TEXTURE_MAG_FILTER, filter);
 }
 
 IndirectLookup IndirectLight::lookup() const { return impl_->lookup; }

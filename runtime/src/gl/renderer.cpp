@@ -51,6 +51,7 @@ std::vector<glm::vec3> face_normals(const GltfMesh& mesh) {
 struct Renderer::Impl {
     RendererSettings settings;
     float aspect = 1.0f;
+    int pack_width = 0, pack_height = 0;
     GltfCamera camera;
     IndirectLight indirect;
 
@@ -286,6 +287,8 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
                     " is outside 16..16384");
     m.camera = camera;
     m.aspect = float(pack.width) / float(pack.height);
+    m.pack_width = pack.width;
+    m.pack_height = pack.height;
     m.scene_program = gl::make_program(gl::build_program("scene.vert", "scene.frag"));
     m.shadow_program = gl::make_program(gl::build_program("shadow_depth.vert", "shadow_depth.frag"));
     m.background_program =
@@ -326,6 +329,7 @@ void Renderer::set_output_size(int width, int height) {
                     " does not keep the pack's aspect " + std::to_string(impl_->aspect) +
                     ": screen-mode images are renders of that camera");
     if (width != impl_->width || height != impl_->height) impl_->make_targets(width, height);
+    impl_->indirect.set_linear_filtering(width != impl_->pack_width || height != impl_->pack_height);
 }
 
 int Renderer::width() const { return impl_->width; }
