@@ -33,6 +33,7 @@ import glob
 import json
 import math
 import os
+import re
 import struct
 import sys
 import time
@@ -46,6 +47,10 @@ if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
     numpy.bool = bool
 
 SUN_ANGULAR_DIAMETER_DEG = 0.53  # the real sun's, for its soft shadow edges
+
+
+# Renderer.tag + slot: see Renderer.render_slots and Renderer.black_image.
+TEMPORARY_NAME = re.compile(r"\.tmp-(\d+)-(?:direct-\d+|gi-\d+|black)\.exr")
 
 
 class RenderError(Exception):
@@ -460,6 +465,34 @@ def render_sky(renderer, sun, world_background, sky_irradiance):
     scene.world.cycles.sampling_method = "NONE"
 
 
+def remove_temporaries(out_dir, only_pid=None):
+    """Removes this script's temporaries (`.tmp-PID-direct-*`, `-gi-*`,
+    `-black.exr` in direct/ and gi/) left by this process (only_pid) or by
+    processes that no longer run (a render killed mid-frame); a live
+    process's files are its own business."""
+    for sub in ("direct", "gi"):
+        for path in glob.glob(os.path.join(out_dir, sub, ".tmp-*")):
+            match = TEMPORARY_NAME.fullmatch(os.path.basename(path))
+            if not match:
+                continue
+            pid = int(match.group(1))
+            if only_pid is not None:
+                if pid != only_pid:
+                    continue
+            else:
+                try:
+                    os.kill(pid, 0)
+                    continue  # still running
+                except ProcessLookupError:
+                    pass
+                except PermissionError:
+                    continue  # someone else's live process
+            try:
+                os.remove(path)
+            except OSError:
+                pass
+
+
 def main():
     startup_seconds = process_age_seconds()
     args = parse_args()
@@ -471,6 +504,7 @@ def main():
     yfov = gltf_camera_yfov(scene_path, settings["camera"])
     for sub in ("direct", "gi"):
         os.makedirs(os.path.join(out_dir, sub), exist_ok=True)
+    remove_temporaries(out_dir)
 
     import_start = time.monotonic()
     import_scene(scene_path)
@@ -492,13 +526,21 @@ def main():
     render_frames(renderer, sun, world_background, frames, args.two_renders)
 
 
+def cleanup_after_failure():
+    args = [a for a in sys.argv[sys.argv.index("--") + 1:]] if "--" in sys.argv else []
+    if "--out" in args and args.index("--out") + 1 < len(args):
+        remove_temporaries(os.path.abspath(args[args.index("--out") + 1]), only_pid=os.getpid())
+
+
 try:
     main()
 except RenderError as error:
+    cleanup_after_failure()
     print(f"blender_render: error: {error}", file=sys.stderr, flush=True)
     sys.exit(1)
 except Exception as error:  # Blender would otherwise print a traceback and exit 0
     import traceback
     traceback.print_exc()
+    cleanup_after_failure()
     print(f"blender_render: error: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
     sys.exit(1)

@@ -372,3 +372,32 @@ TEST_F(BlenderRenderBadInput, SceneFileMissing) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(BlenderRenderTemporaries, LeftoversOfDeadRendersAreRemovedLiveOnesKept) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not installed (apt-get install blender)";
+    const fs::path dir = test::scratch_dir();
+    fs::create_directories(dir / "direct");
+    fs::create_directories(dir / "gi");
+    // A pid far above Linux's pid_max (4194304) belongs to no process: a
+    // render killed mid-frame. This test's own pid is alive: a render still
+    // running in parallel, whose files must stay.
+    const std::string live = std::to_string(::getpid());
+    const std::vector<fs::path> dead = {dir / "direct/.tmp-99999999-direct-0001.exr",
+                                        dir / "gi/.tmp-99999999-gi-0001.exr",
+                                        dir / "direct/.tmp-99999999-black.exr"};
+    const std::vector<fs::path> kept = {dir / ("direct/.tmp-" + live + "-direct-0001.exr"),
+                                        dir / "direct/.tmp-notapid-direct-0001.exr",
+                                        dir / "gi/unrelated.txt"};
+    for (const auto& p : dead) std::ofstream(p) << "partial";
+    for (const auto& p : kept) std::ofstream(p) << "partial";
+    write_manifest(dir / "manifest.json", hall_manifest());
+    const auto r = run_blender_render(dir / "manifest.json", dir, "--frames 0");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (const auto& p : dead) EXPECT_FALSE(fs::exists(p)) << p;
+    for (const auto& p : kept) EXPECT_TRUE(fs::exists(p)) << p;
+}
+
+}  // namespace
