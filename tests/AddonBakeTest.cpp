@@ -131,6 +131,28 @@ TEST_F(Addon, BakeNamesAMissingBinary) {
     EXPECT_NE(r.output.find("add-on's preferences"), std::string::npos) << r.output;
 }
 
+TEST_F(Addon, BakeInTheUserInterfaceShowsProgressWhileItRuns) {
+    // With a window, Bake is a modal operator polling the process on a timer;
+    // xvfb gives Blender a display (Mesa draws it on the CPU).
+    if (!test::have_program("xvfb-run"))
+        GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb)";
+    const fs::path fake = dir_ / "slow-sunlapse";
+    std::ofstream(fake) << "#!/bin/sh\n"
+                        << "echo 'bake: 1/2, 30 per minute, ETA 2s' >&2\n"
+                        << "sleep 2\n"
+                        << "echo 'bake: 2/2, 30 per minute' >&2\n";
+    fs::permissions(fake, fs::perms::owner_all);
+    const fs::path driver = test::source_root() / "tests/data/addon_ui_driver.py";
+    const auto r = test::run_command(
+        "xvfb-run -a blender --factory-startup -noaudio -P " + quoted(driver) + " -- --spec " +
+        quoted(spec_path()) + " --bake-dir " + quoted(dir_ / "bake") + " --binary " + quoted(fake));
+    EXPECT_NE(r.output.find("addon_ui_driver: invoke RUNNING_MODAL"), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("addon_ui_driver: status running 1/2"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("addon_ui_driver: status done 2/2"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(spec_path()));
+}
+
 TEST_F(Addon, BakeWithTheRealBinaryRendersTheDay) {
     // Two frames at 32x24, 4 samples: Blender inside sunlapse inside Blender.
     const auto r = drive("--bake --binary " + quoted(SUNLAPSE_CLI));
