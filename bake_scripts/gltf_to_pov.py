@@ -196,14 +196,52 @@ class Scene:
         return 0.5 * math.sqrt(sum((b - a) ** 2 for a, b in zip(self.bounds_min, self.bounds_max)))
 
 
-def material_pov(document, index):
-    """Lambert: the glTF base colour factor as pigment, no specular, no ambient."""
+def base_colour_texture(document, binary, material_index, texture_dir, scene, path):
+    """Writes the material's base colour texture (PNG or JPEG, from the .glb's
+    binary chunk) into texture_dir once; returns (file name, POV image type,
+    TEXCOORD set), or None when the material has none."""
+    if material_index is None:
+        return None
+    pbr = document["materials"][material_index].get("pbrMetallicRoughness", {})
+    info = pbr.get("baseColorTexture")
+    if info is None:
+        return None
+    texture = document["textures"][info["index"]]
+    source = texture.get("source")
+    image = document["images"][source] if source is not None else {}
+    kind = {"image/png": ("png", "png"), "image/jpeg": ("jpeg", "jpg")}.get(image.get("mimeType"))
+    if "bufferView" not in image or kind is None or texture_dir is None:
+        scene.warnings.append(f"material {material_index}: base colour texture ignored "
+                              "(not an embedded PNG/JPEG), factor used")
+        return None
+    name = "texture%d.%s" % (source, kind[1])
+    target = os.path.join(texture_dir, name)
+    if not os.path.exists(target):
+        view = document["bufferViews"][image["bufferView"]]
+        start = view.get("byteOffset", 0)
+        with open(target, "wb") as f:
+            f.write(binary[start:start + view["byteLength"]])
+    return name, kind[0], info.get("texCoord", 0)
+
+
+def material_pov(document, index, texture=None):
+    """Lambert: the glTF base colour (factor, times the texture when there is
+    one) as pigment; no specular, no ambient."""
     colour = (1.0, 1.0, 1.0)
     if index is not None:
         pbr = document["materials"][index].get("pbrMetallicRoughness", {})
         colour = tuple(pbr.get("baseColorFactor", (1.0, 1.0, 1.0, 1.0))[:3])
-    return ("texture { pigment { rgb %s } finish { diffuse 1 ambient 0 emission 0 "
-            "specular 0 phong 0 reflection 0 } }" % pov_vector(colour))
+    if texture is None:
+        return ("texture { pigment { rgb %s } finish { diffuse 1 ambient 0 emission 0 "
+                "specular 0 phong 0 reflection 0 } }" % pov_vector(colour))
+    name, kind, _ = texture
+    # POV-Ray cannot multiply an image map by a colour; a grey factor (the
+    # usual white) becomes the diffuse weight, a coloured one its mean.
+    weight = sum(colour) / 3.0
+    # glTF textures are sRGB-encoded; POV-Ray decodes them with `gamma srgb`.
+    return ('texture { uv_mapping pigment { image_map { %s "%s" gamma srgb interpolate 2 } } '
+            "finish { diffuse %.7g ambient 0 emission 0 specular 0 phong 0 reflection 0 } }"
+            % (kind, name, weight))
 
 
 def camera_pov(node, world, camera, width, height):
@@ -224,7 +262,9 @@ def camera_pov(node, world, camera, width, height):
                 pov_vector(up), pov_vector(forward), angle_deg))
 
 
-def convert(path, camera_name, width, height):
+def convert(path, camera_name, width, height, texture_dir=None):
+    """The scene in POV-Ray terms; base colour textures are written into
+    texture_dir (the folder of the include; None: textures are ignored)."""
     document, binary = read_glb(path)
     scene = Scene()
     for node, world in walk_nodes(document):
@@ -263,10 +303,21 @@ def convert(path, camera_name, width, height):
                     scene.bounds_min[k] = min(scene.bounds_min[k], v[k])
                     scene.bounds_max[k] = max(scene.bounds_max[k], v[k])
             material = primitive.get("material")
-            if material is not None:
+            texture = base_colour_texture(document, binary, material, texture_dir, scene, path)
+            uvs = None
+            if texture is not None:
+                uv_key = "TEXCOORD_%d" % texture[2]
+                if uv_key in attributes:
+                    # glTF's v runs down the image, POV-Ray's up.
+                    uvs = [(u, 1.0 - v) for u, v in read_accessor(document, binary, attributes[uv_key], path)]
+                else:
+                    scene.warnings.append(f"{label}: textured but no {uv_key}, factor used")
+                    texture = None
+            if texture is not None:
                 pbr = document["materials"][material].get("pbrMetallicRoughness", {})
-                if "baseColorTexture" in pbr:
-                    scene.warnings.append(f"{label}: base colour texture ignored, factor used")
+                factor = pbr.get("baseColorFactor", (1.0, 1.0, 1.0, 1.0))[:3]
+                if max(factor) - min(factor) > 1e-6:
+                    scene.warnings.append(f"{label}: coloured factor on a texture approximated by its mean")
             lines = [f"// {label}", "mesh2 {", "  vertex_vectors { %d," % len(positions)]
             lines.append(",\n".join("    " + pov_vector(v) for v in positions))
             lines.append("  }")
@@ -274,11 +325,16 @@ def convert(path, camera_name, width, height):
                 lines.append("  normal_vectors { %d," % len(normals))
                 lines.append(",\n".join("    " + pov_vector(n) for n in normals))
                 lines.append("  }")
-            lines.append("  face_indices { %d," % (len(indices) // 3))
-            lines.append(",\n".join("    <%d, %d, %d>" % tuple(indices[i:i + 3])
-                                    for i in range(0, len(indices), 3)))
-            lines.append("  }")
-            lines.append("  " + material_pov(document, material))
+            if uvs is not None:
+                lines.append("  uv_vectors { %d," % len(uvs))
+                lines.append(",\n".join("    <%.9g, %.9g>" % uv for uv in uvs))
+                lines.append("  }")
+            faces = ",\n".join("    <%d, %d, %d>" % tuple(indices[i:i + 3])
+                               for i in range(0, len(indices), 3))
+            lines.append("  face_indices { %d,\n%s\n  }" % (len(indices) // 3, faces))
+            if uvs is not None:
+                lines.append("  uv_indices { %d,\n%s\n  }" % (len(indices) // 3, faces))
+            lines.append("  " + material_pov(document, material, texture))
             lines.append("}")
             scene.meshes_pov.append("\n".join(lines))
     if scene.camera_pov is None:
@@ -323,7 +379,8 @@ def main():
     parser.add_argument("-o", "--out", required=True)
     args = parser.parse_args()
     try:
-        scene = convert(args.glb, args.camera, args.width, args.height)
+        scene = convert(args.glb, args.camera, args.width, args.height,
+                        os.path.dirname(os.path.abspath(args.out)))
     except (ConversionError, OSError, KeyError, ValueError) as e:
         print(f"gltf_to_pov: error: {e}", file=sys.stderr)
         return 2

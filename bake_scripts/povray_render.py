@@ -134,7 +134,7 @@ def main():
     os.makedirs(os.path.join(out, "gi"), exist_ok=True)
     try:
         scene = gltf_to_pov.convert(manifest["scene"], manifest["camera"], manifest["width"],
-                                    manifest["height"])
+                                    manifest["height"], texture_dir=work)
         for warning in scene.warnings:
             print(f"povray_render: warning: {warning}")
         with open(os.path.join(work, "scene.inc"), "w") as f:
