@@ -14,3 +14,16 @@ set_source_files_properties(src/pdiff.cpp PROPERTIES COMPILE_OPTIONS
   "-fopenmp-simd;-fno-trapping-math;-fno-math-errno")
 # The import report draws its plots with the bake module's SvgPlot.
 target_link_libraries(sunlapse_importer PUBLIC sunlapse::bake)
+# PCA's tile products are Eigen GEMMs: without SIMD flags Eigen falls back to
+# SSE2 and runs ~4x below this machine's FMA peak (docs/import.md). Only this
+# file uses Eigen, so no differently-compiled copy of its templates can meet it.
+# AVX-512 is left off: Zen 4 runs it at AVX2's width anyway, and GCC 12 warns
+# (-Wmaybe-uninitialized) inside Eigen's AVX-512 kernels.
+option(SUNLAPSE_NATIVE_PCA "Compile the PCA with -march=native" ON)
+if(SUNLAPSE_NATIVE_PCA)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native SUNLAPSE_HAVE_MARCH_NATIVE)
+  if(SUNLAPSE_HAVE_MARCH_NATIVE)
+    set_source_files_properties(src/temporal_basis.cpp PROPERTIES COMPILE_OPTIONS "-march=native;-mno-avx512f")
+  endif()
+endif()
