@@ -269,9 +269,10 @@ int main(int argc, char** argv) {
         std::printf("  K=%-3d frame time %.2fx (goal <= 1.3), GL time %.2fx, texture memory %.1fx less "
                     "(goal >= 5); indirect-only %.3f ms vs the paper's %.3f ms (GL timer)\n",
                     K, frame_ratio, gpu_ratio, memory_ratio, median(oi->gpu_ms), median(pi->gpu_ms));
-        // What the indirect lookup must at least read per frame: K + 1 layers
-        // of RGB16F (drivers store them as RGBA16F, 8 bytes) at every pixel.
-        const double bytes = double(K + 1) * g_config.width * g_config.height * 8.0;
+        // What the indirect lookup must at least read per frame: the packed
+        // halves of K + 1 RGB layers, 16-byte texels of 8 halves, every pixel.
+        const double packed = std::ceil(3.0 * (K + 1) / 8.0);
+        const double bytes = packed * 16.0 * g_config.width * g_config.height;
         const double ms = median(oi->gpu_ms);
         std::printf("         indirect lookup reads >= %.1f MB/frame: %.2f GB/s achieved\n", bytes / 1e6,
                     ms > 0 ? bytes / (ms * 1e-3) / 1e9 : 0.0);

@@ -1,13 +1,20 @@
 // sunlapse's indirect light and sky for one fragment: the one file a host
 // engine needs. Self-contained; paste it (or #include it) after "#version 450".
 //
-// Bind, before drawing (sunlapse::IndirectLight::bind() does all three):
+// Bind, before drawing (sunlapse::IndirectLight::bind() does all of them):
 //   uniform buffer  SUNLAPSE_INDIRECT_BINDING  block SunlapseIndirect (std140; the
 //                   C++ mirror is sunlapse::SunlapseIndirectUniforms in uniforms.h)
-//   texture unit    SUNLAPSE_LAYERS_UNIT       sampler2DArray: the K basis images B_k,
-//                   then the mean image (weight 1), linear RGB, half float
-//   texture unit    SUNLAPSE_SKY_UNIT          sampler2D: the sky-only image at scale 1
-// Override the three numbers by #defining them before this file.
+//   texture unit    SUNLAPSE_PACKED_UNIT       usampler2DArray, RGBA32UI: the K basis
+//                   images B_k and the mean, as packed halves (see below)
+//   texture unit    SUNLAPSE_LAYERS_UNIT       sampler2DArray, RGBA16F: the paper's
+//                   path only, one full indirect image per keyframe
+//   texture unit    SUNLAPSE_SKY_UNIT          sampler2D, RGBA16F: the sky-only image at scale 1
+// Override the numbers by #defining them before this file.
+//
+// Packing: for a pixel, layer l's channel c is slot j = 3 l + c; slot j is in
+// packed layer j / 8, uint component (j % 8) / 2, low half first. So one
+// fetch brings 8 values, and the weight of every slot is in
+// sunlapse_slot_weights[j / 4][j % 4].
 //
 // Screen mode: the images are renders of the pack's fixed camera, so a
 // fragment looks them up where it lands on screen: screen_uv = gl_FragCoord.xy
@@ -25,44 +32,70 @@
 #ifndef SUNLAPSE_SKY_UNIT
 #define SUNLAPSE_SKY_UNIT 1
 #endif
+#ifndef SUNLAPSE_PACKED_UNIT
+#define SUNLAPSE_PACKED_UNIT 6
+#endif
 
 #define SUNLAPSE_LOOKUP_SCREEN_PCA 0
 #define SUNLAPSE_LOOKUP_SCREEN_TWO_FRAME 1
 
 layout(std140, binding = SUNLAPSE_INDIRECT_BINDING) uniform SunlapseIndirect {
-    vec4 sunlapse_weights[16];  // c_k(t), layer k in [k / 4][k % 4]
-    int sunlapse_layer_count;   // 0: no indirect light at this minute
+    vec4 sunlapse_slot_weights[48];  // c_l(t) of slot j = 3 l + c, in [j / 4][j % 4]
+    int sunlapse_layer_count;   // RGB layers; 0: no indirect light at this minute
     int sunlapse_lookup;        // SUNLAPSE_LOOKUP_*
     int sunlapse_frame_a;       // two-frame path: the keyframes around t
     int sunlapse_frame_b;
     float sunlapse_sky_scale;   // s(t)
     float sunlapse_frame_alpha; // two-frame path: weight of frame b
-    float sunlapse_pad0;
-    float sunlapse_pad1;
+    int sunlapse_packed_layers; // ceil(3 * layers / 8)
+    int sunlapse_bilinear;      // 1: the frame is not the pack's size, interpolate
 };
 
 layout(binding = SUNLAPSE_LAYERS_UNIT) uniform sampler2DArray sunlapse_layers;
+layout(binding = SUNLAPSE_PACKED_UNIT) uniform usampler2DArray sunlapse_packed;
 layout(binding = SUNLAPSE_SKY_UNIT) uniform sampler2D sunlapse_sky_image;
 
 // Images are stored top row first; GL's screen has y up.
 vec2 sunlapse_image_uv(vec2 screen_uv) { return vec2(screen_uv.x, 1.0 - screen_uv.y); }
+
+// mean + sum_k c_k(t) B_k at one texel of the packed images, unclamped.
+vec3 sunlapse_packed_sum(ivec2 texel) {
+    vec3 sum = vec3(0.0);
+    for (int p = 0; p < sunlapse_packed_layers; ++p) {
+        uvec4 t = texelFetch(sunlapse_packed, ivec3(texel, p), 0);
+        vec4 lo = vec4(unpackHalf2x16(t.x), unpackHalf2x16(t.y));
+        vec4 hi = vec4(unpackHalf2x16(t.z), unpackHalf2x16(t.w));
+        vec4 a = lo * sunlapse_slot_weights[2 * p];
+        vec4 b = hi * sunlapse_slot_weights[2 * p + 1];
+        // Slots 8p .. 8p+7 cycle through the channels starting at (8p) % 3.
+        vec3 s = vec3(a.x + a.w + b.z, a.y + b.x + b.w, a.z + b.y);
+        int first = (2 * p) % 3;
+        sum += first == 0 ? s : (first == 1 ? s.zxy : s.yzx);
+    }
+    return sum;
+}
 
 // max(0, mean + sum_k c_k(t) B_k) at the fragment (paper eq. 2's indirect
 // term, reconstructed from the PCA basis instead of two stored frames).
 vec3 sunlapse_indirect(vec2 screen_uv) {
     if (sunlapse_layer_count == 0) return vec3(0.0);
     vec2 st = sunlapse_image_uv(screen_uv);
-    vec3 sum = vec3(0.0);
     if (sunlapse_lookup == SUNLAPSE_LOOKUP_SCREEN_TWO_FRAME) {
         vec3 a = texture(sunlapse_layers, vec3(st, float(sunlapse_frame_a))).rgb;
         vec3 b = texture(sunlapse_layers, vec3(st, float(sunlapse_frame_b))).rgb;
-        sum = mix(a, b, sunlapse_frame_alpha);
-    } else {
-        for (int k = 0; k < sunlapse_layer_count; ++k)
-            sum += sunlapse_weights[k >> 2][k & 3] *
-                   texture(sunlapse_layers, vec3(st, float(k))).rgb;
+        return max(mix(a, b, sunlapse_frame_alpha), vec3(0.0));
     }
-    return max(sum, vec3(0.0));
+    ivec2 size = textureSize(sunlapse_packed, 0).xy;
+    if (sunlapse_bilinear == 0)
+        return max(sunlapse_packed_sum(min(ivec2(st * vec2(size)), size - 1)), vec3(0.0));
+    // Integer textures do not filter: interpolate the four sums around st.
+    vec2 pos = st * vec2(size) - 0.5;
+    ivec2 i0 = ivec2(floor(pos));
+    vec2 f = pos - vec2(i0);
+    ivec2 lo = clamp(i0, ivec2(0), size - 1), hi = clamp(i0 + 1, ivec2(0), size - 1);
+    vec3 bottom = mix(sunlapse_packed_sum(lo), sunlapse_packed_sum(ivec2(hi.x, lo.y)), f.x);
+    vec3 top = mix(sunlapse_packed_sum(ivec2(lo.x, hi.y)), sunlapse_packed_sum(hi), f.x);
+    return max(mix(bottom, top, f.y), vec3(0.0));
 }
 
 // s(t) * L_sky at the fragment.

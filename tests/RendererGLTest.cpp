@@ -195,6 +195,8 @@ TEST_F(RendererGLTest, UniformBlocksMatchTheCppStructs) {
     EXPECT_EQ(offset_of("sunlapse_frame_b"), offsetof(SunlapseIndirectUniforms, frame_b));
     EXPECT_EQ(offset_of("sunlapse_sky_scale"), offsetof(SunlapseIndirectUniforms, sky_scale));
     EXPECT_EQ(offset_of("sunlapse_frame_alpha"), offsetof(SunlapseIndirectUniforms, frame_alpha));
+    EXPECT_EQ(offset_of("sunlapse_packed_layers"), offsetof(SunlapseIndirectUniforms, packed_layers));
+    EXPECT_EQ(offset_of("sunlapse_bilinear"), offsetof(SunlapseIndirectUniforms, bilinear));
     EXPECT_EQ(block_size("SunlapseIndirect"), sizeof(SunlapseIndirectUniforms));
     EXPECT_EQ(offset_of("light_view_projection"), offsetof(SceneFrameUniforms, light_view_projection));
     EXPECT_EQ(offset_of("sun_irradiance"), offsetof(SceneFrameUniforms, sun_irradiance));
@@ -391,8 +393,43 @@ TEST_F(RendererGLTest, TwoFramePathInterpolatesKeyframes) {
     // on values up to ~2, 1e-3; the lerp adds float rounding only.
     EXPECT_LT(abs_diff(b, expected).max, 2e-3);
     EXPECT_LT(abs_diff(a, indirect_from_weights(pack, in.weights)).max, 1e-5);
-    // Memory: the paper keeps T = 3 frames (+ sky), ours K = 3 + mean (+ sky).
-    EXPECT_EQ(two.indirect_texture_bytes() * 5, ours.indirect_texture_bytes() * 4);
+    // Memory per pixel: the paper keeps T = 3 RGBA16F frames + the sky, 32 B;
+    // ours 4 layers (K = 3 + mean) x 3 channels = 12 halves in 2 RGBA32UI
+    // texels + the sky, 40 B.
+    EXPECT_EQ(two.indirect_texture_bytes(), std::size_t(w * h * 32));
+    EXPECT_EQ(ours.indirect_texture_bytes(), std::size_t(w * h * 40));
+}
+
+// At a frame size other than the pack's, the packed (integer, unfiltered)
+// images are interpolated by hand in the shader: bilinear, texel centres at
+// half-integers, edges clamped, the clamp at zero after interpolating.
+TEST_F(RendererGLTest, IndirectIsInterpolatedAtOtherSizes) {
+    const int w = 24, h = 18;
+    const Pack pack = random_pack(w, h, 3, 37);
+    Renderer renderer(pack, floor_scene({0.5f, 0.5f, 0.5f, 1}), top_camera(0.6f));
+    renderer.set_output_size(2 * w, 2 * h);
+    const FrameInputs in = frame_inputs_at(pack, 700.0, kLayerIndirect);
+    renderer.render(in);
+    const Image gpu = renderer.read_linear();
+    const Image raw = indirect_from_weights(pack, in.weights, false);
+    Image expected(2 * w, 2 * h, 3);
+    for (int y = 0; y < 2 * h; ++y)
+        for (int x = 0; x < 2 * w; ++x) {
+            const float px = (float(x) + 0.5f) / 2.0f - 0.5f, py = (float(y) + 0.5f) / 2.0f - 0.5f;
+            const int x0 = int(std::floor(px)), y0 = int(std::floor(py));
+            const float fx = px - float(x0), fy = py - float(y0);
+            auto at = [&](int xx, int yy, int c) {
+                return raw.at(std::clamp(xx, 0, w - 1), std::clamp(yy, 0, h - 1), c);
+            };
+            for (int c = 0; c < 3; ++c) {
+                const float top = (1 - fx) * at(x0, y0, c) + fx * at(x0 + 1, y0, c);
+                const float bottom = (1 - fx) * at(x0, y0 + 1, c) + fx * at(x0 + 1, y0 + 1, c);
+                expected.at(x, y, c) = std::max(0.0f, (1 - fy) * top + fy * bottom);
+            }
+        }
+    // Float lerps of sums below ~3: well under 1e-4. Nearest lookups instead
+    // of interpolation would be off by a quarter of a texel step, ~0.05.
+    EXPECT_LT(abs_diff(gpu, expected).max, 1e-4);
 }
 
 // The GPU tone map is tonemap.h's display_from_linear.

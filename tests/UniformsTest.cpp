@@ -44,18 +44,20 @@ std::vector<std::size_t> std140_offsets(const std::vector<Member>& members, std:
 TEST(UniformsTest, SunlapseIndirectIsStd140) {
     // shaders/sunlapse_indirect.glsl, block SunlapseIndirect, in order.
     std::size_t size = 0;
-    const auto o = std140_offsets({{Glsl::Vec4, kMaxIndirectLayers / 4},
+    const auto o = std140_offsets({{Glsl::Vec4, kMaxIndirectSlots / 4},
                                    {Glsl::Int}, {Glsl::Int}, {Glsl::Int}, {Glsl::Int},
-                                   {Glsl::Float}, {Glsl::Float}, {Glsl::Float}, {Glsl::Float}},
+                                   {Glsl::Float}, {Glsl::Float}, {Glsl::Int}, {Glsl::Int}},
                                   size);
     using U = SunlapseIndirectUniforms;
-    EXPECT_EQ(o[0], offsetof(U, weights));
+    EXPECT_EQ(o[0], offsetof(U, slot_weights));
     EXPECT_EQ(o[1], offsetof(U, layer_count));
     EXPECT_EQ(o[2], offsetof(U, lookup));
     EXPECT_EQ(o[3], offsetof(U, frame_a));
     EXPECT_EQ(o[4], offsetof(U, frame_b));
     EXPECT_EQ(o[5], offsetof(U, sky_scale));
     EXPECT_EQ(o[6], offsetof(U, frame_alpha));
+    EXPECT_EQ(o[7], offsetof(U, packed_layers));
+    EXPECT_EQ(o[8], offsetof(U, bilinear));
     EXPECT_EQ(size, sizeof(U));
 }
 
@@ -92,11 +94,13 @@ TEST(UniformsTest, DrawIsStd140) {
     EXPECT_EQ(size, sizeof(DrawUniforms));
 }
 
-// The layer weights are packed four to a vec4 because a float[] would take
-// 16 bytes per element in std140; the packing must reach every layer.
-TEST(UniformsTest, WeightsReachEveryLayer) {
+// The slot weights are packed four to a vec4 because a float[] would take
+// 16 bytes per element in std140; they must reach every slot of every
+// packed texel, and the packed texels every layer's three channels.
+TEST(UniformsTest, WeightsReachEverySlot) {
     SunlapseIndirectUniforms u;
-    EXPECT_EQ(sizeof(u.weights), sizeof(float) * std::size_t(kMaxIndirectLayers));
+    EXPECT_EQ(sizeof(u.slot_weights), sizeof(float) * std::size_t(kMaxPackedLayers * kHalvesPerTexel));
+    EXPECT_GE(kMaxPackedLayers * kHalvesPerTexel, 3 * kMaxIndirectLayers);
 }
 
 }  // namespace

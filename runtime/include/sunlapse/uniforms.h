@@ -6,7 +6,7 @@
 //   DrawUniforms              <->  shaders/scene_common.glsl, block Draw
 //
 // std140 rules used here: vec4 and mat4 columns align to 16 bytes; scalars to
-// 4; an array of scalars would get a 16-byte stride, so the K weights travel
+// 4; an array of scalars would get a 16-byte stride, so the weights travel
 // packed four to a vec4.
 #pragma once
 
@@ -17,9 +17,16 @@
 
 namespace sunlapse {
 
-// Layers the texture array may hold: K basis images plus the mean image
+// Layers the indirect light may have: K basis images plus the mean image
 // (which is just one more layer with a constant weight of 1).
 inline constexpr int kMaxIndirectLayers = 64;
+// The layers' RGB values are stored as packed halves: for a pixel, the 3 L
+// values (layer l, channel c at slot j = 3 l + c) fill RGBA32UI texels of 8
+// halves each, slot j in packed layer j / 8, component (j % 8) / 2, low half
+// first. One fetch then brings 8 values (2.7 layers) instead of one layer.
+inline constexpr int kHalvesPerTexel = 8;
+inline constexpr int kMaxIndirectSlots = 3 * kMaxIndirectLayers;
+inline constexpr int kMaxPackedLayers = kMaxIndirectSlots / kHalvesPerTexel;
 
 // Uniform-buffer binding points and texture units; the GLSL uses the same numbers.
 inline constexpr int kSceneFrameBinding = 0;
@@ -31,6 +38,7 @@ inline constexpr int kShadowMapUnit = 2;
 inline constexpr int kAlbedoUnit = 3;
 inline constexpr int kLinearImageUnit = 4;
 inline constexpr int kShadowDepthUnit = 5;
+inline constexpr int kIndirectPackedUnit = 6;
 
 // How the indirect light of a fragment is looked up; cubemap and atlas modes
 // add values here and a branch in sunlapse_indirect.glsl.
@@ -48,18 +56,20 @@ enum LayerBits : std::int32_t {
 };
 
 struct SunlapseIndirectUniforms {
-    // c_k(t) for layer k = 4 i + j in weights[i][j]; the mean layer's weight is 1.
-    glm::vec4 weights[kMaxIndirectLayers / 4];
-    // Layers used in the array, the IndirectLookup, and the two keyframe
-    // layers of the two-frame path.
+    // The weight of each packed slot j = 3 l + c (see kHalvesPerTexel): c_l(t)
+    // of its layer l, 1 for the mean layer; in slot_weights[j / 4][j % 4].
+    glm::vec4 slot_weights[kMaxIndirectSlots / 4];
+    // RGB layers (K, +1 with a mean; T in the two-frame path; 0: no indirect
+    // light at this minute), the IndirectLookup, the two keyframes of the
+    // two-frame path.
     std::int32_t layer_count = 0;
     std::int32_t lookup = 0;
     std::int32_t frame_a = 0;
     std::int32_t frame_b = 0;
     float sky_scale = 0;     // s(t)
     float frame_alpha = 0;   // two-frame path: weight of frame_b
-    float pad0 = 0;
-    float pad1 = 0;
+    std::int32_t packed_layers = 0;  // ceil(3 L / 8)
+    std::int32_t bilinear = 0;       // 1 when the frame is not the pack's size
 };
 
 struct SceneFrameUniforms {
@@ -96,9 +106,9 @@ struct DrawUniforms {
 
 // std140 checks: offsets must equal what the GLSL compiler computes.
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
-static_assert(offsetof(SunlapseIndirectUniforms, layer_count) == 256);
-static_assert(offsetof(SunlapseIndirectUniforms, sky_scale) == 272);
-static_assert(sizeof(SunlapseIndirectUniforms) == 288);
+static_assert(offsetof(SunlapseIndirectUniforms, layer_count) == 768);
+static_assert(offsetof(SunlapseIndirectUniforms, sky_scale) == 784);
+static_assert(sizeof(SunlapseIndirectUniforms) == 800);
 static_assert(sizeof(SunlapseIndirectUniforms) % 16 == 0);
 static_assert(offsetof(SceneFrameUniforms, light_view_projection) == 64);
 static_assert(offsetof(SceneFrameUniforms, sun_direction) == 128);

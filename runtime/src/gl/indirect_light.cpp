@@ -1,5 +1,7 @@
 // IndirectLight: the pack on the GPU (see renderer.h).
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "gl/gl_program.h"
@@ -13,8 +15,10 @@ struct IndirectLight::Impl {
     IndirectLookup lookup = IndirectLookup::ScreenPca;
     Pack timing;  // the pack without its images: keyframes, coefficients, sun table
     int basis_layers = 0;  // K (+1 with a mean) in ScreenPca, T in ScreenTwoFrame
+    int packed_layers = 0;  // ScreenPca: ceil(3 basis_layers / 8)
     bool has_mean = false;
-    gl::GlName layers, sky, buffer, sampler;
+    bool bilinear = false;
+    gl::GlName layers, packed, sky, buffer, sampler;
     std::size_t bytes = 0;
     SunlapseIndirectUniforms uniforms;
 };
@@ -32,6 +36,45 @@ std::vector<float> rgba_of(const Image& image) {
         for (int c = 0; c < 3; ++c)
             rgba[p * 4 + c] = image.pixels[p * std::size_t(image.channels) + std::size_t(c)];
     return rgba;
+}
+
+// IEEE half bits of a value that half_rounded() has made representable.
+std::uint16_t half_bits(float value) {
+    std::uint32_t f = 0;
+    std::memcpy(&f, &value, 4);
+    const std::uint32_t sign = (f >> 16) & 0x8000u;
+    const int exponent = int((f >> 23) & 0xffu) - 127;
+    const std::uint32_t mantissa = f & 0x7fffffu;
+    if (exponent == 128) return std::uint16_t(sign | 0x7c00u | (mantissa ? 0x200u : 0u));
+    if (exponent > 15) return std::uint16_t(sign | 0x7c00u);  // beyond half: infinity
+    if (exponent >= -14) return std::uint16_t(sign | std::uint32_t(exponent + 15) << 10 | mantissa >> 13);
+    if (exponent < -24) return std::uint16_t(sign);  // below half's subnormals
+    // Subnormal half: the implicit one joins the mantissa, shifted into place.
+    return std::uint16_t(sign | (mantissa | 0x800000u) >> (-exponent - 1));
+}
+
+// The packed-halves layout of sunlapse_indirect.glsl: slot j = 3 l + c of
+// every pixel, 8 slots per RGBA32UI texel.
+void upload_packed(GLuint texture, const std::vector<const Image*>& layers, int packed_layers) {
+    const int w = layers.front()->width, h = layers.front()->height;
+    const std::size_t n = std::size_t(w) * std::size_t(h);
+    const int slots = 3 * int(layers.size());
+    std::vector<std::uint32_t> texels(n * 4);
+    for (int p = 0; p < packed_layers; ++p) {
+        std::fill(texels.begin(), texels.end(), 0u);
+        for (int s = 0; s < kHalvesPerTexel; ++s) {
+            const int j = p * kHalvesPerTexel + s;
+            if (j >= slots) break;
+            const Image& image = *layers[std::size_t(j / 3)];
+            const int c = j % 3;
+            for (std::size_t i = 0; i < n; ++i) {
+                const std::uint32_t bits =
+                    half_bits(half_rounded(image.pixels[i * std::size_t(image.channels) + std::size_t(c)]));
+                texels[i * 4 + std::size_t(s / 2)] |= bits << (16 * (s % 2));
+            }
+        }
+        glTextureSubImage3D(texture, 0, 0, 0, p, w, h, 1, GL_RGBA_INTEGER, GL_UNSIGNED_INT, texels.data());
+    }
 }
 
 void upload_layer(GLuint texture, int layer, const Image& image) {
@@ -66,12 +109,23 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
         m.basis_layers = pack.keyframes();
     }
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    // Both arrays exist in both modes (the shader declares both); the unused one is 1x1.
     m.layers = gl::make_texture(GL_TEXTURE_2D_ARRAY);
-    glTextureStorage3D(m.layers.get(), 1, kTexelFormat, pack.width, pack.height,
-                       std::max(m.basis_layers, 1));
-    if (lookup == IndirectLookup::ScreenPca) {
-        for (int k = 0; k < pack.components(); ++k) upload_layer(m.layers.get(), k, pack.basis[k]);
-        if (m.has_mean) upload_layer(m.layers.get(), pack.components(), *pack.mean);
+    m.packed = gl::make_texture(GL_TEXTURE_2D_ARRAY);
+    const bool pca = lookup == IndirectLookup::ScreenPca;
+    m.packed_layers = (3 * m.basis_layers + kHalvesPerTexel - 1) / kHalvesPerTexel;
+    glTextureStorage3D(m.layers.get(), 1, kTexelFormat, pca ? 1 : pack.width, pca ? 1 : pack.height,
+                       pca ? 1 : std::max(m.basis_layers, 1));
+    glTextureStorage3D(m.packed.get(), 1, GL_RGBA32UI, pca ? pack.width : 1, pca ? pack.height : 1,
+                       pca ? std::max(m.packed_layers, 1) : 1);
+    // Integer textures are incomplete (read as 0) under any filtering but nearest.
+    glTextureParameteri(m.packed.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(m.packed.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    if (pca) {
+        std::vector<const Image*> images;
+        for (const Image& b : pack.basis) images.push_back(&b);
+        if (m.has_mean) images.push_back(&*pack.mean);
+        if (!images.empty()) upload_packed(m.packed.get(), images, m.packed_layers);
     } else {
         // The paper's path keeps every keyframe's full indirect image.
         const int T = pack.keyframes();
@@ -90,8 +144,10 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     set_linear_filtering(false);
     glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    m.bytes = std::size_t(pack.width) * std::size_t(pack.height) * kBytesPerTexel *
-              std::size_t(m.basis_layers + 1);
+    const std::size_t pixels = std::size_t(pack.width) * std::size_t(pack.height);
+    m.bytes = pixels * kBytesPerTexel +  // the sky
+              (pca ? pixels * 16 * std::size_t(m.packed_layers)
+                   : pixels * kBytesPerTexel * std::size_t(m.basis_layers));
 
     m.buffer = gl::make_buffer();
     glNamedBufferStorage(m.buffer.get(), sizeof(SunlapseIndirectUniforms), nullptr,
@@ -122,10 +178,14 @@ void IndirectLight::set_inputs(const FrameInputs& inputs) {
         if (int(inputs.weights.size()) != K)
             throw Error("IndirectLight: " + std::to_string(inputs.weights.size()) +
                         " weights for a pack of " + std::to_string(K) + " components");
-        for (int k = 0; k < K; ++k) u.weights[k / 4][k % 4] = inputs.weights[std::size_t(k)];
         // The mean is one more layer, always at weight 1 (as indirect_from_weights).
-        if (m.has_mean) u.weights[K / 4][K % 4] = 1.0f;
+        for (int j = 0; j < 3 * m.basis_layers; ++j) {
+            const int l = j / 3;
+            u.slot_weights[j / 4][j % 4] = l < K ? inputs.weights[std::size_t(l)] : 1.0f;
+        }
         u.layer_count = m.basis_layers;
+        u.packed_layers = m.packed_layers;
+        u.bilinear = m.bilinear;
     } else if (!keys.empty() && inputs.minute >= keys.front() && inputs.minute <= keys.back()) {
         // The paper's eq. 3 with non-uniform keyframes: the two around the minute.
         const auto after = std::upper_bound(keys.begin(), keys.end(), inputs.minute);
@@ -143,11 +203,17 @@ void IndirectLight::bind() const {
     glBindBufferBase(GL_UNIFORM_BUFFER, kIndirectBinding, impl_->buffer.get());
     glBindTextureUnit(kIndirectArrayUnit, impl_->layers.get());
     glBindSampler(kIndirectArrayUnit, impl_->sampler.get());
+    glBindTextureUnit(kIndirectPackedUnit, impl_->packed.get());
+    glBindSampler(kIndirectPackedUnit, 0);
     glBindTextureUnit(kSkyUnit, impl_->sky.get());
     glBindSampler(kSkyUnit, impl_->sampler.get());
 }
 
 void IndirectLight::set_linear_filtering(bool linear) {
+    impl_->bilinear = linear;
+    impl_->uniforms.bilinear = linear;
+    if (impl_->buffer.get())
+        glNamedBufferSubData(impl_->buffer.get(), 0, sizeof impl_->uniforms, &impl_->uniforms);
     const GLint filter = linear ? GL_LINEAR : GL_NEAREST;
     glSamplerParameteri(impl_->sampler.get(), GL_TEXTURE_MIN_FILTER, filter);
     glSamplerParameteri(impl_->sampler.get(), GL_TEXTURE_MAG_FILTER, filter);
