@@ -85,17 +85,19 @@ TEST_F(RenderCliGLTest, OnlySelectsTerms) {
 }
 
 TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
-    const auto r = run_cli("render " + q(pack) + " --timelapse 600:700:50 -o " + q(dir / "day.png"));
+    // Into a folder that does not exist yet, as scripts/demo.sh does.
+    const fs::path lapse = dir / "lapse";
+    const auto r = run_cli("render " + q(pack) + " --timelapse 600:700:50 -o " + q(lapse / "day.png"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     for (int i = 0; i < 3; ++i) {
         char name[32];
         std::snprintf(name, sizeof name, "day_%04d.png", i);
-        EXPECT_TRUE(fs::exists(dir / name)) << name;
+        EXPECT_TRUE(fs::exists(lapse / name)) << name;
     }
-    EXPECT_FALSE(fs::exists(dir / "day_0003.png"));
+    EXPECT_FALSE(fs::exists(lapse / "day_0003.png"));
     if (test::have_program("ffmpeg")) {
-        EXPECT_TRUE(fs::exists(dir / "day.mp4")) << r.output;
-        EXPECT_GT(fs::file_size(dir / "day.mp4"), 100u);
+        EXPECT_TRUE(fs::exists(lapse / "day.mp4")) << r.output;
+        EXPECT_GT(fs::file_size(lapse / "day.mp4"), 100u);
     }
 }
 

@@ -42,6 +42,12 @@ RenderResult run_render_job(const RenderJob& job,
                     std::to_string(pack.height) +
                     "): its images are renders of camera '" + pack.camera + "' at that shape");
 
+    if (const fs::path folder = job.output.parent_path(); !folder.empty()) {
+        std::error_code ec;
+        fs::create_directories(folder, ec);
+        if (ec) throw Error("-o " + job.output.string() + ": cannot create " + folder.string() + ": " + ec.message());
+    }
+
     gl::HeadlessContext context;
     Renderer renderer(pack, scene.scene, scene.camera, job.settings);
     for (const DynamicObject& o : objects) renderer.add_object(o);
