@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake.h"
 #include "verbs.h"
 
@@ -20,6 +21,7 @@ struct BakeVerbOptions {
     std::string frames;
     bool force = false;
     std::string emit_jobs;
+    bool adaptive = false;  // render only what the keyframe bisection asks (adaptive_bake.h)
 };
 
 void run(const BakeVerbOptions& o) {
@@ -33,6 +35,10 @@ void run(const BakeVerbOptions& o) {
     options.force = o.force;
     options.emit_jobs = o.emit_jobs;
     options.terminal = stderr_is_terminal();
+    if (o.adaptive) {
+        run_adaptive_bake(options);
+        return;
+    }
     run_bake(options);
 }
 
@@ -57,6 +63,8 @@ const Registration registration(20, [](CLI::App& app) {
                    "Bake a changed spec into this folder, discarding its old frames");
     verb->add_option("--emit-jobs", o->emit_jobs,
                      "Write one shell command per frame to FILE instead of rendering");
+    verb->add_flag("--adaptive", o->adaptive,
+                   "Render only the frames the keyframe bisection asks for (see docs/import.md)");
     verb->callback([o] { run(*o); });
 });
 

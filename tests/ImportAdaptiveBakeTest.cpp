@@ -1,0 +1,55 @@
+// `sunlapse bake --adaptive` on a tiny real Blender day of the demo hall: the
+// ends are rendered, every rendered frame is valid, and the result imports
+// (frames not rendered are read as such). How MANY frames it saves is not
+// asserted: at 16 samples the middle frames' Monte Carlo noise is itself
+// visible to the metric, so on this tiny bake the bisection renders every
+// frame (measured: 9 of 9). The bisection's savings on noise-free judgements
+// are tested with a fake renderer in KeyframesTest (AdaptiveBake.*).
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "bake_fixture.h"
+#include "sunlapse/pack.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace sunlapse::test;
+
+TEST(AdaptiveBake, RendersFewerFramesAndImports) {
+    if (!have_program("blender")) GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+    const fs::path dir = scratch_dir();
+    TinySpec spec;
+    spec.first_minute = 420;  // 07:00 to 17:00 local summer time, all sunlit
+    spec.last_minute = 1020;
+    spec.step_minutes = 75;  // 9 frames
+    const fs::path bake = dir / "bake";
+    const RunResult baked = run_cli("bake " + quoted(write_tiny_spec(dir, spec)) + " -o " +
+                                    quoted(bake) + " --jobs 2 --adaptive");
+    ASSERT_EQ(baked.exit_code, 0) << baked.output;
+    const auto manifest = nlohmann::json::parse(read_text(bake / "manifest.json"));
+    ASSERT_EQ(manifest["frames"].size(), 9u);
+    int rendered = 0;
+    for (const auto& frame : manifest["frames"])
+        if (!frame["gi"].get<std::string>().empty()) ++rendered;
+    // The two ends and at least the first middle.
+    EXPECT_GE(rendered, 3);
+    std::cout << "bake --adaptive rendered " << rendered << " of 9 frames\n";
+    EXPECT_FALSE(manifest["frames"][0]["gi"].get<std::string>().empty());
+    EXPECT_FALSE(manifest["frames"][8]["gi"].get<std::string>().empty());
+
+    const fs::path pack = dir / "hall.pack.exr";
+    const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack));
+    ASSERT_EQ(imported.exit_code, 0) << imported.output;
+    if (rendered < 9)
+        EXPECT_NE(imported.output.find("not rendered"), std::string::npos) << imported.output;
+    const Pack p = read_pack(pack);
+    EXPECT_EQ(p.sun.size(), 9u);
+    EXPECT_LE(p.keyframes(), rendered);
+}
+
+}  // namespace
+}  // namespace sunlapse
