@@ -57,7 +57,7 @@ void rewrite_with(const fs::path& good, const fs::path& bad, const std::string& 
     else
         file.attributes.erase(name);
     if (drop_part >= 0) file.parts.erase(file.parts.begin() + drop_part);
-    write_exr_parts(bad, file.parts, file.attributes, ExrPixelType::Float);
+    write_exr_parts(bad, file.parts, file.attributes, ExrPixelType::Half);
 }
 
 std::string refusal(const fs::path& path) {

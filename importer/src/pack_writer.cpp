@@ -8,9 +8,6 @@ namespace sunlapse {
 
 namespace {
 
-// See write_pack(): Half once core's multi-part writer converts float to half.
-constexpr ExrPixelType kPackPixelType = ExrPixelType::Float;
-
 // The largest finite half float.
 constexpr float kHalfMax = 65504.0f;
 
@@ -67,18 +64,15 @@ void write_pack(const std::filesystem::path& path, const Pack& pack) {
     a["sun_irradiance"] = irradiance;
     a["sun_sky_scale"] = sky_scale;
 
-    // The values written are exactly as_stored()'s. INTERIM: core's
-    // write_exr_parts() cannot yet write HALF channels (OpenEXR refuses a FLOAT
-    // frame buffer for HALF channels: ImageTest fails the same way), so the
-    // half-rounded values go out as FLOAT until the door converts; readers see
-    // identical numbers either way, only the file is twice as large.
+    // Rounded here already so the file holds exactly as_stored()'s values
+    // (the door's float-to-half conversion would round the same way).
     const Pack stored = as_stored(pack);
     std::vector<ExrPart> parts;
     for (int k = 0; k < stored.components(); ++k)
         parts.push_back({basis_part_name(k), stored.basis[k]});
     if (stored.mean) parts.push_back({"mean", *stored.mean});
     parts.push_back({"sky", stored.sky});
-    write_exr_parts(path, parts, a, kPackPixelType);
+    write_exr_parts(path, parts, a, ExrPixelType::Half);
 }
 
 }  // namespace sunlapse
