@@ -1,12 +1,17 @@
 // sunlapse bake SPEC.json -o DIR [--renderer blender|povray] [--jobs N]
 //     [--threads N] [--frames A:B] [--force] [--emit-jobs FILE]
+//     [--farm slurm [--partition P] [--max-parallel N] [--sbatch-arg=ARG]...
+//      [--no-wait] [--status]]   (sunlapse/farm.h, docs/farm.md)
 // Plans the day (as `plan` does), then renders every frame's direct and GI
 // images and the sky once, resumably; see sunlapse/bake.h and docs/bake.md.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake.h"
+#include "sunlapse/error.h"
+#include "sunlapse/farm.h"
 #include "verbs.h"
 
 namespace sunlapse::cli {
@@ -21,8 +26,39 @@ struct BakeVerbOptions {
     std::string frames;
     bool force = false;
     std::string emit_jobs;
+    // --farm slurm
+    std::string farm;
+    std::string partition;
+    int max_parallel = 0;
+    std::vector<std::string> sbatch_args;
+    bool no_wait = false;
+    bool status = false;
     bool adaptive = false;  // render only what the keyframe bisection asks (adaptive_bake.h)
 };
+
+// The same plan and resume, the frames rendered by Slurm; --threads is then
+// the CPUs of each task.
+void run_on_farm(const BakeVerbOptions& o, const BakeOptions& options) {
+    if (o.jobs != 0)
+        throw Error(
+            "--jobs: the local runner's; with --farm, --max-parallel limits the tasks at once");
+    if (!o.emit_jobs.empty())
+        throw Error("--emit-jobs: not with --farm, which runs those commands itself");
+    if (o.adaptive)
+        throw Error("--adaptive: not with --farm yet; bake the frames it asks for locally");
+    farm::FarmBakeOptions farm_options;
+    farm_options.bake = options;
+    farm_options.slurm.partition = o.partition;
+    farm_options.slurm.max_parallel = o.max_parallel;
+    farm_options.slurm.sbatch_args = o.sbatch_args;
+    farm_options.slurm.cpus_per_task = o.threads > 0 ? o.threads : 1;
+    farm_options.wait = !o.no_wait;
+    if (o.status) {
+        if (!farm::slurm_bake_status(farm_options).complete()) set_exit_code(1);
+        return;
+    }
+    farm::bake_on_slurm(farm_options);
+}
 
 void run(const BakeVerbOptions& o) {
     BakeOptions options;
@@ -35,6 +71,7 @@ void run(const BakeVerbOptions& o) {
     options.force = o.force;
     options.emit_jobs = o.emit_jobs;
     options.terminal = stderr_is_terminal();
+    if (!o.farm.empty()) return run_on_farm(o, options);
     if (o.adaptive) {
         run_adaptive_bake(options);
         return;
@@ -63,6 +100,24 @@ const Registration registration(20, [](CLI::App& app) {
                    "Bake a changed spec into this folder, discarding its old frames");
     verb->add_option("--emit-jobs", o->emit_jobs,
                      "Write one shell command per frame to FILE instead of rendering");
+    CLI::Option* farm =
+        verb->add_option("--farm", o->farm, "Render on a scheduler instead of here: slurm")
+            ->check(CLI::IsMember({"slurm"}));
+    verb->add_option("--partition", o->partition, "Slurm partition for the farm's tasks")
+        ->needs(farm);
+    verb->add_option("--max-parallel", o->max_parallel,
+                     "At most N farm tasks at once (the job array's %N)")
+        ->check(CLI::PositiveNumber)
+        ->needs(farm);
+    verb->add_option("--sbatch-arg", o->sbatch_args,
+                     "One argument for sbatch, e.g. --sbatch-arg=--account=X (repeatable)")
+        ->allow_extra_args(false)
+        ->needs(farm);
+    verb->add_flag("--no-wait", o->no_wait, "Print the Slurm job id and return once submitted")
+        ->needs(farm);
+    verb->add_flag("--status", o->status,
+                   "Show the submitted farm bake's progress (exit 1 until complete)")
+        ->needs(farm);
     verb->add_flag("--adaptive", o->adaptive,
                    "Render only the frames the keyframe bisection asks for (see docs/import.md)");
     verb->callback([o] { run(*o); });

@@ -22,15 +22,18 @@ std::vector<FarmTask> three_tasks(const fs::path& dir) {
     // Each task leaves a file named after itself, so running the script shows
     // which task ran; quotes and a pipe check that commands pass verbatim.
     return {{kSkyTask, "echo 'it is the sky' > " + (dir / "ran-sky").string(), dir / "sky.log"},
-            {0, "printf '%s\\n' \"frame zero\" | cat > " + (dir / "ran-0").string(), dir / "frame-0.log"},
-            {7, "echo seven > " + (dir / "ran-7").string() + "; echo 'renderer says why' >> " +
-                    (dir / "frame-7.log").string() + "; exit 5",
+            {0, "printf '%s\\n' \"frame zero\" | cat > " + (dir / "ran-0").string(),
+             dir / "frame-0.log"},
+            {7,
+             "echo seven > " + (dir / "ran-7").string() + "; echo 'renderer says why' >> " +
+                 (dir / "frame-7.log").string() + "; exit 5",
              dir / "frame-7.log"}};
 }
 
 int run_script_as_task(const fs::path& script, const std::string& task_id, const fs::path& out) {
-    const std::string command = (task_id.empty() ? "env -u SLURM_ARRAY_TASK_ID" : "SLURM_ARRAY_TASK_ID=" + task_id) +
-                                " bash " + script.string() + " > " + out.string() + " 2>&1";
+    const std::string command =
+        (task_id.empty() ? "env -u SLURM_ARRAY_TASK_ID" : "SLURM_ARRAY_TASK_ID=" + task_id) +
+        " bash " + script.string() + " > " + out.string() + " 2>&1";
     const int status = std::system(command.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -53,10 +56,12 @@ TEST(FarmScript, DirectivesNameTheArrayThrottleLogsAndFolder) {
     EXPECT_EQ(script.rfind("#!/bin/bash\n", 0), 0u);
     EXPECT_NE(script.find("#SBATCH --array=0-2%2\n"), std::string::npos) << script;
     EXPECT_NE(script.find("#SBATCH --partition=\"render\"\n"), std::string::npos) << script;
-    EXPECT_NE(script.find("#SBATCH --output=\"" + (dir / "logs" / "slurm-%A_%a.log").string() + "\"\n"),
-              std::string::npos)
+    EXPECT_NE(
+        script.find("#SBATCH --output=\"" + (dir / "logs" / "slurm-%A_%a.log").string() + "\"\n"),
+        std::string::npos)
         << script;
-    EXPECT_NE(script.find("#SBATCH --chdir=\"" + dir.string() + "\"\n"), std::string::npos) << script;
+    EXPECT_NE(script.find("#SBATCH --chdir=\"" + dir.string() + "\"\n"), std::string::npos)
+        << script;
     EXPECT_NE(script.find("#SBATCH --job-name=\"sunlapse-bake\"\n"), std::string::npos) << script;
     EXPECT_NE(script.find("#SBATCH --cpus-per-task=3\n"), std::string::npos) << script;
     EXPECT_EQ(count(script, "task_0() {"), 1u);
@@ -80,7 +85,8 @@ TEST(FarmScript, EachArrayTaskRunsItsOwnCommandOnly) {
     EXPECT_EQ(read_text_file(dir / "ran-0"), "frame zero\n");
     EXPECT_FALSE(fs::exists(dir / "ran-sky"));
     EXPECT_FALSE(fs::exists(dir / "ran-7"));
-    EXPECT_NE(read_text_file(dir / "out-1").find("array task 1 renders frame 0"), std::string::npos);
+    EXPECT_NE(read_text_file(dir / "out-1").find("array task 1 renders frame 0"),
+              std::string::npos);
 
     EXPECT_EQ(run_script_as_task(script, "0", dir / "out-0"), 0);
     EXPECT_EQ(read_text_file(dir / "ran-sky"), "it is the sky\n");
@@ -90,8 +96,8 @@ TEST(FarmScript, EachArrayTaskRunsItsOwnCommandOnly) {
     EXPECT_EQ(run_script_as_task(script, "2", dir / "out-2"), 5);
     EXPECT_EQ(read_text_file(dir / "ran-7"), "seven\n");
     const std::string out = read_text_file(dir / "out-2");
-    EXPECT_NE(out.find("frame 7 failed (exit status 5); the end of " + (dir / "frame-7.log").string() +
-                       ":\nrenderer says why\n"),
+    EXPECT_NE(out.find("frame 7 failed (exit status 5); the end of " +
+                       (dir / "frame-7.log").string() + ":\nrenderer says why\n"),
               std::string::npos)
         << out;
 }
@@ -111,7 +117,8 @@ TEST(FarmScript, RefusesAFolderThatAnSbatchLineCannotCarry) {
         slurm_array_script({{0, "true"}}, "/tmp/a\"b", {});
         FAIL() << "no error";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("bake folder '/tmp/a\"b'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("bake folder '/tmp/a\"b'"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -119,8 +126,8 @@ TEST(FarmScript, SbatchArgsComeBeforeTheScriptSoTheyOverrideItsDirectives) {
     SlurmOptions options;
     options.sbatch_args = {"--account=lighting", "--time=01:00:00"};
     const auto command = sbatch_command("/bake/farm/slurm-array.sh", options);
-    const std::vector<std::string> expected{"sbatch", "--parsable", "--account=lighting", "--time=01:00:00",
-                                            "/bake/farm/slurm-array.sh"};
+    const std::vector<std::string> expected{"sbatch", "--parsable", "--account=lighting",
+                                            "--time=01:00:00", "/bake/farm/slurm-array.sh"};
     EXPECT_EQ(command, expected);
 }
 
@@ -131,14 +138,16 @@ TEST(FarmScript, ReadsTheJobIdThatSbatchPrints) {
         parse_sbatch_job_id("sbatch: error: Batch job submission failed\n");
         FAIL() << "no error";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("sbatch printed no job id: 'sbatch: error"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("sbatch printed no job id: 'sbatch: error"),
+                  std::string::npos)
             << e.what();
     }
 }
 
 TEST(FarmScript, ReadsSqueueLinesAndPendingRanges) {
     // As `squeue -h -r -j 57 -o "%i %T"` prints them; 58_1 is another job.
-    const auto states = parse_squeue_states("57_0 RUNNING\n57_[2-4%2] PENDING\n58_1 RUNNING\n57_1 COMPLETING\n", "57");
+    const auto states = parse_squeue_states(
+        "57_0 RUNNING\n57_[2-4%2] PENDING\n58_1 RUNNING\n57_1 COMPLETING\n", "57");
     const std::map<int, TaskState> expected{{0, TaskState::running},
                                             {1, TaskState::running},
                                             {2, TaskState::pending},
@@ -150,10 +159,12 @@ TEST(FarmScript, ReadsSqueueLinesAndPendingRanges) {
 TEST(FarmScript, ReadsScontrolAndSacct) {
     // Trimmed lines as Slurm 22.05 prints them.
     const std::string scontrol =
-        "JobId=4 ArrayJobId=3 ArrayTaskId=0 ArrayTaskThrottle=2 JobName=wrap JobState=COMPLETED Reason=None\n"
+        "JobId=4 ArrayJobId=3 ArrayTaskId=0 ArrayTaskThrottle=2 JobName=wrap JobState=COMPLETED "
+        "Reason=None\n"
         "JobId=5 ArrayJobId=3 ArrayTaskId=1 JobName=wrap JobState=CANCELLED Reason=None\n"
         "JobId=6 ArrayJobId=3 ArrayTaskId=2 JobName=wrap JobState=FAILED Reason=NonZeroExitCode\n"
-        "JobId=3 ArrayJobId=3 ArrayTaskId=3-5%2 JobName=wrap JobState=PENDING Reason=JobArrayTaskLimit\n"
+        "JobId=3 ArrayJobId=3 ArrayTaskId=3-5%2 JobName=wrap JobState=PENDING "
+        "Reason=JobArrayTaskLimit\n"
         "JobId=9 ArrayJobId=8 ArrayTaskId=0 JobName=wrap JobState=COMPLETED Reason=None\n";
     const std::map<int, TaskState> expected{{0, TaskState::completed}, {1, TaskState::cancelled},
                                             {2, TaskState::failed},    {3, TaskState::pending},
@@ -209,17 +220,22 @@ TEST(FarmScript, FailedTasksAreNamedWithTheirFrameStateAndLogTail) {
                     "sunlapse: array task 1 renders frame 0\nline 2\nline 3\n\nline 4\n"
                     "slurmstepd: error: *** JOB 44 CANCELLED ***\n");
     SlurmProgress progress;
-    progress.states = {{0, TaskState::completed}, {1, TaskState::cancelled}, {2, TaskState::failed}};
+    progress.states = {
+        {0, TaskState::completed}, {1, TaskState::cancelled}, {2, TaskState::failed}};
     // Only the sky's outputs are valid; frame 7 failed without a log.
     const auto reports = failed_task_reports(dir, submission, progress, [](const FarmTask& task) {
-        return task.frame_index == kSkyTask ? std::string() : "gi/" + std::to_string(task.frame_index) + ": missing";
+        return task.frame_index == kSkyTask
+                   ? std::string()
+                   : "gi/" + std::to_string(task.frame_index) + ": missing";
     });
     ASSERT_EQ(reports.size(), 2u);
-    EXPECT_EQ(reports[0],
-              "frame 0 (Slurm array task 42_1, CANCELLED; gi/0: missing): line 2 | line 3 | line 4 | "
-              "slurmstepd: error: *** JOB 44 CANCELLED ***");
-    EXPECT_NE(reports[1].find("frame 7 (Slurm array task 42_2, FAILED; gi/7: missing): no Slurm log at"),
-              std::string::npos)
+    EXPECT_EQ(
+        reports[0],
+        "frame 0 (Slurm array task 42_1, CANCELLED; gi/0: missing): line 2 | line 3 | line 4 | "
+        "slurmstepd: error: *** JOB 44 CANCELLED ***");
+    EXPECT_NE(
+        reports[1].find("frame 7 (Slurm array task 42_2, FAILED; gi/7: missing): no Slurm log at"),
+        std::string::npos)
         << reports[1];
 }
 

@@ -26,9 +26,10 @@ void count_valid(BakeJob& job, FarmBakeSummary& summary) {
 }
 
 std::string done_line(const FarmBakeSummary& summary) {
-    return "bake: " + summary.bake_dir.string() + ": " + std::to_string(summary.frames_valid) + " of " +
-           std::to_string(summary.frame_count) + " frames done" +
-           (summary.sky_valid ? " and the sky" : ", sky missing") + (summary.complete() ? "; complete" : "");
+    return "bake: " + summary.bake_dir.string() + ": " + std::to_string(summary.frames_valid) +
+           " of " + std::to_string(summary.frame_count) + " frames done" +
+           (summary.sky_valid ? " and the sky" : ", sky missing") +
+           (summary.complete() ? "; complete" : "");
 }
 
 // Watching prints progress like the local runner's: redrawn on a terminal,
@@ -39,9 +40,11 @@ void watch(const SlurmSubmission& submission, const FarmBakeOptions& options) {
     wait_for_slurm(
         submission,
         [&](const SlurmProgress& progress) {
-            const std::string line = "bake: Slurm job " + submission.job_id + " " + progress_line(progress);
+            const std::string line =
+                "bake: Slurm job " + submission.job_id + " " + progress_line(progress);
             if (terminal) {
-                std::cerr << "\r" << line << std::string(drawn > line.size() ? drawn - line.size() : 0, ' ')
+                std::cerr << "\r" << line
+                          << std::string(drawn > line.size() ? drawn - line.size() : 0, ' ')
                           << std::flush;
                 drawn = line.size();
             } else {
@@ -59,9 +62,9 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     // too; the nodes need it, the submitting machine need not.
     bool renderer_here = true;
     try {
-        const Renderer renderer = options.bake.renderer
-                                      ? *options.bake.renderer
-                                      : parse_renderer(read_bake_spec(options.bake.spec_path).renderer);
+        const Renderer renderer =
+            options.bake.renderer ? *options.bake.renderer
+                                  : parse_renderer(read_bake_spec(options.bake.spec_path).renderer);
         find_program(renderer == Renderer::blender ? "blender" : "povray");
     } catch (const Error&) {
         renderer_here = false;
@@ -77,10 +80,11 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
         const SlurmSubmission earlier = read_submission(job.bake_dir);
         const SlurmProgress progress = query_slurm_progress(earlier);
         if (progress.live())
-            throw Error(job.bake_dir.string() + ": Slurm job " + earlier.job_id + " of an earlier bake still has " +
+            throw Error(job.bake_dir.string() + ": Slurm job " + earlier.job_id +
+                        " of an earlier bake still has " +
                         std::to_string(progress.queued + progress.running) +
-                        " tasks queued or running; watch it with --status, or scancel " + earlier.job_id +
-                        " before resubmitting");
+                        " tasks queued or running; watch it with --status, or scancel " +
+                        earlier.job_id + " before resubmitting");
     }
 
     const int frame_count = static_cast<int>(job.manifest.frames.size());
@@ -112,9 +116,9 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     summary.job_id = submission.job_id;
     summary.tasks_submitted = static_cast<int>(tasks.size());
     std::cerr << "bake: submitted Slurm job " << submission.job_id << ": " << todo.size()
-              << (todo.size() == 1 ? " frame" : " frames")
-              << (sky ? " and the sky" : "") << " (" << frame_count - static_cast<int>(todo.size()) << " of "
-              << frame_count << " already done), " << threads << " CPU" << (threads == 1 ? "" : "s")
+              << (todo.size() == 1 ? " frame" : " frames") << (sky ? " and the sky" : "") << " ("
+              << frame_count - static_cast<int>(todo.size()) << " of " << frame_count
+              << " already done), " << threads << " CPU" << (threads == 1 ? "" : "s")
               << " per task; logs in " << (job.bake_dir / "logs").string() << "\n";
     if (!options.wait) {
         summary.job_live = true;
@@ -127,14 +131,17 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     const SlurmProgress ended = query_slurm_progress(submission);
     count_valid(job, summary);
     write_manifest(job.bake_dir / "manifest.json", job.manifest);
-    summary.failures = failed_task_reports(job.bake_dir, submission, ended,
-                                           [&](const FarmTask& task) { return output_problem(job, task); });
-    for (const std::string& failure : summary.failures) std::cerr << "bake: failed: " << failure << "\n";
+    summary.failures =
+        failed_task_reports(job.bake_dir, submission, ended,
+                            [&](const FarmTask& task) { return output_problem(job, task); });
+    for (const std::string& failure : summary.failures)
+        std::cerr << "bake: failed: " << failure << "\n";
     std::cerr << done_line(summary) << "\n";
     if (!summary.failures.empty())
-        throw Error(std::to_string(summary.failures.size()) + " of " + std::to_string(tasks.size()) +
-                    " Slurm tasks of job " + submission.job_id + " gave no valid images (first: " +
-                    summary.failures.front() + "); rerun the same command to resubmit only those");
+        throw Error(std::to_string(summary.failures.size()) + " of " +
+                    std::to_string(tasks.size()) + " Slurm tasks of job " + submission.job_id +
+                    " gave no valid images (first: " + summary.failures.front() +
+                    "); rerun the same command to resubmit only those");
     return summary;
 }
 
@@ -154,9 +161,11 @@ FarmBakeSummary slurm_bake_status(const FarmBakeOptions& options) {
     count_valid(job, summary);
     std::cout << "bake: Slurm job " << submission.job_id << " " << progress_line(progress) << "\n";
     if (!summary.job_live)
-        summary.failures = failed_task_reports(dir, submission, progress,
-                                               [&](const FarmTask& task) { return output_problem(job, task); });
-    for (const std::string& failure : summary.failures) std::cout << "bake: failed: " << failure << "\n";
+        summary.failures =
+            failed_task_reports(dir, submission, progress,
+                                [&](const FarmTask& task) { return output_problem(job, task); });
+    for (const std::string& failure : summary.failures)
+        std::cout << "bake: failed: " << failure << "\n";
     std::cout << done_line(summary) << "\n";
     return summary;
 }

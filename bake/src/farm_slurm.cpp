@@ -37,8 +37,9 @@ std::string directive_quoted(const std::string& value, const char* what) {
 TaskState state_from_slurm(std::string name) {
     // sacct writes "CANCELLED by 0"; squeue and scontrol just "CANCELLED".
     name = name.substr(0, name.find(' '));
-    if (name == "PENDING" || name == "CONFIGURING" || name == "REQUEUED" || name == "REQUEUE_HOLD" ||
-        name == "REQUEUE_FED" || name == "RESIZING" || name == "SUSPENDED" || name == "STOPPED")
+    if (name == "PENDING" || name == "CONFIGURING" || name == "REQUEUED" ||
+        name == "REQUEUE_HOLD" || name == "REQUEUE_FED" || name == "RESIZING" ||
+        name == "SUSPENDED" || name == "STOPPED")
         return TaskState::pending;
     if (name == "RUNNING" || name == "COMPLETING" || name == "SIGNALING" || name == "STAGE_OUT")
         return TaskState::running;
@@ -101,7 +102,8 @@ std::string field_value(const std::string& line, const std::string& key) {
 std::string slurm_log_tail(const fs::path& log) {
     if (!fs::exists(log)) return "no Slurm log at " + log.string();
     std::string joined;
-    for (const auto& line : log_tail(log, kLogTailLines)) joined += (joined.empty() ? "" : " | ") + line;
+    for (const auto& line : log_tail(log, kLogTailLines))
+        joined += (joined.empty() ? "" : " | ") + line;
     return joined.empty() ? "its Slurm log " + log.string() + " is empty" : joined;
 }
 
@@ -111,8 +113,9 @@ CapturedRun run_slurm_tool(std::vector<std::string> command) {
     try {
         command.front() = find_program(command.front()).string();
     } catch (const Error&) {
-        throw Error(command.front() +
-                    ": not found on PATH; install Slurm's client tools (Debian package slurm-client)");
+        throw Error(
+            command.front() +
+            ": not found on PATH; install Slurm's client tools (Debian package slurm-client)");
     }
     return run_and_capture(command);
 }
@@ -147,15 +150,16 @@ std::string slurm_array_script(const std::vector<FarmTask>& tasks, const fs::pat
       << "# Written by `sunlapse bake --farm slurm`; resubmit by hand with `sbatch <this file>`.\n"
       << "#SBATCH --job-name=" << directive_quoted(options.job_name, "job name") << "\n"
       << "#SBATCH --array=" << array << "\n"
-      << "#SBATCH --output=" << directive_quoted((dir / "logs" / "slurm-%A_%a.log").string(), "bake folder")
-      << "\n"
+      << "#SBATCH --output="
+      << directive_quoted((dir / "logs" / "slurm-%A_%a.log").string(), "bake folder") << "\n"
       << "#SBATCH --chdir=" << quoted_dir << "\n"
       << "#SBATCH --cpus-per-task=" << std::max(1, options.cpus_per_task) << "\n";
     if (!options.partition.empty())
         s << "#SBATCH --partition=" << directive_quoted(options.partition, "partition") << "\n";
     s << "\n";
     for (std::size_t i = 0; i < tasks.size(); ++i)
-        s << "task_" << i << "() {  # " << task_label(tasks[i]) << "\n" << tasks[i].command << "\n}\n";
+        s << "task_" << i << "() {  # " << task_label(tasks[i]) << "\n"
+          << tasks[i].command << "\n}\n";
     s << "\nlabels=(";
     for (const auto& task : tasks) s << " " << shell_quote(task_label(task));
     s << " )\nrenderer_logs=(";
@@ -198,17 +202,24 @@ std::string parse_sbatch_job_id(const std::string& sbatch_output) {
 
 const char* task_state_name(TaskState state) {
     switch (state) {
-        case TaskState::pending: return "PENDING";
-        case TaskState::running: return "RUNNING";
-        case TaskState::completed: return "COMPLETED";
-        case TaskState::failed: return "FAILED";
-        case TaskState::cancelled: return "CANCELLED";
-        case TaskState::unknown: break;
+        case TaskState::pending:
+            return "PENDING";
+        case TaskState::running:
+            return "RUNNING";
+        case TaskState::completed:
+            return "COMPLETED";
+        case TaskState::failed:
+            return "FAILED";
+        case TaskState::cancelled:
+            return "CANCELLED";
+        case TaskState::unknown:
+            break;
     }
     return "UNKNOWN";
 }
 
-std::map<int, TaskState> parse_squeue_states(const std::string& squeue_output, const std::string& job_id) {
+std::map<int, TaskState> parse_squeue_states(const std::string& squeue_output,
+                                             const std::string& job_id) {
     std::map<int, TaskState> states;
     std::istringstream lines(squeue_output);
     for (std::string token, state; lines >> token >> state;)
@@ -232,7 +243,8 @@ std::map<int, TaskState> parse_scontrol_states(const std::string& scontrol_outpu
     return states;
 }
 
-std::map<int, TaskState> parse_sacct_states(const std::string& sacct_output, const std::string& job_id) {
+std::map<int, TaskState> parse_sacct_states(const std::string& sacct_output,
+                                            const std::string& job_id) {
     std::map<int, TaskState> states;
     std::istringstream lines(sacct_output);
     for (std::string line; std::getline(lines, line);) {
@@ -240,12 +252,15 @@ std::map<int, TaskState> parse_sacct_states(const std::string& sacct_output, con
         if (bar == std::string::npos) continue;
         std::string state = line.substr(bar + 1);
         state = state.substr(0, state.find('|'));
-        for (int id : ids_of_job_task(line.substr(0, bar), job_id)) states[id] = state_from_slurm(state);
+        for (int id : ids_of_job_task(line.substr(0, bar), job_id))
+            states[id] = state_from_slurm(state);
     }
     return states;
 }
 
-fs::path submission_record_path(const fs::path& bake_dir) { return bake_dir / "farm" / "slurm-job.json"; }
+fs::path submission_record_path(const fs::path& bake_dir) {
+    return bake_dir / "farm" / "slurm-job.json";
+}
 
 fs::path task_log_path(const fs::path& bake_dir, const std::string& job_id, int array_index) {
     return bake_dir / "logs" / ("slurm-" + job_id + "_" + std::to_string(array_index) + ".log");
@@ -272,7 +287,8 @@ void write_submission(const fs::path& bake_dir, const SlurmSubmission& submissio
 SlurmSubmission read_submission(const fs::path& bake_dir) {
     const fs::path path = submission_record_path(bake_dir);
     if (!fs::exists(path))
-        throw Error(path.string() + ": no Slurm submission recorded here (bake with --farm slurm first)");
+        throw Error(path.string() +
+                    ": no Slurm submission recorded here (bake with --farm slurm first)");
     try {
         const auto record = nlohmann::json::parse(read_text_file(path));
         if (record.at("format_version").get<int>() != kRecordFormatVersion)
@@ -283,7 +299,8 @@ SlurmSubmission read_submission(const fs::path& bake_dir) {
         for (const auto& task : record.at("tasks")) {
             const auto& frame = task.at("frame");
             submission.tasks.push_back(
-                {frame.is_string() && frame.get<std::string>() == "sky" ? kSkyTask : frame.get<int>(),
+                {frame.is_string() && frame.get<std::string>() == "sky" ? kSkyTask
+                                                                        : frame.get<int>(),
                  task.at("command").get<std::string>(), task.value("renderer_log", std::string())});
         }
         return submission;
@@ -325,18 +342,21 @@ SlurmProgress query_slurm_progress(const SlurmSubmission& submission) {
         // controller's recent memory; without either they stay unknown, and
         // the outputs on disk decide.
         std::map<int, TaskState> ended;
-        const auto sacct = run_optional_slurm_tool({"sacct", "-n", "-P", "-X", "-j", job, "-o", "JobID,State"});
+        const auto sacct =
+            run_optional_slurm_tool({"sacct", "-n", "-P", "-X", "-j", job, "-o", "JobID,State"});
         if (sacct && sacct->exit_code == 0) ended = parse_sacct_states(sacct->output, job);
         if (ended.empty()) {
             const auto scontrol = run_optional_slurm_tool({"scontrol", "-o", "show", "job", job});
-            if (scontrol && scontrol->exit_code == 0) ended = parse_scontrol_states(scontrol->output, job);
+            if (scontrol && scontrol->exit_code == 0)
+                ended = parse_scontrol_states(scontrol->output, job);
         }
         for (int i = 0; i < total; ++i)
             if (!progress.states.count(i)) {
                 const auto it = ended.find(i);
                 TaskState state = it == ended.end() ? TaskState::unknown : it->second;
                 // Not in squeue means not queued any more, whatever a stale record says.
-                if (state == TaskState::pending || state == TaskState::running) state = TaskState::unknown;
+                if (state == TaskState::pending || state == TaskState::running)
+                    state = TaskState::unknown;
                 progress.states[i] = state;
             }
     }
@@ -404,7 +424,8 @@ std::string progress_line(const SlurmProgress& progress, int bar_width) {
     const int filled = total > 0 ? progress.finished * bar_width / total : 0;
     std::string line = "[" + std::string(filled, '#') + std::string(bar_width - filled, '-') + "] ";
     line += std::to_string(progress.finished) + "/" + std::to_string(total) + " ended, " +
-            std::to_string(progress.running) + " running, " + std::to_string(progress.queued) + " queued";
+            std::to_string(progress.running) + " running, " + std::to_string(progress.queued) +
+            " queued";
     return line;
 }
 

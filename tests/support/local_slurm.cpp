@@ -21,7 +21,8 @@ LocalSlurm::LocalSlurm() {
     }
     dir_ = pattern;
     const RunResult start =
-        run_command("bash '" + (source_root() / "tests/slurm/start_slurm.sh").string() + "' '" + dir_.string() + "'");
+        run_command("bash '" + (source_root() / "tests/slurm/start_slurm.sh").string() + "' '" +
+                    dir_.string() + "'");
     if (start.exit_code == 0) {
         ::setenv("SLURM_CONF", (dir_ / "slurm.conf").c_str(), 1);
         running_ = true;
@@ -34,7 +35,8 @@ LocalSlurm::LocalSlurm() {
 
 LocalSlurm::~LocalSlurm() {
     if (dir_.empty()) return;
-    run_command("bash '" + (source_root() / "tests/slurm/stop_slurm.sh").string() + "' '" + dir_.string() + "'");
+    run_command("bash '" + (source_root() / "tests/slurm/stop_slurm.sh").string() + "' '" +
+                dir_.string() + "'");
     ::unsetenv("SLURM_CONF");
     std::error_code ec;
     fs::remove_all(dir_, ec);

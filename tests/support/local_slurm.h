@@ -9,7 +9,7 @@
 namespace sunlapse::test {
 
 class LocalSlurm {
-public:
+  public:
     LocalSlurm();
     ~LocalSlurm();
     LocalSlurm(const LocalSlurm&) = delete;
@@ -24,7 +24,7 @@ public:
     const std::string& failure() const { return failure_; }
     const std::filesystem::path& dir() const { return dir_; }
 
-private:
+  private:
     std::filesystem::path dir_;
     bool running_ = false;
     std::string cannot_start_, failure_;

@@ -93,8 +93,8 @@ std::filesystem::path submission_record_path(const std::filesystem::path& bake_d
 SlurmSubmission read_submission(const std::filesystem::path& bake_dir);
 void write_submission(const std::filesystem::path& bake_dir, const SlurmSubmission& submission);
 // DIR/logs/slurm-<job>_<task>.log, as the script's --output names it.
-std::filesystem::path task_log_path(const std::filesystem::path& bake_dir, const std::string& job_id,
-                                    int array_index);
+std::filesystem::path task_log_path(const std::filesystem::path& bake_dir,
+                                    const std::string& job_id, int array_index);
 
 // --- Talking to Slurm (sbatch, squeue, scontrol, sacct, scancel) ---------
 
@@ -123,7 +123,8 @@ void wait_for_slurm(const SlurmSubmission& submission,
 // lines of its Slurm log>". output_problem says why a task's outputs are not
 // valid, "" when they are (bake.h's frame_problem / sky_problem).
 std::vector<std::string> failed_task_reports(
-    const std::filesystem::path& bake_dir, const SlurmSubmission& submission, const SlurmProgress& progress,
+    const std::filesystem::path& bake_dir, const SlurmSubmission& submission,
+    const SlurmProgress& progress,
     const std::function<std::string(const FarmTask&)>& output_problem);
 
 // A one-line progress summary: "[#####-----] 3/6 done, 2 running, 1 queued".
@@ -140,12 +141,12 @@ struct FarmBakeOptions {
 
 struct FarmBakeSummary {
     std::filesystem::path bake_dir;
-    std::string job_id;           // empty when nothing was submitted
-    int tasks_submitted = 0;      // frames still to render, plus the sky when missing
+    std::string job_id;       // empty when nothing was submitted
+    int tasks_submitted = 0;  // frames still to render, plus the sky when missing
     int frame_count = 0;
-    int frames_valid = 0;         // after the job (or now, for --status)
+    int frames_valid = 0;  // after the job (or now, for --status)
     bool sky_valid = false;
-    bool job_live = false;        // tasks still queued or running (--no-wait, --status)
+    bool job_live = false;              // tasks still queued or running (--no-wait, --status)
     std::vector<std::string> failures;  // failed_task_reports, once the job ended
     bool complete() const { return frames_valid == frame_count && sky_valid; }
 };
