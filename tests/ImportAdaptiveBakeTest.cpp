@@ -1,10 +1,13 @@
 // `sunlapse bake --adaptive` on a tiny real Blender day of the demo hall: the
 // ends are rendered, every rendered frame is valid, and the result imports
 // (frames not rendered are read as such). How MANY frames it saves is not
-// asserted: at 16 samples the middle frames' Monte Carlo noise is itself
-// visible to the metric, so on this tiny bake the bisection renders every
-// frame (measured: 9 of 9). The bisection's savings on noise-free judgements
-// are tested with a fake renderer in KeyframesTest (AdaptiveBake.*).
+// asserted: on this tiny bake (75-minute steps, 16 samples) every middle frame
+// differs visibly from its interpolation, so the bisection renders all of them
+// (measured: 9 of 9; discounting each middle frame's own noise, estimated
+// against a blurred copy, did not change that, so the steps themselves are
+// too coarse). The bisection's savings are tested with a fake renderer in
+// KeyframesTest (AdaptiveBake.*); the demo day at 5-minute steps is where
+// the <= 50 % goal is to be measured.
 #include <gtest/gtest.h>
 
 #include <iostream>
