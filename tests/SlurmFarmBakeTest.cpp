@@ -25,12 +25,13 @@ using namespace sunlapse::farm;
 namespace {
 
 class SlurmFarmBake : public ::testing::Test {
-protected:
+  protected:
     static void SetUpTestSuite() { slurm_ = std::make_unique<test::LocalSlurm>(); }
     static void TearDownTestSuite() { slurm_.reset(); }
 
     void SetUp() override {
-        if (!slurm_->cannot_start().empty()) GTEST_SKIP() << "Slurm cannot start here: " << slurm_->cannot_start();
+        if (!slurm_->cannot_start().empty())
+            GTEST_SKIP() << "Slurm cannot start here: " << slurm_->cannot_start();
         ASSERT_TRUE(slurm_->running()) << "Slurm failed to start:\n" << slurm_->failure();
         dir_ = test::scratch_dir();
     }
@@ -69,8 +70,10 @@ std::map<std::string, fs::file_time_type> image_times(const fs::path& bake_dir, 
     std::map<std::string, fs::file_time_type> times;
     for (const ManifestFrame& f : m.frames)
         for (const std::string& relative : {direct_image_path(f.index), gi_image_path(f.index)})
-            if (fs::exists(bake_dir / relative)) times[relative] = fs::last_write_time(bake_dir / relative);
-    if (fs::exists(bake_dir / kSkyImagePath)) times[kSkyImagePath] = fs::last_write_time(bake_dir / kSkyImagePath);
+            if (fs::exists(bake_dir / relative))
+                times[relative] = fs::last_write_time(bake_dir / relative);
+    if (fs::exists(bake_dir / kSkyImagePath))
+        times[kSkyImagePath] = fs::last_write_time(bake_dir / kSkyImagePath);
     return times;
 }
 
@@ -85,8 +88,9 @@ double largest_difference(const Image& a, const Image& b) {
 
 TEST_F(SlurmFarmBake, BakesTheFramesTheLocalRunnerBakes) {
     const FarmBakeOptions farm = options("farm", three_frames());
-    const test::RunResult local = test::run_cli("bake " + test::quoted(farm.bake.spec_path) + " -o " +
-                                                test::quoted(dir_ / "local") + " --threads 1");
+    const test::RunResult local =
+        test::run_cli("bake " + test::quoted(farm.bake.spec_path) + " -o " +
+                      test::quoted(dir_ / "local") + " --threads 1");
     ASSERT_EQ(local.exit_code, 0) << local.output;
 
     const FarmBakeSummary summary = bake_on_slurm(farm);
@@ -109,7 +113,8 @@ TEST_F(SlurmFarmBake, BakesTheFramesTheLocalRunnerBakes) {
         EXPECT_EQ(f.gi, l.gi);
         EXPECT_FALSE(f.direct.empty());
         EXPECT_EQ(frame_problem(farm_job, f.index), "");
-        EXPECT_GT(f.render_seconds, 0) << "frame " << f.index << ": render seconds not read from its log";
+        EXPECT_GT(f.render_seconds, 0)
+            << "frame " << f.index << ": render seconds not read from its log";
         // The same renderer, scene, samples and seed: only float summation
         // order may differ, so a hundredth of the brightest pixel is a wide
         // bound that still catches a wrong sun, camera or frame.
@@ -123,7 +128,8 @@ TEST_F(SlurmFarmBake, BakesTheFramesTheLocalRunnerBakes) {
     // Each task left its Slurm log where failures are looked up.
     const SlurmSubmission record = read_submission(dir_ / "farm");
     EXPECT_EQ(record.job_id, summary.job_id);
-    for (int i = 0; i < 4; ++i) EXPECT_TRUE(fs::exists(task_log_path(dir_ / "farm", record.job_id, i))) << i;
+    for (int i = 0; i < 4; ++i)
+        EXPECT_TRUE(fs::exists(task_log_path(dir_ / "farm", record.job_id, i))) << i;
 
     // Nothing left to do: a rerun submits nothing.
     const FarmBakeSummary again = bake_on_slurm(farm);
@@ -145,9 +151,11 @@ TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
     // A second submission while the first is queued would render frames twice.
     try {
         bake_on_slurm(farm);
-        ADD_FAILURE() << "a second submission was accepted while job " << submitted.job_id << " runs";
+        ADD_FAILURE() << "a second submission was accepted while job " << submitted.job_id
+                      << " runs";
     } catch (const Error& e) {
-        EXPECT_CONTAINS(std::string(e.what()), "Slurm job " + submitted.job_id + " of an earlier bake still has");
+        EXPECT_CONTAINS(std::string(e.what()),
+                        "Slurm job " + submitted.job_id + " of an earlier bake still has");
     }
 
     // Cancel frame 1's task while its Blender runs: the renderer's log exists
@@ -163,14 +171,16 @@ TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
     ASSERT_TRUE(rendering) << "frame 1's task never ran";
     const test::RunResult cancel = test::run_command("scancel " + record.job_id + "_2");
     ASSERT_EQ(cancel.exit_code, 0) << cancel.output;
-    wait_for_slurm(record, [](const SlurmProgress&) {}, 0.2);
+    wait_for_slurm(
+        record, [](const SlurmProgress&) {}, 0.2);
 
     const FarmBakeSummary status = slurm_bake_status(farm);
     EXPECT_FALSE(status.job_live);
     EXPECT_EQ(status.frames_valid, 2);
     EXPECT_TRUE(status.sky_valid);
     ASSERT_EQ(status.failures.size(), 1u);
-    EXPECT_CONTAINS(status.failures[0], "frame 1 (Slurm array task " + record.job_id + "_2, CANCELLED; direct/0001.exr");
+    EXPECT_CONTAINS(status.failures[0], "frame 1 (Slurm array task " + record.job_id +
+                                            "_2, CANCELLED; direct/0001.exr");
     EXPECT_CONTAINS(status.failures[0], "CANCELLED AT");  // slurmstepd's line, from the log's tail
 
     const auto before = image_times(farm.bake.out_dir, job_for(farm.bake.out_dir).manifest);
@@ -187,7 +197,8 @@ TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
 
     const auto after = image_times(farm.bake.out_dir, job_for(farm.bake.out_dir).manifest);
     EXPECT_EQ(after.size(), 7u);
-    for (const auto& [relative, time] : before) EXPECT_EQ(after.at(relative), time) << relative << " was rendered again";
+    for (const auto& [relative, time] : before)
+        EXPECT_EQ(after.at(relative), time) << relative << " was rendered again";
     const Manifest m = read_manifest(farm.bake.out_dir / "manifest.json");
     EXPECT_EQ(m.frames[1].direct, direct_image_path(1));
 }
@@ -219,8 +230,66 @@ TEST_F(SlurmFarmBake, FailedTasksAreNamedWithTheirFrameAndSlurmLog) {
     const SlurmSubmission record = read_submission(farm.bake.out_dir);
     const FarmBakeSummary status = slurm_bake_status(farm);
     ASSERT_EQ(status.failures.size(), 2u);
-    EXPECT_CONTAINS(status.failures[1], "frame 0 (Slurm array task " + record.job_id + "_1, FAILED; direct/0000.exr");
+    EXPECT_CONTAINS(status.failures[1],
+                    "frame 0 (Slurm array task " + record.job_id + "_1, FAILED; direct/0000.exr");
     // The renderer's own last words, copied from its log into the Slurm log.
     EXPECT_CONTAINS(status.failures[1], "fake blender: out of memory on purpose");
     EXPECT_EQ(status.frames_valid, 0);
+}
+
+TEST_F(SlurmFarmBake, CommandLineSubmitsWithoutWaitingAndReportsStatus) {
+    // The fake failing Blender again: this is about the verb, not the images.
+    const fs::path bin = dir_ / "bin";
+    fs::create_directories(bin);
+    write_text_file(bin / "blender",
+                    "#!/bin/sh\n"
+                    "if [ \"$1\" = --version ]; then echo 'Blender 9.9 (fake)'; exit 0; fi\n"
+                    "sleep 1; echo 'fake blender: gave up' >&2; exit 1\n");
+    fs::permissions(bin / "blender", fs::perms::owner_all);
+    const test::ScopedEnv path("PATH", bin.string() + ":" + std::getenv("PATH"));
+    test::TinySpec spec;
+    spec.first_minute = spec.last_minute = 720;
+    const std::string bake = "bake " + test::quoted(test::write_tiny_spec(dir_, spec)) + " -o " +
+                             test::quoted(dir_ / "farm") + " --farm slurm";
+
+    // Bad input first: each named, nothing submitted.
+    test::RunResult r = test::run_cli(bake + " --jobs 2");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "--jobs: the local runner's; with --farm, --max-parallel limits");
+    r = test::run_cli(bake + " --adaptive");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "--adaptive: not with --farm");
+    r = test::run_cli(bake + " --sbatch-arg=--no-such-sbatch-option");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "sbatch refused");
+    EXPECT_CONTAINS(r.output, "no-such-sbatch-option");
+    r = test::run_cli("bake " + test::quoted(dir_ / "spec.json") + " -o " +
+                      test::quoted(dir_ / "farm") + " --status");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_CONTAINS(r.output, "--status requires --farm");
+    r = test::run_cli(bake + " --status");  // sbatch refused, so nothing was recorded
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "no Slurm submission recorded here");
+
+    r = test::run_cli(
+        bake + " --no-wait --max-parallel 1 --partition debug --sbatch-arg=--job-name=cli-test");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const SlurmSubmission record = read_submission(dir_ / "farm");
+    EXPECT_CONTAINS(r.output,
+                    "\n" + record.job_id + "\n");  // the job id alone on its line, for scripts
+    // --sbatch-arg overrides the script's own job name (scontrol keeps ended jobs).
+    const test::RunResult job = test::run_command("scontrol -o show job " + record.job_id);
+    EXPECT_CONTAINS(job.output, "JobName=cli-test ");
+    EXPECT_CONTAINS(job.output, "Partition=debug ");
+
+    // --status exits 1 until the bake is complete, and names failures once the job ended.
+    const bool ended = test::wait_until([&] { return !query_slurm_progress(record).live(); }, 120);
+    ASSERT_TRUE(ended);
+    r = test::run_cli(bake + " --status");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_CONTAINS(r.output, "bake: Slurm job " + record.job_id + " [");
+    EXPECT_CONTAINS(r.output, "2/2 ended");
+    EXPECT_CONTAINS(r.output, "failed: frame 0 (Slurm array task " + record.job_id + "_1, FAILED");
+    EXPECT_CONTAINS(r.output, "fake blender: gave up");
+    EXPECT_CONTAINS(r.output, "0 of 1 frames done, sky missing");
 }
