@@ -1,6 +1,5 @@
 #version 450 core
 #include "scene_common.glsl"
-#include "sunlapse_indirect.glsl"
 #include "shadow.glsl"
 
 layout(binding = 3) uniform sampler2D albedo_texture;  // sRGB8: the GPU decodes to linear
@@ -9,6 +8,9 @@ in vec3 v_world;
 in vec3 v_normal;
 in vec2 v_uv;
 
+// Direct light only: sky and indirect light depend on the pixel alone in
+// screen mode, so screen_light.frag adds them once per pixel afterwards,
+// not once per (possibly hidden) fragment.
 layout(location = 0) out vec4 out_radiance;  // linear RGB, the bake's units
 
 void main() {
@@ -20,7 +22,6 @@ void main() {
     vec3 to_eye = normalize(camera_position.xyz - v_world);
     if (dot(n, to_eye) < 0.0) n = -n;
 
-    vec2 screen_uv = gl_FragCoord.xy * viewport.zw;
     vec3 radiance = vec3(0.0);
     if ((terms & TERM_DIRECT) != 0) {
         vec3 l = sun_direction.xyz;
@@ -38,9 +39,5 @@ void main() {
             radiance += brdf * sun_irradiance.rgb * ndl * visible;
         }
     }
-    // A dynamic object takes its indirect light and sky from the screen-space
-    // images behind it, as in the paper: no colour bleeding of its own.
-    if ((terms & TERM_SKY) != 0) radiance += sunlapse_sky(screen_uv);
-    if ((terms & TERM_INDIRECT) != 0) radiance += sunlapse_indirect(screen_uv);
     out_radiance = vec4(radiance, 1.0);
 }

@@ -61,6 +61,9 @@ vec2 sunlapse_image_uv(vec2 screen_uv) { return vec2(screen_uv.x, 1.0 - screen_u
 // mean + sum_k c_k(t) B_k at one texel of the packed images, unclamped.
 vec3 sunlapse_packed_sum(ivec2 texel) {
     vec3 sum = vec3(0.0);
+    // The channel of each texel's first slot, (8 p) % 3, counted along
+    // (integer modulo is slow on CPU rasterizers).
+    int first = 0;
     for (int p = 0; p < sunlapse_packed_layers; ++p) {
         uvec4 t = texelFetch(sunlapse_packed, ivec3(texel, p), 0);
         vec4 lo = vec4(unpackHalf2x16(t.x), unpackHalf2x16(t.y));
@@ -69,8 +72,8 @@ vec3 sunlapse_packed_sum(ivec2 texel) {
         vec4 b = hi * sunlapse_slot_weights[2 * p + 1];
         // Slots 8p .. 8p+7 cycle through the channels starting at (8p) % 3.
         vec3 s = vec3(a.x + a.w + b.z, a.y + b.x + b.w, a.z + b.y);
-        int first = (2 * p) % 3;
         sum += first == 0 ? s : (first == 1 ? s.zxy : s.yzx);
+        first = first == 0 ? 2 : first - 1;  // +8 slots = +2 channels, mod 3
     }
     return sum;
 }

@@ -63,7 +63,7 @@ struct Renderer::Impl {
     glm::vec3 bounds_min{std::numeric_limits<float>::max()};
     glm::vec3 bounds_max{-std::numeric_limits<float>::max()};
 
-    gl::GlName scene_program, shadow_program, background_program, tonemap_program;
+    gl::GlName scene_program, shadow_program, screen_light_program, tonemap_program;
     gl::GlName vao, vbo, ibo, empty_vao;
     gl::GlName frame_ubo, draw_ubo;
     GLint draw_stride = 0;
@@ -291,8 +291,8 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     m.pack_height = pack.height;
     m.scene_program = gl::make_program(gl::build_program("scene.vert", "scene.frag"));
     m.shadow_program = gl::make_program(gl::build_program("shadow_depth.vert", "shadow_depth.frag"));
-    m.background_program =
-        gl::make_program(gl::build_program("background.vert", "background.frag"));
+    m.screen_light_program =
+        gl::make_program(gl::build_program("screen_light.vert", "screen_light.frag"));
     m.tonemap_program = gl::make_program(gl::build_program("fullscreen.vert", "tonemap.frag"));
     m.empty_vao = gl::make_vertex_array();
     m.frame_ubo = gl::make_buffer();
@@ -396,12 +396,16 @@ void Renderer::render(const FrameInputs& inputs) {
     glUseProgram(m.scene_program.get());
     m.draw_geometry(true);
 
-    glDepthFunc(GL_LEQUAL);
-    glDepthMask(GL_FALSE);
-    glUseProgram(m.background_program.get());
-    glBindVertexArray(m.empty_vao.get());
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-    glDepthMask(GL_TRUE);
+    if (inputs.terms & (kLayerSky | kLayerIndirect)) {
+        glDisable(GL_DEPTH_TEST);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_ONE, GL_ONE);
+        glUseProgram(m.screen_light_program.get());
+        glBindVertexArray(m.empty_vao.get());
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+        glDisable(GL_BLEND);
+        glEnable(GL_DEPTH_TEST);
+    }
     glEndQuery(GL_TIME_ELAPSED);
     m.timer_pending = true;
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

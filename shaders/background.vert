@@ -1,7 +1,0 @@
-#version 450 core
-// One triangle covering the viewport at the far plane: with depth test LEQUAL
-// it only lands where no geometry was drawn.
-void main() {
-    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-    gl_Position = vec4(p * 2.0 - 1.0, 1.0, 1.0);
-}
