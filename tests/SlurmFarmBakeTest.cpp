@@ -45,6 +45,21 @@ class SlurmFarmBake : public ::testing::Test {
         return o;
     }
 
+    // A Blender that answers --version and fails every render, saying why;
+    // returns a PATH that finds it first (sbatch passes this process's
+    // environment on to the tasks).
+    std::string fake_failing_blender(const std::string& why) const {
+        const fs::path bin = dir_ / "bin";
+        fs::create_directories(bin);
+        write_text_file(bin / "blender",
+                        "#!/bin/sh\n"
+                        "if [ \"$1\" = --version ]; then echo 'Blender 9.9 (fake)'; exit 0; fi\n"
+                        "sleep 1; echo 'fake blender: " +
+                            why + "' >&2; exit 1\n");
+        fs::permissions(bin / "blender", fs::perms::owner_all);
+        return bin.string() + ":" + std::getenv("PATH");
+    }
+
     static test::TinySpec three_frames() {
         test::TinySpec spec;
         spec.first_minute = 360;  // 06:00, 12:00, 18:00 local: all with the sun up
@@ -204,17 +219,7 @@ TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
 }
 
 TEST_F(SlurmFarmBake, FailedTasksAreNamedWithTheirFrameAndSlurmLog) {
-    // A Blender that starts and then fails, found on the nodes' PATH (sbatch
-    // passes this process's environment on).
-    const fs::path bin = dir_ / "bin";
-    fs::create_directories(bin);
-    write_text_file(bin / "blender",
-                    "#!/bin/sh\n"
-                    "if [ \"$1\" = --version ]; then echo 'Blender 9.9 (fake)'; exit 0; fi\n"
-                    "echo 'fake blender: out of memory on purpose' >&2\n"
-                    "exit 1\n");
-    fs::permissions(bin / "blender", fs::perms::owner_all);
-    const test::ScopedEnv path("PATH", bin.string() + ":" + std::getenv("PATH"));
+    const test::ScopedEnv path("PATH", fake_failing_blender("out of memory on purpose"));
 
     test::TinySpec spec;
     spec.first_minute = spec.last_minute = 720;  // one frame
@@ -238,15 +243,8 @@ TEST_F(SlurmFarmBake, FailedTasksAreNamedWithTheirFrameAndSlurmLog) {
 }
 
 TEST_F(SlurmFarmBake, CommandLineSubmitsWithoutWaitingAndReportsStatus) {
-    // The fake failing Blender again: this is about the verb, not the images.
-    const fs::path bin = dir_ / "bin";
-    fs::create_directories(bin);
-    write_text_file(bin / "blender",
-                    "#!/bin/sh\n"
-                    "if [ \"$1\" = --version ]; then echo 'Blender 9.9 (fake)'; exit 0; fi\n"
-                    "sleep 1; echo 'fake blender: gave up' >&2; exit 1\n");
-    fs::permissions(bin / "blender", fs::perms::owner_all);
-    const test::ScopedEnv path("PATH", bin.string() + ":" + std::getenv("PATH"));
+    // This is about the verb, not the images: the fake Blender will do.
+    const test::ScopedEnv path("PATH", fake_failing_blender("gave up"));
     test::TinySpec spec;
     spec.first_minute = spec.last_minute = 720;
     const std::string bake = "bake " + test::quoted(test::write_tiny_spec(dir_, spec)) + " -o " +
