@@ -11,9 +11,9 @@
 // ours (goal >= 5). GPU time comes from GL timer queries (gpu_ms counter);
 // indirect_only rows time the indirect lookup alone (no shadow map, no sun).
 #include <benchmark/benchmark.h>
+#include <epoxy/gl.h>
 #include <algorithm>
 #include <chrono>
-#include <epoxy/gl.h>
 
 #include <cmath>
 #include <cstdio>
@@ -49,7 +49,8 @@ Image smooth_image(int w, int h, float phase) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c)
-                im.at(x, y, c) = 0.5f + 0.4f * std::sin(phase + 0.01f * float(x) + 0.013f * float(y) + float(c));
+                im.at(x, y, c) =
+                    0.5f + 0.4f * std::sin(phase + 0.01f * float(x) + 0.013f * float(y) + float(c));
     return im;
 }
 
@@ -61,7 +62,8 @@ Pack make_pack(int K) {
     const int T = g_config.keyframes;
     for (int t = 0; t < T; ++t) p.keyframe_minutes.push_back(300 + t * 900 / std::max(T - 1, 1));
     for (int k = 0; k < K; ++k)
-        for (int t = 0; t < T; ++t) p.coefficients.push_back(std::cos(0.1f * float(k * t)) / float(k + 1));
+        for (int t = 0; t < T; ++t)
+            p.coefficients.push_back(std::cos(0.1f * float(k * t)) / float(k + 1));
     p.variance.assign(std::size_t(T), 1.0f);
     for (int k = 0; k < K; ++k) p.basis.push_back(smooth_image(p.width, p.height, float(k)));
     p.mean = smooth_image(p.width, p.height, -1.0f);
@@ -80,9 +82,11 @@ Pack make_pack(int K) {
 
 GltfMesh box(glm::vec3 lo, glm::vec3 hi) {
     GltfMesh m;
-    const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z},
-                            {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
-    const int faces[6][4] = {{0, 1, 2, 3}, {5, 4, 7, 6}, {4, 0, 3, 7}, {1, 5, 6, 2}, {3, 2, 6, 7}, {4, 5, 1, 0}};
+    const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+                            {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
+                            {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
+    const int faces[6][4] = {{0, 1, 2, 3}, {5, 4, 7, 6}, {4, 0, 3, 7},
+                             {1, 5, 6, 2}, {3, 2, 6, 7}, {4, 5, 1, 0}};
     for (const auto& f : faces) {
         const glm::vec3 n = glm::normalize(glm::cross(c[f[1]] - c[f[0]], c[f[2]] - c[f[0]]));
         const unsigned base = unsigned(m.positions.size());
@@ -105,12 +109,14 @@ GltfScene make_scene(GltfCamera& camera) {
     for (int i = 0; i < 6; ++i)
         for (int j = 0; j < 6; ++j) {
             const float x = -7.5f + 3.0f * float(i), z = -7.5f + 3.0f * float(j);
-            s.meshes.push_back(box({x - 0.4f, 0, z - 0.4f}, {x + 0.4f, 1.0f + float((i + j) % 4), z + 0.4f}));
+            s.meshes.push_back(
+                box({x - 0.4f, 0, z - 0.4f}, {x + 0.4f, 1.0f + float((i + j) % 4), z + 0.4f}));
         }
     for (GltfMesh& m : s.meshes) m.material = 0;
     camera.name = "Camera";
     camera.yfov_radians = 0.9f;
-    camera.world = glm::inverse(glm::lookAt(glm::vec3(0, 9, 14), glm::vec3(0, 0, 0), glm::vec3(0, 1, 0)));
+    camera.world =
+        glm::inverse(glm::lookAt(glm::vec3(0, 9, 14), glm::vec3(0, 0, 0), glm::vec3(0, 1, 0)));
     return s;
 }
 
@@ -250,8 +256,9 @@ int main(int argc, char** argv) {
             p->wall_ms.push_back(wall);
             p->gpu_ms.push_back(gpu);
         }
-    std::printf("\ninterleaved medians over %d rounds (ms: wall / GL timer; MB of indirect textures):\n",
-                g_config.rounds);
+    std::printf(
+        "\ninterleaved medians over %d rounds (ms: wall / GL timer; MB of indirect textures):\n",
+        g_config.rounds);
     for (auto& p : g_paths)
         std::printf("  %-34s %9.3f / %9.3f   %8.1f MB\n", p->name.c_str(), median(p->wall_ms),
                     median(p->gpu_ms), double(p->renderer->indirect_texture_bytes()) / 1e6);
@@ -266,16 +273,17 @@ int main(int argc, char** argv) {
         const double gpu_ratio = median(o->gpu_ms) / std::max(median(pp->gpu_ms), 1e-9);
         const double memory_ratio = double(pp->renderer->indirect_texture_bytes()) /
                                     double(o->renderer->indirect_texture_bytes());
-        std::printf("  K=%-3d frame time %.2fx (goal <= 1.3), GL time %.2fx, texture memory %.1fx less "
-                    "(goal >= 5); indirect-only %.3f ms vs the paper's %.3f ms (GL timer)\n",
-                    K, frame_ratio, gpu_ratio, memory_ratio, median(oi->gpu_ms), median(pi->gpu_ms));
+        std::printf(
+            "  K=%-3d frame time %.2fx (goal <= 1.3), GL time %.2fx, texture memory %.1fx less "
+            "(goal >= 5); indirect-only %.3f ms vs the paper's %.3f ms (GL timer)\n",
+            K, frame_ratio, gpu_ratio, memory_ratio, median(oi->gpu_ms), median(pi->gpu_ms));
         // What the indirect lookup must at least read per frame: the packed
         // halves of K + 1 RGB layers, 16-byte texels of 8 halves, every pixel.
         const double packed = std::ceil(3.0 * (K + 1) / 8.0);
         const double bytes = packed * 16.0 * g_config.width * g_config.height;
         const double ms = median(oi->gpu_ms);
-        std::printf("         indirect lookup reads >= %.1f MB/frame: %.2f GB/s achieved\n", bytes / 1e6,
-                    ms > 0 ? bytes / (ms * 1e-3) / 1e9 : 0.0);
+        std::printf("         indirect lookup reads >= %.1f MB/frame: %.2f GB/s achieved\n",
+                    bytes / 1e6, ms > 0 ? bytes / (ms * 1e-3) / 1e9 : 0.0);
     }
     g_paths.clear();
     benchmark::Shutdown();

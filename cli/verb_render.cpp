@@ -62,8 +62,8 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     job.settings.shadow_filter = parse_filter(o.shadow_filter);
     if (o.paper_path) job.settings.lookup = IndirectLookup::ScreenTwoFrame;
 
-    const RenderResult r =
-        run_render_job(job, [](const std::string& w) { std::cerr << "sunlapse: warning: " << w << "\n"; });
+    const RenderResult r = run_render_job(
+        job, [](const std::string& w) { std::cerr << "sunlapse: warning: " << w << "\n"; });
     for (const fs::path& p : r.written) std::printf("wrote %s\n", p.string().c_str());
     if (fs::path(o.output).extension() == ".png")
         std::printf("exposure %g, on %s\n", double(r.exposure), r.gl_renderer.c_str());
@@ -104,7 +104,8 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--add", o->adds, "Dynamic object OBJ.glb@X,Y,Z[,SCALE] (repeatable)");
     verb->add_option("--exposure", o->exposure,
                      "Exposure for PNG (default: automatic, from the middle frame)");
-    verb->add_option("--shadow-map", o->shadow_map_size, "Shadow map size in texels (default 2048)");
+    verb->add_option("--shadow-map", o->shadow_map_size,
+                     "Shadow map size in texels (default 2048)");
     verb->add_option("--shadow-filter", o->shadow_filter, "hardware, pcf or pcss (default pcss)");
     verb->add_flag("--paper-path", o->paper_path,
                    "Indirect light from two full keyframe images (the paper's method)");

@@ -14,8 +14,8 @@ Pack tiny_pack(bool with_mean) {
     p.width = 2;
     p.height = 1;
     p.keyframe_minutes = {600, 720};
-    p.coefficients = {1.0f, 3.0f,   // k = 0 at the two keyframes
-                      2.0f, -2.0f}; // k = 1
+    p.coefficients = {1.0f, 3.0f,    // k = 0 at the two keyframes
+                      2.0f, -2.0f};  // k = 1
     p.variance = {1, 1};
     Image b0(2, 1, 3), b1(2, 1, 3);
     b0.pixels = {0.1f, 0.2f, 0.3f, 0.1f, 0.1f, 0.1f};

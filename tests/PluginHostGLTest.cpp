@@ -8,8 +8,8 @@
 #include "sunlapse/gl_context.h"
 #include "sunlapse/reconstruct.h"
 #include "sunlapse/renderer.h"
-#include "tiny_scene.h"
 #include "test_support.h"
+#include "tiny_scene.h"
 
 namespace sunlapse {
 namespace {
@@ -39,8 +39,9 @@ TEST(PluginHostGLTest, HostShaderGetsThePacksIndirectLight) {
                                  "layout(location = 0) out vec4 colour;\n"
                                  "void main() { colour = vec4(sunlapse_indirect(gl_FragCoord.xy / "
                                  "vec2(40.0, 30.0)), 1.0); }\n";
-    const std::string vertex = "#version 450 core\nvoid main() { vec2 p = vec2((gl_VertexID << 1) & 2, "
-                               "gl_VertexID & 2); gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }\n";
+    const std::string vertex =
+        "#version 450 core\nvoid main() { vec2 p = vec2((gl_VertexID << 1) & 2, "
+        "gl_VertexID & 2); gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0); }\n";
     GLuint program = glCreateProgram();
     glAttachShader(program, compile(GL_VERTEX_SHADER, vertex));
     glAttachShader(program, compile(GL_FRAGMENT_SHADER, fragment));

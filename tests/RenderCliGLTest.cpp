@@ -2,10 +2,10 @@
 // error it promises a clear message for.
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
 #include <sys/wait.h>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using test::run_cli;
 
 class RenderCliGLTest : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         try {
             gl::HeadlessContext probe;
@@ -45,7 +45,8 @@ test::RunResult run_cli_env(const std::string& assignment, const std::string& ar
     FILE* pipe = ::popen(command.c_str(), "r");
     if (!pipe) return result;
     char buffer[4096];
-    while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
+    while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe))
+        result.output.append(buffer, n);
     const int status = ::pclose(pipe);
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return result;
@@ -65,7 +66,8 @@ TEST_F(RenderCliGLTest, RendersExrAndPng) {
     for (float v : linear.pixels) lo = std::min(lo, v), hi = std::max(hi, v);
     EXPECT_GT(lo, 0.0f);    // sky and mean light reach every pixel
     EXPECT_GT(hi, 100.0f);  // the sunlit floor: ~E/pi * 0.7
-    const auto png = run_cli("render " + q(pack) + " --time 11:40 --size 64x48 -o " + q(dir / "out.png"));
+    const auto png =
+        run_cli("render " + q(pack) + " --time 11:40 --size 64x48 -o " + q(dir / "out.png"));
     ASSERT_EQ(png.exit_code, 0) << png.output;
     const Image display = read_image(dir / "out.png");
     EXPECT_EQ(display.width, 64);
@@ -75,11 +77,14 @@ TEST_F(RenderCliGLTest, RendersExrAndPng) {
 }
 
 TEST_F(RenderCliGLTest, OnlySelectsTerms) {
-    ASSERT_EQ(run_cli("render " + q(pack) + " --minute 700 --only sky -o " + q(dir / "sky.exr")).exit_code, 0);
+    ASSERT_EQ(run_cli("render " + q(pack) + " --minute 700 --only sky -o " + q(dir / "sky.exr"))
+                  .exit_code,
+              0);
     const Image sky = read_image(dir / "sky.exr");
     // The pack's sky is 1.5 everywhere; s(700) from its sun table.
     EXPECT_NEAR(sky.at(5, 5, 0), sky.at(20, 15, 2), 1e-4);
-    const auto bad = run_cli("render " + q(pack) + " --minute 700 --only sun -o " + q(dir / "x.exr"));
+    const auto bad =
+        run_cli("render " + q(pack) + " --minute 700 --only sun -o " + q(dir / "x.exr"));
     EXPECT_EQ(bad.exit_code, 2);
     EXPECT_TRUE(contains(bad.output, "'sun' is not a term")) << bad.output;
 }
@@ -87,7 +92,8 @@ TEST_F(RenderCliGLTest, OnlySelectsTerms) {
 TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
     // Into a folder that does not exist yet, as scripts/demo.sh does.
     const fs::path lapse = dir / "lapse";
-    const auto r = run_cli("render " + q(pack) + " --timelapse 600:700:50 -o " + q(lapse / "day.png"));
+    const auto r =
+        run_cli("render " + q(pack) + " --timelapse 600:700:50 -o " + q(lapse / "day.png"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     for (int i = 0; i < 3; ++i) {
         char name[32];
@@ -102,7 +108,8 @@ TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
 }
 
 TEST_F(RenderCliGLTest, MissingPack) {
-    const auto r = run_cli("render " + q(dir / "nope.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));
+    const auto r =
+        run_cli("render " + q(dir / "nope.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.output, "nope.pack.exr")) << r.output;
     EXPECT_FALSE(fs::exists(dir / "o.exr"));
@@ -110,7 +117,8 @@ TEST_F(RenderCliGLTest, MissingPack) {
 
 TEST_F(RenderCliGLTest, CorruptPack) {
     std::ofstream(dir / "bad.pack.exr") << "not an exr at all";
-    const auto r = run_cli("render " + q(dir / "bad.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));
+    const auto r =
+        run_cli("render " + q(dir / "bad.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.output, "bad.pack.exr")) << r.output;
     EXPECT_FALSE(contains(r.output, "internal error")) << r.output;
@@ -139,10 +147,12 @@ TEST_F(RenderCliGLTest, ChangedSceneRendersWithAWarning) {
 }
 
 TEST_F(RenderCliGLTest, SizeOfAnotherAspect) {
-    const auto r = run_cli("render " + q(pack) + " --minute 700 --size 64x64 -o " + q(dir / "o.exr"));
+    const auto r =
+        run_cli("render " + q(pack) + " --minute 700 --size 64x64 -o " + q(dir / "o.exr"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.output, "does not keep the pack's aspect (32x24)")) << r.output;
-    const auto bad = run_cli("render " + q(pack) + " --minute 700 --size 64by48 -o " + q(dir / "o.exr"));
+    const auto bad =
+        run_cli("render " + q(pack) + " --minute 700 --size 64by48 -o " + q(dir / "o.exr"));
     EXPECT_TRUE(contains(bad.output, "expected WxH")) << bad.output;
 }
 
@@ -158,12 +168,13 @@ TEST_F(RenderCliGLTest, MinuteOutsideTheDay) {
 }
 
 TEST_F(RenderCliGLTest, BadAddSyntax) {
-    const auto r = run_cli("render " + q(pack) + " --minute 700 --add " + q(scene.string() + "@1,2") +
-                           " -o " + q(dir / "o.exr"));
+    const auto r = run_cli("render " + q(pack) + " --minute 700 --add " +
+                           q(scene.string() + "@1,2") + " -o " + q(dir / "o.exr"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.output, "2 numbers after '@'")) << r.output;
-    const auto missing = run_cli("render " + q(pack) + " --minute 700 --add " +
-                                 q((dir / "nothing.glb").string() + "@0,0,0") + " -o " + q(dir / "o.exr"));
+    const auto missing =
+        run_cli("render " + q(pack) + " --minute 700 --add " +
+                q((dir / "nothing.glb").string() + "@0,0,0") + " -o " + q(dir / "o.exr"));
     EXPECT_EQ(missing.exit_code, 2);
     EXPECT_TRUE(contains(missing.output, "nothing.glb")) << missing.output;
 }
@@ -172,13 +183,17 @@ TEST_F(RenderCliGLTest, AddedObjectShowsUp) {
     test::TinySceneOptions box_only;
     box_only.floor_half_m = 0.01f;  // a negligible floor: the object is the box
     test::write_tiny_scene(dir / "object.gltf", box_only);
-    ASSERT_EQ(run_cli("render " + q(pack) + " --minute 720 --only direct -o " + q(dir / "a.exr")).exit_code, 0);
-    const auto r = run_cli("render " + q(pack) + " --minute 720 --only direct --add " +
-                           q((dir / "object.gltf").string() + "@3,0,0") + " -o " + q(dir / "b.exr"));
+    ASSERT_EQ(run_cli("render " + q(pack) + " --minute 720 --only direct -o " + q(dir / "a.exr"))
+                  .exit_code,
+              0);
+    const auto r =
+        run_cli("render " + q(pack) + " --minute 720 --only direct --add " +
+                q((dir / "object.gltf").string() + "@3,0,0") + " -o " + q(dir / "b.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const Image a = read_image(dir / "a.exr"), b = read_image(dir / "b.exr");
     int changed = 0;
-    for (std::size_t i = 0; i < a.pixels.size(); ++i) changed += std::abs(a.pixels[i] - b.pixels[i]) > 1.0f;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+        changed += std::abs(a.pixels[i] - b.pixels[i]) > 1.0f;
     EXPECT_GT(changed, 10);
 }
 
@@ -193,7 +208,7 @@ TEST_F(RenderCliGLTest, NoEglSaysSo) {
     const auto r = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "o.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto none = run_cli_env("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json",
-                                        "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
+                                  "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
     EXPECT_EQ(none.exit_code, 2);
     EXPECT_TRUE(contains(none.output, "error: no EGL")) << none.output;
     EXPECT_FALSE(fs::exists(dir / "n.exr"));
@@ -201,7 +216,7 @@ TEST_F(RenderCliGLTest, NoEglSaysSo) {
 
 TEST_F(RenderCliGLTest, NoGl45SaysWhatWasFound) {
     const auto old = run_cli_env("MESA_GL_VERSION_OVERRIDE=3.3",
-                                       "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
+                                 "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
     EXPECT_EQ(old.exit_code, 2);
     EXPECT_TRUE(contains(old.output, "OpenGL 4.5 core")) << old.output;
     EXPECT_TRUE(contains(old.output, "3.3")) << old.output;

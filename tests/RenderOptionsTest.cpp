@@ -22,7 +22,8 @@ TEST(RenderOptionsTest, ClockTime) {
     EXPECT_EQ(parse_clock_time("13:05"), 785);
     EXPECT_EQ(parse_clock_time("23:59"), 1439);
     for (const char* bad : {"24:00", "12:60", "12", "12:5", "ab:cd", "12:05x", "-1:00"})
-        EXPECT_NE(error_of([&] { parse_clock_time(bad); }).find("expected HH:MM"), std::string::npos)
+        EXPECT_NE(error_of([&] { parse_clock_time(bad); }).find("expected HH:MM"),
+                  std::string::npos)
             << bad;
     EXPECT_EQ(clock_text(785.7), "13:05");
 }
@@ -30,9 +31,11 @@ TEST(RenderOptionsTest, ClockTime) {
 TEST(RenderOptionsTest, MinuteRange) {
     EXPECT_EQ(check_minute(1439, "--minute"), 1439);
     EXPECT_EQ(check_minute(0.5, "--minute"), 0.5);
-    EXPECT_NE(error_of([] { check_minute(1440, "--minute"); }).find("--minute 1440 is outside the day"),
+    EXPECT_NE(
+        error_of([] { check_minute(1440, "--minute"); }).find("--minute 1440 is outside the day"),
+        std::string::npos);
+    EXPECT_NE(error_of([] { check_minute(-3, "--minute"); }).find("outside the day"),
               std::string::npos);
-    EXPECT_NE(error_of([] { check_minute(-3, "--minute"); }).find("outside the day"), std::string::npos);
 }
 
 TEST(RenderOptionsTest, Size) {
@@ -40,13 +43,15 @@ TEST(RenderOptionsTest, Size) {
     EXPECT_EQ(s.width, 1280);
     EXPECT_EQ(s.height, 720);
     for (const char* bad : {"1280", "0x720", "1280x", "x720", "1280x720p", "99999x10"})
-        EXPECT_NE(error_of([&] { parse_size(bad); }).find("expected WxH"), std::string::npos) << bad;
+        EXPECT_NE(error_of([&] { parse_size(bad); }).find("expected WxH"), std::string::npos)
+            << bad;
 }
 
 TEST(RenderOptionsTest, Terms) {
     EXPECT_EQ(parse_terms("direct,indirect,sky"), kLayerAll);
     EXPECT_EQ(parse_terms("sky,direct"), kLayerSky | kLayerDirect);
-    EXPECT_NE(error_of([] { parse_terms("direct,sun"); }).find("'sun' is not a term"), std::string::npos);
+    EXPECT_NE(error_of([] { parse_terms("direct,sun"); }).find("'sun' is not a term"),
+              std::string::npos);
     EXPECT_NE(error_of([] { parse_terms("direct,"); }).find("'' is not a term"), std::string::npos);
 }
 
@@ -57,9 +62,12 @@ TEST(RenderOptionsTest, Add) {
     EXPECT_FLOAT_EQ(a.position_m.z, -2.0f);
     EXPECT_FLOAT_EQ(a.scale, 1.0f);
     EXPECT_FLOAT_EQ(parse_add("t@me.glb@0,0,0,0.25").scale, 0.25f);  // the last '@' splits
-    EXPECT_NE(error_of([] { parse_add("teapot.glb"); }).find("no object before '@'"), std::string::npos);
-    EXPECT_NE(error_of([] { parse_add("teapot.glb@1,2"); }).find("2 numbers after '@'"), std::string::npos);
-    EXPECT_NE(error_of([] { parse_add("teapot.glb@1,x,2"); }).find("'x' is not a number"), std::string::npos);
+    EXPECT_NE(error_of([] { parse_add("teapot.glb"); }).find("no object before '@'"),
+              std::string::npos);
+    EXPECT_NE(error_of([] { parse_add("teapot.glb@1,2"); }).find("2 numbers after '@'"),
+              std::string::npos);
+    EXPECT_NE(error_of([] { parse_add("teapot.glb@1,x,2"); }).find("'x' is not a number"),
+              std::string::npos);
     EXPECT_NE(error_of([] { parse_add("teapot.glb@1,2,3,-1"); }).find("scale must be positive"),
               std::string::npos);
 }
@@ -68,10 +76,14 @@ TEST(RenderOptionsTest, Timelapse) {
     const Timelapse t = parse_timelapse("360:400:20");
     EXPECT_EQ(t.minutes(), (std::vector<double>{360, 380, 400}));
     EXPECT_EQ(parse_timelapse("360:390:20").minutes(), (std::vector<double>{360, 380}));
-    EXPECT_NE(error_of([] { parse_timelapse("400:360:5"); }).find("TO is before FROM"), std::string::npos);
-    EXPECT_NE(error_of([] { parse_timelapse("360:400:0"); }).find("STEP must be positive"), std::string::npos);
-    EXPECT_NE(error_of([] { parse_timelapse("06:00"); }).find("expected FROM:TO:STEP"), std::string::npos);
-    EXPECT_NE(error_of([] { parse_timelapse("360:2000:10"); }).find("outside the day"), std::string::npos);
+    EXPECT_NE(error_of([] { parse_timelapse("400:360:5"); }).find("TO is before FROM"),
+              std::string::npos);
+    EXPECT_NE(error_of([] { parse_timelapse("360:400:0"); }).find("STEP must be positive"),
+              std::string::npos);
+    EXPECT_NE(error_of([] { parse_timelapse("06:00"); }).find("expected FROM:TO:STEP"),
+              std::string::npos);
+    EXPECT_NE(error_of([] { parse_timelapse("360:2000:10"); }).find("outside the day"),
+              std::string::npos);
     EXPECT_EQ(timelapse_frame_path("out/day.png", 7), std::filesystem::path("out/day_0007.png"));
 }
 

@@ -25,7 +25,7 @@ std::unique_ptr<gl::HeadlessContext> g_context;
 std::string g_context_error;
 
 class RendererGLTest : public ::testing::Test {
-protected:
+  protected:
     static void SetUpTestSuite() {
         if (g_context || !g_context_error.empty()) return;
         try {
@@ -64,11 +64,14 @@ GltfMesh box(glm::vec3 lo, glm::vec3 hi, int material) {
         for (unsigned i : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + i);
     };
     face({0, 1, 0}, {lo.x, hi.y, lo.z}, {hi.x, hi.y, lo.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z});
-    face({0, -1, 0}, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, lo.y, hi.z}, {lo.x, lo.y, hi.z});
+    face({0, -1, 0}, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, lo.y, hi.z},
+         {lo.x, lo.y, hi.z});
     face({1, 0, 0}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {hi.x, hi.y, hi.z}, {hi.x, lo.y, hi.z});
-    face({-1, 0, 0}, {lo.x, lo.y, lo.z}, {lo.x, hi.y, lo.z}, {lo.x, hi.y, hi.z}, {lo.x, lo.y, hi.z});
+    face({-1, 0, 0}, {lo.x, lo.y, lo.z}, {lo.x, hi.y, lo.z}, {lo.x, hi.y, hi.z},
+         {lo.x, lo.y, hi.z});
     face({0, 0, 1}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z}, {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z});
-    face({0, 0, -1}, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z}, {lo.x, hi.y, lo.z});
+    face({0, 0, -1}, {lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
+         {lo.x, hi.y, lo.z});
     return m;
 }
 
@@ -195,10 +198,12 @@ TEST_F(RendererGLTest, UniformBlocksMatchTheCppStructs) {
     EXPECT_EQ(offset_of("sunlapse_frame_b"), offsetof(SunlapseIndirectUniforms, frame_b));
     EXPECT_EQ(offset_of("sunlapse_sky_scale"), offsetof(SunlapseIndirectUniforms, sky_scale));
     EXPECT_EQ(offset_of("sunlapse_frame_alpha"), offsetof(SunlapseIndirectUniforms, frame_alpha));
-    EXPECT_EQ(offset_of("sunlapse_packed_layers"), offsetof(SunlapseIndirectUniforms, packed_layers));
+    EXPECT_EQ(offset_of("sunlapse_packed_layers"),
+              offsetof(SunlapseIndirectUniforms, packed_layers));
     EXPECT_EQ(offset_of("sunlapse_bilinear"), offsetof(SunlapseIndirectUniforms, bilinear));
     EXPECT_EQ(block_size("SunlapseIndirect"), sizeof(SunlapseIndirectUniforms));
-    EXPECT_EQ(offset_of("light_view_projection"), offsetof(SceneFrameUniforms, light_view_projection));
+    EXPECT_EQ(offset_of("light_view_projection"),
+              offsetof(SceneFrameUniforms, light_view_projection));
     EXPECT_EQ(offset_of("sun_irradiance"), offsetof(SceneFrameUniforms, sun_irradiance));
     EXPECT_EQ(offset_of("viewport"), offsetof(SceneFrameUniforms, viewport));
     EXPECT_EQ(offset_of("shadow_size_texels"), offsetof(SceneFrameUniforms, shadow_size_texels));

@@ -45,8 +45,14 @@ TEST(UniformsTest, SunlapseIndirectIsStd140) {
     // shaders/sunlapse_indirect.glsl, block SunlapseIndirect, in order.
     std::size_t size = 0;
     const auto o = std140_offsets({{Glsl::Vec4, kMaxIndirectSlots / 4},
-                                   {Glsl::Int}, {Glsl::Int}, {Glsl::Int}, {Glsl::Int},
-                                   {Glsl::Float}, {Glsl::Float}, {Glsl::Int}, {Glsl::Int}},
+                                   {Glsl::Int},
+                                   {Glsl::Int},
+                                   {Glsl::Int},
+                                   {Glsl::Int},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Int},
+                                   {Glsl::Int}},
                                   size);
     using U = SunlapseIndirectUniforms;
     EXPECT_EQ(o[0], offsetof(U, slot_weights));
@@ -64,23 +70,44 @@ TEST(UniformsTest, SunlapseIndirectIsStd140) {
 TEST(UniformsTest, SceneFrameIsStd140) {
     // shaders/scene_common.glsl, block SceneFrame, in order.
     std::size_t size = 0;
-    const auto o = std140_offsets({{Glsl::Mat4}, {Glsl::Mat4}, {Glsl::Vec4}, {Glsl::Vec4},
-                                   {Glsl::Vec4}, {Glsl::Vec4}, {Glsl::Float}, {Glsl::Float},
-                                   {Glsl::Float}, {Glsl::Float}, {Glsl::Int}, {Glsl::Int},
-                                   {Glsl::Int}, {Glsl::Float}, {Glsl::Float}, {Glsl::Float},
-                                   {Glsl::Float}, {Glsl::Float}},
+    const auto o = std140_offsets({{Glsl::Mat4},
+                                   {Glsl::Mat4},
+                                   {Glsl::Vec4},
+                                   {Glsl::Vec4},
+                                   {Glsl::Vec4},
+                                   {Glsl::Vec4},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Int},
+                                   {Glsl::Int},
+                                   {Glsl::Int},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Float},
+                                   {Glsl::Float}},
                                   size);
     using U = SceneFrameUniforms;
-    const std::vector<std::size_t> cpp = {
-        offsetof(U, view_projection),    offsetof(U, light_view_projection),
-        offsetof(U, sun_direction),      offsetof(U, sun_irradiance),
-        offsetof(U, camera_position),    offsetof(U, viewport),
-        offsetof(U, shadow_size_texels), offsetof(U, shadow_texel_world_m),
-        offsetof(U, shadow_depth_range_m), offsetof(U, sun_tan_half_angle),
-        offsetof(U, shadow_filter),      offsetof(U, pcf_radius_texels),
-        offsetof(U, terms),              offsetof(U, shadow_bias_texels),
-        offsetof(U, exposure),           offsetof(U, specular_strength),
-        offsetof(U, specular_exponent),  offsetof(U, pad0)};
+    const std::vector<std::size_t> cpp = {offsetof(U, view_projection),
+                                          offsetof(U, light_view_projection),
+                                          offsetof(U, sun_direction),
+                                          offsetof(U, sun_irradiance),
+                                          offsetof(U, camera_position),
+                                          offsetof(U, viewport),
+                                          offsetof(U, shadow_size_texels),
+                                          offsetof(U, shadow_texel_world_m),
+                                          offsetof(U, shadow_depth_range_m),
+                                          offsetof(U, sun_tan_half_angle),
+                                          offsetof(U, shadow_filter),
+                                          offsetof(U, pcf_radius_texels),
+                                          offsetof(U, terms),
+                                          offsetof(U, shadow_bias_texels),
+                                          offsetof(U, exposure),
+                                          offsetof(U, specular_strength),
+                                          offsetof(U, specular_exponent),
+                                          offsetof(U, pad0)};
     EXPECT_EQ(o, cpp);
     EXPECT_EQ(size, sizeof(U));
 }
@@ -99,7 +126,8 @@ TEST(UniformsTest, DrawIsStd140) {
 // packed texel, and the packed texels every layer's three channels.
 TEST(UniformsTest, WeightsReachEverySlot) {
     SunlapseIndirectUniforms u;
-    EXPECT_EQ(sizeof(u.slot_weights), sizeof(float) * std::size_t(kMaxPackedLayers * kHalvesPerTexel));
+    EXPECT_EQ(sizeof(u.slot_weights),
+              sizeof(float) * std::size_t(kMaxPackedLayers * kHalvesPerTexel));
     EXPECT_GE(kMaxPackedLayers * kHalvesPerTexel, 3 * kMaxIndirectLayers);
 }
 

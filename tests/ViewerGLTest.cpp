@@ -14,7 +14,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) {
+    return "'" + p.string() + "'";
+}
 
 TEST(ViewerGLTest, ScreenshotsAreNotBlankAndFollowTheMinute) {
     if (!test::have_program("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian: xvfb)";
@@ -26,12 +28,10 @@ TEST(ViewerGLTest, ScreenshotsAreNotBlankAndFollowTheMinute) {
     for (int i = 0; i < 2; ++i) {
         const fs::path shot = dir / ("view_" + std::to_string(minutes[i]) + ".png");
         // One exposure for both, so the difference is the light's, not auto exposure's.
-        const std::string command = "xvfb-run -a -s '-screen 0 1280x1024x24' '" +
-                                    std::string(SUNLAPSE_CLI) + "' view " +
-                                    q(dir / "scene.pack.exr") + " --minute " +
-                                    std::to_string(minutes[i]) +
-                                    " --exposure 0.004 --screenshot-after 3 --screenshot " + q(shot) +
-                                    " 2>&1";
+        const std::string command =
+            "xvfb-run -a -s '-screen 0 1280x1024x24' '" + std::string(SUNLAPSE_CLI) + "' view " +
+            q(dir / "scene.pack.exr") + " --minute " + std::to_string(minutes[i]) +
+            " --exposure 0.004 --screenshot-after 3 --screenshot " + q(shot) + " 2>&1";
         ASSERT_EQ(std::system(command.c_str()), 0) << command;
         ASSERT_TRUE(fs::exists(shot)) << command;
         shots[i] = read_image(shot);

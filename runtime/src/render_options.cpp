@@ -46,8 +46,8 @@ int parse_clock_time(const std::string& text) {
 double check_minute(double minute, const std::string& option) {
     if (!(minute >= 0.0 && minute <= kMinutesPerDay - 1)) {
         std::ostringstream s;
-        s << option << " " << minute << " is outside the day: expected 0 to "
-          << kMinutesPerDay - 1 << " (minutes since midnight)";
+        s << option << " " << minute << " is outside the day: expected 0 to " << kMinutesPerDay - 1
+          << " (minutes since midnight)";
         throw Error(s.str());
     }
     return minute;
@@ -72,9 +72,12 @@ PixelSize parse_size(const std::string& text) {
 int parse_terms(const std::string& text) {
     int bits = 0;
     for (const std::string& word : split(text, ',')) {
-        if (word == "direct") bits |= kLayerDirect;
-        else if (word == "indirect") bits |= kLayerIndirect;
-        else if (word == "sky") bits |= kLayerSky;
+        if (word == "direct")
+            bits |= kLayerDirect;
+        else if (word == "indirect")
+            bits |= kLayerIndirect;
+        else if (word == "sky")
+            bits |= kLayerSky;
         else
             throw Error("--only '" + text + "': '" + word +
                         "' is not a term; expected a comma list of direct, indirect, sky");
@@ -92,8 +95,8 @@ AddSpec parse_add(const std::string& text) {
     spec.object = text.substr(0, at);
     const std::vector<std::string> numbers = split(text.substr(at + 1), ',');
     if (numbers.size() != 3 && numbers.size() != 4)
-        throw Error("--add '" + text + "': " + std::to_string(numbers.size()) + " numbers after '@'" +
-                    expected);
+        throw Error("--add '" + text + "': " + std::to_string(numbers.size()) +
+                    " numbers after '@'" + expected);
     double v[4] = {0, 0, 0, 1};
     for (std::size_t i = 0; i < numbers.size(); ++i)
         if (!parse_float(numbers[i], v[i]))
@@ -141,9 +144,14 @@ std::vector<std::string> timelapse_video_command(const std::filesystem::path& ou
     const std::filesystem::path pattern =
         out.parent_path() / (out.stem().string() + "_%04d" + out.extension().string());
     // H.264 in yuv420p needs even sizes; pad by at most one pixel.
-    return {"ffmpeg", "-y", "-loglevel", "error", "-framerate", std::to_string(frames_per_second),
-            "-i", pattern.string(), "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264",
-            "-pix_fmt", "yuv420p", video.string()};
+    return {"ffmpeg",      "-y",
+            "-loglevel",   "error",
+            "-framerate",  std::to_string(frames_per_second),
+            "-i",          pattern.string(),
+            "-vf",         "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+            "-c:v",        "libx264",
+            "-pix_fmt",    "yuv420p",
+            video.string()};
 }
 
 }  // namespace sunlapse

@@ -65,7 +65,8 @@ void write_tiny_scene(const std::filesystem::path& path, const TinySceneOptions&
         const std::size_t offset = bytes.size();
         bytes.resize(offset + size);
         std::memcpy(bytes.data() + offset, data, size);
-        views.push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}, {"target", target}});
+        views.push_back(
+            {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", size}, {"target", target}});
         return int(views.size()) - 1;
     };
     for (std::size_t m = 0; m < meshes.size(); ++m) {
@@ -81,17 +82,28 @@ void write_tiny_scene(const std::filesystem::path& path, const TinySceneOptions&
         const int nv = add_view(d.normals.data(), d.normals.size() * 4, 34962);
         const int iv = add_view(d.indices.data(), d.indices.size() * 4, 34963);
         const int base = int(accessors.size());
-        accessors.push_back({{"bufferView", pv}, {"componentType", 5126}, {"count", n},
-                             {"type", "VEC3"}, {"min", {lo[0], lo[1], lo[2]}}, {"max", {hi[0], hi[1], hi[2]}}});
-        accessors.push_back({{"bufferView", nv}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}});
-        accessors.push_back({{"bufferView", iv}, {"componentType", 5125},
-                             {"count", d.indices.size()}, {"type", "SCALAR"}});
-        gltf_meshes.push_back({{"primitives", {{{"attributes", {{"POSITION", base}, {"NORMAL", base + 1}}},
-                                                {"indices", base + 2}, {"material", 0}}}}});
+        accessors.push_back({{"bufferView", pv},
+                             {"componentType", 5126},
+                             {"count", n},
+                             {"type", "VEC3"},
+                             {"min", {lo[0], lo[1], lo[2]}},
+                             {"max", {hi[0], hi[1], hi[2]}}});
+        accessors.push_back(
+            {{"bufferView", nv}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}});
+        accessors.push_back({{"bufferView", iv},
+                             {"componentType", 5125},
+                             {"count", d.indices.size()},
+                             {"type", "SCALAR"}});
+        gltf_meshes.push_back({{"primitives",
+                                {{{"attributes", {{"POSITION", base}, {"NORMAL", base + 1}}},
+                                  {"indices", base + 2},
+                                  {"material", 0}}}}});
         nodes.push_back({{"name", m == 0 ? "Floor" : "Box"}, {"mesh", int(m)}});
     }
     const float s = std::sqrt(0.5f);
-    nodes.push_back({{"name", o.camera_name}, {"camera", 0}, {"translation", {0, 10, 0}},
+    nodes.push_back({{"name", o.camera_name},
+                     {"camera", 0},
+                     {"translation", {0, 10, 0}},
                      {"rotation", {-s, 0, 0, s}}});
     json scene_nodes = json::array();
     for (std::size_t i = 0; i < nodes.size(); ++i) scene_nodes.push_back(i);
@@ -101,12 +113,21 @@ void write_tiny_scene(const std::filesystem::path& path, const TinySceneOptions&
         {"scenes", {{{"nodes", scene_nodes}}}},
         {"nodes", nodes},
         {"meshes", gltf_meshes},
-        {"materials", {{{"name", "Grey"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.7, 0.7, 0.7, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}}},
-        {"cameras", {{{"type", "perspective"}, {"perspective", {{"yfov", 0.9}, {"aspectRatio", 4.0 / 3.0}, {"znear", 0.1}, {"zfar", 100}}}}}},
+        {"materials",
+         {{{"name", "Grey"},
+           {"pbrMetallicRoughness",
+            {{"baseColorFactor", {0.7, 0.7, 0.7, 1.0}},
+             {"metallicFactor", 0.0},
+             {"roughnessFactor", 1.0}}}}}},
+        {"cameras",
+         {{{"type", "perspective"},
+           {"perspective",
+            {{"yfov", 0.9}, {"aspectRatio", 4.0 / 3.0}, {"znear", 0.1}, {"zfar", 100}}}}}},
         {"accessors", accessors},
         {"bufferViews", views},
-        {"buffers", {{{"byteLength", bytes.size()},
-                      {"uri", "data:application/octet-stream;base64," + base64(bytes)}}}}};
+        {"buffers",
+         {{{"byteLength", bytes.size()},
+           {"uri", "data:application/octet-stream;base64," + base64(bytes)}}}}};
     write_text_file(path, doc.dump());
 }
 
@@ -120,7 +141,8 @@ Pack tiny_pack(int width, int height, int components, const std::filesystem::pat
     p.keyframe_minutes = {600, 720, 840};
     const int T = 3;
     for (int k = 0; k < components; ++k)
-        for (int t = 0; t < T; ++t) p.coefficients.push_back(std::cos(float(k + 1) * float(t)) / float(k + 1));
+        for (int t = 0; t < T; ++t)
+            p.coefficients.push_back(std::cos(float(k + 1) * float(t)) / float(k + 1));
     for (int t = 0; t < T; ++t) p.variance.push_back(float(T - t));
     for (int k = 0; k < components; ++k) {
         Image b(width, height, 3);
@@ -133,7 +155,8 @@ Pack tiny_pack(int width, int height, int components, const std::filesystem::pat
     Image mean(width, height, 3);
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x)
-            for (int c = 0; c < 3; ++c) mean.at(x, y, c) = 2.0f + 0.5f * float(c) + 0.01f * float(x);
+            for (int c = 0; c < 3; ++c)
+                mean.at(x, y, c) = 2.0f + 0.5f * float(c) + 0.01f * float(x);
     p.mean = mean;
     p.sky = Image(width, height, 3, 1.5f);
     for (int m = 540; m <= 900; m += 30) {

@@ -12,8 +12,8 @@ namespace sunlapse::test {
 
 struct TinySceneOptions {
     std::string camera_name = "Camera";
-    bool with_box = true;        // a 1 m box floating at heights 1..2 m
-    float floor_half_m = 8.0f;   // the floor spans [-h, h]^2 at y = 0
+    bool with_box = true;       // a 1 m box floating at heights 1..2 m
+    float floor_half_m = 8.0f;  // the floor spans [-h, h]^2 at y = 0
 };
 
 // Writes a .gltf (buffers embedded as a data URI). The camera is 10 m above

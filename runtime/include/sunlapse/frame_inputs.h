@@ -12,12 +12,12 @@
 namespace sunlapse {
 
 struct FrameInputs {
-    double minute = 720;                  // local clock minutes since midnight
-    glm::vec3 sun_direction{0, 1, 0};     // unit, toward the sun, world (glTF axes)
-    glm::vec3 sun_irradiance{0};          // linear RGB W/m^2 on a surface facing the sun
-    float sky_scale = 0;                  // s(t), the factor on the pack's sky image
-    std::vector<float> weights;           // c_k(t), one per basis image (K)
-    int terms = kLayerAll;                // LayerBits: which terms are drawn
+    double minute = 720;               // local clock minutes since midnight
+    glm::vec3 sun_direction{0, 1, 0};  // unit, toward the sun, world (glTF axes)
+    glm::vec3 sun_irradiance{0};       // linear RGB W/m^2 on a surface facing the sun
+    float sky_scale = 0;               // s(t), the factor on the pack's sky image
+    std::vector<float> weights;        // c_k(t), one per basis image (K)
+    int terms = kLayerAll;             // LayerBits: which terms are drawn
 };
 
 // The pack's inputs at `minute` (weights_at and sun_at, see weights.h).

@@ -25,7 +25,7 @@ inline constexpr int kRequiredGlMinor = 5;
 // default display. Throws Error saying what was found when there is no EGL or
 // no OpenGL 4.5 core among them. The context is current on the creating thread.
 class HeadlessContext {
-public:
+  public:
     HeadlessContext();
     ~HeadlessContext();
     HeadlessContext(const HeadlessContext&) = delete;
@@ -34,7 +34,7 @@ public:
     const ContextInfo& info() const;
     void make_current();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
@@ -42,7 +42,7 @@ private:
 // A GLFW window with an OpenGL 4.5 core context, current on the creating
 // thread. Throws Error (naming what GLFW said) when no display or no GL 4.5.
 class Window {
-public:
+  public:
     Window(int width, int height, const std::string& title);
     ~Window();
     Window(const Window&) = delete;
@@ -58,7 +58,7 @@ public:
     // The GLFWwindow*, for the ImGui backend inside the runtime's viewer.
     void* native_handle() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

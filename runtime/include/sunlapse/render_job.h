@@ -15,21 +15,21 @@ namespace sunlapse {
 
 struct RenderJob {
     std::filesystem::path pack;
-    std::filesystem::path scene;       // empty: the pack's own
-    std::vector<double> minutes;       // one, or a time-lapse's
-    bool timelapse = false;            // numbered outputs OUT_0000.ext ...
-    PixelSize size;                    // 0x0: the pack's
-    int terms = kLayerAll;             // LayerBits
+    std::filesystem::path scene;  // empty: the pack's own
+    std::vector<double> minutes;  // one, or a time-lapse's
+    bool timelapse = false;       // numbered outputs OUT_0000.ext ...
+    PixelSize size;               // 0x0: the pack's
+    int terms = kLayerAll;        // LayerBits
     std::vector<AddSpec> adds;
-    std::optional<float> exposure;     // unset: auto_exposure() of the middle frame
-    std::filesystem::path output;      // .exr or .png
+    std::optional<float> exposure;  // unset: auto_exposure() of the middle frame
+    std::filesystem::path output;   // .exr or .png
     RendererSettings settings;
 };
 
 struct RenderResult {
     std::vector<std::filesystem::path> written;
-    float exposure = 1;        // what PNGs were tone-mapped with
-    std::string gl_renderer;   // the driver that drew them
+    float exposure = 1;       // what PNGs were tone-mapped with
+    std::string gl_renderer;  // the driver that drew them
 };
 
 // Checks everything it can before starting GL (output type, minutes, pack,

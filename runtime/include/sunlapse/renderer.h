@@ -35,12 +35,12 @@ enum class ShadowFilter : int {
 };
 
 struct RendererSettings {
-    int shadow_map_size = 2048;          // texels per side
+    int shadow_map_size = 2048;  // texels per side
     ShadowFilter shadow_filter = ShadowFilter::Pcss;
-    int pcf_radius_texels = 2;           // r of the (2r+1)^2 kernel
-    float shadow_bias_texels = 1.5f;     // normal offset, in shadow-map texels
+    int pcf_radius_texels = 2;               // r of the (2r+1)^2 kernel
+    float shadow_bias_texels = 1.5f;         // normal offset, in shadow-map texels
     float sun_angular_diameter_deg = 0.53f;  // the renderers' sun disc
-    float specular_strength = 0.0f;      // Blinn-Phong, off: the bake is Lambert
+    float specular_strength = 0.0f;          // Blinn-Phong, off: the bake is Lambert
     float specular_exponent = 32.0f;
     IndirectLookup lookup = IndirectLookup::ScreenPca;
 };
@@ -48,7 +48,7 @@ struct RendererSettings {
 // The pack's indirect light and sky on the GPU, for any fragment shader that
 // includes shaders/sunlapse_indirect.glsl.
 class IndirectLight {
-public:
+  public:
     // Uploads the pack: in ScreenPca, K basis images (+ the mean) in one
     // half-float texture array; in ScreenTwoFrame (the paper's path, for the
     // benchmark), every keyframe's full indirect image instead. Plus the sky.
@@ -58,7 +58,7 @@ public:
     IndirectLight& operator=(const IndirectLight&) = delete;
 
     // Per frame: only the uniform buffer changes.
-    void set_minute(double minute);           // weights_at + sun_at of the pack
+    void set_minute(double minute);  // weights_at + sun_at of the pack
     void set_inputs(const FrameInputs& inputs);
     // Binds the uniform buffer and the two textures where the include expects them.
     void bind() const;
@@ -75,7 +75,7 @@ public:
     // The text of shaders/sunlapse_indirect.glsl, for a host's shader.
     static std::string glsl_include();
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
@@ -89,7 +89,7 @@ struct DynamicObject {
 };
 
 class Renderer {
-public:
+  public:
     // The camera is the pack's (screen mode: the basis images are its renders);
     // its aspect is the pack's width / height. Throws Error for a pack whose
     // mode this renderer cannot draw, or GL errors while uploading.
@@ -124,7 +124,7 @@ public:
     // GPU time of the last render() in ms from a GL timer query (waits for it).
     double last_gpu_ms() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

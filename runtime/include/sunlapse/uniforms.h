@@ -66,8 +66,8 @@ struct SunlapseIndirectUniforms {
     std::int32_t lookup = 0;
     std::int32_t frame_a = 0;
     std::int32_t frame_b = 0;
-    float sky_scale = 0;     // s(t)
-    float frame_alpha = 0;   // two-frame path: weight of frame_b
+    float sky_scale = 0;             // s(t)
+    float frame_alpha = 0;           // two-frame path: weight of frame_b
     std::int32_t packed_layers = 0;  // ceil(3 L / 8)
     std::int32_t bilinear = 0;       // 1 when the frame is not the pack's size
 };
@@ -85,7 +85,7 @@ struct SceneFrameUniforms {
     float shadow_texel_world_m = 0;
     float shadow_depth_range_m = 0;
     float sun_tan_half_angle = 0;
-    std::int32_t shadow_filter = 0;   // ShadowFilter
+    std::int32_t shadow_filter = 0;  // ShadowFilter
     std::int32_t pcf_radius_texels = 0;
     std::int32_t terms = kLayerAll;  // LayerBits
     float shadow_bias_texels = 0;

@@ -25,16 +25,26 @@ bool has_extension(const char* list, const std::string& name) {
 
 std::string egl_error_name(EGLint code) {
     switch (code) {
-        case EGL_SUCCESS: return "EGL_SUCCESS";
-        case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-        case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-        case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-        case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-        case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-        case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-        case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-        case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-        case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
+        case EGL_SUCCESS:
+            return "EGL_SUCCESS";
+        case EGL_NOT_INITIALIZED:
+            return "EGL_NOT_INITIALIZED";
+        case EGL_BAD_ACCESS:
+            return "EGL_BAD_ACCESS";
+        case EGL_BAD_ALLOC:
+            return "EGL_BAD_ALLOC";
+        case EGL_BAD_ATTRIBUTE:
+            return "EGL_BAD_ATTRIBUTE";
+        case EGL_BAD_CONFIG:
+            return "EGL_BAD_CONFIG";
+        case EGL_BAD_CONTEXT:
+            return "EGL_BAD_CONTEXT";
+        case EGL_BAD_DISPLAY:
+            return "EGL_BAD_DISPLAY";
+        case EGL_BAD_MATCH:
+            return "EGL_BAD_MATCH";
+        case EGL_BAD_PARAMETER:
+            return "EGL_BAD_PARAMETER";
         default: {
             char buffer[32];
             std::snprintf(buffer, sizeof buffer, "EGL error 0x%04x", unsigned(code));
@@ -60,8 +70,8 @@ bool version_ok(const ContextInfo& info) {
            (info.major == kRequiredGlMajor && info.minor >= kRequiredGlMinor);
 }
 
-const std::string kRequired = "OpenGL " + std::to_string(kRequiredGlMajor) + "." +
-                              std::to_string(kRequiredGlMinor) + " core";
+const std::string kRequired =
+    "OpenGL " + std::to_string(kRequiredGlMajor) + "." + std::to_string(kRequiredGlMinor) + " core";
 
 }  // namespace
 
@@ -161,8 +171,8 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
     std::vector<std::string> failures;
     const bool platform_base = has_extension(client, "EGL_EXT_platform_base");
     if (platform_base && has_extension(client, "EGL_MESA_platform_surfaceless")) {
-        EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA,
-                                                EGL_DEFAULT_DISPLAY, nullptr);
+        EGLDisplay d =
+            eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
         std::string why = impl_->try_display(d, "surfaceless (Mesa)");
         if (why.empty()) return;
         failures.push_back(why);
@@ -173,7 +183,8 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
         EGLint count = 0;
         if (eglQueryDevicesEXT(8, devices, &count)) {
             for (EGLint i = 0; i < count; ++i) {
-                EGLDisplay d = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+                EGLDisplay d =
+                    eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
                 std::string why = impl_->try_display(d, "device " + std::to_string(i));
                 if (why.empty()) return;
                 failures.push_back(why);
@@ -189,8 +200,7 @@ HeadlessContext::HeadlessContext() : impl_(std::make_unique<Impl>()) {
         throw Error("no EGL: libEGL.so.1 loads but no EGL driver answers (" + failures.back() +
                     "); install one (Mesa: libegl-mesa0; NVIDIA: the driver's EGL)");
     std::string message = "no EGL display offers " + kRequired + ":";
-    for (std::size_t i = 0; i < failures.size(); ++i)
-        message += (i ? "; " : " ") + failures[i];
+    for (std::size_t i = 0; i < failures.size(); ++i) message += (i ? "; " : " ") + failures[i];
     throw Error(message);
 }
 
@@ -202,7 +212,9 @@ HeadlessContext::~HeadlessContext() {
     eglTerminate(impl_->display);
 }
 
-const ContextInfo& HeadlessContext::info() const { return impl_->info; }
+const ContextInfo& HeadlessContext::info() const {
+    return impl_->info;
+}
 
 void HeadlessContext::make_current() {
     eglMakeCurrent(impl_->display, impl_->surface, impl_->surface, impl_->context);
@@ -213,8 +225,8 @@ void HeadlessContext::make_current() {
 namespace {
 std::string g_glfw_error;
 void on_glfw_error(int code, const char* description) {
-    g_glfw_error = std::string(description ? description : "?") + " (GLFW error " +
-                   std::to_string(code) + ")";
+    g_glfw_error =
+        std::string(description ? description : "?") + " (GLFW error " + std::to_string(code) + ")";
 }
 }  // namespace
 
@@ -247,15 +259,29 @@ Window::~Window() {
     glfwTerminate();
 }
 
-const ContextInfo& Window::info() const { return impl_->info; }
-bool Window::should_close() const { return glfwWindowShouldClose(impl_->window); }
-void Window::request_close() { glfwSetWindowShouldClose(impl_->window, GLFW_TRUE); }
-void Window::swap_buffers() { glfwSwapBuffers(impl_->window); }
-void Window::poll_events() { glfwPollEvents(); }
+const ContextInfo& Window::info() const {
+    return impl_->info;
+}
+bool Window::should_close() const {
+    return glfwWindowShouldClose(impl_->window);
+}
+void Window::request_close() {
+    glfwSetWindowShouldClose(impl_->window, GLFW_TRUE);
+}
+void Window::swap_buffers() {
+    glfwSwapBuffers(impl_->window);
+}
+void Window::poll_events() {
+    glfwPollEvents();
+}
 void Window::framebuffer_size(int& width, int& height) const {
     glfwGetFramebufferSize(impl_->window, &width, &height);
 }
-double Window::time_seconds() const { return glfwGetTime(); }
-void* Window::native_handle() const { return impl_->window; }
+double Window::time_seconds() const {
+    return glfwGetTime();
+}
+void* Window::native_handle() const {
+    return impl_->window;
+}
 
 }  // namespace sunlapse::gl

@@ -69,7 +69,9 @@ std::string shader_source(const std::string& name) {
     return out;
 }
 
-std::string shader_text(const std::string& name) { return shader_source(name); }
+std::string shader_text(const std::string& name) {
+    return shader_source(name);
+}
 
 GLuint build_program(const std::string& vertex_name, const std::string& fragment_name) {
     GLuint vs = compile(GL_VERTEX_SHADER, vertex_name);

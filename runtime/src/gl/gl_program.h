@@ -18,7 +18,7 @@ GLuint build_program(const std::string& vertex_name, const std::string& fragment
 
 // RAII for the GL names the renderer owns.
 class GlName {
-public:
+  public:
     using Deleter = void (*)(GLuint);
     GlName() = default;
     GlName(GLuint name, Deleter deleter) : name_(name), deleter_(deleter) {}
@@ -41,7 +41,7 @@ public:
         name_ = 0;
     }
 
-private:
+  private:
     GLuint name_ = 0;
     Deleter deleter_ = nullptr;
 };

@@ -13,8 +13,8 @@ namespace sunlapse {
 
 struct IndirectLight::Impl {
     IndirectLookup lookup = IndirectLookup::ScreenPca;
-    Pack timing;  // the pack without its images: keyframes, coefficients, sun table
-    int basis_layers = 0;  // K (+1 with a mean) in ScreenPca, T in ScreenTwoFrame
+    Pack timing;            // the pack without its images: keyframes, coefficients, sun table
+    int basis_layers = 0;   // K (+1 with a mean) in ScreenPca, T in ScreenTwoFrame
     int packed_layers = 0;  // ScreenPca: ceil(3 basis_layers / 8)
     bool has_mean = false;
     bool bilinear = false;
@@ -47,7 +47,8 @@ std::uint16_t half_bits(float value) {
     const std::uint32_t mantissa = f & 0x7fffffu;
     if (exponent == 128) return std::uint16_t(sign | 0x7c00u | (mantissa ? 0x200u : 0u));
     if (exponent > 15) return std::uint16_t(sign | 0x7c00u);  // beyond half: infinity
-    if (exponent >= -14) return std::uint16_t(sign | std::uint32_t(exponent + 15) << 10 | mantissa >> 13);
+    if (exponent >= -14)
+        return std::uint16_t(sign | std::uint32_t(exponent + 15) << 10 | mantissa >> 13);
     if (exponent < -24) return std::uint16_t(sign);  // below half's subnormals
     // Subnormal half: the implicit one joins the mantissa, shifted into place.
     return std::uint16_t(sign | (mantissa | 0x800000u) >> (-exponent - 1));
@@ -68,12 +69,13 @@ void upload_packed(GLuint texture, const std::vector<const Image*>& layers, int 
             const Image& image = *layers[std::size_t(j / 3)];
             const int c = j % 3;
             for (std::size_t i = 0; i < n; ++i) {
-                const std::uint32_t bits =
-                    half_bits(half_rounded(image.pixels[i * std::size_t(image.channels) + std::size_t(c)]));
+                const std::uint32_t bits = half_bits(
+                    half_rounded(image.pixels[i * std::size_t(image.channels) + std::size_t(c)]));
                 texels[i * 4 + std::size_t(s / 2)] |= bits << (16 * (s % 2));
             }
         }
-        glTextureSubImage3D(texture, 0, 0, 0, p, w, h, 1, GL_RGBA_INTEGER, GL_UNSIGNED_INT, texels.data());
+        glTextureSubImage3D(texture, 0, 0, 0, p, w, h, 1, GL_RGBA_INTEGER, GL_UNSIGNED_INT,
+                            texels.data());
     }
 }
 
@@ -154,9 +156,9 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
                          GL_DYNAMIC_STORAGE_BIT);
     m.uniforms.lookup = int(lookup);
     if (const GLenum e = glGetError(); e != GL_NO_ERROR)
-        throw Error("uploading the pack to the GPU failed (GL error " + std::to_string(e) +
-                    "; " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
-                    " x " + std::to_string(m.basis_layers) + " layers)");
+        throw Error("uploading the pack to the GPU failed (GL error " + std::to_string(e) + "; " +
+                    std::to_string(pack.width) + "x" + std::to_string(pack.height) + " x " +
+                    std::to_string(m.basis_layers) + " layers)");
     set_minute(pack.keyframe_minutes.empty() ? 0.0 : pack.keyframe_minutes.front());
 }
 
@@ -219,10 +221,18 @@ void IndirectLight::set_linear_filtering(bool linear) {
     glSamplerParameteri(impl_->sampler.get(), GL_TEXTURE_MAG_FILTER, filter);
 }
 
-IndirectLookup IndirectLight::lookup() const { return impl_->lookup; }
-std::size_t IndirectLight::texture_bytes() const { return impl_->bytes; }
-const SunlapseIndirectUniforms& IndirectLight::uniforms() const { return impl_->uniforms; }
+IndirectLookup IndirectLight::lookup() const {
+    return impl_->lookup;
+}
+std::size_t IndirectLight::texture_bytes() const {
+    return impl_->bytes;
+}
+const SunlapseIndirectUniforms& IndirectLight::uniforms() const {
+    return impl_->uniforms;
+}
 
-std::string IndirectLight::glsl_include() { return gl::shader_source("sunlapse_indirect.glsl"); }
+std::string IndirectLight::glsl_include() {
+    return gl::shader_source("sunlapse_indirect.glsl");
+}
 
 }  // namespace sunlapse

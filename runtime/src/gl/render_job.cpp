@@ -14,11 +14,13 @@ namespace fs = std::filesystem;
 RenderResult run_render_job(const RenderJob& job,
                             const std::function<void(const std::string&)>& warn) {
     std::string ext = job.output.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     if (ext != ".exr" && ext != ".png")
         throw Error("-o " + job.output.string() +
                     ": expected a .exr (linear) or .png (tone-mapped) file name");
-    if (job.minutes.empty()) throw Error("no minute to render: pass --minute, --time or --timelapse");
+    if (job.minutes.empty())
+        throw Error("no minute to render: pass --minute, --time or --timelapse");
     for (double m : job.minutes) check_minute(m, "minute");
     if (job.exposure && !(*job.exposure > 0)) throw Error("--exposure must be positive");
 
@@ -32,20 +34,21 @@ RenderResult run_render_job(const RenderJob& job,
         object.scale = add.scale;
         objects.push_back(std::move(object));
     }
-    const PixelSize size =
-        job.size.width > 0 ? job.size : PixelSize{pack.width, pack.height};
+    const PixelSize size = job.size.width > 0 ? job.size : PixelSize{pack.width, pack.height};
     const double aspect = double(size.width) / size.height;
     const double pack_aspect = double(pack.width) / pack.height;
     if (std::abs(aspect / pack_aspect - 1.0) > 0.01)
         throw Error("--size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                     " does not keep the pack's aspect (" + std::to_string(pack.width) + "x" +
-                    std::to_string(pack.height) +
-                    "): its images are renders of camera '" + pack.camera + "' at that shape");
+                    std::to_string(pack.height) + "): its images are renders of camera '" +
+                    pack.camera + "' at that shape");
 
     if (const fs::path folder = job.output.parent_path(); !folder.empty()) {
         std::error_code ec;
         fs::create_directories(folder, ec);
-        if (ec) throw Error("-o " + job.output.string() + ": cannot create " + folder.string() + ": " + ec.message());
+        if (ec)
+            throw Error("-o " + job.output.string() + ": cannot create " + folder.string() + ": " +
+                        ec.message());
     }
 
     gl::HeadlessContext context;
@@ -64,8 +67,7 @@ RenderResult run_render_job(const RenderJob& job,
     }
     for (std::size_t i = 0; i < job.minutes.size(); ++i) {
         renderer.render(frame_inputs_at(pack, job.minutes[i], job.terms));
-        const fs::path out =
-            job.timelapse ? timelapse_frame_path(job.output, int(i)) : job.output;
+        const fs::path out = job.timelapse ? timelapse_frame_path(job.output, int(i)) : job.output;
         if (ext == ".exr")
             write_exr(out, renderer.read_linear());
         else

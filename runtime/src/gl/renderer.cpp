@@ -96,9 +96,9 @@ struct Renderer::Impl {
                     mat.base_color_texture < int(scene.textures.size()))
                     item.texture = texture_base + mat.base_color_texture;
             }
-            const std::vector<glm::vec3> computed =
-                mesh.normals.size() == mesh.positions.size() ? std::vector<glm::vec3>{}
-                                                             : face_normals(mesh);
+            const std::vector<glm::vec3> computed = mesh.normals.size() == mesh.positions.size()
+                                                        ? std::vector<glm::vec3>{}
+                                                        : face_normals(mesh);
             const std::vector<glm::vec3>& normals = computed.empty() ? mesh.normals : computed;
             for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
                 Vertex v;
@@ -122,7 +122,9 @@ struct Renderer::Impl {
         for (std::size_t p = 0; p < image.pixel_count(); ++p)
             for (int c = 0; c < 4; ++c) {
                 const int src = image.channels == 1 ? 0 : (c < image.channels ? c : -1);
-                const float v = src < 0 ? 1.0f : image.pixels[p * std::size_t(image.channels) + std::size_t(src)];
+                const float v =
+                    src < 0 ? 1.0f
+                            : image.pixels[p * std::size_t(image.channels) + std::size_t(src)];
                 rgba[p * 4 + std::size_t(c)] =
                     (unsigned char)std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f);
             }
@@ -139,10 +141,12 @@ struct Renderer::Impl {
     void upload_geometry() {
         vbo = gl::make_buffer();
         ibo = gl::make_buffer();
-        glNamedBufferStorage(vbo.get(), GLsizeiptr(std::max<std::size_t>(vertices.size(), 1) * sizeof(Vertex)),
+        glNamedBufferStorage(vbo.get(),
+                             GLsizeiptr(std::max<std::size_t>(vertices.size(), 1) * sizeof(Vertex)),
                              vertices.empty() ? nullptr : vertices.data(), 0);
-        glNamedBufferStorage(ibo.get(), GLsizeiptr(std::max<std::size_t>(indices.size(), 1) * sizeof(unsigned)),
-                             indices.empty() ? nullptr : indices.data(), 0);
+        glNamedBufferStorage(
+            ibo.get(), GLsizeiptr(std::max<std::size_t>(indices.size(), 1) * sizeof(unsigned)),
+            indices.empty() ? nullptr : indices.data(), 0);
         vao = gl::make_vertex_array();
         const GLuint a = vao.get();
         glVertexArrayVertexBuffer(a, 0, vbo.get(), 0, sizeof(Vertex));
@@ -160,7 +164,8 @@ struct Renderer::Impl {
         glGetIntegerv(GL_UNIFORM_BUFFER_OFFSET_ALIGNMENT, &align);
         draw_stride = GLint((sizeof(DrawUniforms) + std::size_t(align) - 1) / std::size_t(align) *
                             std::size_t(align));
-        std::vector<unsigned char> blocks(std::max<std::size_t>(draws.size(), 1) * std::size_t(draw_stride));
+        std::vector<unsigned char> blocks(std::max<std::size_t>(draws.size(), 1) *
+                                          std::size_t(draw_stride));
         for (std::size_t i = 0; i < draws.size(); ++i) {
             DrawUniforms d;
             d.base_color = draws[i].base_color;
@@ -269,11 +274,12 @@ struct Renderer::Impl {
             if (with_materials) {
                 glBindBufferRange(GL_UNIFORM_BUFFER, kDrawBinding, draw_ubo.get(),
                                   GLintptr(i) * draw_stride, sizeof(DrawUniforms));
-                if (d.texture >= 0) glBindTextureUnit(kAlbedoUnit, albedo[std::size_t(d.texture)].get());
+                if (d.texture >= 0)
+                    glBindTextureUnit(kAlbedoUnit, albedo[std::size_t(d.texture)].get());
             }
-            glDrawElementsBaseVertex(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
-                                     reinterpret_cast<const void*>(d.first_index * sizeof(unsigned)),
-                                     d.base_vertex);
+            glDrawElementsBaseVertex(
+                GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                reinterpret_cast<const void*>(d.first_index * sizeof(unsigned)), d.base_vertex);
         }
     }
 };
@@ -290,7 +296,8 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     m.pack_width = pack.width;
     m.pack_height = pack.height;
     m.scene_program = gl::make_program(gl::build_program("scene.vert", "scene.frag"));
-    m.shadow_program = gl::make_program(gl::build_program("shadow_depth.vert", "shadow_depth.frag"));
+    m.shadow_program =
+        gl::make_program(gl::build_program("shadow_depth.vert", "shadow_depth.frag"));
     m.screen_light_program =
         gl::make_program(gl::build_program("screen_light.vert", "screen_light.frag"));
     m.tonemap_program = gl::make_program(gl::build_program("fullscreen.vert", "tonemap.frag"));
@@ -314,8 +321,8 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
 Renderer::~Renderer() = default;
 
 void Renderer::add_object(const DynamicObject& object) {
-    const glm::mat4 transform = glm::scale(glm::translate(glm::mat4(1.0f), object.position_m),
-                                           glm::vec3(object.scale));
+    const glm::mat4 transform =
+        glm::scale(glm::translate(glm::mat4(1.0f), object.position_m), glm::vec3(object.scale));
     impl_->add_meshes(object.scene, transform, true);
 }
 
@@ -329,11 +336,16 @@ void Renderer::set_output_size(int width, int height) {
                     " does not keep the pack's aspect " + std::to_string(impl_->aspect) +
                     ": screen-mode images are renders of that camera");
     if (width != impl_->width || height != impl_->height) impl_->make_targets(width, height);
-    impl_->indirect.set_linear_filtering(width != impl_->pack_width || height != impl_->pack_height);
+    impl_->indirect.set_linear_filtering(width != impl_->pack_width ||
+                                         height != impl_->pack_height);
 }
 
-int Renderer::width() const { return impl_->width; }
-int Renderer::height() const { return impl_->height; }
+int Renderer::width() const {
+    return impl_->width;
+}
+int Renderer::height() const {
+    return impl_->height;
+}
 
 void Renderer::render(const FrameInputs& inputs) {
     Impl& m = *impl_;
@@ -348,10 +360,9 @@ void Renderer::render(const FrameInputs& inputs) {
     u.sun_direction = glm::vec4(to_sun, 0.0f);
     u.sun_irradiance = glm::vec4(inputs.sun_irradiance, 0.0f);
     u.camera_position = glm::vec4(m.camera.position(), 1.0f);
-    u.viewport = glm::vec4(float(m.width), float(m.height), 1.0f / float(m.width),
-                           1.0f / float(m.height));
-    u.sun_tan_half_angle =
-        std::tan(0.5f * glm::radians(m.settings.sun_angular_diameter_deg));
+    u.viewport =
+        glm::vec4(float(m.width), float(m.height), 1.0f / float(m.width), 1.0f / float(m.height));
+    u.sun_tan_half_angle = std::tan(0.5f * glm::radians(m.settings.sun_angular_diameter_deg));
     u.shadow_filter = int(m.settings.shadow_filter);
     u.pcf_radius_texels = m.settings.pcf_radius_texels;
     u.shadow_bias_texels = m.settings.shadow_bias_texels;
@@ -366,8 +377,8 @@ void Renderer::render(const FrameInputs& inputs) {
     glEnable(GL_DEPTH_TEST);
     glDepthMask(GL_TRUE);
 
-    const bool sun_lit = (inputs.terms & kLayerDirect) &&
-                         glm::dot(inputs.sun_irradiance, glm::vec3(1.0f)) > 0.0f;
+    const bool sun_lit =
+        (inputs.terms & kLayerDirect) && glm::dot(inputs.sun_irradiance, glm::vec3(1.0f)) > 0.0f;
     glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo.get());
     glViewport(0, 0, m.settings.shadow_map_size, m.settings.shadow_map_size);
     glClearDepth(1.0);
@@ -422,14 +433,17 @@ Image read_rgb(GLuint texture, int w, int h) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
             for (int c = 0; c < 3; ++c)
-                out.at(x, y, c) = rgba[(std::size_t(h - 1 - y) * std::size_t(w) + std::size_t(x)) * 4 +
-                                       std::size_t(c)];
+                out.at(x, y, c) =
+                    rgba[(std::size_t(h - 1 - y) * std::size_t(w) + std::size_t(x)) * 4 +
+                         std::size_t(c)];
     return out;
 }
 
 }  // namespace
 
-Image Renderer::read_linear() const { return read_rgb(impl_->color.get(), impl_->width, impl_->height); }
+Image Renderer::read_linear() const {
+    return read_rgb(impl_->color.get(), impl_->width, impl_->height);
+}
 
 void Renderer::draw_display(unsigned framebuffer, int width, int height, float exposure) const {
     const Impl& m = *impl_;
@@ -452,7 +466,8 @@ Image Renderer::read_display(float exposure) const {
         m.display_color = gl::make_texture(GL_TEXTURE_2D);
         glTextureStorage2D(m.display_color.get(), 1, GL_RGBA32F, m.width, m.height);
         m.display_fbo = gl::make_framebuffer();
-        glNamedFramebufferTexture(m.display_fbo.get(), GL_COLOR_ATTACHMENT0, m.display_color.get(), 0);
+        glNamedFramebufferTexture(m.display_fbo.get(), GL_COLOR_ATTACHMENT0, m.display_color.get(),
+                                  0);
         Impl::check_framebuffer(m.display_fbo.get(), "display");
         m.display_w = m.width;
         m.display_h = m.height;
@@ -462,17 +477,21 @@ Image Renderer::read_display(float exposure) const {
     return read_rgb(m.display_color.get(), m.width, m.height);
 }
 
-std::size_t Renderer::indirect_texture_bytes() const { return impl_->indirect.texture_bytes(); }
+std::size_t Renderer::indirect_texture_bytes() const {
+    return impl_->indirect.texture_bytes();
+}
 
 std::size_t Renderer::texture_bytes() const {
     const Impl& m = *impl_;
-    const std::size_t shadow = std::size_t(m.settings.shadow_map_size) *
-                               std::size_t(m.settings.shadow_map_size) * 4;
+    const std::size_t shadow =
+        std::size_t(m.settings.shadow_map_size) * std::size_t(m.settings.shadow_map_size) * 4;
     const std::size_t frame = std::size_t(m.width) * std::size_t(m.height) * (16 + 4);
     return m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes;
 }
 
-const IndirectLight& Renderer::indirect() const { return impl_->indirect; }
+const IndirectLight& Renderer::indirect() const {
+    return impl_->indirect;
+}
 
 double Renderer::last_gpu_ms() const {
     if (!impl_->timer_pending) return 0.0;

@@ -115,8 +115,8 @@ void run_viewer(const ViewerOptions& o) {
         }
         if (out_w != renderer.width() || out_h != renderer.height())
             renderer.set_output_size(out_w, out_h);
-        const int terms = (direct ? kLayerDirect : 0) | (indirect ? kLayerIndirect : 0) |
-                          (sky ? kLayerSky : 0);
+        const int terms =
+            (direct ? kLayerDirect : 0) | (indirect ? kLayerIndirect : 0) | (sky ? kLayerSky : 0);
         renderer.render(frame_inputs_at(pack, minute, terms));
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
         glViewport(0, 0, fb_w, fb_h);
