@@ -510,6 +510,8 @@ TEST_F(RendererGLTest, DrawsTheDemoHall) {
     in.sun_irradiance = {800, 800, 800};
     renderer.render(in);
     const Image img = renderer.read_linear();
+    // Kept for a look: build-*/tests/scratch/RendererGLTest.DrawsTheDemoHall/direct.png
+    write_png(test::scratch_dir() / "direct.png", display_from_linear(img, 0.01f));
     int lit = 0;
     float brightest = 0;
     for (int y = 0; y < img.height; ++y)
