@@ -39,7 +39,12 @@ foreach(source ${test_sources})
   else()
     set(timeout 120)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+  # Farm tests carry a lowercase "slurm." prefix so `ctest -R slurm` finds them.
+  set(prefix "")
+  if(name MATCHES "^Slurm")
+    set(prefix "slurm.")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${prefix}"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     PROPERTIES LABELS ${tier} TIMEOUT ${timeout})
 endforeach()
