@@ -81,6 +81,10 @@ def parse_args():
     # For the measurement in docs/bake-blender.md only: direct and GI from two
     # separate renders (max bounces 0, then the full bounces).
     parser.add_argument("--two-renders", action="store_true", help=argparse.SUPPRESS)
+    # For quality measurements only (tests/RuntimeQualityBakeTest.cpp): another
+    # Cycles seed gives an independent noise pattern, so two references at one
+    # minute measure the render noise itself. Bakes keep seed 0.
+    parser.add_argument("--seed", type=int, default=0, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     try:
         args.frames = [int(f) for f in args.frames.split(",") if f.strip()]
@@ -512,6 +516,7 @@ def main():
     setup_camera(scene, settings["camera"], yfov)
     make_materials_lambert()
     setup_render(scene, settings, args.threads)
+    scene.cycles.seed = args.seed
     world_background = setup_world(scene)
     sun = setup_sun(scene)
     files = setup_compositor(scene, out_dir)

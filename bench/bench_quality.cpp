@@ -1,0 +1,71 @@
+// The runtime against Cycles, as a viewer sees them: PSNR and Yee's failing
+// pixels (definitions in tests/support/runtime_quality.h). Not a timing
+// benchmark; scripts/measure_quality.sh runs it on the demo-size bake and
+// docs/runtime.md ("Quality against Cycles") records its figures.
+//
+//     bench_quality LABEL IMAGE REFERENCE [F [EXPOSURE_FROM]]
+//
+// With F > 1, IMAGE was rendered F times larger and goes through Cycles' pixel
+// filter first (runtime_quality.h: cycles_pixel_filter). EXPOSURE_FROM (an
+// image sum like the others, default REFERENCE) is the image whose
+// auto_exposure() both are shown with.
+// IMAGE and REFERENCE are linear EXRs, each optionally a sum of scaled images:
+// `gi.exr+0.73*sky.exr` is the Cycles render of sun + sky at s(t) = 0.73.
+// Prints one line: LABEL psnr_db P failing_percent F failing N/M exposure E.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "../tests/support/runtime_quality.h"
+
+namespace {
+
+// "a.exr+0.5*b.exr+c.exr" -> a + 0.5 b + c.
+sunlapse::Image read_sum(const std::string& expression) {
+    sunlapse::Image sum;
+    std::size_t start = 0;
+    while (start <= expression.size()) {
+        std::size_t end = expression.find('+', start);
+        if (end == std::string::npos) end = expression.size();
+        const std::string term = expression.substr(start, end - start);
+        double scale = 1;
+        std::string path = term;
+        if (const std::size_t star = term.find('*'); star != std::string::npos) {
+            scale = std::stod(term.substr(0, star));
+            path = term.substr(star + 1);
+        }
+        const sunlapse::Image image = sunlapse::quality::read_rgb(path);
+        if (sum.pixels.empty())
+            sum = sunlapse::quality::sun_and_sky(sunlapse::Image(image.width, image.height, 3),
+                                                 image, scale);
+        else
+            sum = sunlapse::quality::sun_and_sky(sum, image, scale);
+        start = end + 1;
+    }
+    return sum;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 4 || argc > 6) {
+        std::fprintf(stderr,
+                     "usage: bench_quality LABEL IMAGE[+S*IMAGE] REFERENCE[+S*IMAGE] [F "
+                     "[EXPOSURE_FROM]]\n");
+        return 2;
+    }
+    try {
+        sunlapse::Image image = read_sum(argv[2]);
+        if (argc >= 5 && std::stoi(argv[4]) > 1)
+            image = sunlapse::quality::cycles_pixel_filter(image, std::stoi(argv[4]));
+        const sunlapse::Image reference = read_sum(argv[3]);
+        const float exposure = sunlapse::auto_exposure(argc == 6 ? read_sum(argv[5]) : reference);
+        const sunlapse::quality::Figures f = sunlapse::quality::compare(image, reference, exposure);
+        std::printf("%s psnr_db %.2f failing_percent %.2f failing %ld/%ld exposure %.4g\n", argv[1],
+                    f.psnr_db, f.failing_percent(), f.pixels_failed, f.pixels, f.exposure);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_quality: error: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}

@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# The runtime against Cycles at the demo size (issue 6, "Quality"); figures in
+# docs/runtime.md, "Quality against Cycles".
+#
+# For each of 9:00, 13:00 and 17:00 it bakes the demo hall as
+# scenes/hall.day.json does (200x150, 32 samples, 4 bounces, every 5 minutes)
+# for the two hours around it, imports that as the demo does (adaptive
+# keyframes, closed loop, denoised reference), and compares:
+#   direct@M      runtime --only direct at M, the pack's first keyframe,
+#                 vs the bake's direct image there (32 samples)
+#   direct@T      runtime --only direct at T = 2 minutes past the hour (never
+#                 a keyframe: off the 5-minute grid) vs Cycles at T
+#   composite@T   runtime at T vs Cycles gi(T) + s(T) sky (= sun + sky at s(T),
+#                 light being linear)
+#   noise_*@T     the Cycles reference at T with seed 1 vs seed 0: the
+#                 reference's own noise; a noise-free image would score 3 dB
+#                 above it
+# The reference at T is rendered with REF_SAMPLES (default 512) samples, so its
+# noise is far below the bake's. "_aa": the runtime rendered 4x larger and
+# filtered as Cycles filters its pixels (tests/support/runtime_quality.h),
+# i.e. the runtime with Cycles' anti-aliasing. PSNR (dB) and Yee failing
+# pixels (%), defined in tests/support/runtime_quality.h.
+#
+#   scripts/measure_quality.sh [WORKDIR]     (default scratch/quality/demo)
+# SUNLAPSE and BENCH_QUALITY override the binaries (default build-quality/bin).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+work=${1:-$root/scratch/quality/demo}
+sunlapse=${SUNLAPSE:-$root/build-quality/bin/sunlapse}
+bench=${BENCH_QUALITY:-$root/build-quality/bin/bench_quality}
+threads=${THREADS:-2}
+ref_samples=${REF_SAMPLES:-512}
+mkdir -p "$work"
+cd "$work"
+
+spec() {  # NAME FIRST LAST STEP SAMPLES
+    cat > "$1.json" <<JSON
+{"scene": "$root/scenes/hall.glb", "camera": "ViewCamera",
+ "location": {"latitude": 55.49, "longitude": 9.47, "utc_offset_hours": 2},
+ "date": "2024-06-21",
+ "minutes": {"first": $2, "last": $3, "step": $4},
+ "image": {"width": 200, "height": 150},
+ "render": {"renderer": "blender", "samples": $5, "bounces": 4},
+ "mode": "screen"}
+JSON
+}
+sky_scale() {  # MANIFEST INDEX
+    python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['frames'][int(sys.argv[2])]['sky_scale'])" "$1" "$2"
+}
+
+# References at 9:02, 13:02, 17:02 (seed 0 by the bake, seed 1 by hand).
+spec ref 542 1022 240 "$ref_samples"
+"$sunlapse" bake ref.json -o ref --threads "$threads" > ref.log 2>&1
+mkdir -p ref_seed1
+[ -f ref_seed1/sky.exr ] ||
+    blender -b --factory-startup -noaudio -P "$root/bake_scripts/blender_render.py" -- \
+        --manifest ref/manifest.json --out ref_seed1 --frames 0,1,2 --sky --seed 1 \
+        --threads "$threads" > ref_seed1.log 2>&1
+
+i=0
+for hour in 9 13 17; do
+    t=$((hour * 60 + 2))
+    name=day_$hour
+    first=$((hour * 60 - 60))
+    spec "$name" "$first" $((hour * 60 + 60)) 5 32
+    "$sunlapse" bake "$name.json" -o "$name" --threads "$threads" > "$name.log" 2>&1
+    [ -f "$name.pack.exr" ] || "$sunlapse" import "$name" -o "$name.pack.exr" >> "$name.log" 2>&1
+    "$sunlapse" info "$name.pack.exr" | grep -i -E "keyframe|component" | tr '\n' ' '; echo
+    for m in "$first" "$t"; do
+        "$sunlapse" render "$name.pack.exr" --minute "$m" --only direct -o "direct_$m.exr" > /dev/null
+        "$sunlapse" render "$name.pack.exr" --minute "$m" --only direct --size 800x600 -o "direct_${m}_x4.exr" > /dev/null
+    done
+    "$sunlapse" render "$name.pack.exr" --minute "$t" -o "composite_$t.exr" > /dev/null
+    "$sunlapse" render "$name.pack.exr" --minute "$t" --size 800x600 -o "composite_${t}_x4.exr" > /dev/null
+    s=$(sky_scale ref/manifest.json $i)
+    ks=$(sky_scale "$name/manifest.json" 0)
+    n=$(printf %04d $i)
+    full="ref/gi/$n.exr+$s*ref/sky.exr"
+    full1="ref_seed1/gi/$n.exr+$s*ref_seed1/sky.exr"
+    key_full="$name/gi/0000.exr+$ks*$name/sky.exr"   # direct is shown with the full frame's exposure
+    "$bench" "direct@$first" "direct_$first.exr" "$name/direct/0000.exr" 1 "$key_full"
+    "$bench" "direct_aa@$first" "direct_${first}_x4.exr" "$name/direct/0000.exr" 4 "$key_full"
+    "$bench" "direct@$t" "direct_$t.exr" "ref/direct/$n.exr" 1 "$full"
+    "$bench" "direct_aa@$t" "direct_${t}_x4.exr" "ref/direct/$n.exr" 4 "$full"
+    "$bench" "noise_direct@$t" "ref_seed1/direct/$n.exr" "ref/direct/$n.exr" 1 "$full"
+    "$bench" "composite@$t" "composite_$t.exr" "$full"
+    "$bench" "composite_aa@$t" "composite_${t}_x4.exr" "$full" 4
+    "$bench" "noise_composite@$t" "$full1" "$full"
+    i=$((i + 1))
+done
