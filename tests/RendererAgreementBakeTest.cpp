@@ -8,6 +8,7 @@
 // averages of the GI and sky images (radiosity vs path tracing, and the sky
 // sphere's radiance E_sky/pi).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
@@ -89,7 +90,10 @@ class RendererAgreement : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
         if (!have_program("blender") || !have_program("povray")) return;
-        const fs::path dir = fs::current_path() / "scratch" / "RendererAgreement";
+        // CTest runs each test of this suite as its own process, possibly at the
+        // same time: each process bakes into its own folder.
+        const fs::path dir = fs::current_path() / "scratch" /
+                             ("RendererAgreement-" + std::to_string(::getpid()));
         fs::remove_all(dir);
         fs::create_directories(dir);
         blender_ = new RenderedFrame(bake_one_frame(dir, "blender"));
@@ -105,7 +109,9 @@ class RendererAgreement : public ::testing::Test {
             GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
         if (!have_program("povray"))
             GTEST_SKIP() << "povray is not on PATH (Debian package povray)";
-        ASSERT_TRUE(blender_->direct.same_size(povray_->direct)) << "a bake failed";
+        ASSERT_GT(blender_->direct.pixel_count(), 0u) << "the Blender bake failed";
+        ASSERT_GT(povray_->direct.pixel_count(), 0u) << "the POV-Ray bake failed";
+        ASSERT_TRUE(blender_->direct.same_size(povray_->direct)) << "the bakes differ in size";
         ASSERT_GT(blender_->sun_radiance, 0) << "the test frame must have the sun up";
         // Lit: brighter than 1% of a white surface facing the sun. The darkest
         // material (wood, luminance ~0.14) in full sun is ~14%, so every sunlit
