@@ -23,15 +23,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace sunlapse::test;
 
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
-
 // --- frame ranges, batches, commands -------------------------------------
 
 TEST(FrameRange, InclusiveWithOpenEnds) {

@@ -24,17 +24,7 @@ namespace sunlapse {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The message of the Error that `f` throws, or "" when it throws none.
-template <class F>
-std::string error_of(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "";
-}
+using test::error_of;
 
 // ---------------------------------------------------------------------------
 // Conformance with the reference tool (perceptualdiff 2.1).
@@ -308,9 +298,9 @@ TEST(Pdiff, RefusesEachBadOptionNamingIt) {
     EXPECT_EQ(with([](PdiffOptions& o) { o.color_factor = -0.5; }),
               "perceptual diff: colour factor -0.5 must be 0 or more");
     // The edges of what is allowed are allowed.
-    EXPECT_EQ(with([](PdiffOptions& o) { o.fov_degrees = 179.9; }), "");
-    EXPECT_EQ(with([](PdiffOptions& o) { o.color_factor = 0; }), "");
-    EXPECT_EQ(with([](PdiffOptions& o) { o.threshold_pixels = 0; }), "");
+    EXPECT_EQ(with([](PdiffOptions& o) { o.fov_degrees = 179.9; }), "(no error)");
+    EXPECT_EQ(with([](PdiffOptions& o) { o.color_factor = 0; }), "(no error)");
+    EXPECT_EQ(with([](PdiffOptions& o) { o.threshold_pixels = 0; }), "(no error)");
 }
 
 TEST(Pdiff, RefusesImagesOfDifferentSizesNamingBoth) {

@@ -4,18 +4,12 @@
 #include "sunlapse/error.h"
 #include "sunlapse/render_options.h"
 #include "sunlapse/uniforms.h"
+#include "test_support.h"
 
 namespace sunlapse {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using test::error_of;
 
 TEST(RenderOptionsTest, ClockTime) {
     EXPECT_EQ(parse_clock_time("00:00"), 0);

@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include "sunlapse/error.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -44,6 +46,15 @@ RunResult run_command(const std::string& command_line) {
     const int status = ::pclose(pipe);
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return result;
+}
+
+std::string error_of(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "(no error)";
 }
 
 bool have_program(const std::string& program) {

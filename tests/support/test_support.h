@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace sunlapse::test {
@@ -26,6 +27,9 @@ RunResult run_cli(const std::string& args);
 
 // Runs a shell command line, stdout and stderr together.
 RunResult run_command(const std::string& command);
+
+// The message of the sunlapse::Error that `f` throws, or "(no error)".
+std::string error_of(const std::function<void()>& f);
 
 // True when `program` is on PATH.
 bool have_program(const std::string& program);
