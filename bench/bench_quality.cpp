@@ -5,8 +5,8 @@
 //
 //     bench_quality LABEL IMAGE REFERENCE [F [EXPOSURE_FROM]]
 //
-// With F > 1, IMAGE was rendered F times larger and goes through Cycles' pixel
-// filter first (runtime_quality.h: cycles_pixel_filter). EXPOSURE_FROM (an
+// With F > 1, IMAGE's first term was rendered F times larger and goes through
+// Cycles' pixel filter first (runtime_quality.h: cycles_pixel_filter). EXPOSURE_FROM (an
 // image sum like the others, default REFERENCE) is the image whose
 // auto_exposure() both are shown with.
 // IMAGE and REFERENCE are linear EXRs, each optionally a sum of scaled images:
@@ -20,8 +20,9 @@
 
 namespace {
 
-// "a.exr+0.5*b.exr+c.exr" -> a + 0.5 b + c.
-sunlapse::Image read_sum(const std::string& expression) {
+// "a.exr+0.5*b.exr+c.exr" -> a + 0.5 b + c; the first image is filtered down
+// by `factor` when it is > 1.
+sunlapse::Image read_sum(const std::string& expression, int factor = 1) {
     sunlapse::Image sum;
     std::size_t start = 0;
     while (start <= expression.size()) {
@@ -34,7 +35,8 @@ sunlapse::Image read_sum(const std::string& expression) {
             scale = std::stod(term.substr(0, star));
             path = term.substr(star + 1);
         }
-        const sunlapse::Image image = sunlapse::quality::read_rgb(path);
+        sunlapse::Image image = sunlapse::quality::read_rgb(path);
+        if (start == 0 && factor > 1) image = sunlapse::quality::cycles_pixel_filter(image, factor);
         if (sum.pixels.empty())
             sum = sunlapse::quality::sun_and_sky(sunlapse::Image(image.width, image.height, 3),
                                                  image, scale);
@@ -55,9 +57,7 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        sunlapse::Image image = read_sum(argv[2]);
-        if (argc >= 5 && std::stoi(argv[4]) > 1)
-            image = sunlapse::quality::cycles_pixel_filter(image, std::stoi(argv[4]));
+        const sunlapse::Image image = read_sum(argv[2], argc >= 5 ? std::stoi(argv[4]) : 1);
         const sunlapse::Image reference = read_sum(argv[3]);
         const float exposure = sunlapse::auto_exposure(argc == 6 ? read_sum(argv[5]) : reference);
         const sunlapse::quality::Figures f = sunlapse::quality::compare(image, reference, exposure);

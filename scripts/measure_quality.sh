@@ -12,6 +12,8 @@
 #                 a keyframe: off the 5-minute grid) vs Cycles at T
 #   composite@T   runtime at T vs Cycles gi(T) + s(T) sky (= sun + sky at s(T),
 #                 light being linear)
+#   only_X@T      the error budget of composite@T: the Cycles reference with
+#                 ONE term (direct, sky, indirect) replaced by the runtime's
 #   noise_*@T     the Cycles reference at T with seed 1 vs seed 0: the
 #                 reference's own noise; a noise-free image would score 3 dB
 #                 above it
@@ -71,6 +73,8 @@ for hour in 9 13 17; do
         "$sunlapse" render "$name.pack.exr" --minute "$m" --only direct --size 800x600 -o "direct_${m}_x4.exr" > /dev/null
     done
     "$sunlapse" render "$name.pack.exr" --minute "$t" -o "composite_$t.exr" > /dev/null
+    "$sunlapse" render "$name.pack.exr" --minute "$t" --only indirect -o "indirect_$t.exr" > /dev/null
+    "$sunlapse" render "$name.pack.exr" --minute "$t" --only sky -o "sky_$t.exr" > /dev/null
     "$sunlapse" render "$name.pack.exr" --minute "$t" --size 800x600 -o "composite_${t}_x4.exr" > /dev/null
     s=$(sky_scale ref/manifest.json $i)
     ks=$(sky_scale "$name/manifest.json" 0)
@@ -86,5 +90,9 @@ for hour in 9 13 17; do
     "$bench" "composite@$t" "composite_$t.exr" "$full"
     "$bench" "composite_aa@$t" "composite_${t}_x4.exr" "$full" 4
     "$bench" "noise_composite@$t" "$full1" "$full"
+    "$bench" "only_direct_aa@$t" "direct_${t}_x4.exr+-1*ref/direct/$n.exr+$full" "$full" 4
+    "$bench" "only_direct@$t" "direct_$t.exr+-1*ref/direct/$n.exr+$full" "$full"
+    "$bench" "only_sky@$t" "sky_$t.exr+ref/gi/$n.exr" "$full"
+    "$bench" "only_indirect@$t" "indirect_$t.exr+ref/direct/$n.exr+$s*ref/sky.exr" "$full"
     i=$((i + 1))
 done
