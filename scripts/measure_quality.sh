@@ -12,6 +12,8 @@
 #                 a keyframe: off the 5-minute grid) vs Cycles at T
 #   composite@T   runtime at T vs Cycles gi(T) + s(T) sky (= sun + sky at s(T),
 #                 light being linear)
+#   noise_bake32@H  the bake's own noise: its frame at the hour (32 samples)
+#                 rendered again with seed 1, composites compared
 #   only_X@T      the error budget of composite@T: the Cycles reference with
 #                 ONE term (direct, sky, indirect) replaced by the runtime's
 #   noise_*@T     the Cycles reference at T with seed 1 vs seed 0: the
@@ -94,5 +96,14 @@ for hour in 9 13 17; do
     "$bench" "only_direct@$t" "direct_$t.exr+-1*ref/direct/$n.exr+$full" "$full"
     "$bench" "only_sky@$t" "sky_$t.exr+ref/gi/$n.exr" "$full"
     "$bench" "only_indirect@$t" "indirect_$t.exr+ref/direct/$n.exr+$s*ref/sky.exr" "$full"
+    # The bake's noise: its frame at the hour (index 12) and sky with seed 1.
+    mkdir -p "${name}_seed1"
+    [ -f "${name}_seed1/sky.exr" ] ||
+        blender -b --factory-startup -noaudio -P "$root/bake_scripts/blender_render.py" -- \
+            --manifest "$name/manifest.json" --out "${name}_seed1" --frames 12 --sky --seed 1 \
+            --threads "$threads" > "${name}_seed1.log" 2>&1
+    hs=$(sky_scale "$name/manifest.json" 12)
+    "$bench" "noise_bake32@$((hour * 60))" "${name}_seed1/gi/0012.exr+$hs*${name}_seed1/sky.exr" \
+        "$name/gi/0012.exr+$hs*$name/sky.exr"
     i=$((i + 1))
 done
