@@ -129,8 +129,8 @@ TEST_F(RuntimeQuality, DirectAndCompositeBetweenKeyframesMatchCycles) {
     EXPECT_LE(direct_aa.failing_percent(), direct_noise.failing_percent() + 2.0);
     // As rendered, without anti-aliasing, every sunlit edge is a step: the
     // runtime's known shortfall at this size (docs/runtime.md), bounded so
-    // that it does not grow: measured 17.6 dB and 8.7 % failing when written
-    // (anti-aliased: 24.7 dB, 4.6 %; the noise bound 23.1 dB, 4.4 %).
+    // that it does not grow: measured 17.5 dB and 8.9 % failing when written
+    // (anti-aliased: 24.8 dB, 4.7 %; the noise bound 23.1 dB, 4.4 %).
     EXPECT_GE(direct.psnr_db, 15.0);
     EXPECT_LE(direct.failing_percent(), 15.0);
 
