@@ -27,20 +27,21 @@ mkdir -p "$out"
 echo "== plan: the sun over Kolding on the summer solstice"
 "$sunlapse" plan "$spec" -o "$out/bake" --plot "$out/sun.svg"
 
-if "$sunlapse" bake --help >/dev/null 2>&1; then
-  echo "== bake: Blender Cycles renders the day (resumable: rerun to continue)"
-  "$sunlapse" bake "$spec" -o "$out/bake" --jobs 2
-fi
-if "$sunlapse" import --help >/dev/null 2>&1; then
-  echo "== import: indirect light, keyframes, PCA -> one pack"
-  "$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --report "$out/report"
-  "$sunlapse" info "$out/hall.pack.exr"
-fi
-if "$sunlapse" render --help >/dev/null 2>&1; then
-  echo "== render: a time-lapse of the day"
-  "$sunlapse" render "$out/hall.pack.exr" --timelapse 240:1320:10 -o "$out/timelapse/frame.png"
-fi
-if [[ -n "${DISPLAY:-}" ]] && "$sunlapse" view --help >/dev/null 2>&1; then
+echo "== bake: Blender Cycles renders the day (resumable: rerun to continue)"
+"$sunlapse" bake "$spec" -o "$out/bake" --jobs 2
+
+echo "== import: indirect light, keyframes, PCA -> one pack"
+# 16 components: at the demo's 32 samples the bake's Monte Carlo noise is
+# itself visible to the metric, and the closed loop (--quality invisible)
+# still grows K to chase it (93 components on this day; see docs/import.md).
+"$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --components 16 --quality none \
+  --report "$out/report"
+"$sunlapse" info "$out/hall.pack.exr"
+
+echo "== render: a time-lapse of the day"
+"$sunlapse" render "$out/hall.pack.exr" --timelapse 240:1320:10 -o "$out/timelapse/frame.png"
+
+if [[ -n "${DISPLAY:-}" ]]; then
   echo "== view: scrub the day (close the window to finish)"
   "$sunlapse" view "$out/hall.pack.exr"
 fi
