@@ -57,14 +57,18 @@ TEST_P(EveryRenderer, EveryFrameValidGiAtLeastDirectSkyLitNightBlack) {
                      std::to_string(frame["minute"].get<int>()));
         ASSERT_EQ(frame["direct"], direct_image_path(index));
         ASSERT_EQ(frame["gi"], gi_image_path(index));
-        EXPECT_GT(frame["render_seconds"].get<double>(), 0);
+        const bool sun_up = frame["sun_irradiance"][1].get<double>() > 0;
+        // A night frame is written black without rendering: its time may print as 0.00.
+        if (sun_up)
+            EXPECT_GT(frame["render_seconds"].get<double>(), 0);
+        else
+            EXPECT_GE(frame["render_seconds"].get<double>(), 0);
         for (const std::string& image :
              {frame["direct"].get<std::string>(), frame["gi"].get<std::string>()})
             EXPECT_EQ(check_exr(out / image, spec.width, spec.height), "")
                 << image;  // present, size, finite
         const Image direct = read_image(out / frame["direct"].get<std::string>());
         const Image gi = read_image(out / frame["gi"].get<std::string>());
-        const bool sun_up = frame["sun_irradiance"][1].get<double>() > 0;
         if (index == 0) {
             ASSERT_FALSE(sun_up) << "02:00 must be night for this test";
             // No sun and the sky off: nothing at all may be lit.
