@@ -139,7 +139,11 @@ INSTANTIATE_TEST_SUITE_P(
                 "camera: no camera node \"Balcony\""},
         BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}),
                 "atlas.texels: unknown key"},
-        BadSpec{"JobsZero", "/jobs", json(0), "jobs: must be >= 1"}),
+        BadSpec{"JobsZero", "/jobs", json(0), "jobs: must be >= 1"},
+        // The good spec's image is 64x48: a cubemap of it has no square faces.
+        BadSpec{"CubemapFaceNotSquare", "/mode", json("cubemap"),
+                "image: mode \"cubemap\" needs square faces (width = height = the face size N), "
+                "got 64x48"}),
     [](const ::testing::TestParamInfo<BadSpec>& info) { return info.param.name; });
 
 TEST(Spec, UnreadableJsonNamesLineAndColumn) {
@@ -239,6 +243,40 @@ TEST(Spec, HashFollowsWhatIsRenderedOnly) {
     EXPECT_EQ(spec_hash(parse_bake_spec(j.dump(), "/tmp", "s", false)), spec_hash(a));
     // The same relative scene from another folder is another scene.
     EXPECT_NE(spec_hash(parse_bake_spec(good_spec().dump(), "/var", "s", false)), spec_hash(a));
+}
+
+json good_cubemap_spec(int face_size) {
+    json j = good_spec();
+    j["mode"] = "cubemap";
+    j["image"] = {{"width", face_size}, {"height", face_size}};
+    return j;
+}
+
+TEST(Spec, CubemapPlansAStripOfSixFaces) {
+    // The manifest's size is what every image file of the bake holds: the
+    // vertical strip of six N x N faces (docs/cubemap.md).
+    const Folder f = prepare(good_cubemap_spec(24).dump(2));
+    const auto r = test::run_cli(plan_args(f));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Manifest m = read_manifest(f.manifest);
+    EXPECT_EQ(m.mode, "cubemap");
+    EXPECT_EQ(m.width, 24);
+    EXPECT_EQ(m.height, 6 * 24);
+}
+
+TEST(Spec, CubemapRefusesWhatItCannotBake) {
+    json povray = good_cubemap_spec(24);
+    povray["render"]["renderer"] = "povray";
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(povray.dump(), ".", "spec.json", false); }),
+              "spec.json: render.renderer: mode \"cubemap\" is baked by \"blender\" only, got "
+              "\"povray\"");
+    // 6 x 2731 = 16386 rows would pass the largest image side.
+    EXPECT_EQ(test::error_of([&] {
+                  parse_bake_spec(good_cubemap_spec(2731).dump(), ".", "spec.json", false);
+              }),
+              "spec.json: image.width: mode \"cubemap\" stores a strip of 6 faces, so the face "
+              "size must be <= 2730, got 2731");
+    EXPECT_NO_THROW(parse_bake_spec(good_cubemap_spec(2730).dump(), ".", "spec.json", false));
 }
 
 TEST(Spec, LeapDayOfALeapYearIsFine) {

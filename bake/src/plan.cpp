@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sunlapse/cubemap.h"
+
 namespace sunlapse {
 
 std::string clock_hh_mm(double minutes) {
@@ -35,7 +37,9 @@ Manifest plan_day(const BakeSpec& spec) {
     m.location = spec.location;
     m.date = spec.date;
     m.width = spec.width;
-    m.height = spec.height;
+    // A cubemap's images are strips of its six N x N faces, one under another
+    // (docs/cubemap.md): the manifest's size is what every image file holds.
+    m.height = spec.mode == "cubemap" ? kCubeFaces * spec.height : spec.height;
     m.renderer = spec.renderer;
     m.samples = spec.samples;
     m.bounces = spec.bounces;

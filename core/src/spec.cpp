@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/gltf.h"
@@ -241,6 +242,25 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     spec.mode = r.string(root, "", "mode");
     if (spec.mode != "screen" && spec.mode != "cubemap" && spec.mode != "atlas")
         r.fail("mode", "must be \"screen\", \"cubemap\" or \"atlas\", got \"" + spec.mode + "\"");
+    if (spec.mode == "cubemap") {
+        // A cube face is a square 90-degree view; the stored strip is N x 6N
+        // (docs/cubemap.md), so its height must fit the same bound.
+        if (spec.width != spec.height)
+            r.fail("image",
+                   "mode \"cubemap\" needs square faces (width = height = the face size "
+                   "N), got " +
+                       std::to_string(spec.width) + "x" + std::to_string(spec.height));
+        if (kCubeFaces * spec.width > kMaxImageSide)
+            r.fail("image.width",
+                   "mode \"cubemap\" stores a strip of 6 faces, so the face size "
+                   "must be <= " +
+                       std::to_string(kMaxImageSide / kCubeFaces) + ", got " +
+                       std::to_string(spec.width));
+        // Only the Blender script renders cube faces (bake_scripts/blender_cubemap.py).
+        if (spec.renderer != "blender")
+            r.fail("render.renderer",
+                   "mode \"cubemap\" is baked by \"blender\" only, got \"" + spec.renderer + "\"");
+    }
 
     if (root.contains("atlas")) {
         const json& atlas = r.object(root, "", "atlas");
