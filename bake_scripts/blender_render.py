@@ -537,15 +537,18 @@ def cleanup_after_failure():
         remove_temporaries(os.path.abspath(args[args.index("--out") + 1]), only_pid=os.getpid())
 
 
-try:
-    main()
-except RenderError as error:
-    cleanup_after_failure()
-    print(f"blender_render: error: {error}", file=sys.stderr, flush=True)
-    sys.exit(1)
-except Exception as error:  # Blender would otherwise print a traceback and exit 0
-    import traceback
-    traceback.print_exc()
-    cleanup_after_failure()
-    print(f"blender_render: error: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
-    sys.exit(1)
+# Blender runs a -P script as __main__; blender_reference.py imports this
+# file as a module for its scene set-up and must not start a bake.
+if __name__ == "__main__":
+    try:
+        main()
+    except RenderError as error:
+        cleanup_after_failure()
+        print(f"blender_render: error: {error}", file=sys.stderr, flush=True)
+        sys.exit(1)
+    except Exception as error:  # Blender would otherwise print a traceback and exit 0
+        import traceback
+        traceback.print_exc()
+        cleanup_after_failure()
+        print(f"blender_render: error: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
+        sys.exit(1)
