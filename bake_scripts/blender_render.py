@@ -81,6 +81,9 @@ def parse_args():
     # For the measurement in docs/bake-blender.md only: direct and GI from two
     # separate renders (max bounces 0, then the full bounces).
     parser.add_argument("--two-renders", action="store_true", help=argparse.SUPPRESS)
+    # Atlas mode only (bake_scripts/blender_atlas.py): make DIR/scene_atlas.glb
+    # (the lightmap UVs) and render nothing; `sunlapse bake` runs it first.
+    parser.add_argument("--prepare-atlas", action="store_true", help=argparse.SUPPRESS)
     # For quality measurements only (tests/RuntimeQualityBakeTest.cpp): another
     # Cycles seed gives an independent noise pattern, so two references at one
     # minute measure the render noise itself. Bakes keep seed 0.
@@ -90,7 +93,7 @@ def parse_args():
         args.frames = [int(f) for f in args.frames.split(",") if f.strip()]
     except ValueError:
         raise RenderError(f"--frames: expected comma-separated frame indices, got '{args.frames}'")
-    if not args.frames and not args.sky:
+    if not args.frames and not args.sky and not args.prepare_atlas:
         raise RenderError("nothing to render: give --frames and/or --sky")
     if args.threads < 0:
         raise RenderError(f"--threads: must be >= 0, got {args.threads}")
@@ -497,9 +500,27 @@ def remove_temporaries(out_dir, only_pid=None):
                 pass
 
 
+def manifest_is_atlas(path):
+    """Whether the manifest's mode is "atlas"; False when it cannot be read
+    (read_manifest then says what is wrong with it)."""
+    try:
+        with open(path) as f:
+            return json.load(f).get("mode") == "atlas"
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 def main():
     startup_seconds = process_age_seconds()
     args = parse_args()
+    # Atlas mode bakes lightmap textures, not camera renders (docs/atlas.md).
+    if manifest_is_atlas(args.manifest):
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        import blender_atlas
+        blender_atlas.main(sys.modules[__name__], args, startup_seconds)
+        return
+    if args.prepare_atlas:
+        raise RenderError(f"{args.manifest}: --prepare-atlas: the manifest's mode is not atlas")
     out_dir = os.path.abspath(args.out)
     settings, frames = read_manifest(args.manifest, args.frames, args.sky)
     scene_path = settings["scene"]

@@ -490,6 +490,7 @@ void discard_outputs(const fs::path& dir) {
     std::error_code ec;
     for (const char* sub : {"direct", "gi", "logs", "povray"}) fs::remove_all(dir / sub, ec);
     fs::remove(dir / kSkyImagePath, ec);
+    fs::remove(dir / kAtlasScenePath, ec);  // a changed spec may change the lightmap UVs
 }
 
 // The renderer's own words for its version: "Blender 3.4.1", "POV-Ray 3.7.0.10...".
@@ -511,6 +512,54 @@ std::string renderer_version(const BakeJob& job) {
     return first.empty() ? "unknown" : first;
 }
 
+// Atlas mode: frames are only as good as the lightmap UVs they were baked
+// through. When the atlas scene is gone, a regenerated one need not match,
+// so frames and sky baked before are discarded (and baked again).
+void forget_frames_without_atlas_scene(BakeJob& job) {
+    if (job.manifest.mode != "atlas") return;
+    std::error_code ec;
+    if (fs::is_regular_file(job.bake_dir / job.manifest.atlas_scene, ec)) return;
+    bool any = !job.manifest.sky.empty();
+    for (const ManifestFrame& frame : job.manifest.frames) any = any || !frame.direct.empty();
+    if (!any) return;
+    std::cerr << "bake: " << (job.bake_dir / job.manifest.atlas_scene).string()
+              << " is missing: the frames baked through its lightmap UVs are discarded\n";
+    for (const char* sub : {"direct", "gi", "noise"}) fs::remove_all(job.bake_dir / sub, ec);
+    fs::remove(job.bake_dir / kSkyImagePath, ec);
+    frames_to_render(job, {});
+    save_manifest(job);
+}
+
+// Atlas mode: one Blender process makes the atlas scene (lightmap UVs)
+// before any frame, so parallel processes all bake the same UVs and a bad
+// atlas (charts that do not fit) stops the bake with one line before any
+// frame renders. The frame processes would make it themselves under a lock
+// (the farm's case); here its failure is reported on its own.
+void prepare_atlas_scene(const BakeJob& job) {
+    if (job.manifest.mode != "atlas") return;
+    std::error_code ec;
+    const fs::path scene = job.bake_dir / job.manifest.atlas_scene;
+    if (fs::is_regular_file(scene, ec)) return;
+    RenderCommand command = render_command(job, RenderBatch{}, threads_per_process(job.threads, 1));
+    command.argv.push_back("--prepare-atlas");
+    command.log_path = job.bake_dir / "logs" / "atlas-scene.log";
+    append_log_header(command.log_path, command);
+    std::cerr << "bake: making the atlas scene " << scene.string() << " (lightmap UVs)\n";
+    ChildProcess process(command.argv, command.log_path, command.working_dir);
+    process.wait();
+    if (process.succeeded() && fs::is_regular_file(scene, ec)) return;
+    // The script's own one-line reason, when it gave one.
+    const std::string marker = "blender_render: error: ";
+    std::string reason;
+    for (const std::string& line : log_tail(command.log_path, 40))
+        if (const auto at = line.find(marker); at != std::string::npos)
+            reason = line.substr(at + marker.size());
+    throw Error("the atlas scene " + scene.string() + " failed: " + renderer_name(job.renderer) +
+                " " + process.describe_exit() + ": " +
+                (reason.empty() ? log_tail_text(command.log_path) : reason) + "; log " +
+                command.log_path.string());
+}
+
 }  // namespace
 
 BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
@@ -524,6 +573,9 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
     job.threads = options.threads;
     job.manifest = plan_day(spec);
     job.manifest.renderer = renderer_name(job.renderer);
+    if (job.manifest.mode == "atlas" && job.renderer != Renderer::blender)
+        throw Error(std::string("--renderer ") + renderer_name(job.renderer) +
+                    ": mode \"atlas\" is baked by blender only (Cycles' texture bake)");
     job.bake_dir = fs::absolute(options.out_dir).lexically_normal();
 
     std::error_code ec;
@@ -582,6 +634,7 @@ BakeSummary run_bake(const BakeOptions& options) {
     // Plan and compare first, without the renderer: a folder that needs
     // nothing can be verified on a machine that has none.
     BakeJob job = prepare_bake(options, false);
+    if (!emit) forget_frames_without_atlas_scene(job);
     const int frame_count = int(job.manifest.frames.size());
     const std::vector<int> selected = options.frames.empty()
                                           ? std::vector<int>()
@@ -628,6 +681,7 @@ BakeSummary run_bake(const BakeOptions& options) {
                   << (sky ? " and the sky" : "") << " with " << job.manifest.renderer_version
                   << " (" << job.jobs << " process" << (job.jobs == 1 ? "" : "es") << " at once, "
                   << per_process << " thread" << (per_process == 1 ? "" : "s") << " each)\n";
+        prepare_atlas_scene(job);
         install_interrupt_handlers();
         Progress progress("bake", int(todo.size()), options.terminal);
         try {

@@ -44,6 +44,11 @@ Manifest plan_day(const BakeSpec& spec) {
     m.samples = spec.samples;
     m.bounces = spec.bounces;
     m.sky_irradiance = sky_irradiance_at_scale_one_w_m2();
+    if (spec.mode == "atlas") {
+        // The bake writes it before any frame (bake_scripts/blender_atlas.py).
+        m.atlas_scene = kAtlasScenePath;
+        m.atlas_texels_per_meter = spec.atlas_texels_per_meter.value_or(0.0);
+    }
     const std::vector<int> minutes = spec.frame_minutes();
     for (std::size_t i = 0; i < minutes.size(); ++i)
         m.frames.push_back(plan_frame(spec, int(i), minutes[i]));

@@ -112,6 +112,9 @@ void write_manifest(const fs::path& path, const Manifest& m) {
               {"renderer_version", m.renderer_version},
               {"sky", m.sky},
               {"frames", std::move(frames)}};
+    // Atlas keys only where they mean something, so other modes' manifests stay as they were.
+    if (!m.atlas_scene.empty()) j["atlas_scene"] = m.atlas_scene;
+    if (m.atlas_texels_per_meter > 0) j["atlas_texels_per_meter"] = m.atlas_texels_per_meter;
     write_text_file(path, j.dump(2) + "\n");
 }
 
@@ -159,6 +162,17 @@ Manifest read_manifest(const fs::path& path) {
         r.fail("sky_irradiance", "must be >= 0");
     m.renderer_version = r.string(j, "", "renderer_version");
     m.sky = r.string(j, "", "sky");
+    if (j.contains("atlas_scene")) {
+        m.atlas_scene = r.string(j, "", "atlas_scene");
+        const fs::path atlas_scene(m.atlas_scene);
+        if (atlas_scene.is_absolute() || atlas_scene.filename() != atlas_scene)
+            r.fail("atlas_scene", "must be a file name inside the bake folder, got \"" +
+                                      m.atlas_scene + "\"");
+    }
+    if (j.contains("atlas_texels_per_meter")) {
+        m.atlas_texels_per_meter = r.number(j, "", "atlas_texels_per_meter");
+        if (!(m.atlas_texels_per_meter > 0)) r.fail("atlas_texels_per_meter", "must be > 0");
+    }
 
     const json& frames = r.field(j, "", "frames");
     if (!frames.is_array()) r.fail("frames", "must be an array");

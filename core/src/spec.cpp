@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -152,6 +153,50 @@ int days_in_month(int y, int m) {
                 ": not valid JSON: " + reason);
 }
 
+// Atlas mode, with the scene at hand: lightmap UVs come from the scene
+// (every mesh has TEXCOORD_1) or are generated at atlas.texels_per_meter,
+// which then must be given and must leave the charts a chance to fit. The
+// bake's own packing (bake_scripts/blender_atlas.py) has the last word; this
+// lower bound (surface area x density^2 <= texels) refuses the hopeless
+// before Blender starts.
+void check_atlas_scene(const SpecReader& r, const BakeSpec& spec) {
+    GltfScene scene;
+    try {
+        scene = load_gltf(spec.scene, /*geometry=*/true);
+    } catch (const Error& e) {
+        r.fail("scene", e.what());
+    }
+    std::string without_uv1;
+    double area_m2 = 0;
+    for (const GltfMesh& mesh : scene.meshes) {
+        if (mesh.uv1.empty() && without_uv1.empty()) without_uv1 = mesh.name;
+        for (std::size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+            const glm::vec3 a = mesh.positions[mesh.indices[i]];
+            const glm::vec3 b = mesh.positions[mesh.indices[i + 1]];
+            const glm::vec3 c = mesh.positions[mesh.indices[i + 2]];
+            area_m2 += 0.5 * double(glm::length(glm::cross(b - a, c - a)));
+        }
+    }
+    if (scene.meshes.empty()) r.fail("scene", "mode \"atlas\" needs meshes to bake, found none");
+    if (without_uv1.empty()) return;  // the scene's own lightmap UVs
+    if (!spec.atlas_texels_per_meter)
+        r.fail("atlas.texels_per_meter",
+               "missing: mesh \"" + without_uv1 +
+                   "\" has no TEXCOORD_1, so the bake generates lightmap UVs and needs their "
+                   "density (texels per metre)");
+    const double texels = double(spec.width) * double(spec.height);
+    const double needed = area_m2 * *spec.atlas_texels_per_meter * *spec.atlas_texels_per_meter;
+    if (needed > texels)
+        r.fail("atlas.texels_per_meter",
+               format_number(*spec.atlas_texels_per_meter) + " texels per metre over the scene's " +
+                   format_number(std::round(area_m2 * 10) / 10) + " m^2 of surface needs at least " +
+                   format_number(std::round(needed)) + " texels, more than the " +
+                   std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                   " atlas holds; at most " +
+                   format_number(std::floor(std::sqrt(texels / area_m2) * 100) / 100) +
+                   " texels per metre could fit (before padding)");
+}
+
 }  // namespace
 
 std::vector<int> BakeSpec::frame_minutes() const {
@@ -271,6 +316,10 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         spec.atlas_texels_per_meter = t;
     }
     if (root.contains("jobs")) spec.jobs = r.integer_in(root, "", "jobs", 1, 256);
+    // Only the Blender script bakes atlases (Cycles' texture bake, bake_scripts/blender_atlas.py).
+    if (spec.mode == "atlas" && spec.renderer != "blender")
+        r.fail("render.renderer",
+               "mode \"atlas\" is baked by \"blender\" only, got \"" + spec.renderer + "\"");
 
     if (check_scene) {
         std::error_code ec;
@@ -289,6 +338,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                                  " (cameras: " + (names.empty() ? "none" : names) + ")");
         }
     }
+    if (check_scene && spec.mode == "atlas") check_atlas_scene(r, spec);
     return spec;
 }
 

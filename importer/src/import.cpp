@@ -7,6 +7,7 @@
 #include <memory>
 #include <set>
 
+#include "sunlapse/atlas_import.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/keyframes.h"
@@ -284,6 +285,10 @@ ImportResult Importer::run() {
         bake_ = read_bake(dir_, BakeReadOptions{options_.fix_nonfinite}, [&](int) { advance(1); });
         end();
         for (const std::string& n : bake_.notes) note(n);
+        // Atlas mode: the pack is drawn with the scene the atlas was baked
+        // through (its TEXCOORD_1), not the spec's; its path and hash go in the pack.
+        if (bake_.manifest.mode == "atlas")
+            bake_.manifest.scene = atlas_pack_scene(dir_, bake_.manifest).string();
     }
     const Manifest& m = bake_.manifest;
     const int frames = int(m.frames.size());

@@ -16,6 +16,8 @@
 namespace sunlapse {
 
 inline constexpr int kManifestFormatVersion = 1;
+// Atlas mode: where the bake writes the scene it bakes (Manifest::atlas_scene).
+inline constexpr const char* kAtlasScenePath = "scene_atlas.glb";
 
 struct Location {
     double latitude_deg = 0;   // north positive
@@ -56,6 +58,13 @@ struct Manifest {
     // Filled by bake.
     std::string renderer_version;
     std::string sky;            // sky image path relative to the bake folder
+    // Atlas mode (docs/atlas.md): the scene the atlas is baked with, whose
+    // TEXCOORD_1 are the lightmap UVs, relative to the bake folder
+    // ("scene_atlas.glb", written by the bake before any frame); and the
+    // spec's atlas.texels_per_meter, the density of generated lightmap UVs
+    // (0: none given). Both absent from the JSON in other modes.
+    std::string atlas_scene;
+    double atlas_texels_per_meter = 0;
     std::vector<ManifestFrame> frames;
 };
 
