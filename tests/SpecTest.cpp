@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "atlas_scene.h"
 #include "mini_gltf.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
@@ -285,6 +286,104 @@ TEST(Spec, LeapDayOfALeapYearIsFine) {
     EXPECT_NO_THROW(parse_bake_spec(j.dump(), ".", "s", false));
     j["date"] = "2100-02-29";  // 2100 is not a leap year
     EXPECT_THROW(parse_bake_spec(j.dump(), ".", "s", false), Error);
+}
+
+// Atlas mode (docs/atlas.md) on the atlas test scene: a 4 x 4 m floor, a
+// 4 x 2 m wall and a 1 m box, 30 m^2 of surface, without TEXCOORD_1 unless asked.
+json atlas_spec(const fs::path& dir, bool own_lightmap_uvs) {
+    test::write_atlas_scene(dir / "court.glb",
+                            {.own_lightmap_uvs = own_lightmap_uvs, .camera_name = "ViewCamera"});
+    json j = good_spec();
+    j["scene"] = "court.glb";
+    j["mode"] = "atlas";
+    j["atlas"] = {{"texels_per_meter", 8}};
+    return j;
+}
+
+TEST(Spec, AtlasIsBakedByBlenderOnly) {
+    const fs::path dir = test::scratch_dir();
+    json j = atlas_spec(dir, false);
+    j["render"]["renderer"] = "povray";
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(j.dump(), dir, "spec.json"); }),
+              "spec.json: render.renderer: mode \"atlas\" is baked by \"blender\" only, got "
+              "\"povray\"");
+}
+
+TEST(Spec, AtlasWithoutLightmapUvsNeedsADensity) {
+    const fs::path dir = test::scratch_dir();
+    json j = atlas_spec(dir, false);
+    j.erase("atlas");
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(j.dump(), dir, "spec.json"); }),
+              "spec.json: atlas.texels_per_meter: missing: mesh \"Floor\" has no TEXCOORD_1, so "
+              "the bake generates lightmap UVs and needs their density (texels per metre)");
+    // Through the CLI too: one line, nothing planned.
+    std::ofstream(dir / "spec.json") << j.dump(2);
+    const auto r = test::run_cli("plan '" + (dir / "spec.json").string() + "' -o '" +
+                                 (dir / "out").string() + "'");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("spec.json: atlas.texels_per_meter: missing: mesh \"Floor\""),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out" / "manifest.json"));
+}
+
+TEST(Spec, AtlasDensityThatCannotFitNamesWhatWould) {
+    const fs::path dir = test::scratch_dir();
+    json j = atlas_spec(dir, false);
+    // 64 x 48 = 3072 texels hold 30 m^2 at sqrt(3072 / 30) = 10.119 texels per
+    // metre at most (before any padding); 12 needs 30 * 144 = 4320 texels.
+    j["atlas"]["texels_per_meter"] = 12;
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(j.dump(), dir, "spec.json"); }),
+              "spec.json: atlas.texels_per_meter: 12 texels per metre over the scene's 30 m^2 of "
+              "surface needs at least 4320 texels, more than the 64x48 atlas holds; at most 10.11 "
+              "texels per metre could fit (before padding)");
+    j["atlas"]["texels_per_meter"] = 10;
+    EXPECT_NO_THROW(parse_bake_spec(j.dump(), dir, "spec.json"));
+}
+
+TEST(Spec, AtlasSceneWithItsOwnLightmapUvsNeedsNoDensity) {
+    const fs::path dir = test::scratch_dir();
+    json j = atlas_spec(dir, true);
+    j.erase("atlas");
+    EXPECT_NO_THROW(parse_bake_spec(j.dump(), dir, "spec.json"));
+}
+
+TEST(Spec, AtlasPlanNamesTheAtlasSceneAndItsDensity) {
+    const fs::path dir = test::scratch_dir();
+    std::ofstream(dir / "spec.json") << atlas_spec(dir, false).dump(2);
+    const auto r = test::run_cli("plan '" + (dir / "spec.json").string() + "' -o '" +
+                                 (dir / "out").string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Manifest m = read_manifest(dir / "out" / "manifest.json");
+    EXPECT_EQ(m.mode, "atlas");
+    EXPECT_EQ(m.atlas_scene, kAtlasScenePath);
+    EXPECT_EQ(m.atlas_texels_per_meter, 8);
+    // A screen spec's manifest has neither key.
+    std::ofstream(dir / "screen.json") << good_spec().dump(2);
+    test::write_camera_only_gltf(dir / "room.gltf", "ViewCamera");
+    ASSERT_EQ(test::run_cli("plan '" + (dir / "screen.json").string() + "' -o '" +
+                            (dir / "screen").string() + "'")
+                  .exit_code,
+              0);
+    const std::string text = read_text_file(dir / "screen" / "manifest.json");
+    EXPECT_EQ(text.find("atlas_scene"), std::string::npos) << text;
+    EXPECT_EQ(read_manifest(dir / "screen" / "manifest.json").atlas_scene, "");
+}
+
+TEST(Spec, AtlasSceneOutsideTheBakeFolderIsRefusedByTheManifestReader) {
+    const fs::path dir = test::scratch_dir();
+    std::ofstream(dir / "spec.json") << atlas_spec(dir, false).dump(2);
+    ASSERT_EQ(test::run_cli("plan '" + (dir / "spec.json").string() + "' -o '" +
+                            (dir / "out").string() + "'")
+                  .exit_code,
+              0);
+    json m = json::parse(read_text_file(dir / "out" / "manifest.json"));
+    m["atlas_scene"] = "../elsewhere.glb";
+    std::ofstream(dir / "out" / "manifest.json") << m.dump(2);
+    EXPECT_EQ(test::error_of([&] { read_manifest(dir / "out" / "manifest.json"); }),
+              (dir / "out" / "manifest.json").string() +
+                  ": atlas_scene: must be a file name inside the bake folder, got "
+                  "\"../elsewhere.glb\"");
 }
 
 }  // namespace
