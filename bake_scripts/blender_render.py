@@ -7,19 +7,27 @@ For every listed frame it writes, as float32 linear RGB EXR at the manifest's
 image size through the manifest's camera:
   DIR/direct/NNNN.exr  sun only, no bounces, sky off
   DIR/gi/NNNN.exr      sun with up to `bounces` bounces, sky off
+  DIR/noise/NNNN.exr   the frame's Monte Carlo noise: (I_a - I_b) / 2
 and with --sky, once, DIR/sky.exr: the sky at scale 1 (uniform radiance
 sky_irradiance / pi), all bounces, sun off. NNNN is the frame index, 4 digits.
 
-Both images of a frame come from ONE Cycles render (docs/bake-blender.md has
-the measurement against two renders): direct = DiffDir x DiffCol, GI =
+Direct and GI of a render come from ONE Cycles render (docs/bake-blender.md
+has the measurement against two renders): direct = DiffDir x DiffCol, GI =
 Combined. Every material is a pure Lambert Diffuse BSDF, so those two passes
 hold all the light there is and GI - direct is exactly the indirect light of
 the same samples (the importer's subtraction is then noise-free).
 
+Each sunlit frame is rendered twice, a and b, at half the samples with two
+seeds of its own (frame_seeds): direct and gi are the means of the two (the
+statistics of one full-sample render at about its cost), and noise is
+(I_a - I_b) / 2 with I = gi - direct, which has the standard deviation of the
+mean's own noise and lets the importer tell noise from signal per pixel
+(docs/import.md, "Noise").
+
 Each file is written under a temporary name in its own folder and renamed into
 place, so a killed render never leaves a partial NNNN.exr. A frame whose sun is
-below the horizon (zero irradiance) gets black images without a render.
-Prints `sunlapse: done frame N direct+gi SECONDS` per finished frame and
+below the horizon (zero irradiance) gets black images (noise too) without a
+render. Prints `sunlapse: done frame N direct+gi SECONDS` per finished frame and
 `sunlapse: done sky SECONDS`; on failure one `blender_render: error: ...` line
 on stderr and exit status 1.
 
@@ -42,6 +50,9 @@ import bpy
 import numpy
 from mathutils import Vector
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blender_exr  # noqa: E402  (needs the path above)
+
 # Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
 if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
     numpy.bool = bool
@@ -49,8 +60,9 @@ if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
 SUN_ANGULAR_DIAMETER_DEG = 0.53  # the real sun's, for its soft shadow edges
 
 
-# Renderer.tag + slot: see Renderer.render_slots and Renderer.black_image.
-TEMPORARY_NAME = re.compile(r"\.tmp-(\d+)-(?:direct-\d+|gi-\d+|black)\.exr")
+# Renderer.tag + slot (see Renderer.render_slots), and blender_exr.write_rgb's.
+TEMPORARY_NAME = re.compile(r"\.tmp-(\d+)-(?:direct-\d+|gi-\d+|write)\.exr")
+OUTPUT_FOLDERS = ("direct", "gi", "noise")
 
 
 class RenderError(Exception):
@@ -286,8 +298,8 @@ def setup_render(scene, settings, threads):
     cycles.samples = settings["samples"]
     cycles.use_adaptive_sampling = False  # `samples` means samples, every pixel
     cycles.use_denoising = False          # Debian's build has no OpenImageDenoise
-    # One seed for every frame: the noise pattern stays put over the day, so
-    # it does not flicker and PCA over time does not spend components on it.
+    # The seed of the sky render; render_frames gives each frame two seeds of
+    # its own (a day sharing one seed was measured no better, docs/import.md).
     cycles.seed = 0
     cycles.use_animated_seed = False
     bounces = settings["bounces"]
@@ -398,58 +410,87 @@ class Renderer:
             written.append(matches[0])
         return written
 
-    def black_image(self, final_path):
-        """A black float EXR without rendering, written through a temporary."""
-        width, height = self.settings["width"], self.settings["height"]
-        image = bpy.data.images.get("sunlapse_black")
-        if image is None:
-            image = bpy.data.images.new("sunlapse_black", width, height, alpha=False, float_buffer=True)
-            image.pixels.foreach_set(numpy.zeros(width * height * 4, dtype=numpy.float32))
-        settings = self.scene.render.image_settings
-        settings.file_format = "OPEN_EXR"
-        settings.color_depth = "32"
-        settings.color_mode = "RGB"
-        settings.exr_codec = "ZIP"
-        temporary = os.path.join(os.path.dirname(final_path), f"{self.tag}-black.exr")
-        image.save_render(temporary, scene=self.scene)
-        os.replace(temporary, final_path)
+
+# Per frame, two independent half-sample renders (docs/bake-blender.md,
+# "Per-frame noise"): frames are decorrelated from each other, and the half
+# difference of the two is an image of the frame's own noise.
+SEEDS_PER_BAKE_SEED = 100000  # more than any day's frames (1440 at 1 min)
 
 
-def render_frames(renderer, sun, world_background, frames, two_renders):
+def frame_seeds(frame_index, bake_seed):
+    """The two Cycles seeds of frame frame_index: distinct for every frame and
+    for every --seed, so no two renders of a day share a noise pattern."""
+    first = 2 * (bake_seed * SEEDS_PER_BAKE_SEED + frame_index) + 1
+    return first, first + 1
+
+
+def half_samples(samples):
+    """Samples of each of a frame's two renders: their mean has 2 x this many,
+    `samples` itself when it is even."""
+    return max(1, (samples + 1) // 2)
+
+
+def render_direct_gi(renderer, two_renders):
+    """One render of the sun as aimed: (direct, gi) float arrays H x W x 3.
+    With two_renders (the measurement in docs/bake-blender.md), direct comes
+    from a render with no bounces and gi from a second, full one."""
     scene = renderer.scene
-    bounces = renderer.settings["bounces"]
+    if two_renders:
+        scene.render.use_persistent_data = False
+        scene.cycles.max_bounces = 0
+        slots = renderer.render_slots()
+        direct = blender_exr.read_rgb(slots[1])
+        for path in slots:
+            os.remove(path)
+        scene.cycles.max_bounces = renderer.settings["bounces"]
+    slots = renderer.render_slots()
+    if not two_renders:
+        direct = blender_exr.read_rgb(slots[0])
+    gi = blender_exr.read_rgb(slots[1])
+    for path in slots:
+        os.remove(path)
+    return direct, gi
+
+
+def render_frames(renderer, sun, world_background, frames, two_renders, bake_seed):
+    """direct/NNNN.exr and gi/NNNN.exr = the means of two half-sample renders
+    a and b, noise/NNNN.exr = (I_a - I_b) / 2 with I = gi - direct: the same
+    statistics as one render at full samples and an image whose standard
+    deviation is the mean's own noise. Night frames get black images, noise
+    included, without a render."""
+    scene = renderer.scene
     world_background.inputs["Strength"].default_value = 0.0  # sky off
     scene.world.cycles.sampling_method = "NONE"
     sun.hide_render = False
+    full_samples = scene.cycles.samples
+    scene.cycles.samples = half_samples(renderer.settings["samples"])
     timings = []
     for frame in frames:
         name = f"{frame['index']:04d}.exr"
-        direct_path = os.path.join(renderer.out_dir, "direct", name)
-        gi_path = os.path.join(renderer.out_dir, "gi", name)
+        paths = {sub: os.path.join(renderer.out_dir, sub, name) for sub in ("direct", "gi", "noise")}
         start = time.monotonic()
         if max(frame["sun_irradiance"]) <= 0.0:
             # Night: no sun, and no indirect light from it either.
-            renderer.black_image(direct_path)
-            renderer.black_image(gi_path)
+            black = numpy.zeros((renderer.settings["height"], renderer.settings["width"], 3),
+                                dtype=numpy.float32)
+            images = {"direct": black, "gi": black, "noise": black}
         else:
             aim_sun(sun, frame["sun_direction"], frame["sun_irradiance"])
-            if two_renders:
-                scene.render.use_persistent_data = False
-                scene.cycles.max_bounces = 0
-                direct_slot, unused = renderer.render_slots()
-                os.remove(direct_slot)
-                os.replace(unused, direct_path)
-                scene.cycles.max_bounces = bounces
-                direct_slot, gi_slot = renderer.render_slots()
-                os.remove(direct_slot)
-                os.replace(gi_slot, gi_path)
-            else:
-                direct_slot, gi_slot = renderer.render_slots()
-                os.replace(direct_slot, direct_path)
-                os.replace(gi_slot, gi_path)
+            renders = []
+            for seed in frame_seeds(frame["index"], bake_seed):
+                scene.cycles.seed = seed
+                renders.append(render_direct_gi(renderer, two_renders))
+            (direct_a, gi_a), (direct_b, gi_b) = renders
+            images = {"direct": 0.5 * (direct_a + direct_b),
+                      "gi": 0.5 * (gi_a + gi_b),
+                      "noise": 0.5 * ((gi_a - direct_a) - (gi_b - direct_b))}
+        for sub in ("direct", "gi", "noise"):
+            blender_exr.write_rgb(paths[sub], images[sub])
         seconds = time.monotonic() - start
         timings.append(seconds)
         print(f"sunlapse: done frame {frame['index']} direct+gi {seconds:.2f}", flush=True)
+    scene.cycles.samples = full_samples
+    scene.cycles.seed = bake_seed
     return timings
 
 
@@ -474,10 +515,10 @@ def render_sky(renderer, sun, world_background, sky_irradiance):
 
 def remove_temporaries(out_dir, only_pid=None):
     """Removes this script's temporaries (`.tmp-PID-direct-*`, `-gi-*`,
-    `-black.exr` in direct/ and gi/) left by this process (only_pid) or by
+    `-write.exr` in direct/, gi/ and noise/) left by this process (only_pid) or by
     processes that no longer run (a render killed mid-frame); a live
     process's files are its own business."""
-    for sub in ("direct", "gi"):
+    for sub in OUTPUT_FOLDERS:
         for path in glob.glob(os.path.join(out_dir, sub, ".tmp-*")):
             match = TEMPORARY_NAME.fullmatch(os.path.basename(path))
             if not match:
@@ -527,9 +568,14 @@ def main():
     if not os.path.isabs(scene_path):
         scene_path = os.path.join(os.path.dirname(os.path.abspath(args.manifest)), scene_path)
     yfov = gltf_camera_yfov(scene_path, settings["camera"])
-    for sub in ("direct", "gi"):
+    for sub in OUTPUT_FOLDERS:
         os.makedirs(os.path.join(out_dir, sub), exist_ok=True)
     remove_temporaries(out_dir)
+    # Cubemap mode renders every view as six faces stitched into a strip
+    # (bake_scripts/blender_cubemap.py, docs/cubemap.md).
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import blender_cubemap
+    blender_cubemap.install_if_cubemap(sys.modules[__name__], args.manifest, out_dir)
 
     import_start = time.monotonic()
     import_scene(scene_path)
@@ -547,9 +593,17 @@ def main():
     print(f"sunlapse: scene import {import_seconds:.2f}", flush=True)
 
     renderer = Renderer(scene, settings, out_dir, files)
+    # Irradiance probes, when the manifest has a grid (docs/probes.md); baked
+    # before the images so a frame reported done has its probe strips too.
+    import blender_probes
+    probes = blender_probes.ProbeBaker.from_manifest(args.manifest, out_dir, scene, settings["samples"])
     if args.sky:
         render_sky(renderer, sun, world_background, settings["sky_irradiance"])
-    render_frames(renderer, sun, world_background, frames, args.two_renders)
+        if probes:
+            probes.bake_sky(world_background, sun, settings["sky_irradiance"])
+    if probes:
+        probes.bake_frames(frames, sun, world_background, aim_sun)
+    render_frames(renderer, sun, world_background, frames, args.two_renders, args.seed)
 
 
 def cleanup_after_failure():

@@ -276,6 +276,7 @@ for f in frames:
         continue
     put("direct/%04d.exr" % f)
     put("gi/%04d.exr" % f)
+    put("noise/%04d.exr" % f)
     with open(os.path.join(out, "fake-rendered.txt"), "a") as log:
         log.write("%d\n" % f)
     print("sunlapse: done frame %d direct+gi 0.5" % f, flush=True)

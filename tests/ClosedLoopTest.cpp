@@ -100,5 +100,49 @@ TEST(ClosedLoop, JudgedAgainstTheNoisyFramesItWouldChaseNoise) {
         << r.pack.keyframes() << " keyframes, " << r.pack.components() << " components";
 }
 
+// The same noisy day as a Blender bake makes it: with each frame's noise
+// image (two "half-sample renders" per frame, synthetic_bake.h).
+test::SyntheticDay noisy_day_with_noise_images() {
+    test::SyntheticDay day = noisy_day();
+    day.write_noise = true;
+    return day;
+}
+
+TEST(ClosedLoop, WithNoiseImagesTheNoisyDayCompresses) {
+    // Defaults: adaptive keyframes, --quality invisible, the metric's default
+    // --max-failing (0 pixels at 48x36: not one pixel beyond the allowance).
+    const ImportResult r = run(noisy_day_with_noise_images(), ImportOptions{}, "allowed");
+    EXPECT_TRUE(r.report.noise_allowance);
+    // The allowance, not the spectral estimate, keeps the loop off the noise.
+    EXPECT_FALSE(r.report.noise.applied) << r.report.noise.reason;
+    EXPECT_TRUE(r.report.all_pass);
+    // The day has rank 2; one more is allowed for the noise the keyframes
+    // carry into the basis.
+    EXPECT_GE(r.pack.components(), 1);
+    EXPECT_LE(r.pack.components(), 3);
+    EXPECT_LT(r.pack.keyframes(), 20);  // fewer than half the frames
+    // Every judged frame has an allowance, and its noise image measures sigma.
+    for (const FrameReport& f : r.report.frames) {
+        ASSERT_TRUE(f.usable);
+        EXPECT_GT(f.noise_allowance_pixels, 0) << "frame " << f.index;
+        EXPECT_NEAR(f.noise_rms, 0.05, 0.005) << "frame " << f.index;
+    }
+}
+
+TEST(ClosedLoop, TheSameNoiseImagesIgnoredTheLoopChasesNoise) {
+    // The control: the very same files judged against the frames as baked and
+    // without allowances (--reference baked): the noise itself fails, K and the
+    // keyframes grow.
+    ImportOptions options;
+    options.reference = ReferenceMode::AsBaked;
+    const ImportResult masked = run(noisy_day_with_noise_images(), ImportOptions{}, "allowed2");
+    const ImportResult r = run(noisy_day_with_noise_images(), options, "unmasked");
+    EXPECT_FALSE(r.report.noise_allowance);
+    EXPECT_GT(r.pack.keyframes() * std::max(1, r.pack.components()),
+              2 * masked.pack.keyframes() * masked.pack.components())
+        << r.pack.keyframes() << " keyframes, " << r.pack.components() << " components against "
+        << masked.pack.keyframes() << " and " << masked.pack.components() << " with allowances";
+}
+
 }  // namespace
 }  // namespace sunlapse

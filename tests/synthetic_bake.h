@@ -1,5 +1,6 @@
 // Synthetic bake folders for the importer's tests: a manifest plus
-// direct/NNNN.exr, gi/NNNN.exr and sky.exr written through the image door,
+// direct/NNNN.exr, gi/NNNN.exr, sky.exr (and, when asked, noise/NNNN.exr)
+// written through the image door,
 // with indirect light we choose (so the right answer is known).
 #pragma once
 
@@ -27,6 +28,11 @@ struct SyntheticDay {
     float sky_level = 0.05f;
     float noise_sigma = 0;  // Gaussian noise added to GI (Monte Carlo stand-in)
     unsigned seed = 1;
+    // Also write noise/NNNN.exr as the renderer does (manifest.h): GI's noise
+    // is then (e_a + e_b) / 2 of two "half-sample renders" with noise of
+    // sigma sqrt(2) each (so still sigma), and the noise file is (e_a - e_b) / 2,
+    // independent of it with the same sigma. Night frames get black noise.
+    bool write_noise = false;
 };
 
 // Smooth spatial patterns, values in [0, 1].
@@ -104,16 +110,29 @@ inline Manifest write_synthetic_bake(const std::filesystem::path& dir, const Syn
         frame.sky_scale = up ? 0.5 : 0.0;
         frame.direct = frame_file("direct", f);
         frame.gi = frame_file("gi", f);
+        if (day.write_noise) frame.noise = frame_file("noise", f);
         const Image direct =
             day.direct ? day.direct(f) : sunlit_direct(day.width, day.height, up ? 1.0f : 0.0f);
         Image gi = direct;
+        Image noise_image(day.width, day.height, 3, 0.0f);
         const Image indirect = day.indirect(f);
         for (std::size_t i = 0; i < gi.pixels.size(); ++i) {
             gi.pixels[i] += indirect.pixels[i];
-            if (day.noise_sigma > 0 && up) gi.pixels[i] += day.noise_sigma * noise(rng);
+            if (day.noise_sigma > 0 && up && !day.write_noise)
+                gi.pixels[i] += day.noise_sigma * noise(rng);
+            if (day.noise_sigma > 0 && up && day.write_noise) {
+                const float half_sigma = day.noise_sigma * std::sqrt(2.0f);
+                const float a = half_sigma * noise(rng), b = half_sigma * noise(rng);
+                gi.pixels[i] += 0.5f * (a + b);
+                noise_image.pixels[i] = 0.5f * (a - b);
+            }
         }
         write_exr(dir / frame.direct, direct);
         write_exr(dir / frame.gi, gi);
+        if (day.write_noise) {
+            std::filesystem::create_directories(dir / "noise");
+            write_exr(dir / frame.noise, noise_image);
+        }
         m.frames.push_back(frame);
     }
     write_manifest(dir / "manifest.json", m);

@@ -188,10 +188,20 @@ std::string direct_image_path(int frame_index) {
 std::string gi_image_path(int frame_index) {
     return "gi/" + four_digits(frame_index) + ".exr";
 }
+std::string noise_image_path(int frame_index) {
+    return "noise/" + four_digits(frame_index) + ".exr";
+}
+
+bool renderer_writes_noise(const BakeJob& job) {
+    return job.renderer == Renderer::blender;
+}
 
 std::string frame_problem(const BakeJob& job, int frame_index) {
-    for (const std::string& relative :
-         {direct_image_path(frame_index), gi_image_path(frame_index)}) {
+    std::vector<std::string> images = {direct_image_path(frame_index), gi_image_path(frame_index)};
+    // Without its noise image the importer could not tell the frame's noise
+    // from its signal, so a frame missing it is rendered again.
+    if (renderer_writes_noise(job)) images.push_back(noise_image_path(frame_index));
+    for (const std::string& relative : images) {
         const std::string problem =
             check_exr(job.bake_dir / relative, job.manifest.width, job.manifest.height);
         if (!problem.empty()) return relative + ": " + problem;
@@ -231,6 +241,7 @@ void mark_frame_done(BakeJob& job, int index, double seconds) {
     ManifestFrame& frame = job.manifest.frames.at(std::size_t(index));
     frame.direct = direct_image_path(index);
     frame.gi = gi_image_path(index);
+    frame.noise = renderer_writes_noise(job) ? noise_image_path(index) : "";
     frame.render_seconds = seconds;
 }
 
@@ -447,6 +458,7 @@ std::vector<int> frames_to_render(BakeJob& job, const std::vector<int>& selected
         }
         frame.direct.clear();
         frame.gi.clear();
+        frame.noise.clear();
         frame.render_seconds = 0;
         if (selected.empty() ||
             std::find(selected.begin(), selected.end(), frame.index) != selected.end())
@@ -488,7 +500,7 @@ std::shared_ptr<const void> lock_bake_folder(const fs::path& dir) {
 
 void discard_outputs(const fs::path& dir) {
     std::error_code ec;
-    for (const char* sub : {"direct", "gi", "logs", "povray"}) fs::remove_all(dir / sub, ec);
+    for (const char* sub : {"direct", "gi", "noise", "logs", "povray"}) fs::remove_all(dir / sub, ec);
     fs::remove(dir / kSkyImagePath, ec);
     fs::remove(dir / kAtlasScenePath, ec);  // a changed spec may change the lightmap UVs
 }

@@ -92,6 +92,8 @@ void write_manifest(const fs::path& path, const Manifest& m) {
                           {"direct", f.direct},
                           {"gi", f.gi},
                           {"render_seconds", f.render_seconds}});
+        // Optional (absent: no noise image), so bakes without it read as before.
+        if (!f.noise.empty()) frames.back()["noise"] = f.noise;
     }
     json j = {{"format_version", m.format_version},
               {"spec_hash", m.spec_hash},
@@ -209,6 +211,7 @@ Manifest read_manifest(const fs::path& path) {
         f.direct = r.string(fj, p, "direct");
         f.gi = r.string(fj, p, "gi");
         f.render_seconds = r.non_negative(fj, p, "render_seconds");
+        if (fj.contains("noise")) f.noise = r.string(fj, p, "noise");
         m.frames.push_back(std::move(f));
     }
     return m;

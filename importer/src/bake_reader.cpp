@@ -125,6 +125,7 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
             bake.rendered.push_back(false);
             bake.direct.emplace_back();
             bake.indirect.emplace_back();
+            bake.noise.emplace_back();
             if (on_frame) on_frame(frame.index);
             continue;
         }
@@ -142,6 +143,9 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
                                  "% of the positive): do the direct and GI renders match?");
         bake.direct.push_back(std::move(direct));
         bake.indirect.push_back(std::move(indirect.image));
+        bake.noise.push_back(
+            frame.noise.empty() ? Image()
+                                : read_checked(dir, frame.noise, label, "noise", m, options, bake));
         if (on_frame) on_frame(frame.index);
     }
     if (unrendered == int(m.frames.size()))

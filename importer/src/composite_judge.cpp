@@ -9,9 +9,12 @@
 namespace sunlapse {
 
 CompositeJudge::CompositeJudge(const Bake& bake, const std::vector<Image>& reference,
-                               const std::vector<bool>& usable, const JudgeOptions& options)
-    : bake_(&bake), reference_(&reference), options_(options) {
+                               const std::vector<bool>& usable, const JudgeOptions& options,
+                               const std::vector<Image>* noise)
+    : bake_(&bake), reference_(&reference), noise_(noise), options_(options) {
     validate(options_.metric);
+    if (options_.noise_probe_scale <= 0) options_.noise_probe_scale = kNoiseProbeScale;
+    allowances_.assign(reference.size(), -1);
     // PASS/FAIL is decided here (<= max_failing_pixels); the metric's own
     // threshold is set to agree so its `pass` field does too.
     options_.metric.threshold_pixels = options_.max_failing_pixels + 1;
@@ -36,10 +39,34 @@ Image CompositeJudge::display(int t, const Image& indirect) const {
     return display_from_linear(composite(t, indirect), exposure_);
 }
 
+bool CompositeJudge::has_noise(int t) const {
+    return noise_ && std::size_t(t) < noise_->size() && !(*noise_)[std::size_t(t)].pixels.empty();
+}
+
+long CompositeJudge::noise_allowance(int t) const {
+    if (!has_noise(t)) return 0;
+    long& allowance = allowances_[std::size_t(t)];
+    if (allowance < 0) {
+        Image probed = (*reference_)[std::size_t(t)];
+        const Image& noise = (*noise_)[std::size_t(t)];
+        const float scale = float(options_.noise_probe_scale);
+        for (std::size_t i = 0; i < probed.pixels.size(); ++i)
+            probed.pixels[i] += scale * noise.pixels[i];
+        allowance = perceptual_diff(reference_display(t), display(t, probed), options_.metric)
+                        .pixels_failed;
+    }
+    return allowance;
+}
+
 PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failure_map) const {
     PdiffOptions metric = options_.metric;
     metric.want_failure_map = want_failure_map;
-    return perceptual_diff(reference_display(t), display(t, candidate), metric);
+    PdiffResult result = perceptual_diff(reference_display(t), display(t, candidate), metric);
+    if (has_noise(t) && result.pixels_failed > 0) {
+        result.pixels_failed = std::max(0L, result.pixels_failed - noise_allowance(t));
+        result.pass = result.pixels_failed < metric.threshold_pixels;
+    }
+    return result;
 }
 
 double CompositeJudge::psnr_db(const Image& a, const Image& b) {

@@ -7,10 +7,13 @@
 //                      `render_seconds`; at the top `renderer_version`, `sky`
 //   direct/NNNN.exr    sun only, no bounces, sky off (NNNN = frame index, 4 digits)
 //   gi/NNNN.exr        sun with all bounces up to `bounces`, sky off
+//   noise/NNNN.exr     Blender only: the frame's Monte Carlo noise,
+//                      (I_a - I_b) / 2 of two half-sample renders (manifest.h)
 //   sky.exr            sky only at scale 1, all bounces (rendered once)
 //   logs/*.log         each renderer process's stdout and stderr, appended
-// A frame is done when both its EXRs are valid: readable, the manifest's
-// size, RGB, finite (check_exr). A rerun renders only frames that are not.
+// A frame is done when all its EXRs are valid (direct, gi and, where the
+// renderer makes one, noise): readable, the manifest's size, RGB, finite
+// (check_exr). A rerun renders only frames that are not.
 // The renderers read DIR/manifest.json; both scripts (bake_scripts/
 // blender_render.py, povray_render.py) take the same arguments:
 //   --manifest DIR/manifest.json --out DIR --frames 0,1,2 [--sky] [--threads N]
@@ -103,10 +106,16 @@ std::vector<int> parse_frame_range(const std::string& text, int frame_count);
 // Paths relative to the bake folder.
 std::string direct_image_path(int frame_index);  // "direct/0007.exr"
 std::string gi_image_path(int frame_index);      // "gi/0007.exr"
+std::string noise_image_path(int frame_index);   // "noise/0007.exr"
+
+// Whether the job's renderer writes a noise image per frame (Blender's
+// blender_render.py does; POV-Ray does not). The one place that decides it:
+// a mode whose renderer path writes none changes it here.
+bool renderer_writes_noise(const BakeJob& job);
 inline constexpr const char* kSkyImagePath = "sky.exr";
 
-// Why frame `index` is not done ("gi/0003.exr: missing"), or "" when both
-// images are valid.
+// Why frame `index` is not done ("gi/0003.exr: missing"), or "" when all
+// its images are valid.
 std::string frame_problem(const BakeJob& job, int frame_index);
 std::string sky_problem(const BakeJob& job);
 

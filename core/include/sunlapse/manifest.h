@@ -36,6 +36,11 @@ struct ManifestFrame {
     // Filled by bake; paths relative to the bake folder. Empty until rendered.
     std::string direct;
     std::string gi;
+    // The frame's Monte Carlo noise, when the renderer makes it (Blender):
+    // (I_a - I_b) / 2 for the indirect images I = gi - direct of two
+    // independent half-sample renders whose mean is direct/gi; same size,
+    // float RGB. Empty: none (POV-Ray, older bakes, synthetic days).
+    std::string noise;
     double render_seconds = 0;
 
     bool sun_up() const { return sun_irradiance.x > 0 || sun_irradiance.y > 0 || sun_irradiance.z > 0; }

@@ -39,16 +39,21 @@ struct BakeReadOptions {
 // A frame whose manifest entry names neither a direct nor a GI file was not
 // rendered (`bake --adaptive` renders only the frames its bisection asks for):
 // it stays in the sun table, is not judged, and gets no keyframe. A frame that
-// names only one of the two files is an error.
+// names only one of the two files is an error. A `noise` file is optional and
+// checked like the others when named.
 struct Bake {
     std::filesystem::path dir;
     Manifest manifest;
     std::vector<bool> rendered;  // per manifest frame
     std::vector<Image> direct;   // per manifest frame, RGB (empty when not rendered)
     std::vector<Image>
-        indirect;              // per manifest frame, GI - direct, signed (empty when not rendered)
-    Image sky;                 // sky at scale 1, RGB
-    long nonfinite_fixed = 0;  // pixels zeroed by fix_nonfinite
+        indirect;  // per manifest frame, GI - direct, signed (empty when not rendered)
+    // Per manifest frame, the frame's noise image when the manifest names one
+    // (manifest.h: (I_a - I_b) / 2 of two half-sample renders, the standard
+    // deviation of the frame's own noise); empty otherwise.
+    std::vector<Image> noise;
+    Image sky;                       // sky at scale 1, RGB
+    long nonfinite_fixed = 0;        // pixels zeroed by fix_nonfinite
     std::vector<std::string> notes;  // one line each: fixes made, suspicious frames
 };
 
