@@ -12,6 +12,7 @@
 #include "sunlapse/files.h"
 #include "sunlapse/spec.h"
 #include "test_support.h"
+#include "tiny_scene.h"
 
 namespace sunlapse {
 namespace {
@@ -286,6 +287,49 @@ TEST(Spec, LeapDayOfALeapYearIsFine) {
     EXPECT_NO_THROW(parse_bake_spec(j.dump(), ".", "s", false));
     j["date"] = "2100-02-29";  // 2100 is not a leap year
     EXPECT_THROW(parse_bake_spec(j.dump(), ".", "s", false), Error);
+}
+
+TEST(Spec, OptionalProbesAreReadHashedAndChecked) {
+    json j = good_spec();
+    j["probes"] = {{"spacing_m", 1.5}};
+    const BakeSpec spec = parse_bake_spec(j.dump(), ".", "spec.json", false);
+    ASSERT_TRUE(spec.probe_spacing_m);
+    EXPECT_EQ(*spec.probe_spacing_m, 1.5);
+    const BakeSpec plain = parse_bake_spec(good_spec().dump(), ".", "spec.json", false);
+    EXPECT_FALSE(plain.probe_spacing_m);
+    // Probes change what is baked, so the hash.
+    EXPECT_NE(spec_hash(spec), spec_hash(plain));
+
+    auto error_with = [](json probes, const std::string& renderer = "blender") {
+        json bad = good_spec();
+        bad["probes"] = std::move(probes);
+        bad["render"]["renderer"] = renderer;
+        return test::error_of([&] { parse_bake_spec(bad.dump(), ".", "spec.json", false); });
+    };
+    EXPECT_EQ(error_with({{"spacing", 1}}),
+              "spec.json: probes.spacing: unknown key (allowed here: spacing_m)");
+    EXPECT_EQ(error_with(json::object()), "spec.json: probes.spacing_m: missing key");
+    EXPECT_EQ(error_with({{"spacing_m", 0}}),
+              "spec.json: probes.spacing_m: must be in [0.05, 1000] metres, got 0");
+    EXPECT_EQ(error_with({{"spacing_m", "1"}}),
+              "spec.json: probes.spacing_m: must be a number, got a string (\"1\")");
+    EXPECT_EQ(error_with(1.5), "spec.json: probes: must be an object, got a number (1.5)");
+    EXPECT_EQ(error_with({{"spacing_m", 1}}, "povray"),
+              "spec.json: probes: only the \"blender\" renderer bakes probes, got \"povray\"");
+}
+
+TEST(Spec, TooManyProbesForTheSceneAreRefusedNamingTheCount) {
+    // A 16 x 16 m floor (and a box up to 2 m): 5 cm cells would be 320 x 40 x 320.
+    const fs::path dir = test::scratch_dir();
+    test::write_tiny_scene(dir / "floor.gltf", {.camera_name = "ViewCamera"});
+    json j = good_spec();
+    j["scene"] = "floor.gltf";
+    j["probes"] = {{"spacing_m", 0.05}};
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(j.dump(), dir, "spec.json"); }),
+              "spec.json: probes.spacing_m: a spacing of 0.05 m makes more than 4096 probes in "
+              "the scene's bounds (16 x 2 x 16 m); use a larger spacing");
+    j["probes"] = {{"spacing_m", 4}};
+    EXPECT_NO_THROW(parse_bake_spec(j.dump(), dir, "spec.json"));
 }
 
 // Atlas mode (docs/atlas.md) on the atlas test scene: a 4 x 4 m floor, a

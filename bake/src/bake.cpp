@@ -196,6 +196,20 @@ bool renderer_writes_noise(const BakeJob& job) {
     return job.renderer == Renderer::blender;
 }
 
+// With a probe grid in the manifest (docs/probes.md) a frame or the sky is
+// done only once its probe tile strips are valid too.
+static std::string probe_strip_problem(const BakeJob& job,
+                                       const std::vector<std::string>& strips) {
+    if (!job.manifest.probes) return {};
+    for (const std::string& relative : strips) {
+        const std::string problem = check_exr(job.bake_dir / relative,
+                                              job.manifest.probes->strip_width(),
+                                              job.manifest.probes->strip_height());
+        if (!problem.empty()) return relative + ": " + problem;
+    }
+    return {};
+}
+
 std::string frame_problem(const BakeJob& job, int frame_index) {
     std::vector<std::string> images = {direct_image_path(frame_index), gi_image_path(frame_index)};
     // Without its noise image the importer could not tell the frame's noise
@@ -206,13 +220,14 @@ std::string frame_problem(const BakeJob& job, int frame_index) {
             check_exr(job.bake_dir / relative, job.manifest.width, job.manifest.height);
         if (!problem.empty()) return relative + ": " + problem;
     }
-    return {};
+    return probe_strip_problem(job, {probe_indirect_path(frame_index)});
 }
 
 std::string sky_problem(const BakeJob& job) {
     const std::string problem =
         check_exr(job.bake_dir / kSkyImagePath, job.manifest.width, job.manifest.height);
-    return problem.empty() ? problem : std::string(kSkyImagePath) + ": " + problem;
+    if (!problem.empty()) return std::string(kSkyImagePath) + ": " + problem;
+    return probe_strip_problem(job, {kProbeSkyPath});
 }
 
 std::optional<DoneFrame> parse_done_line(const std::string& line) {
@@ -243,6 +258,7 @@ void mark_frame_done(BakeJob& job, int index, double seconds) {
     frame.gi = gi_image_path(index);
     frame.noise = renderer_writes_noise(job) ? noise_image_path(index) : "";
     frame.render_seconds = seconds;
+    frame.probe_indirect = job.manifest.probes ? probe_indirect_path(index) : "";
 }
 
 void append_log_header(const fs::path& log_path, const RenderCommand& command) {
@@ -413,6 +429,7 @@ class Runner {
             const std::string problem = sky_problem(job_);
             if (problem.empty()) {
                 job_.manifest.sky = kSkyImagePath;
+                if (job_.manifest.probes) job_.manifest.probe_sky = kProbeSkyPath;
                 save_manifest(job_);
             } else {
                 fail("the sky image", problem);
@@ -459,12 +476,14 @@ std::vector<int> frames_to_render(BakeJob& job, const std::vector<int>& selected
         frame.direct.clear();
         frame.gi.clear();
         frame.noise.clear();
+        frame.probe_indirect.clear();
         frame.render_seconds = 0;
         if (selected.empty() ||
             std::find(selected.begin(), selected.end(), frame.index) != selected.end())
             todo.push_back(frame.index);
     }
     job.manifest.sky = sky_problem(job).empty() ? kSkyImagePath : "";
+    job.manifest.probe_sky = job.manifest.probes && !job.manifest.sky.empty() ? kProbeSkyPath : "";
     return todo;
 }
 
@@ -500,7 +519,8 @@ std::shared_ptr<const void> lock_bake_folder(const fs::path& dir) {
 
 void discard_outputs(const fs::path& dir) {
     std::error_code ec;
-    for (const char* sub : {"direct", "gi", "noise", "logs", "povray"}) fs::remove_all(dir / sub, ec);
+    for (const char* sub : {"direct", "gi", "noise", "probes", "logs", "povray"})
+        fs::remove_all(dir / sub, ec);
     fs::remove(dir / kSkyImagePath, ec);
     fs::remove(dir / kAtlasScenePath, ec);  // a changed spec may change the lightmap UVs
 }

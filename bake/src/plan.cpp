@@ -4,6 +4,8 @@
 #include <cstdio>
 
 #include "sunlapse/cubemap.h"
+#include "sunlapse/gltf.h"
+#include "sunlapse/probes.h"
 
 namespace sunlapse {
 
@@ -48,6 +50,10 @@ Manifest plan_day(const BakeSpec& spec) {
         // The bake writes it before any frame (bake_scripts/blender_atlas.py).
         m.atlas_scene = kAtlasScenePath;
         m.atlas_texels_per_meter = spec.atlas_texels_per_meter.value_or(0.0);
+    }
+    if (spec.probe_spacing_m) {  // the grid fills the scene's bounds (docs/probes.md)
+        const GltfScene scene = load_gltf(spec.scene, /*geometry=*/false);
+        m.probes = probe_grid_in_bounds(scene.bounds_min, scene.bounds_max, *spec.probe_spacing_m);
     }
     const std::vector<int> minutes = spec.frame_minutes();
     for (std::size_t i = 0; i < minutes.size(); ++i)

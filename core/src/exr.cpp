@@ -204,6 +204,10 @@ void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
                 Imf::Header header = header_for(part.image, type);
                 header.setName(part.name);
                 header.setType(Imf::SCANLINEIMAGE);
+                // OpenEXR requires every part's displayWindow to agree; parts
+                // of other sizes (a pack's probe parts) differ only in their
+                // dataWindow, which is what readers size images by.
+                if (!headers.empty()) header.displayWindow() = headers.front().displayWindow();
                 // Attributes go on every part: OpenEXR requires shared attributes to agree.
                 for (const auto& [name, value] : attributes) {
                     if (const int* i = std::get_if<int>(&value))

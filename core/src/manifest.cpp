@@ -77,6 +77,34 @@ class ManifestReader {
     std::string where_;
 };
 
+// The grid as plan wrote it; anything a renderer could not bake is an error.
+ProbeGrid read_probe_grid(const ManifestReader& r, const json& probes) {
+    if (!probes.is_object()) r.fail("probes", "must be an object");
+    ProbeGrid g;
+    g.origin = r.vec3(probes, "probes.", "origin");
+    g.spacing_m = r.vec3(probes, "probes.", "spacing_m");
+    const json& counts = r.field(probes, "probes.", "counts");
+    const json& tile = r.field(probes, "probes.", "tile");
+    if (!counts.is_array() || counts.size() != 3 || !tile.is_array() || tile.size() != 2)
+        r.fail("probes", "counts must be 3 integers and tile 2");
+    long total = 1;
+    for (int a = 0; a < 3; ++a) {
+        if (!counts[a].is_number_integer() || counts[a].get<long long>() < 1 ||
+            counts[a].get<long long>() > kMaxProbes)
+            r.fail("probes.counts", "must be integers in [1, " + std::to_string(kMaxProbes) + "]");
+        g.counts[a] = counts[a].get<int>();
+        total *= g.counts[a];
+        if (!(g.spacing_m[a] > 0)) r.fail("probes.spacing_m", "must be > 0");
+    }
+    if (total > kMaxProbes)
+        r.fail("probes.counts", std::to_string(total) + " probes, more than " +
+                                    std::to_string(kMaxProbes));
+    if (tile[0] != kProbeTileWidth || tile[1] != kProbeTileHeight)
+        r.fail("probes.tile", "must be [" + std::to_string(kProbeTileWidth) + ", " +
+                                  std::to_string(kProbeTileHeight) + "] (this build's tile)");
+    return g;
+}
+
 }  // namespace
 
 void write_manifest(const fs::path& path, const Manifest& m) {
@@ -94,6 +122,7 @@ void write_manifest(const fs::path& path, const Manifest& m) {
                           {"render_seconds", f.render_seconds}});
         // Optional (absent: no noise image), so bakes without it read as before.
         if (!f.noise.empty()) frames.back()["noise"] = f.noise;
+        if (!f.probe_indirect.empty()) frames.back()["probe_indirect"] = f.probe_indirect;
     }
     json j = {{"format_version", m.format_version},
               {"spec_hash", m.spec_hash},
@@ -114,6 +143,14 @@ void write_manifest(const fs::path& path, const Manifest& m) {
               {"renderer_version", m.renderer_version},
               {"sky", m.sky},
               {"frames", std::move(frames)}};
+    if (m.probes) {
+        const ProbeGrid& g = *m.probes;
+        j["probes"] = {{"origin", vec3_json(g.origin)},
+                       {"spacing_m", vec3_json(g.spacing_m)},
+                       {"counts", g.counts},
+                       {"tile", {g.tile_width, g.tile_height}}};
+        if (!m.probe_sky.empty()) j["probe_sky"] = m.probe_sky;
+    }
     // Atlas keys only where they mean something, so other modes' manifests stay as they were.
     if (!m.atlas_scene.empty()) j["atlas_scene"] = m.atlas_scene;
     if (m.atlas_texels_per_meter > 0) j["atlas_texels_per_meter"] = m.atlas_texels_per_meter;
@@ -176,6 +213,8 @@ Manifest read_manifest(const fs::path& path) {
         if (!(m.atlas_texels_per_meter > 0)) r.fail("atlas_texels_per_meter", "must be > 0");
     }
 
+    if (j.contains("probes")) m.probes = read_probe_grid(r, r.field(j, "", "probes"));
+    if (j.contains("probe_sky")) m.probe_sky = r.string(j, "", "probe_sky");
     const json& frames = r.field(j, "", "frames");
     if (!frames.is_array()) r.fail("frames", "must be an array");
     int previous_minute = -1;
@@ -212,6 +251,10 @@ Manifest read_manifest(const fs::path& path) {
         f.gi = r.string(fj, p, "gi");
         f.render_seconds = r.non_negative(fj, p, "render_seconds");
         if (fj.contains("noise")) f.noise = r.string(fj, p, "noise");
+        if (fj.contains("probe_indirect")) {
+            f.probe_indirect = r.string(fj, p, "probe_indirect");
+            if (!m.probes) r.fail(p + "probe_indirect", "needs a top-level 'probes' grid");
+        }
         m.frames.push_back(std::move(f));
     }
     return m;

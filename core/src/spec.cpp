@@ -14,6 +14,7 @@
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/gltf.h"
+#include "sunlapse/probes.h"
 
 namespace sunlapse {
 
@@ -219,7 +220,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         r.fail("(top level)", "must be a JSON object, got " + SpecReader::type_name(root));
     r.check_keys(root, "",
                  {"scene", "camera", "location", "date", "minutes", "image", "render", "mode",
-                  "atlas", "jobs"},
+                  "atlas", "jobs", "probes"},
                  {"scene", "camera", "location", "date", "minutes", "image", "render", "mode"});
 
     BakeSpec spec;
@@ -320,6 +321,19 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     if (spec.mode == "atlas" && spec.renderer != "blender")
         r.fail("render.renderer",
                "mode \"atlas\" is baked by \"blender\" only, got \"" + spec.renderer + "\"");
+    if (root.contains("probes")) {
+        const json& probes = r.object(root, "", "probes");
+        r.check_keys(probes, "probes", {"spacing_m"}, {"spacing_m"});
+        const double spacing = r.number(probes, "probes", "spacing_m");
+        if (!(spacing >= 0.05 && spacing <= 1000))
+            r.fail("probes.spacing_m",
+                   "must be in [0.05, 1000] metres, got " + format_number(spacing));
+        // Only the Blender script bakes probes (bake_scripts/blender_probes.py).
+        if (spec.renderer != "blender")
+            r.fail("probes", "only the \"blender\" renderer bakes probes, got \"" + spec.renderer +
+                                 "\"");
+        spec.probe_spacing_m = spacing;
+    }
 
     if (check_scene) {
         std::error_code ec;
@@ -330,6 +344,13 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
             scene = load_gltf(spec.scene, /*geometry=*/false);
         } catch (const Error& e) {
             r.fail("scene", e.what());
+        }
+        if (spec.probe_spacing_m) {
+            try {
+                probe_grid_in_bounds(scene.bounds_min, scene.bounds_max, *spec.probe_spacing_m);
+            } catch (const Error& e) {
+                r.fail("probes.spacing_m", e.what());
+            }
         }
         if (!scene.find_camera(spec.camera)) {
             std::string names;
@@ -366,6 +387,7 @@ std::string canonical_spec_json(const BakeSpec& spec) {
     j["mode"] = spec.mode;
     if (spec.atlas_texels_per_meter)
         j["atlas"] = {{"texels_per_meter", *spec.atlas_texels_per_meter}};
+    if (spec.probe_spacing_m) j["probes"] = {{"spacing_m", *spec.probe_spacing_m}};
     return j.dump();
 }
 

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "sunlapse/probes.h"
+
 namespace sunlapse {
 
 inline constexpr int kManifestFormatVersion = 1;
@@ -41,6 +43,10 @@ struct ManifestFrame {
     // independent half-sample renders whose mean is direct/gi; same size,
     // float RGB. Empty: none (POV-Ray, older bakes, synthetic days).
     std::string noise;
+    // The frame's probe tile strip of indirect light (sunlapse/probes.h),
+    // when the manifest has a probe grid; empty until rendered, and absent
+    // from the JSON then.
+    std::string probe_indirect;
     double render_seconds = 0;
 
     bool sun_up() const { return sun_irradiance.x > 0 || sun_irradiance.y > 0 || sun_irradiance.z > 0; }
@@ -70,6 +76,11 @@ struct Manifest {
     // (0: none given). Both absent from the JSON in other modes.
     std::string atlas_scene;
     double atlas_texels_per_meter = 0;
+    // The irradiance probe grid (docs/probes.md), written by plan when the
+    // spec asks for probes; absent otherwise. probe_sky: the sky's tile strip
+    // at scale 1, filled by bake.
+    std::optional<ProbeGrid> probes;
+    std::string probe_sky;
     std::vector<ManifestFrame> frames;
 };
 

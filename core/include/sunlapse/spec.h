@@ -27,6 +27,9 @@ struct BakeSpec {
     // Optional keys for later stages (documented in docs/spec.md).
     std::optional<double> atlas_texels_per_meter;  // "atlas": {"texels_per_meter"}
     std::optional<int> jobs;                       // parallel renderer processes
+    // "probes": {"spacing_m"}: bake an irradiance probe grid of about this
+    // spacing inside the scene's bounds (docs/probes.md). Absent: no probes.
+    std::optional<double> probe_spacing_m;
 
     // first, first + step, ... up to and including last when it falls on a step.
     std::vector<int> frame_minutes() const;
