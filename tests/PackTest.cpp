@@ -247,5 +247,90 @@ TEST(PackLayout, PartNamesRoundTrip) {
     EXPECT_EQ(basis_index_from_part_name("sky"), -1);
 }
 
+// Irradiance probes (docs/probes.md): an optional part of the pack.
+Pack sample_pack_with_probes() {
+    Pack pack = sample_pack();
+    PackProbes probes;
+    probes.origin = {-1.5f, 0.5f, -2.0f};
+    probes.spacing_m = {1.5f, 1.0f, 2.0f};
+    probes.counts = {3, 2, 1};
+    probes.basis = {pattern(kProbeShCoefficients, 6, 1.0f), pattern(kProbeShCoefficients, 6, 0.3f)};
+    probes.coefficients = {0.25f, 0.5f, 0.75f, -0.1f, 0.0f, 0.2f};
+    probes.sky = pattern(kProbeShCoefficients, 6, 0.7f);
+    pack.probes = probes;
+    return pack;
+}
+
+TEST_F(PackFile, ProbesRoundTripAsStoredAndPacksWithoutThemHaveNone) {
+    const Pack pack = sample_pack_with_probes();
+    write_pack(dir / "probes.exr", pack);
+    const Pack back = read_pack(dir / "probes.exr");
+    const Pack expected = as_stored(pack);
+    ASSERT_TRUE(back.probes);
+    EXPECT_EQ(back.probes->counts, pack.probes->counts);
+    EXPECT_EQ(back.probes->origin, pack.probes->origin);
+    EXPECT_EQ(back.probes->spacing_m, pack.probes->spacing_m);
+    EXPECT_EQ(back.probes->sh_order, 2);
+    EXPECT_EQ(back.probes->coefficients, pack.probes->coefficients);  // 32-bit floats
+    ASSERT_EQ(back.probes->components(), 2);
+    for (int k = 0; k < 2; ++k)
+        EXPECT_EQ(back.probes->basis[std::size_t(k)].pixels,
+                  expected.probes->basis[std::size_t(k)].pixels);
+    EXPECT_EQ(back.probes->sky.pixels, expected.probes->sky.pixels);
+    // Half rounding is what as_stored models: it changed something here.
+    EXPECT_NE(expected.probes->sky.pixels, pack.probes->sky.pixels);
+    EXPECT_FALSE(read_pack(good).probes);
+}
+
+TEST_F(PackFile, InconsistentProbesAreRefused) {
+    const fs::path with = dir / "with_probes.exr";
+    write_pack(with, sample_pack_with_probes());
+    auto refused = [&](const std::string& name, std::optional<ExrAttribute> value,
+                       int drop_part = -1) {
+        const fs::path bad = dir / ("bad_" + name + ".exr");
+        rewrite_with(with, bad, name, value, drop_part);
+        return refusal(bad);
+    };
+    EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 5000}).find(
+                  "probe_counts value 5000.000000 is not a count in 1..4096"),
+              std::string::npos);
+    EXPECT_NE(refused("probe_counts", std::vector<float>{64, 64, 2}).find(
+                  "8192 probes, more than 4096"),
+              std::string::npos);
+    // 3 x 2 x 2 = 12 probes, but the images have 6 rows.
+    EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 2}).find(
+                  "probe_basis_0 is 9x6, the header says 9x12"),
+              std::string::npos)
+        << refused("probe_counts", std::vector<float>{3, 2, 2});
+    EXPECT_NE(refused("probe_coefficients", std::vector<float>{1, 2}).find(
+                  "'probe_coefficients' has 2 values, expected 6"),
+              std::string::npos);
+    EXPECT_NE(refused("probe_components", ExrAttribute(4)).find(
+                  "probe_components 4 is impossible (need 0 <= Kp <= 3 keyframes)"),
+              std::string::npos);
+    EXPECT_NE(refused("probe_spacing", std::vector<float>{1.5f, -1.0f, 2.0f}).find(
+                  "probe spacing must be positive"),
+              std::string::npos);
+    EXPECT_NE(refused("probe_origin", std::vector<float>{0, 3e7f, 0}).find(
+                  "probe origin is non-finite or absurd"),
+              std::string::npos);
+    EXPECT_NE(refused("probe_sh_order", ExrAttribute(3)).find(
+                  "probe SH order 3, this build reads 2"),
+              std::string::npos);
+    EXPECT_NE(refused("probe_origin", std::nullopt).find(
+                  "missing header attribute 'probe_origin'"),
+              std::string::npos);
+    // Parts: basis_0, basis_1, sky, probe_basis_0, probe_basis_1, probe_sky.
+    EXPECT_NE(refused("mode", ExrAttribute(std::string("screen")), 5).find(
+                  "missing part 'probe_sky'"),
+              std::string::npos);
+    EXPECT_NE(refused("mode", ExrAttribute(std::string("screen")), 3).find(
+                  "missing part 'probe_basis_0'"),
+              std::string::npos);
+    // Probe parts in a pack whose header has no probes.
+    EXPECT_NE(refused("probe_components", std::nullopt).find("unexpected or repeated part"),
+              std::string::npos);
+}
+
 }  // namespace
 }  // namespace sunlapse

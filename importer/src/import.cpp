@@ -12,6 +12,7 @@
 #include "sunlapse/gltf.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/pack_writer.h"
+#include "sunlapse/probe_import.h"
 #include "sunlapse/reconstruct.h"
 #include "sunlapse/temporal_basis.h"
 #include "sunlapse/weights.h"
@@ -291,6 +292,9 @@ ImportResult Importer::run() {
         if (bake_.manifest.mode == "atlas")
             bake_.manifest.scene = atlas_pack_scene(dir_, bake_.manifest).string();
     }
+    // Irradiance probes (docs/probes.md): read and checked now, compressed on
+    // the final keyframes below.
+    const std::optional<ProbeDay> probe_day = read_probe_day(bake_);
     const Manifest& m = bake_.manifest;
     const int frames = int(m.frames.size());
     report_.bake_dir = dir_.string();
@@ -432,6 +436,8 @@ ImportResult Importer::run() {
             end();
         }
     }
+    if (probe_day && !keys.empty())
+        pack.probes = compress_probes(*probe_day, keys, options_.streaming);
     report_.components = pack.components();
     report_.keyframes = pack.keyframes();
     report_.eigenvalues = spectrum.eigenvalues;

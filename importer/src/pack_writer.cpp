@@ -30,6 +30,10 @@ Pack as_stored(const Pack& pack) {
     for (Image& b : out.basis) b = stored_as_half(b);
     if (out.mean) out.mean = stored_as_half(*out.mean);
     out.sky = stored_as_half(out.sky);
+    if (out.probes) {
+        for (Image& b : out.probes->basis) b = stored_as_half(b);
+        out.probes->sky = stored_as_half(out.probes->sky);
+    }
     return out;
 }
 
@@ -63,6 +67,17 @@ void write_pack(const std::filesystem::path& path, const Pack& pack) {
     a["sun_direction"] = direction;
     a["sun_irradiance"] = irradiance;
     a["sun_sky_scale"] = sky_scale;
+    if (const auto& probes = pack.probes) {
+        a["probe_components"] = probes->components();
+        a["probe_sh_order"] = probes->sh_order;
+        a["probe_origin"] =
+            std::vector<float>{probes->origin.x, probes->origin.y, probes->origin.z};
+        a["probe_spacing"] =
+            std::vector<float>{probes->spacing_m.x, probes->spacing_m.y, probes->spacing_m.z};
+        a["probe_counts"] = std::vector<float>{float(probes->counts[0]), float(probes->counts[1]),
+                                               float(probes->counts[2])};
+        a["probe_coefficients"] = probes->coefficients;
+    }
 
     // Rounded here already so the file holds exactly as_stored()'s values
     // (the door's float-to-half conversion would round the same way).
@@ -72,6 +87,11 @@ void write_pack(const std::filesystem::path& path, const Pack& pack) {
         parts.push_back({basis_part_name(k), stored.basis[k]});
     if (stored.mean) parts.push_back({"mean", *stored.mean});
     parts.push_back({"sky", stored.sky});
+    if (stored.probes) {
+        for (int k = 0; k < stored.probes->components(); ++k)
+            parts.push_back({probe_basis_part_name(k), stored.probes->basis[std::size_t(k)]});
+        parts.push_back({kProbeSkyPartName, stored.probes->sky});
+    }
     write_exr_parts(path, parts, a, ExrPixelType::Half);
 }
 

@@ -4,6 +4,9 @@
 //           width, height, components (K), keyframe_count (T), has_mean,
 //           keyframe_minutes[T], coefficients[K*T], variance[T],
 //           sun_minutes[N], sun_direction[3N], sun_irradiance[3N], sun_sky_scale[N]
+//   probes  (optional, docs/probes.md) parts "probe_basis_<k>", "probe_sky" (9 x P);
+//           header probe_components (Kp), probe_sh_order, probe_origin[3],
+//           probe_spacing[3], probe_counts[3], probe_coefficients[Kp*T]
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <set>
@@ -82,6 +85,47 @@ void check_image(const Image& image, const Pack& pack, const std::string& where,
         if (!std::isfinite(v)) fail(where, name + " has non-finite pixels");
 }
 
+// Far beyond any scene we bake (metres), far below a corrupt header's values.
+constexpr float kMaxProbeCoordinate_m = 1e6f;
+
+void validate_probes(const PackProbes& probes, std::size_t T, const std::string& where) {
+    long total = 1;
+    for (int a = 0; a < 3; ++a) {
+        if (probes.counts[a] < 1 || probes.counts[a] > kMaxProbes)
+            fail(where, "probe counts " + std::to_string(probes.counts[0]) + " x " +
+                            std::to_string(probes.counts[1]) + " x " +
+                            std::to_string(probes.counts[2]) + " are impossible (each in 1.." +
+                            std::to_string(kMaxProbes) + ")");
+        total *= probes.counts[a];
+        if (!std::isfinite(probes.origin[a]) || std::abs(probes.origin[a]) > kMaxProbeCoordinate_m)
+            fail(where, "probe origin is non-finite or absurd (beyond 1e6 m)");
+        if (!std::isfinite(probes.spacing_m[a]) || !(probes.spacing_m[a] > 0) ||
+            probes.spacing_m[a] > kMaxProbeCoordinate_m)
+            fail(where, "probe spacing must be positive and finite (up to 1e6 m)");
+    }
+    if (total > kMaxProbes)
+        fail(where, std::to_string(total) + " probes, more than " + std::to_string(kMaxProbes));
+    if (probes.sh_order != kProbeShOrder)
+        fail(where, "probe SH order " + std::to_string(probes.sh_order) + ", this build reads " +
+                        std::to_string(kProbeShOrder));
+    const std::size_t K = probes.basis.size();
+    if (K > T)
+        fail(where, std::to_string(K) + " probe components but only " + std::to_string(T) +
+                        " keyframes");
+    if (probes.coefficients.size() != K * T)
+        fail(where, "probe_coefficients has " + std::to_string(probes.coefficients.size()) +
+                        " values, expected Kp x T = " + std::to_string(K) + " x " +
+                        std::to_string(T));
+    for (float c : probes.coefficients)
+        if (!std::isfinite(c)) fail(where, "probe_coefficients has a non-finite value");
+    Pack shape;  // check_image's size reference: every probe image is 9 x P
+    shape.width = kProbeShCoefficients;
+    shape.height = int(total);
+    for (std::size_t k = 0; k < K; ++k)
+        check_image(probes.basis[k], shape, where, probe_basis_part_name(int(k)));
+    check_image(probes.sky, shape, where, kProbeSkyPartName);
+}
+
 }  // namespace
 
 void validate_pack(const Pack& pack, const std::string& where) {
@@ -141,6 +185,7 @@ void validate_pack(const Pack& pack, const std::string& where) {
         check_image(pack.basis[k], pack, where, basis_part_name(int(k)));
     if (pack.mean) check_image(*pack.mean, pack, where, "mean");
     check_image(pack.sky, pack, where, "sky");
+    if (pack.probes) validate_probes(*pack.probes, T, where);
 }
 
 Pack read_pack(const fs::path& path) {
@@ -187,6 +232,36 @@ Pack read_pack(const fs::path& path) {
              glm::vec3(irradiance[3 * s], irradiance[3 * s + 1], irradiance[3 * s + 2]),
              sky_scale[s]});
 
+    // Probes: present when the header has probe_components (docs/probes.md).
+    const bool has_probes = a.count("probe_components") > 0;
+    std::vector<bool> have_probe_basis;
+    bool have_probe_sky = false;
+    if (has_probes) {
+        PackProbes probes;
+        const int Kp = int_attribute(a, where, "probe_components");
+        if (Kp < 0 || Kp > T)
+            fail(where, "probe_components " + std::to_string(Kp) +
+                            " is impossible (need 0 <= Kp <= " + std::to_string(T) + " keyframes)");
+        probes.sh_order = int_attribute(a, where, "probe_sh_order");
+        const auto& origin = floats_attribute(a, where, "probe_origin", 3);
+        const auto& spacing = floats_attribute(a, where, "probe_spacing", 3);
+        const auto& counts = floats_attribute(a, where, "probe_counts", 3);
+        for (int i = 0; i < 3; ++i) {
+            probes.origin[i] = origin[std::size_t(i)];
+            probes.spacing_m[i] = spacing[std::size_t(i)];
+            const float c = counts[std::size_t(i)];
+            if (c != std::floor(c) || c < 1 || c > float(kMaxProbes))
+                fail(where, "probe_counts value " + std::to_string(c) + " is not a count in 1.." +
+                                std::to_string(kMaxProbes));
+            probes.counts[i] = int(c);
+        }
+        probes.coefficients =
+            floats_attribute(a, where, "probe_coefficients", std::size_t(Kp) * std::size_t(T));
+        probes.basis.resize(std::size_t(Kp));
+        have_probe_basis.assign(std::size_t(Kp), false);
+        pack.probes = std::move(probes);
+    }
+
     // Parts by name; every expected part exactly once, nothing else.
     std::vector<bool> have_basis(std::size_t(K), false);
     pack.basis.resize(std::size_t(K));
@@ -201,6 +276,14 @@ Pack read_pack(const fs::path& path) {
         } else if (part.name == "sky" && !have_sky) {
             have_sky = true;
             pack.sky = std::move(part.image);
+        } else if (const int kp = probe_basis_index_from_part_name(part.name);
+                   has_probes && kp >= 0 && kp < int(have_probe_basis.size()) &&
+                   !have_probe_basis[std::size_t(kp)]) {
+            have_probe_basis[std::size_t(kp)] = true;
+            pack.probes->basis[std::size_t(kp)] = std::move(part.image);
+        } else if (has_probes && part.name == kProbeSkyPartName && !have_probe_sky) {
+            have_probe_sky = true;
+            pack.probes->sky = std::move(part.image);
         } else {
             fail(where, "unexpected or repeated part '" + part.name + "' (header says " +
                             std::to_string(K) + " components" + (has_mean ? " and a mean" : "") +
@@ -211,6 +294,11 @@ Pack read_pack(const fs::path& path) {
         if (!have_basis[k]) fail(where, "missing part '" + basis_part_name(k) + "'");
     if (has_mean && !pack.mean) fail(where, "missing part 'mean' (header has_mean = 1)");
     if (!have_sky) fail(where, "missing part 'sky'");
+    for (std::size_t k = 0; k < have_probe_basis.size(); ++k)
+        if (!have_probe_basis[k])
+            fail(where, "missing part '" + probe_basis_part_name(int(k)) + "'");
+    if (has_probes && !have_probe_sky)
+        fail(where, std::string("missing part '") + kProbeSkyPartName + "'");
     validate_pack(pack, where);
     return pack;
 }

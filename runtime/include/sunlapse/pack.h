@@ -9,6 +9,7 @@
 // reconstructed frames). The runtime clamps the sum at zero.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <glm/vec3.hpp>
 #include <optional>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "sunlapse/image.h"
+#include "sunlapse/probes.h"
 
 namespace sunlapse {
 
@@ -28,6 +30,28 @@ struct PackSunSample {
     glm::vec3 direction{0, 1, 0};  // toward the sun, glTF axes, unit
     glm::vec3 irradiance{0};       // linear RGB, W/m^2
     float sky_scale = 0;
+};
+
+// Irradiance probes (optional; docs/probes.md): a grid of P probes (layout and
+// SH convention in sunlapse/probes.h), their indirect light compressed over
+// time on the pack's own keyframes. At keyframe t, probe p's order-2 SH
+// coefficient i (RGB) of the reflected radiance per unit albedo E/pi is
+//     S_t(i, p) = sum_k coefficients[k * T + t] * basis[k](x = i, y = p)
+// (no mean), interpolated between keyframes like the images' coefficients.
+// `sky` is the probes' sky-only light at scale 1, times s(t) at run time.
+// An added object's indirect light: albedo x max(0, sum_i S(i, p) Y_i(n)),
+// trilinear in the probes around it.
+struct PackProbes {
+    glm::vec3 origin{0.0f};     // probe (0, 0, 0), world metres
+    glm::vec3 spacing_m{1.0f};  // between neighbours along x, y, z
+    std::array<int, 3> counts{1, 1, 1};
+    int sh_order = kProbeShOrder;
+    std::vector<float> coefficients;  // Kp x T row-major: [k * T + t]
+    std::vector<Image> basis;         // Kp RGB images, kProbeShCoefficients x P
+    Image sky;                        // RGB, kProbeShCoefficients x P
+
+    int components() const { return int(basis.size()); }
+    int count() const { return counts[0] * counts[1] * counts[2]; }
 };
 
 struct Pack {
@@ -45,6 +69,7 @@ struct Pack {
     std::optional<Image> mean;          // present when the PCA was mean-centred
     Image sky;                          // sky-only image at scale 1
     std::vector<PackSunSample> sun;     // every source frame's sun, by minute
+    std::optional<PackProbes> probes;   // absent: added objects take the screen-space light
 
     int components() const { return int(basis.size()); }
     int keyframes() const { return int(keyframe_minutes.size()); }

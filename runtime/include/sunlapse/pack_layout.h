@@ -25,4 +25,15 @@ inline int basis_index_from_part_name(const std::string& name) {
     return k;
 }
 
+// Irradiance probes (docs/probes.md): "probe_basis_<k>" and "probe_sky".
+inline std::string probe_basis_part_name(int k) {
+    return "probe_" + basis_part_name(k);
+}
+inline int probe_basis_index_from_part_name(const std::string& name) {
+    const std::string prefix = "probe_";
+    if (name.compare(0, prefix.size(), prefix) != 0) return -1;
+    return basis_index_from_part_name(name.substr(prefix.size()));
+}
+inline constexpr const char* kProbeSkyPartName = "probe_sky";
+
 }  // namespace sunlapse
