@@ -1,0 +1,230 @@
+// The cubemap mode end to end (docs/cubemap.md): `sunlapse bake` of a
+// "cubemap" spec writes strips of six 90-degree faces from the named camera's
+// position, each face oriented as the contract says (checked against Cycles
+// renders through blender_reference.py with that face's eye, target and a
+// 90-degree field of view), and `sunlapse import` packs them as a "cubemap"
+// pack. Tiny: the demo hall, faces of 24 x 24, 16 samples, 3 frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <mutex>
+
+#include "bake_fixture.h"
+#include "runtime_quality.h"
+#include "sunlapse/cubemap.h"
+#include "sunlapse/gltf.h"
+#include "sunlapse/image.h"
+#include "sunlapse/manifest.h"
+#include "sunlapse/pack.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using test::quoted;
+
+constexpr int kFace = 24;  // N: faces of 24 x 24, strips of 24 x 144
+constexpr int kBlock = 4;
+constexpr int kSunlitFrame = 1;  // 12:00 on midsummer day (frames at 9:00, 12:00, 15:00)
+
+fs::path write_cubemap_spec(const fs::path& dir, int width, int height) {
+    test::TinySpec s;
+    s.first_minute = 540, s.last_minute = 900, s.step_minutes = 180;  // 3 frames, sun up
+    s.width = width, s.height = height, s.samples = 16, s.bounces = 3;
+    const fs::path path = test::write_tiny_spec(dir, s);
+    std::string text = test::read_text(path);
+    const std::string screen = "\"mode\": \"screen\"";
+    text.replace(text.find(screen), screen.size(), "\"mode\": \"cubemap\"");
+    std::ofstream(path) << text;
+    return path;
+}
+
+// One bake for the whole process (its tests share it; CTest runs each test
+// in a process of its own, so each bakes into its own scratch folder).
+struct Baked {
+    fs::path dir;
+    test::RunResult result;
+};
+
+const Baked& baked() {
+    static Baked b;
+    static std::once_flag once;
+    std::call_once(once, [] {
+        b.dir = test::scratch_dir();
+        const fs::path spec = write_cubemap_spec(b.dir, kFace, kFace);
+        b.result = test::run_cli("bake " + quoted(spec) + " -o " + quoted(b.dir / "bake") +
+                                 " --jobs 1 --threads 2");
+    });
+    return b;
+}
+
+class CubemapBake : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        if (!test::have_program("blender"))
+            GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+        ASSERT_EQ(baked().result.exit_code, 0) << baked().result.output;
+        bake_ = baked().dir / "bake";
+        manifest_ = read_manifest(bake_ / "manifest.json");
+    }
+    // Rows [face N, (face + 1) N) of a strip.
+    // Means over blocks of `block` x `block` pixels.
+    static Image block_means(const Image& image, int block) {
+        Image out(image.width / block, image.height / block, 3);
+        for (int y = 0; y < out.height; ++y)
+            for (int x = 0; x < out.width; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    double sum = 0;
+                    for (int j = 0; j < block; ++j)
+                        for (int i = 0; i < block; ++i)
+                            sum += image.at(x * block + i, y * block + j, c);
+                    out.at(x, y, c) = float(sum / (block * block));
+                }
+        return out;
+    }
+    static Image face_of(const Image& strip, int face) {
+        Image out(strip.width, strip.width, 3);
+        for (int y = 0; y < out.height; ++y)
+            for (int x = 0; x < out.width; ++x)
+                for (int c = 0; c < 3; ++c)
+                    out.at(x, y, c) = strip.at(x, face * strip.width + y, c);
+        return out;
+    }
+    // A Cycles render of frame `frame` (its sun + sky at s(t)) looking along
+    // `forward` from the named camera's position, 90 degrees, one face's size.
+    fs::path reference(int frame, const glm::dvec3& forward, const std::string& name) {
+        const GltfScene scene = load_gltf(manifest_.scene, /*geometry=*/false);
+        const glm::dvec3 eye = glm::dvec3(scene.find_camera(manifest_.camera)->position());
+        const glm::dvec3 target = eye + forward;
+        auto xyz = [](const glm::dvec3& v) {
+            char text[96];
+            std::snprintf(text, sizeof text, "%.6f,%.6f,%.6f", v.x, v.y, v.z);
+            return std::string(text);
+        };
+        const fs::path out = baked().dir / (name + ".exr");
+        const test::RunResult r = test::run_command(
+            "blender -b --factory-startup -noaudio -P " +
+            quoted(test::source_root() / "bake_scripts" / "blender_reference.py") +
+            " -- --manifest " + quoted(bake_ / "manifest.json") + " --frame " +
+            std::to_string(frame) + " --out " + quoted(out) + " --eye=" + xyz(eye) +
+            " --target=" + xyz(target) + " --yfov 90 --samples 64 --threads 2");
+        EXPECT_EQ(r.exit_code, 0) << r.output;
+        return out;
+    }
+    fs::path bake_;
+    Manifest manifest_;
+};
+
+TEST_F(CubemapBake, EveryImageIsAStripOfSixFaces) {
+    EXPECT_EQ(manifest_.mode, "cubemap");
+    EXPECT_EQ(manifest_.width, kFace);
+    EXPECT_EQ(manifest_.height, kCubeFaces * kFace);
+    ASSERT_FALSE(manifest_.sky.empty());
+    std::vector<fs::path> images{bake_ / manifest_.sky};
+    for (const ManifestFrame& f : manifest_.frames) {
+        ASSERT_FALSE(f.direct.empty()) << "frame " << f.index << " not done";
+        images.push_back(bake_ / f.direct);
+        images.push_back(bake_ / f.gi);
+        // The per-frame noise comes out of the same per-view path as screen frames.
+        char noise[32];
+        std::snprintf(noise, sizeof noise, "noise/%04d.exr", f.index);
+        images.push_back(bake_ / noise);
+    }
+    for (const fs::path& p : images) EXPECT_EQ(check_exr(p, kFace, kCubeFaces * kFace), "") << p;
+    // Every face of the sunlit GI strip has light (the hall is closed: no face
+    // looks into the black world), and the work folders are gone.
+    const Image gi = read_image(bake_ / manifest_.frames[kSunlitFrame].gi);
+    for (int i = 0; i < kCubeFaces; ++i)
+        EXPECT_GT(test::mean_of(face_of(gi, i)), 0.0) << "face " << i << " is black";
+    for (const auto& entry : fs::directory_iterator(bake_))
+        EXPECT_EQ(entry.path().filename().string().rfind(".cubemap-faces-", 0), std::string::npos)
+            << entry.path() << " left behind";
+}
+
+// Mirror images: what a face with R or U the wrong way round would hold.
+Image mirrored(const Image& image, bool mirror_x, bool mirror_y) {
+    Image out = image;
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x)
+            for (int c = 0; c < 3; ++c)
+                out.at(x, y, c) = image.at(mirror_x ? image.width - 1 - x : x,
+                                           mirror_y ? image.height - 1 - y : y, c);
+    return out;
+}
+
+TEST_F(CubemapBake, EachFaceLooksWhereTheContractSays) {
+    const ManifestFrame& frame = manifest_.frames[kSunlitFrame];
+    const Image strip = quality::sun_and_sky(read_image(bake_ / frame.gi),
+                                             read_image(bake_ / manifest_.sky), frame.sky_scale);
+    // Compared as 6 x 6 means of 4 x 4 pixels: each mean averages 16 pixels,
+    // cutting the 16-sample bake's noise (which alone leaves ~14 dB per pixel
+    // at this size) by 4 in amplitude, so what is compared is where the
+    // walls, windows and sun patches are, which is what orientation decides.
+    std::vector<Image> references;
+    for (int i = 0; i < kCubeFaces; ++i)
+        references.push_back(
+            block_means(quality::read_rgb(reference(kSunlitFrame, kCubeFaceAxes[i].forward,
+                                                    "face" + std::to_string(i))),
+                        kBlock));
+    for (int i = 0; i < kCubeFaces; ++i) {
+        const Image face = block_means(face_of(strip, i), kBlock);
+        const quality::Figures own = quality::compare(face, references[i]);
+        // Measured 26.7-33.6 dB over the six faces: what the bake's and the
+        // reference's noise leave after the block means. 24 dB leaves room
+        // for another machine's Cycles build without letting a wrong view by:
+        // on the sunlit faces below, another face or a mirror scores <= 19.2.
+        EXPECT_GE(own.psnr_db, 24.0) << "face " << i;
+        // The ceiling (+Y) and the near north wall (-Z) are almost uniform at
+        // this size, so their mirrors score as well as they do (measured
+        // within 1-3 dB): only the faces with sun patches and windows can
+        // show a wrong orientation. On those, the right view must beat every
+        // other face and every mirror by 6 dB (4x less error energy; measured
+        // margins 8.8-15.6 dB).
+        const bool structured = i == 0 || i == 1 || i == 3 || i == 4;
+        if (!structured) continue;
+        for (int j = 0; j < kCubeFaces; ++j) {
+            if (j == i) continue;
+            EXPECT_GE(own.psnr_db - quality::compare(face, references[j], own.exposure).psnr_db,
+                      6.0)
+                << "face " << i << " looks more like face " << j << "'s view than its own";
+        }
+        for (const auto& [mx, my] : {std::pair{true, false}, {false, true}, {true, true}})
+            EXPECT_GE(
+                own.psnr_db -
+                    quality::compare(face, mirrored(references[i], mx, my), own.exposure).psnr_db,
+                6.0)
+                << "face " << i << " matches its view mirrored" << (mx ? " left-right" : "")
+                << (my ? " top-bottom" : "");
+    }
+}
+
+TEST_F(CubemapBake, ImportsIntoACubemapPackOfStrips) {
+    const fs::path pack_path = baked().dir / "hall.pack.exr";
+    const test::RunResult r = test::run_cli("import " + quoted(bake_) + " -o " + quoted(pack_path));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Pack pack = read_pack(pack_path);
+    EXPECT_EQ(pack.mode, "cubemap");
+    EXPECT_EQ(pack.width, kFace);
+    EXPECT_EQ(pack.height, kCubeFaces * kFace);
+    ASSERT_GE(pack.components(), 1);
+    for (const Image& b : pack.basis) {
+        EXPECT_EQ(b.width, kFace);
+        EXPECT_EQ(b.height, kCubeFaces * kFace);
+    }
+    EXPECT_EQ(pack.sky.height, kCubeFaces * kFace);
+}
+
+// No renderer needed: the spec is refused before anything starts.
+TEST(CubemapSpec, NonSquareFacesAreRefusedBeforeRendering) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path spec = write_cubemap_spec(dir, kFace, kFace + 8);
+    const test::RunResult r = test::run_cli("bake " + quoted(spec) + " -o " + quoted(dir / "b"));
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_CONTAINS(r.output,
+                    "spec.json: image: mode \"cubemap\" needs square faces (width = "
+                    "height = the face size N), got 24x32");
+    EXPECT_FALSE(fs::exists(dir / "b" / "manifest.json"));
+}
+
+}  // namespace
+}  // namespace sunlapse
