@@ -111,10 +111,8 @@ void write_atlas_scene(const std::filesystem::path& path, const AtlasSceneOption
         const std::size_t offset = bin.size();
         bin.resize(offset + bytes);
         std::memcpy(bin.data() + offset, data, bytes);
-        views.push_back({{"buffer", 0},
-                         {"byteOffset", offset},
-                         {"byteLength", bytes},
-                         {"target", target}});
+        views.push_back(
+            {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", bytes}, {"target", target}});
         json accessor = {{"bufferView", int(views.size()) - 1},
                          {"componentType", component_type},
                          {"count", count},

@@ -20,8 +20,8 @@ struct AtlasSceneOptions {
 };
 
 // Geometry of the scene, glTF world axes (+Y up, -Z north), metres.
-inline constexpr float kAtlasFloorHalfM = 2.0f;  // floor x, z in [-2, 2] at y = 0
-inline constexpr float kAtlasWallHeightM = 2.0f; // wall at z = -2, facing +Z
+inline constexpr float kAtlasFloorHalfM = 2.0f;   // floor x, z in [-2, 2] at y = 0
+inline constexpr float kAtlasWallHeightM = 2.0f;  // wall at z = -2, facing +Z
 inline const glm::vec3 kAtlasBoxMin{-0.5f, 0.5f, -0.5f}, kAtlasBoxMax{0.5f, 1.5f, 0.5f};
 
 // Writes the scene as .glb.

@@ -1,0 +1,383 @@
+// The atlas (free camera) mode end to end with Blender (docs/atlas.md), on
+// the atlas test scene (tests/support/atlas_scene.h: a 4 x 4 m floor, a red
+// 4 x 2 m north wall, a 1 m box floating 0.5 m up): a 128 x 128 atlas at 12
+// texels per metre, 16 samples, 3 bounces, three frames (10:00, 12:00,
+// 14:00 at Kolding on the solstice). One bake is shared by the tests that
+// read it (AtlasBake::SetUpTestSuite); the others bake their own, smaller.
+//
+// What is checked against what:
+//   - the generated lightmap UVs: every mesh has TEXCOORD_1 in [0, 1], the
+//     scene keeps its camera, a rerun keeps the file byte for byte;
+//   - the baked atlas against the analytic sun: an unshadowed floor texel
+//     holds E (n . s) / pi, a texel in the box's umbra none, at the places
+//     the UVs say (a flipped or shifted atlas fails at once);
+//   - seams: the atlas sampled as the GPU does (bilinear, and mip level 1)
+//     at chart edges equals the chart's inside where the light is constant;
+//   - the importer: the pack's scene is scene_atlas.glb (path and hash);
+//   - a scene with its own TEXCOORD_1 keeps them; charts that cannot fit
+//     are refused before any frame with the density that would.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <glm/geometric.hpp>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "atlas_scene.h"
+#include "bake_fixture.h"
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
+#include "sunlapse/gltf.h"
+#include "sunlapse/manifest.h"
+#include "sunlapse/pack.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+using test::quoted;
+using test::run_cli;
+
+constexpr int kAtlasSide = 128;
+constexpr double kTexelsPerMeter = 12;
+
+struct AtlasSpec {
+    int first_minute = 600, last_minute = 840, step_minutes = 120;
+    int samples = 16;
+    double texels_per_meter = kTexelsPerMeter;
+};
+
+fs::path write_atlas_spec(const fs::path& dir, const fs::path& scene, const AtlasSpec& s) {
+    const fs::path path = dir / "spec.json";
+    std::ofstream(path)
+        << nlohmann::json{{"scene", scene.string()},
+                          {"camera", "Camera"},
+                          {"location",
+                           {{"latitude", 55.49}, {"longitude", 9.47}, {"utc_offset_hours", 2}}},
+                          {"date", "2026-06-21"},
+                          {"minutes",
+                           {{"first", s.first_minute},
+                            {"last", s.last_minute},
+                            {"step", s.step_minutes}}},
+                          {"image", {{"width", kAtlasSide}, {"height", kAtlasSide}}},
+                          {"render",
+                           {{"renderer", "blender"}, {"samples", s.samples}, {"bounces", 3}}},
+                          {"mode", "atlas"},
+                          {"atlas", {{"texels_per_meter", s.texels_per_meter}}}}
+               .dump(2);
+    return path;
+}
+
+std::string file_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The TEXCOORD_1 of a point on a mesh, from the triangle that holds it
+// (barycentric within 1e-4) and faces `normal`, which picks the face at
+// an edge two faces share; nullopt when no triangle does.
+std::optional<glm::vec2> uv1_at(const GltfMesh& mesh, const glm::vec3& p, const glm::vec3& normal) {
+    for (std::size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+        const unsigned a = mesh.indices[i], b = mesh.indices[i + 1], c = mesh.indices[i + 2];
+        const glm::vec3 e1 = mesh.positions[b] - mesh.positions[a];
+        const glm::vec3 e2 = mesh.positions[c] - mesh.positions[a];
+        const glm::vec3 d = p - mesh.positions[a];
+        const glm::vec3 n = glm::cross(e1, e2);
+        const float area2 = glm::dot(n, n);
+        if (area2 <= 0 || std::abs(glm::dot(d, n)) > 1e-3f * std::sqrt(area2)) continue;
+        if (std::abs(glm::dot(glm::normalize(n), normal)) < 0.99f) continue;
+        const float beta = glm::dot(glm::cross(d, e2), n) / area2;
+        const float gamma = glm::dot(glm::cross(e1, d), n) / area2;
+        if (beta < -1e-4f || gamma < -1e-4f || beta + gamma > 1 + 1e-4f) continue;
+        return (1 - beta - gamma) * mesh.uv1[a] + beta * mesh.uv1[b] + gamma * mesh.uv1[c];
+    }
+    return std::nullopt;
+}
+
+const GltfMesh& mesh_named(const GltfScene& scene, const std::string& name) {
+    for (const GltfMesh& mesh : scene.meshes)
+        if (mesh.name == name) return mesh;
+    throw Error("no mesh " + name);
+}
+
+// The atlas texel whose centre is nearest (u, v): texel (x, y) is at
+// ((x + 0.5) / W, (y + 0.5) / H), row 0 at the top (the contract).
+float texel(const Image& atlas, glm::vec2 uv, int channel) {
+    const int x = std::clamp(int(std::floor(uv.x * float(atlas.width))), 0, atlas.width - 1);
+    const int y = std::clamp(int(std::floor(uv.y * float(atlas.height))), 0, atlas.height - 1);
+    return atlas.at(x, y, channel);
+}
+
+// What a GPU's bilinear filter returns at (u, v), clamp-to-edge.
+float bilinear(const Image& atlas, glm::vec2 uv, int channel) {
+    const float fx = uv.x * float(atlas.width) - 0.5f, fy = uv.y * float(atlas.height) - 0.5f;
+    const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+    const float tx = fx - float(x0), ty = fy - float(y0);
+    const auto at = [&](int x, int y) {
+        return atlas.at(std::clamp(x, 0, atlas.width - 1), std::clamp(y, 0, atlas.height - 1),
+                        channel);
+    };
+    return (1 - ty) * ((1 - tx) * at(x0, y0) + tx * at(x0 + 1, y0)) +
+           ty * ((1 - tx) * at(x0, y0 + 1) + tx * at(x0 + 1, y0 + 1));
+}
+
+// Mip level 1 as GPUs build it: the mean of each 2 x 2 block.
+Image half_size(const Image& atlas) {
+    Image out(atlas.width / 2, atlas.height / 2, atlas.channels);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x)
+            for (int c = 0; c < atlas.channels; ++c)
+                out.at(x, y, c) =
+                    0.25f * (atlas.at(2 * x, 2 * y, c) + atlas.at(2 * x + 1, 2 * y, c) +
+                             atlas.at(2 * x, 2 * y + 1, c) + atlas.at(2 * x + 1, 2 * y + 1, c));
+    return out;
+}
+
+class AtlasBake : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        if (!test::have_program("blender")) return;
+        dir_ = new fs::path(fs::current_path() / "scratch" / "AtlasBake.shared");
+        fs::remove_all(*dir_);
+        fs::create_directories(*dir_);
+        test::write_atlas_scene(*dir_ / "court.glb");
+        const fs::path spec = write_atlas_spec(*dir_, *dir_ / "court.glb", {});
+        bake_ = new test::RunResult(
+            run_cli("bake " + quoted(spec) + " -o " + quoted(*dir_ / "bake") + " --threads 2"));
+    }
+    static void TearDownTestSuite() {
+        delete dir_;
+        delete bake_;
+        dir_ = nullptr;
+        bake_ = nullptr;
+    }
+    void SetUp() override {
+        if (!test::have_program("blender"))
+            GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+        ASSERT_EQ(bake_->exit_code, 0) << bake_->output;
+    }
+    static fs::path bake_dir() { return *dir_ / "bake"; }
+    static fs::path* dir_;
+    static test::RunResult* bake_;
+};
+fs::path* AtlasBake::dir_ = nullptr;
+test::RunResult* AtlasBake::bake_ = nullptr;
+
+TEST_F(AtlasBake, GeneratedLightmapUvsAreWrittenWithTheSceneOnce) {
+    const Manifest m = read_manifest(bake_dir() / "manifest.json");
+    EXPECT_EQ(m.mode, "atlas");
+    EXPECT_EQ(m.atlas_scene, kAtlasScenePath);
+    EXPECT_EQ(m.atlas_texels_per_meter, kTexelsPerMeter);
+    for (const ManifestFrame& f : m.frames) {
+        EXPECT_EQ(f.direct, "direct/" + std::string(f.index < 10 ? "000" : "00") +
+                                std::to_string(f.index) + ".exr");
+        EXPECT_FALSE(f.noise.empty()) << "frame " << f.index << " has no noise image";
+        EXPECT_EQ(check_exr(bake_dir() / f.noise, kAtlasSide, kAtlasSide), "");
+    }
+    const fs::path atlas_scene = bake_dir() / kAtlasScenePath;
+    const GltfScene scene = load_gltf(atlas_scene);
+    ASSERT_EQ(scene.meshes.size(), 3u);
+    for (const GltfMesh& mesh : scene.meshes) {
+        ASSERT_EQ(mesh.uv1.size(), mesh.positions.size()) << mesh.name << " has no TEXCOORD_1";
+        for (const glm::vec2& uv : mesh.uv1) {
+            EXPECT_GE(std::min(uv.x, uv.y), 0.0f) << mesh.name;
+            EXPECT_LE(std::max(uv.x, uv.y), 1.0f) << mesh.name;
+        }
+    }
+    // The camera as the user made it (the exporter would recompute its yfov).
+    const GltfCamera* camera = scene.find_camera("Camera");
+    ASSERT_NE(camera, nullptr);
+    EXPECT_FLOAT_EQ(camera->yfov_radians, 0.9f);
+    EXPECT_NEAR(camera->position().z, 6.0f, 1e-4f);
+
+    // A rerun that renders a frame again keeps the UVs it was baked with.
+    const std::string before = file_bytes(atlas_scene);
+    fs::remove(bake_dir() / "gi" / "0002.exr");
+    const test::RunResult again = run_cli("bake " + quoted(*dir_ / "spec.json") + " -o " +
+                                          quoted(bake_dir()) + " --threads 2");
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    EXPECT_EQ(check_exr(bake_dir() / "gi" / "0002.exr", kAtlasSide, kAtlasSide), "");
+    EXPECT_EQ(file_bytes(atlas_scene), before) << "a resumed bake regenerated the lightmap UVs";
+}
+
+TEST_F(AtlasBake, SunLightLandsWhereTheUvsSay) {
+    const Manifest m = read_manifest(bake_dir() / "manifest.json");
+    const ManifestFrame& noon = m.frames.at(1);
+    ASSERT_EQ(noon.minute, 720);
+    const Image direct = read_image(bake_dir() / noon.direct);
+    const Image gi = read_image(bake_dir() / noon.gi);
+    const GltfScene scene = load_gltf(bake_dir() / kAtlasScenePath);
+    const GltfMesh& floor = mesh_named(scene, "Floor");
+    const glm::vec3 sun = glm::normalize(glm::vec3(noon.sun_direction));
+    int lit = 0, umbra = 0;
+    std::vector<double> ratios;
+    double worst_umbra = 0;
+    // Floor points 0.1 m apart, at least 0.1 m (1.2 texels) inside its edges.
+    for (float x = -1.9f; x <= 1.9f; x += 0.1f)
+        for (float z = -1.9f; z <= 1.9f; z += 0.1f) {
+            const glm::vec3 p(x, 0, z);
+            const auto uv = uv1_at(floor, p, {0, 1, 0});
+            ASSERT_TRUE(uv) << "no floor triangle holds " << x << ", " << z;
+            // Clear of the penumbra and of the texel straddling the shadow
+            // edge: 0.15 m is 1.8 texels at 12 per metre.
+            if (!test::atlas_scene_box_shadows(p, sun, 0.15f)) {
+                for (int c = 0; c < 3; ++c)
+                    ratios.push_back(texel(direct, *uv, c) /
+                                     (noon.sun_irradiance[c] * double(sun.y) / M_PI));
+                ++lit;
+            } else if (test::atlas_scene_box_shadows(p, sun, -0.15f)) {
+                worst_umbra = std::max(worst_umbra, double(texel(direct, *uv, 1)) /
+                                                        (noon.sun_irradiance[1] * sun.y / M_PI));
+                ++umbra;
+            }
+        }
+    ASSERT_GT(lit, 100);
+    ASSERT_GT(umbra, 10);
+    std::sort(ratios.begin(), ratios.end());
+    // An unshadowed floor texel sees the whole sun disc at one angle: Cycles'
+    // direct light there has no visibility noise, and the 0.53 deg disc
+    // changes n . s by under 0.5 %; 1 % is that with room for float sums.
+    EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.01) << "median of " << ratios.size();
+    // Every lit texel, not just the median: a flipped v or a shifted chart
+    // would put the box's shadow (or another chart) under some of them.
+    EXPECT_GT(ratios.front(), 0.97);
+    EXPECT_LT(ratios.back(), 1.03);
+    // In the umbra no ray reaches the sun at all.
+    EXPECT_LT(worst_umbra, 0.01);
+
+    // The box's underside sees no sun, only the light the sunlit floor
+    // bounces up: its texels' indirect light (gi - direct) must be there.
+    // It sees the floor over about half its hemisphere, so its irradiance is
+    // of the order of 0.6 (the floor's albedo) x half the floor's; 5 % of the
+    // floor's direct value is far below that and far above nothing.
+    const GltfMesh& box = mesh_named(scene, "Box");
+    double under_direct = 0, under_indirect = 0;
+    int under = 0;
+    for (float x = -0.4f; x <= 0.4f; x += 0.1f)
+        for (float z = -0.4f; z <= 0.4f; z += 0.1f) {
+            const auto uv = uv1_at(box, {x, test::kAtlasBoxMin.y, z}, {0, 1, 0});
+            ASSERT_TRUE(uv);
+            under_direct += texel(direct, *uv, 1);
+            under_indirect += texel(gi, *uv, 1) - texel(direct, *uv, 1);
+            ++under;
+        }
+    const double floor_direct = noon.sun_irradiance[1] * sun.y / M_PI;
+    EXPECT_LT(under_direct / under, 0.001 * floor_direct);
+    EXPECT_GT(under_indirect / under, 0.05 * floor_direct);
+}
+
+TEST_F(AtlasBake, ChartEdgesSampleLikeTheirInsideNoSeams) {
+    // Where the direct light is constant over a whole face (the sunlit box
+    // top and its south face at noon), the atlas sampled AT the face's
+    // edges, as a GPU samples it for a fragment there, must equal the face's
+    // inside: an undilated chart would mix in the black texels around it
+    // (down to half at bilinear, a quarter at a corner).
+    const Manifest m = read_manifest(bake_dir() / "manifest.json");
+    const ManifestFrame& noon = m.frames.at(1);
+    const Image direct = read_image(bake_dir() / noon.direct);
+    const Image direct_mip1 = half_size(direct);
+    const GltfScene scene = load_gltf(bake_dir() / kAtlasScenePath);
+    const GltfMesh& box = mesh_named(scene, "Box");
+    const glm::vec3 lo = test::kAtlasBoxMin, hi = test::kAtlasBoxMax;
+    struct Face {
+        const char* name;
+        glm::vec3 corner, along_a, along_b;  // the face = corner + a s + b t, s, t in [0, 1]
+    };
+    const Face faces[] = {{"top", {lo.x, hi.y, lo.z}, {1, 0, 0}, {0, 0, 1}},
+                          {"south", {lo.x, lo.y, hi.z}, {1, 0, 0}, {0, 1, 0}}};
+    double worst = 1, worst_mip = 1;
+    for (const Face& face : faces) {
+        const auto at = [&](float s, float t) {
+            const auto uv = uv1_at(box, face.corner + s * face.along_a + t * face.along_b,
+                                   glm::cross(face.along_a, face.along_b));
+            EXPECT_TRUE(uv) << face.name << " " << s << ", " << t;
+            return uv.value_or(glm::vec2(0));
+        };
+        const float inside = texel(direct, at(0.5f, 0.5f), 1);
+        ASSERT_GT(inside, 0.1 * noon.sun_irradiance[1] / M_PI) << face.name << " is not sunlit";
+        for (float u = 0.0f; u <= 1.0f; u += 0.05f)
+            for (const glm::vec2 st :
+                 {glm::vec2(u, 0), glm::vec2(u, 1), glm::vec2(0, u), glm::vec2(1, u)}) {
+                const glm::vec2 uv = at(st.x, st.y);
+                worst = std::min(worst, double(bilinear(direct, uv, 1)) / inside);
+                worst_mip = std::min(worst_mip, double(bilinear(direct_mip1, uv, 1)) / inside);
+            }
+    }
+    // The face's light is constant, so the only change at its edge is the
+    // dilated copy of its own edge texels: 2 % covers Cycles' sub-texel
+    // differences along the sun's 0.53 deg disc; a seam costs 25-75 %.
+    std::cout << "chart edges / inside: bilinear " << worst << ", mip level 1 " << worst_mip
+              << "\n";
+    EXPECT_GT(worst, 0.98) << "bilinear at a chart edge";
+    // Mip level 1 averages 2 x 2 texels, so it reaches 1 texel further out:
+    // still inside the 4-texel padding.
+    EXPECT_GT(worst_mip, 0.98) << "mip level 1 at a chart edge";
+}
+
+TEST_F(AtlasBake, ThePackIsDrawnWithTheAtlasScene) {
+    const fs::path pack_path = *dir_ / "court.pack.exr";
+    const test::RunResult imported =
+        run_cli("import " + quoted(bake_dir()) + " -o " + quoted(pack_path));
+    ASSERT_EQ(imported.exit_code, 0) << imported.output;
+    const Pack pack = read_pack(pack_path);
+    EXPECT_EQ(pack.mode, "atlas");
+    EXPECT_EQ(pack.width, kAtlasSide);
+    EXPECT_EQ(pack.height, kAtlasSide);
+    EXPECT_EQ(fs::path(pack.scene), bake_dir() / kAtlasScenePath);
+    EXPECT_EQ(pack.scene_hash, file_hash(bake_dir() / kAtlasScenePath));
+    std::cout << imported.output << "\n";
+}
+
+TEST(AtlasBakeOwnUvs, ASceneWithItsOwnLightmapUvsKeepsThem) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+    const fs::path dir = test::scratch_dir();
+    test::write_atlas_scene(dir / "court_uv1.glb", {.own_lightmap_uvs = true});
+    AtlasSpec s;
+    s.first_minute = s.last_minute = 720;  // one frame, noon
+    s.samples = 4;
+    const fs::path spec = write_atlas_spec(dir, dir / "court_uv1.glb", s);
+    const test::RunResult bake =
+        run_cli("bake " + quoted(spec) + " -o " + quoted(dir / "bake") + " --threads 2");
+    ASSERT_EQ(bake.exit_code, 0) << bake.output;
+    // The user's file, byte for byte: its UVs, materials and camera untouched.
+    EXPECT_EQ(file_bytes(dir / "bake" / kAtlasScenePath), file_bytes(dir / "court_uv1.glb"));
+    // And the bake wrote through them: the sun on the floor where the
+    // scene's own floor chart puts it (u, v = 0.05 + 0.4 (x, z + 2) / 4).
+    const Manifest m = read_manifest(dir / "bake" / "manifest.json");
+    const Image direct = read_image(dir / "bake" / m.frames.at(0).direct);
+    const glm::vec3 sun = glm::normalize(glm::vec3(m.frames[0].sun_direction));
+    const glm::vec3 p(1.5f, 0, 1.5f);  // the floor's south-east, clear of the box's shadow
+    ASSERT_FALSE(test::atlas_scene_box_shadows(p, sun, 0.15f));
+    const double expected = m.frames[0].sun_irradiance[1] * sun.y / M_PI;
+    // As in SunLightLandsWhereTheUvsSay: no visibility noise there, 1 %.
+    EXPECT_NEAR(texel(direct, test::atlas_scene_floor_uv1(p.x, p.z), 1) / expected, 1.0, 0.01);
+}
+
+TEST(AtlasBakeRefusals, ChartsThatDoNotFitAreRefusedBeforeAnyFrame) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+    const fs::path dir = test::scratch_dir();
+    test::write_atlas_scene(dir / "court.glb");
+    AtlasSpec s;
+    // 30 m^2 at 20 texels per metre is 12000 texels, under the 16384 of
+    // 128 x 128, so the spec's lower bound lets it through; but the 4 m floor
+    // alone is 80 + 8 texels across and the wall's chart no longer fits
+    // beside or below it.
+    s.texels_per_meter = 20;
+    const fs::path spec = write_atlas_spec(dir, dir / "court.glb", s);
+    const test::RunResult bake = run_cli("bake " + quoted(spec) + " -o " + quoted(dir / "bake"));
+    EXPECT_NE(bake.exit_code, 0);
+    EXPECT_CONTAINS(bake.output, "atlas.texels_per_meter: the 8 charts of");
+    EXPECT_CONTAINS(bake.output,
+                    "do not fit a 128x128 atlas at 20 texels per metre with 4 texels "
+                    "of padding; at most ");
+    EXPECT_FALSE(fs::exists(dir / "bake" / kAtlasScenePath));
+    EXPECT_FALSE(fs::exists(dir / "bake" / "direct" / "0000.exr"));
+}
+
+}  // namespace
+}  // namespace sunlapse
