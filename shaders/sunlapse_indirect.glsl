@@ -16,10 +16,19 @@
 // fetch brings 8 values, and the weight of every slot is in
 // sunlapse_slot_weights[j / 4][j % 4].
 //
-// Screen mode: the images are renders of the pack's fixed camera, so a
-// fragment looks them up where it lands on screen: screen_uv = gl_FragCoord.xy
-// / viewport size, (0, 0) at the bottom left as in GL. Radiance units are the
-// bake's (W/(m^2 sr) per channel); add the result to your direct light.
+// Three lookups, one per pack mode (sunlapse_lookup says which the bound pack is):
+// - screen: the images are renders of the pack's fixed camera, so a fragment
+//   looks them up where it lands on screen: sunlapse_indirect(screen_uv) with
+//   screen_uv = gl_FragCoord.xy / viewport size, (0, 0) at the bottom left as in GL.
+// - cubemap: six faces around the pack's camera position in a vertical strip
+//   (N x 6N, face i in rows [iN, (i+1)N), row 0 at the top): looked up by the
+//   view direction d = normalize(world_position - camera_position),
+//   sunlapse_indirect_direction(d); the camera may turn, not move.
+// - atlas: a lightmap over TEXCOORD_1 holding light per unit albedo:
+//   sunlapse_indirect_atlas(uv1) and sunlapse_sky_atlas(uv1), which the
+//   caller multiplies by the fragment's albedo; any camera.
+// Radiance units are the bake's (W/(m^2 sr) per channel); add the result to
+// your direct light.
 #ifndef SUNLAPSE_INDIRECT_GLSL
 #define SUNLAPSE_INDIRECT_GLSL
 
@@ -38,6 +47,8 @@
 
 #define SUNLAPSE_LOOKUP_SCREEN_PCA 0
 #define SUNLAPSE_LOOKUP_SCREEN_TWO_FRAME 1
+#define SUNLAPSE_LOOKUP_CUBEMAP 2
+#define SUNLAPSE_LOOKUP_ATLAS 3
 
 layout(std140, binding = SUNLAPSE_INDIRECT_BINDING) uniform SunlapseIndirect {
     vec4 sunlapse_slot_weights[48];  // c_l(t) of slot j = 3 l + c, in [j / 4][j % 4]
@@ -104,6 +115,91 @@ vec3 sunlapse_indirect(vec2 screen_uv) {
 // s(t) * L_sky at the fragment.
 vec3 sunlapse_sky(vec2 screen_uv) {
     return sunlapse_sky_scale * texture(sunlapse_sky_image, sunlapse_image_uv(screen_uv)).rgb;
+}
+
+// ---- Cubemap and atlas: bilinear at a computed position ----
+// `pos` is in texels of the stored image (texel centres at +0.5, row 0 = the
+// image's top row, as uploaded); the four texels are clamped into [lo, hi],
+// so a cubemap face never takes light from its neighbour in the strip.
+
+vec3 sunlapse_packed_bilinear(vec2 pos, ivec2 lo, ivec2 hi) {
+    vec2 p = pos - 0.5;
+    ivec2 i0 = ivec2(floor(p));
+    vec2 f = p - vec2(i0);
+    ivec2 a = clamp(i0, lo, hi), b = clamp(i0 + 1, lo, hi);
+    vec3 top = mix(sunlapse_packed_sum(a), sunlapse_packed_sum(ivec2(b.x, a.y)), f.x);
+    vec3 bottom = mix(sunlapse_packed_sum(ivec2(a.x, b.y)), sunlapse_packed_sum(b), f.x);
+    return mix(top, bottom, f.y);
+}
+
+// The sky by hand too (texelFetch), so that it clamps at a face's edge and
+// weighs the texels in full float precision, as the CPU reference does.
+vec3 sunlapse_sky_bilinear(vec2 pos, ivec2 lo, ivec2 hi) {
+    vec2 p = pos - 0.5;
+    ivec2 i0 = ivec2(floor(p));
+    vec2 f = p - vec2(i0);
+    ivec2 a = clamp(i0, lo, hi), b = clamp(i0 + 1, lo, hi);
+    vec3 top = mix(texelFetch(sunlapse_sky_image, a, 0).rgb,
+                   texelFetch(sunlapse_sky_image, ivec2(b.x, a.y), 0).rgb, f.x);
+    vec3 bottom = mix(texelFetch(sunlapse_sky_image, ivec2(a.x, b.y), 0).rgb,
+                      texelFetch(sunlapse_sky_image, b, 0).rgb, f.x);
+    return mix(top, bottom, f.y);
+}
+
+// Face i looks along F_i with up U_i, right R_i = cross(F_i, U_i) (glTF axes):
+// 0: +X/+Y, 1: -X/+Y, 2: +Y/+Z, 3: -Y/-Z, 4: +Z/+Y, 5: -Z/+Y.
+const vec3 sunlapse_face_forward[6] = vec3[6](vec3(1, 0, 0), vec3(-1, 0, 0), vec3(0, 1, 0),
+                                              vec3(0, -1, 0), vec3(0, 0, 1), vec3(0, 0, -1));
+const vec3 sunlapse_face_up[6] = vec3[6](vec3(0, 1, 0), vec3(0, 1, 0), vec3(0, 0, 1),
+                                         vec3(0, 0, -1), vec3(0, 1, 0), vec3(0, 1, 0));
+const vec3 sunlapse_face_right[6] = vec3[6](vec3(0, 0, 1), vec3(0, 0, -1), vec3(1, 0, 0),
+                                            vec3(1, 0, 0), vec3(-1, 0, 0), vec3(1, 0, 0));
+
+// Where direction d lands in the strip: xy the position in texels of the
+// whole strip, z the face. Inverts pixel (x, y) of face i seeing
+// d = normalize(F + u R + v U), u = 2(x+0.5)/N - 1, v = 1 - 2(y+0.5)/N.
+vec3 sunlapse_cube_position(vec3 d, int n) {
+    vec3 a = abs(d);
+    int face = a.x >= a.y && a.x >= a.z ? (d.x >= 0.0 ? 0 : 1)
+                                        : (a.y >= a.z ? (d.y >= 0.0 ? 2 : 3) : (d.z >= 0.0 ? 4 : 5));
+    float along = dot(d, sunlapse_face_forward[face]);
+    float u = dot(d, sunlapse_face_right[face]) / along;
+    float v = dot(d, sunlapse_face_up[face]) / along;
+    return vec3(0.5 * (u + 1.0) * float(n), 0.5 * (1.0 - v) * float(n) + float(face * n),
+                float(face));
+}
+
+// max(0, mean + sum_k c_k(t) B_k) seen along world direction d (cubemap packs).
+vec3 sunlapse_indirect_direction(vec3 d) {
+    if (sunlapse_layer_count == 0) return vec3(0.0);
+    int n = textureSize(sunlapse_packed, 0).x;
+    vec3 p = sunlapse_cube_position(d, n);
+    int top = int(p.z) * n;
+    return max(sunlapse_packed_bilinear(p.xy, ivec2(0, top), ivec2(n - 1, top + n - 1)), vec3(0.0));
+}
+
+// s(t) * L_sky seen along world direction d (cubemap packs).
+vec3 sunlapse_sky_direction(vec3 d) {
+    int n = textureSize(sunlapse_sky_image, 0).x;
+    vec3 p = sunlapse_cube_position(d, n);
+    int top = int(p.z) * n;
+    return sunlapse_sky_scale *
+           sunlapse_sky_bilinear(p.xy, ivec2(0, top), ivec2(n - 1, top + n - 1));
+}
+
+// max(0, mean + sum_k c_k(t) B_k) at TEXCOORD_1 uv1, per unit albedo (atlas
+// packs): multiply by the fragment's albedo. Texel (x, y) sits at
+// uv1 = ((x+0.5)/W, (y+0.5)/H), row 0 at the top as glTF's uv origin.
+vec3 sunlapse_indirect_atlas(vec2 uv1) {
+    if (sunlapse_layer_count == 0) return vec3(0.0);
+    ivec2 size = textureSize(sunlapse_packed, 0).xy;
+    return max(sunlapse_packed_bilinear(uv1 * vec2(size), ivec2(0), size - 1), vec3(0.0));
+}
+
+// s(t) * Sky(uv1), per unit albedo (atlas packs).
+vec3 sunlapse_sky_atlas(vec2 uv1) {
+    ivec2 size = textureSize(sunlapse_sky_image, 0);
+    return sunlapse_sky_scale * sunlapse_sky_bilinear(uv1 * vec2(size), ivec2(0), size - 1);
 }
 
 #endif  // SUNLAPSE_INDIRECT_GLSL

@@ -537,14 +537,16 @@ TEST_F(RendererGLTest, OutputSizeMustKeepTheAspect) {
     }
 }
 
-TEST_F(RendererGLTest, NonScreenPackIsRefused) {
+// Cubemap and atlas packs are drawn (RendererModesGLTest); a mode the
+// runtime does not know is refused, naming it.
+TEST_F(RendererGLTest, UnknownModePackIsRefused) {
     Pack pack = random_pack(16, 12, 1, 29);
-    pack.mode = "atlas";
+    pack.mode = "sphere";
     try {
         IndirectLight light(pack);
-        FAIL() << "an atlas pack was accepted";
+        FAIL() << "a 'sphere' pack was accepted";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("atlas"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("sphere"), std::string::npos) << e.what();
     }
 }
 

@@ -11,6 +11,10 @@
 // what the GL renderer is tested against.
 #pragma once
 
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <vector>
+
 #include "sunlapse/frame_inputs.h"
 #include "sunlapse/image.h"
 #include "sunlapse/pack.h"
@@ -22,5 +26,23 @@ namespace sunlapse {
 // the terms leave out kLayerDirect. Returns RGB. Throws Error on size
 // mismatches or a weight count that is not the pack's K.
 Image composite(const Pack& pack, const Image& direct, const FrameInputs& inputs);
+
+// The same equation for packs that are not screen images: what each output
+// pixel (row 0 at the top, w x h = direct's size) looks up is given per pixel.
+// Cubemap: the pixel's world view direction; sky and indirect are
+// cubemap_sample()s of the sky strip and of the unclamped sum, clamped after.
+Image composite_cubemap(const Pack& pack, const Image& direct, const FrameInputs& inputs,
+                        const std::vector<glm::vec3>& view_directions);
+
+// Atlas: the visible surface's TEXCOORD_1 and albedo per pixel (covered =
+// false where no surface is seen: no sky or indirect there); L_sky = albedo
+// s(t) Sky(uv1), L_indirect = albedo max(0, mean + sum c_k B_k(uv1)).
+struct AtlasFragment {
+    bool covered = false;
+    glm::vec2 uv1{0.0f};
+    glm::vec3 albedo{1.0f};
+};
+Image composite_atlas(const Pack& pack, const Image& direct, const FrameInputs& inputs,
+                      const std::vector<AtlasFragment>& fragments);
 
 }  // namespace sunlapse

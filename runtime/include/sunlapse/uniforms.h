@@ -39,12 +39,17 @@ inline constexpr int kAlbedoUnit = 3;
 inline constexpr int kLinearImageUnit = 4;
 inline constexpr int kShadowDepthUnit = 5;
 inline constexpr int kIndirectPackedUnit = 6;
+// The renderer's own passes for the cubemap and atlas lookups (not the host
+// include): where on screen a pixel's view ray goes (docs/runtime-modes.md).
+inline constexpr int kViewRayLocation = 0;  // uniform mat3 in cubemap_light.frag
 
-// How the indirect light of a fragment is looked up; cubemap and atlas modes
-// add values here and a branch in sunlapse_indirect.glsl.
+// How the indirect light of a fragment is looked up (one branch each in
+// sunlapse_indirect.glsl; docs/runtime-modes.md has the formulas).
 enum class IndirectLookup : std::int32_t {
     ScreenPca = 0,       // sum_k c_k(t) B_k(screen uv), clamped at 0 (ours)
     ScreenTwoFrame = 1,  // lerp of two full keyframe images (the paper's path)
+    Cubemap = 2,         // the same sum at the view direction's texel of a 6-face strip
+    Atlas = 3,           // the same sum at the fragment's TEXCOORD_1, times its albedo
 };
 
 // Which terms of L = L_direct + s(t) L_sky + max(0, sum c_k B_k) are drawn.

@@ -6,6 +6,7 @@
 
 #include "gl/gl_program.h"
 #include "sunlapse/error.h"
+#include "sunlapse/lookup_modes.h"
 #include "sunlapse/reconstruct.h"
 #include "sunlapse/renderer.h"
 
@@ -88,12 +89,15 @@ void upload_layer(GLuint texture, int layer, const Image& image) {
 
 IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     : impl_(std::make_unique<Impl>()) {
-    if (pack.mode != "screen")
-        throw Error("the pack's mode is '" + pack.mode +
-                    "'; this runtime draws screen-mode packs only");
     if (pack.width <= 0 || pack.height <= 0) throw Error("the pack has no image size");
+    if (pack.mode == "cubemap" && pack.height != kCubeFaces * pack.width)
+        throw Error("the cubemap pack is " + std::to_string(pack.width) + "x" +
+                    std::to_string(pack.height) + "; a cubemap strip is N x 6N (six N x N faces)");
     Impl& m = *impl_;
-    m.lookup = lookup;
+    // Cubemap and atlas packs share ScreenPca's packed basis; only the texel
+    // the shader computes differs.
+    m.lookup = lookup_for_pack(pack, lookup);
+    lookup = m.lookup;
     m.has_mean = pack.mean.has_value();
     m.timing.keyframe_minutes = pack.keyframe_minutes;
     m.timing.coefficients = pack.coefficients;
@@ -101,7 +105,8 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     m.timing.basis.resize(pack.basis.size());  // components() counts these; no pixels kept
 
     std::vector<Image> layer_images;
-    if (lookup == IndirectLookup::ScreenPca) {
+    const bool pca = lookup != IndirectLookup::ScreenTwoFrame;
+    if (pca) {
         m.basis_layers = pack.components() + (m.has_mean ? 1 : 0);
         if (m.basis_layers > kMaxIndirectLayers)
             throw Error("the pack has " + std::to_string(pack.components()) +
@@ -114,7 +119,6 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     // Both arrays exist in both modes (the shader declares both); the unused one is 1x1.
     m.layers = gl::make_texture(GL_TEXTURE_2D_ARRAY);
     m.packed = gl::make_texture(GL_TEXTURE_2D_ARRAY);
-    const bool pca = lookup == IndirectLookup::ScreenPca;
     m.packed_layers = (3 * m.basis_layers + kHalvesPerTexel - 1) / kHalvesPerTexel;
     glTextureStorage3D(m.layers.get(), 1, kTexelFormat, pca ? 1 : pack.width, pca ? 1 : pack.height,
                        pca ? 1 : std::max(m.basis_layers, 1));
@@ -175,7 +179,7 @@ void IndirectLight::set_inputs(const FrameInputs& inputs) {
     u.lookup = int(m.lookup);
     u.sky_scale = inputs.sky_scale;
     const std::vector<int>& keys = m.timing.keyframe_minutes;
-    if (m.lookup == IndirectLookup::ScreenPca) {
+    if (m.lookup != IndirectLookup::ScreenTwoFrame) {
         const int K = int(m.timing.basis.size());
         if (int(inputs.weights.size()) != K)
             throw Error("IndirectLight: " + std::to_string(inputs.weights.size()) +
