@@ -28,6 +28,7 @@ struct RenderOptions {
     float exposure = 0;
     int shadow_map_size = 2048;
     std::string shadow_filter = "pcss";
+    int supersampling = kRenderSupersampling;
     bool paper_path = false;
 };
 
@@ -60,6 +61,7 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     if (verb->count("--exposure")) job.exposure = o.exposure;
     job.settings.shadow_map_size = o.shadow_map_size;
     job.settings.shadow_filter = parse_filter(o.shadow_filter);
+    job.settings.supersampling = o.supersampling;
     if (o.paper_path) job.settings.lookup = IndirectLookup::ScreenTwoFrame;
 
     const RenderResult r = run_render_job(
@@ -107,6 +109,10 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--shadow-map", o->shadow_map_size,
                      "Shadow map size in texels (default 2048)");
     verb->add_option("--shadow-filter", o->shadow_filter, "hardware, pcf or pcss (default pcss)");
+    verb->add_option("--supersampling", o->supersampling,
+                     "Direct light samples per pixel and axis, resolved with Cycles' pixel "
+                     "filter (default " +
+                         std::to_string(kRenderSupersampling) + "; 1: none)");
     verb->add_flag("--paper-path", o->paper_path,
                    "Indirect light from two full keyframe images (the paper's method)");
     verb->add_option("-o,--output", o->output, "OUT.exr or OUT.png")->required();

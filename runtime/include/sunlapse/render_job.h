@@ -13,6 +13,14 @@
 
 namespace sunlapse {
 
+// `sunlapse render`'s direct-light supersampling (RendererSettings::
+// supersampling): 6 x 6 samples per pixel, resolved with Cycles' pixel
+// filter, is the least that brings the demo hall's direct light within the
+// 32 dB goal of Cycles at 9:02, 13:02 and 17:02 (4 x 4: 31.3 dB at 9:02;
+// docs/runtime.md, "Anti-aliasing"). Real-time users (the viewer, host
+// engines) keep RendererSettings' default of 1.
+inline constexpr int kRenderSupersampling = 6;
+
 struct RenderJob {
     std::filesystem::path pack;
     std::filesystem::path scene;  // empty: the pack's own
@@ -23,7 +31,11 @@ struct RenderJob {
     std::vector<AddSpec> adds;
     std::optional<float> exposure;  // unset: auto_exposure() of the middle frame
     std::filesystem::path output;   // .exr or .png
-    RendererSettings settings;
+    RendererSettings settings = [] {
+        RendererSettings s;
+        s.supersampling = kRenderSupersampling;
+        return s;
+    }();
 };
 
 struct RenderResult {
