@@ -23,6 +23,7 @@
 #include "sunlapse/frame_inputs.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/image.h"
+#include "sunlapse/lookup_modes.h"
 #include "sunlapse/pack.h"
 #include "sunlapse/uniforms.h"
 
@@ -57,6 +58,8 @@ class IndirectLight {
     // Uploads the pack: in ScreenPca, K basis images (+ the mean) in one
     // half-float texture array; in ScreenTwoFrame (the paper's path, for the
     // benchmark), every keyframe's full indirect image instead. Plus the sky.
+    // Cubemap and atlas packs are uploaded as ScreenPca's and looked up as
+    // their mode says (lookup_for_pack(): `lookup` matters for screen packs).
     explicit IndirectLight(const Pack& pack, IndirectLookup lookup = IndirectLookup::ScreenPca);
     ~IndirectLight();
     IndirectLight(const IndirectLight&) = delete;
@@ -96,8 +99,10 @@ struct DynamicObject {
 class Renderer {
   public:
     // The camera is the pack's (screen mode: the basis images are its renders);
-    // its aspect is the pack's width / height. Throws Error for a pack whose
-    // mode this renderer cannot draw, or GL errors while uploading.
+    // screen packs are drawn at the pack's aspect, cubemap and atlas packs at
+    // the frame's (default size: default_output_size()). Throws Error for a
+    // pack whose mode this renderer cannot draw, an atlas pack over a scene
+    // with a mesh without TEXCOORD_1 (naming it), or GL errors while uploading.
     Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& camera,
              RendererSettings settings = {});
     ~Renderer();
@@ -106,11 +111,21 @@ class Renderer {
 
     void add_object(const DynamicObject& object);
 
-    // The frame's pixel size (default: the pack's). Must keep the pack's
-    // aspect within 1 %; throws Error otherwise.
+    // The frame's pixel size (default: default_output_size(pack)). Screen
+    // packs must keep the pack's aspect within 1 % (throws Error otherwise);
+    // cubemap and atlas packs take any.
     void set_output_size(int width, int height);
     int width() const;
     int height() const;
+
+    // The view override (glTF world axes, metres; default: the named
+    // camera). Atlas packs take any eye, target and 0 < yfov < 180; cubemap
+    // packs only turning (and zooming) at the named camera's position; screen
+    // packs no other view than the named camera's. Throws Error saying why
+    // (check_view_for_mode(), lookup_modes.h). Up is +Y (camera_to_world()).
+    void set_view(const glm::vec3& eye_m, const glm::vec3& target_m, float yfov_deg);
+    void set_view(const CameraView& view);
+    const CameraView& view() const;
 
     // Draws the frame into the renderer's linear HDR framebuffer.
     void render(const FrameInputs& inputs);

@@ -14,6 +14,7 @@
 #include "gl/gl_program.h"
 #include "gl/pixel_filter.h"
 #include "sunlapse/error.h"
+#include "sunlapse/lookup_modes.h"
 
 namespace sunlapse {
 namespace {
@@ -22,6 +23,7 @@ struct Vertex {
     glm::vec3 position;
     glm::vec3 normal;
     glm::vec2 uv;
+    glm::vec2 uv1;  // TEXCOORD_1: where an atlas pack's light is
 };
 
 struct DrawItem {
@@ -54,6 +56,11 @@ struct Renderer::Impl {
     float aspect = 1.0f;
     int pack_width = 0, pack_height = 0;
     GltfCamera camera;
+    // The view drawn: the named camera's (its own matrix, roll and all) unless
+    // set_view() turned or moved it.
+    CameraView view;
+    glm::mat4 view_world{1.0f};  // camera-to-world
+    std::string mode;            // the pack's
     IndirectLight indirect;
 
     std::vector<Vertex> vertices;
@@ -65,6 +72,7 @@ struct Renderer::Impl {
     glm::vec3 bounds_max{-std::numeric_limits<float>::max()};
 
     gl::GlName scene_program, shadow_program, screen_light_program, tonemap_program;
+    gl::GlName cubemap_light_program, atlas_light_program;  // the other modes' light passes
     gl::GlName vao, vbo, ibo, empty_vao;
     gl::GlName frame_ubo, draw_ubo;
     GLint draw_stride = 0;
@@ -110,6 +118,7 @@ struct Renderer::Impl {
                 v.position = glm::vec3(transform * glm::vec4(mesh.positions[i], 1.0f));
                 v.normal = glm::normalize(normal_transform * normals[i]);
                 v.uv = i < mesh.uv0.size() ? mesh.uv0[i] : glm::vec2(0.0f);
+                v.uv1 = i < mesh.uv1.size() ? mesh.uv1[i] : glm::vec2(0.0f);
                 bounds_min = glm::min(bounds_min, v.position);
                 bounds_max = glm::max(bounds_max, v.position);
                 vertices.push_back(v);
@@ -159,10 +168,12 @@ struct Renderer::Impl {
         glEnableVertexArrayAttrib(a, 0);
         glEnableVertexArrayAttrib(a, 1);
         glEnableVertexArrayAttrib(a, 2);
+        glEnableVertexArrayAttrib(a, 3);
         glVertexArrayAttribFormat(a, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
         glVertexArrayAttribFormat(a, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
         glVertexArrayAttribFormat(a, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
-        for (GLuint i = 0; i < 3; ++i) glVertexArrayAttribBinding(a, i, 0);
+        glVertexArrayAttribFormat(a, 3, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv1));
+        for (GLuint i = 0; i < 4; ++i) glVertexArrayAttribBinding(a, i, 0);
 
         // All draws' material blocks in one buffer, bound by range per draw.
         GLint align = 256;
@@ -268,8 +279,16 @@ struct Renderer::Impl {
         u.shadow_depth_range_m = far_m - near_m;
     }
 
+    // Screen packs are drawn at their images' aspect; the other modes at the frame's.
+    float view_aspect() const {
+        return indirect.lookup() == IndirectLookup::Cubemap ||
+                       indirect.lookup() == IndirectLookup::Atlas
+                   ? float(width) / float(height)
+                   : aspect;
+    }
+
     glm::mat4 view_projection() const {
-        const glm::mat4 view = glm::inverse(camera.world);
+        const glm::mat4 view = glm::inverse(view_world);
         // Near and far from the scene's bounds as the camera sees them.
         float far_m = 0.0f, nearest = std::numeric_limits<float>::max();
         for (int i = 0; i < 8; ++i) {
@@ -282,7 +301,49 @@ struct Renderer::Impl {
         }
         far_m = std::max(far_m * 1.05f, 0.1f);
         const float near_m = std::max(nearest * 0.9f, far_m / 5000.0f);
-        return glm::perspective(camera.yfov_radians, aspect, near_m, far_m) * view;
+        return glm::perspective(glm::radians(this->view.yfov_deg), view_aspect(), near_m, far_m) *
+               view;
+    }
+
+    // s(t) L_sky + indirect, added to the direct light by the pack's lookup:
+    // one full-screen pass for screen and cubemap packs (their light depends
+    // on the pixel alone), the visible geometry again for atlas packs.
+    void draw_sky_and_indirect() {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_ONE, GL_ONE);
+        if (indirect.lookup() == IndirectLookup::Atlas) {
+            glDepthFunc(GL_LEQUAL);  // the same depths as the direct pass: the front surface only
+            glDepthMask(GL_FALSE);
+            glUseProgram(atlas_light_program.get());
+            draw_geometry(true);
+            glDepthMask(GL_TRUE);
+            glDepthFunc(GL_LESS);
+        } else {
+            glDisable(GL_DEPTH_TEST);
+            if (indirect.lookup() == IndirectLookup::Cubemap) {
+                glUseProgram(cubemap_light_program.get());
+                const glm::mat3 ray = view_ray();
+                glProgramUniformMatrix3fv(cubemap_light_program.get(), kViewRayLocation, 1,
+                                          GL_FALSE, glm::value_ptr(ray));
+            } else {
+                glUseProgram(screen_light_program.get());
+            }
+            glBindVertexArray(empty_vao.get());
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+            glEnable(GL_DEPTH_TEST);
+        }
+        glDisable(GL_BLEND);
+    }
+
+    // World ray through NDC (x, y) as view_ray * (x, y, 1): the columns are the
+    // camera's right and up scaled by tan of the half fields of view, and forward.
+    glm::mat3 view_ray() const {
+        const float tan_y = std::tan(0.5f * glm::radians(view.yfov_deg));
+        const float tan_x = tan_y * view_aspect();
+        // Normalized: a glTF camera node may carry a scale.
+        return glm::mat3(glm::normalize(glm::vec3(view_world[0])) * tan_x,
+                         glm::normalize(glm::vec3(view_world[1])) * tan_y,
+                         -glm::normalize(glm::vec3(view_world[2])));
     }
 
     void draw_geometry(bool with_materials) {
@@ -313,6 +374,10 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
         throw Error("shadow map size " + std::to_string(settings.shadow_map_size) +
                     " is outside 16..16384");
     m.camera = camera;
+    m.view = view_of_camera(camera);
+    m.view_world = camera.world;
+    m.mode = pack.mode;
+    check_scene_for_mode(pack.mode, scene, "the scene");
     m.aspect = float(pack.width) / float(pack.height);
     m.pack_width = pack.width;
     m.pack_height = pack.height;
@@ -322,6 +387,12 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     m.screen_light_program =
         gl::make_program(gl::build_program("screen_light.vert", "screen_light.frag"));
     m.tonemap_program = gl::make_program(gl::build_program("fullscreen.vert", "tonemap.frag"));
+    if (m.indirect.lookup() == IndirectLookup::Cubemap)
+        m.cubemap_light_program =
+            gl::make_program(gl::build_program("screen_light.vert", "cubemap_light.frag"));
+    if (m.indirect.lookup() == IndirectLookup::Atlas)
+        m.atlas_light_program =
+            gl::make_program(gl::build_program("atlas_light.vert", "atlas_light.frag"));
     m.empty_vao = gl::make_vertex_array();
     m.frame_ubo = gl::make_buffer();
     glNamedBufferStorage(m.frame_ubo.get(), sizeof(SceneFrameUniforms), nullptr,
@@ -334,7 +405,10 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     m.timer = gl::make_query();
     m.add_meshes(scene, glm::mat4(1.0f), false);
     m.make_shadow_map();
-    m.make_targets(pack.width, pack.height);
+    const OutputSize size = default_output_size(pack);
+    m.make_targets(size.width, size.height);
+    if (size.width != pack.width || size.height != pack.height)
+        m.indirect.set_linear_filtering(true);
     if (const GLenum e = glGetError(); e != GL_NO_ERROR)
         throw Error("setting up the renderer failed (GL error " + std::to_string(e) + ")");
 }
@@ -352,13 +426,33 @@ void Renderer::set_output_size(int width, int height) {
         throw Error("output size " + std::to_string(width) + "x" + std::to_string(height) +
                     " is not between 1x1 and 16384x16384");
     const float aspect = float(width) / float(height);
-    if (std::abs(aspect / impl_->aspect - 1.0f) > 0.01f)
+    const bool screen = impl_->indirect.lookup() == IndirectLookup::ScreenPca ||
+                        impl_->indirect.lookup() == IndirectLookup::ScreenTwoFrame;
+    if (screen && std::abs(aspect / impl_->aspect - 1.0f) > 0.01f)
         throw Error("output size " + std::to_string(width) + "x" + std::to_string(height) +
                     " does not keep the pack's aspect " + std::to_string(impl_->aspect) +
                     ": screen-mode images are renders of that camera");
     if (width != impl_->width || height != impl_->height) impl_->make_targets(width, height);
     impl_->indirect.set_linear_filtering(width != impl_->pack_width ||
                                          height != impl_->pack_height);
+}
+
+void Renderer::set_view(const glm::vec3& eye_m, const glm::vec3& target_m, float yfov_deg) {
+    CameraView v;
+    v.eye_m = eye_m;
+    v.target_m = target_m;
+    v.yfov_deg = yfov_deg;
+    set_view(v);
+}
+
+void Renderer::set_view(const CameraView& view) {
+    check_view_for_mode(impl_->mode, impl_->camera, view);
+    impl_->view = view;
+    impl_->view_world = camera_to_world(view);
+}
+
+const CameraView& Renderer::view() const {
+    return impl_->view;
 }
 
 int Renderer::width() const {
@@ -380,7 +474,7 @@ void Renderer::render(const FrameInputs& inputs) {
     m.fit_shadow(to_sun, u);
     u.sun_direction = glm::vec4(to_sun, 0.0f);
     u.sun_irradiance = glm::vec4(inputs.sun_irradiance, 0.0f);
-    u.camera_position = glm::vec4(m.camera.position(), 1.0f);
+    u.camera_position = glm::vec4(glm::vec3(m.view_world[3]), 1.0f);
     u.viewport =
         glm::vec4(float(m.width), float(m.height), 1.0f / float(m.width), 1.0f / float(m.height));
     u.sun_tan_half_angle = std::tan(0.5f * glm::radians(m.settings.sun_angular_diameter_deg));
@@ -413,9 +507,11 @@ void Renderer::render(const FrameInputs& inputs) {
         glDisable(GL_POLYGON_OFFSET_FILL);
     }
 
-    // Supersampled only when there is direct light to filter: the
-    // screen-space terms alone are the pack's images at the output's pixels.
-    const int ss = (inputs.terms & kLayerDirect) ? m.settings.supersampling : 1;
+    // Supersampled only when there is direct light (or an atlas pack's light,
+    // looked up per surface point) to filter: the screen-space terms alone
+    // are the pack's images at the output's pixels.
+    const bool atlas = m.indirect.lookup() == IndirectLookup::Atlas;
+    const int ss = (inputs.terms & kLayerDirect) || atlas ? m.settings.supersampling : 1;
     const GLuint geometry_fbo = ss > 1 ? m.ss_fbo.get() : m.fbo.get();
     glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
     glViewport(0, 0, ss * m.width, ss * m.height);
@@ -432,19 +528,13 @@ void Renderer::render(const FrameInputs& inputs) {
     glUseProgram(m.scene_program.get());
     m.draw_geometry(true);
 
-    // Sky and indirect light are images of the pack: added at the output's
-    // pixels after the resolve.
+    const bool light_passes = inputs.terms & (kLayerSky | kLayerIndirect);
+    // An atlas pack's light is looked up per surface point, so it is
+    // supersampled with the direct light; screen and cubemap light are
+    // images of the pack, added at the output's pixels after the resolve.
+    if (ss > 1 && atlas && light_passes) m.draw_sky_and_indirect();
     if (ss > 1) m.pixel_filter->resolve(m.ss_color.get(), ss, m.fbo.get(), m.width, m.height);
-    if (inputs.terms & (kLayerSky | kLayerIndirect)) {
-        glDisable(GL_DEPTH_TEST);
-        glEnable(GL_BLEND);
-        glBlendFunc(GL_ONE, GL_ONE);
-        glUseProgram(m.screen_light_program.get());
-        glBindVertexArray(m.empty_vao.get());
-        glDrawArrays(GL_TRIANGLES, 0, 3);
-        glDisable(GL_BLEND);
-        glEnable(GL_DEPTH_TEST);
-    }
+    if (light_passes && !(ss > 1 && atlas)) m.draw_sky_and_indirect();
     glEndQuery(GL_TIME_ELAPSED);
     m.timer_pending = true;
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
