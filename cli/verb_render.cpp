@@ -1,6 +1,9 @@
 // sunlapse render PACK [--scene S.glb] (--minute M | --time HH:MM | --timelapse FROM:TO:STEP)
 //                [--size WxH] [--only LIST] [--add OBJ.glb@X,Y,Z[,SCALE]]... [--exposure E]
+//                [--eye X,Y,Z] [--target X,Y,Z] [--yaw DEG] [--pitch DEG] [--yfov DEG]
 //                -o OUT.exr|OUT.png
+// The camera words move (atlas packs) or turn (cubemap packs) the named
+// camera (docs/runtime-modes.md); screen packs refuse them.
 // Headless (EGL): the pack's indirect light under real-time direct light.
 // EXR output is linear radiance; PNG is tone-mapped (docs/runtime.md).
 // Built only with the GL runtime (SUNLAPSE_BUILD_GL).
@@ -24,6 +27,8 @@ namespace fs = std::filesystem;
 struct RenderOptions {
     std::string pack, scene, time, size, only = "direct,indirect,sky", timelapse, output;
     std::vector<std::string> adds;
+    std::string eye, target;
+    double yaw_deg = 0, pitch_deg = 0, yfov_deg = 0;
     double minute = -1;
     float exposure = 0;
     int shadow_map_size = 2048;
@@ -58,6 +63,11 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     if (!o.size.empty()) job.size = parse_size(o.size);
     job.terms = parse_terms(o.only);
     for (const std::string& a : o.adds) job.adds.push_back(parse_add(a));
+    if (verb->count("--eye")) job.view.eye_m = parse_point(o.eye, "--eye");
+    if (verb->count("--target")) job.view.target_m = parse_point(o.target, "--target");
+    if (verb->count("--yaw")) job.view.yaw_deg = o.yaw_deg;
+    if (verb->count("--pitch")) job.view.pitch_deg = o.pitch_deg;
+    if (verb->count("--yfov")) job.view.yfov_deg = o.yfov_deg;
     if (verb->count("--exposure")) job.exposure = o.exposure;
     job.settings.shadow_map_size = o.shadow_map_size;
     job.settings.shadow_filter = parse_filter(o.shadow_filter);
@@ -101,7 +111,9 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--timelapse", o->timelapse,
                      "FROM:TO:STEP minutes: numbered frames OUT_0000.ext..., and OUT.mp4 "
                      "for PNG when ffmpeg is installed");
-    verb->add_option("--size", o->size, "Output WxH (default: the pack's; same aspect)");
+    verb->add_option("--size", o->size,
+                     "Output WxH (screen packs: the pack's aspect, default its size; cubemap: "
+                     "any, default one face; atlas: any, default 640x480)");
     verb->add_option("--only", o->only, "Comma list of direct, indirect, sky (default: all)");
     verb->add_option("--add", o->adds, "Dynamic object OBJ.glb@X,Y,Z[,SCALE] (repeatable)");
     verb->add_option("--exposure", o->exposure,
@@ -115,6 +127,18 @@ const Registration registration(60, [](CLI::App& app) {
                          std::to_string(kRenderSupersampling) + "; 1: none)");
     verb->add_flag("--paper-path", o->paper_path,
                    "Indirect light from two full keyframe images (the paper's method)");
+    verb->add_option("--eye", o->eye,
+                     "Camera position X,Y,Z in metres, glTF axes (atlas packs; a cubemap pack's "
+                     "camera cannot move)");
+    verb->add_option("--target", o->target, "Point X,Y,Z the camera looks at (atlas, cubemap)");
+    verb->add_option(
+        "--yaw", o->yaw_deg,
+        "View direction's yaw in degrees: 0 north (-Z), 90 east (+X) (cubemap, atlas)");
+    verb->add_option("--pitch", o->pitch_deg,
+                     "View direction's pitch in degrees, -90..90, up "
+                     "positive (cubemap, atlas)");
+    verb->add_option("--yfov", o->yfov_deg,
+                     "Vertical field of view in degrees (cubemap, atlas; default: the camera's)");
     verb->add_option("-o,--output", o->output, "OUT.exr or OUT.png")->required();
     verb->callback([o, verb] { run_render(*o, verb); });
 });

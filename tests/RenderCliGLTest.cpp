@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "mini_gltf.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/image.h"
@@ -220,6 +221,128 @@ TEST_F(RenderCliGLTest, NoGl45SaysWhatWasFound) {
     EXPECT_EQ(old.exit_code, 2);
     EXPECT_TRUE(contains(old.output, "OpenGL 4.5 core")) << old.output;
     EXPECT_TRUE(contains(old.output, "3.3")) << old.output;
+}
+
+// ---- Cubemap and atlas packs: the camera words (docs/runtime-modes.md) ----
+
+// A pack of `mode` over `scene` whose indirect light is its mean, 1 + the
+// sixth of the image a row is in (a cubemap's face i: 1 + i), so that turning
+// or moving the camera changes what is seen.
+Pack mode_pack(const std::string& mode, int w, int h, const fs::path& scene) {
+    Pack p = test::tiny_pack(w, h, 2, scene);
+    p.mode = mode;
+    for (Image* im : {&p.basis[0], &p.basis[1], &*p.mean, &p.sky})
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c)
+                    im->at(x, y, c) = im == &*p.mean ? 1.0f + float(6 * y / h)
+                                      : im == &p.sky ? 0.1f
+                                                     : 0.0f;
+    return p;
+}
+
+class RenderModesCliGLTest : public RenderCliGLTest {
+  protected:
+    void SetUp() override {
+        RenderCliGLTest::SetUp();
+        if (IsSkipped()) return;
+        // The tiny scene's camera is 10 m above the origin looking down.
+        cube = dir / "cube.pack.exr";
+        write_pack(cube, mode_pack("cubemap", 8, 48, scene));
+        atlas_scene = dir / "atlas.gltf";
+        test::write_atlas_gltf(atlas_scene, test::atlas_test_quads(), "Camera", {0, 1.5f, 4},
+                               {0, 0.5f, 0});
+        atlas = dir / "atlas.pack.exr";
+        write_pack(atlas, mode_pack("atlas", 16, 8, atlas_scene));
+    }
+    test::RunResult render(const fs::path& p, const std::string& words, const std::string& out) {
+        return run_cli("render " + q(p) + " --minute 700 --only indirect " + words + " -o " +
+                       q(dir / out));
+    }
+    fs::path cube, atlas, atlas_scene;
+};
+
+TEST_F(RenderModesCliGLTest, CubemapTurnsWithYawAndPitch) {
+    // Down is the -Y face (mean 1 + 3 = 4), up +Y (3), east +X (1): the
+    // strip's faces are 8 rows each of the pack's 6 bands.
+    struct Look {
+        std::string words;
+        float expected;
+    };
+    for (const Look& l : {Look{"--pitch -90", 4.0f}, Look{"--pitch 90", 3.0f},
+                          Look{"--yaw 90 --pitch 0 --yfov 40", 1.0f},
+                          Look{"--yaw 180 --pitch 0 --size 20x10", 5.0f}}) {
+        const auto r = render(cube, l.words, "cube.exr");
+        ASSERT_EQ(r.exit_code, 0) << l.words << "\n" << r.output;
+        const Image img = read_image(dir / "cube.exr");
+        EXPECT_NEAR(img.at(img.width / 2, img.height / 2, 0), l.expected, 1e-3) << l.words;
+    }
+    // Default: the named camera's view (straight down) at one face's size.
+    ASSERT_EQ(render(cube, "", "default.exr").exit_code, 0);
+    const Image d = read_image(dir / "default.exr");
+    EXPECT_EQ(d.width, 8);
+    EXPECT_EQ(d.height, 8);
+    EXPECT_NEAR(d.at(4, 4, 0), 4.0f, 1e-3);
+}
+
+TEST_F(RenderModesCliGLTest, CubemapRefusesToMove) {
+    const auto moved = render(cube, "--eye 0,10,1", "o.exr");
+    EXPECT_EQ(moved.exit_code, 2);
+    EXPECT_TRUE(contains(moved.output, "may turn there but not move")) << moved.output;
+    const auto turned = render(cube, "--eye 0,10,0 --target 5,10,0", "o.exr");
+    EXPECT_EQ(turned.exit_code, 0) << turned.output;
+}
+
+TEST_F(RenderModesCliGLTest, AtlasMovesFreely) {
+    ASSERT_EQ(render(atlas, "--size 40x30", "a.exr").exit_code, 0);
+    const auto r =
+        render(atlas, "--eye 1.5,0.5,1.5 --target -1,0.5,-2 --yfov 70 --size 40x30", "b.exr");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Image a = read_image(dir / "a.exr"), b = read_image(dir / "b.exr");
+    EXPECT_EQ(a.width, 40);
+    int changed = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+        changed += std::abs(a.pixels[i] - b.pixels[i]) > 0.05f;
+    // Another eye sees the charts elsewhere on screen: most pixels change.
+    EXPECT_GT(changed, int(a.pixels.size()) / 4);
+}
+
+TEST_F(RenderModesCliGLTest, AtlasSceneWithoutLightmapUvsIsRefused) {
+    std::vector<test::AtlasQuad> quads = test::atlas_test_quads();
+    quads[0].has_uv1 = false;
+    test::write_atlas_gltf(dir / "plain.gltf", quads, "Camera", {0, 1.5f, 4}, {0, 0.5f, 0});
+    const auto r = render(atlas, "--scene " + q(dir / "plain.gltf"), "o.exr");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "plain.gltf: mesh 'Floor' has no TEXCOORD_1")) << r.output;
+}
+
+TEST_F(RenderModesCliGLTest, BadCameraWordsAreOneLineEach) {
+    struct Bad {
+        fs::path pack;
+        std::string words, message;
+    };
+    const std::vector<Bad> cases = {
+        {pack, "--yaw 10", "need a cubemap or atlas pack"},
+        {pack, "--eye 0,10,0", "is a screen-mode pack"},
+        {atlas, "--eye 1,2", "--eye '1,2': expected X,Y,Z"},
+        {atlas, "--target 1,x,2", "--target '1,x,2': expected X,Y,Z"},
+        {atlas, "--eye 0,1,2 --target 0,1,2", "--target is the eye"},
+        {atlas, "--target 0,0,0 --yaw 10", "give --target or --yaw/--pitch"},
+        {atlas, "--pitch 95", "--pitch 95: expected -90 to 90"},
+        {atlas, "--yfov 180", "--yfov 180: expected more than 0 and less than 180"},
+        {atlas, "--yfov 0", "--yfov 0: expected more than 0"},
+        {cube, "--size 16x0", "expected WxH"},
+    };
+    for (const Bad& b : cases) {
+        const auto r = render(b.pack, b.words, "bad.exr");
+        EXPECT_EQ(r.exit_code, 2) << b.words << "\n" << r.output;
+        EXPECT_TRUE(contains(r.output, b.message)) << b.words << "\n" << r.output;
+        EXPECT_FALSE(fs::exists(dir / "bad.exr")) << b.words;
+    }
+    // A value CLI11 cannot read is its own one-line usage error.
+    const auto nan = render(atlas, "--yaw north", "bad.exr");
+    EXPECT_NE(nan.exit_code, 0);
+    EXPECT_TRUE(contains(nan.output, "--yaw")) << nan.output;
 }
 
 }  // namespace

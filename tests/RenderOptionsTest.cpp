@@ -81,5 +81,65 @@ TEST(RenderOptionsTest, Timelapse) {
     EXPECT_EQ(timelapse_frame_path("out/day.png", 7), std::filesystem::path("out/day_0007.png"));
 }
 
+TEST(RenderOptionsTest, Point) {
+    const glm::vec3 p = parse_point("1.5,-2,3e-1", "--eye");
+    EXPECT_FLOAT_EQ(p.x, 1.5f);
+    EXPECT_FLOAT_EQ(p.y, -2.0f);
+    EXPECT_FLOAT_EQ(p.z, 0.3f);
+    for (const char* bad : {"1,2", "1,2,3,4", "1,,3", "a,b,c", "1,2,inf", ""})
+        EXPECT_NE(error_of([&] {
+                      parse_point(bad, "--target");
+                  }).find("--target '" + std::string(bad) + "': expected X,Y,Z"),
+                  std::string::npos)
+            << bad;
+}
+
+// The camera words against a named camera at (1, 2, 3) looking north (-Z).
+TEST(RenderOptionsTest, ViewRequest) {
+    CameraView named;
+    named.eye_m = {1, 2, 3};
+    named.target_m = {1, 2, 2};
+    named.yfov_deg = 40;
+    EXPECT_TRUE(ViewRequest{}.empty());
+    const CameraView same = resolve_view({}, named);
+    EXPECT_EQ(same.target_m, named.target_m);
+
+    ViewRequest moved;
+    moved.eye_m = glm::vec3(5, 1, 0);  // moved, same direction
+    const CameraView m = resolve_view(moved, named);
+    EXPECT_EQ(m.eye_m, glm::vec3(5, 1, 0));
+    EXPECT_NEAR(m.target_m.z, -1.0f, 1e-6f);
+
+    ViewRequest turned;
+    turned.yaw_deg = 90;  // east; pitch kept (0)
+    const CameraView t = resolve_view(turned, named);
+    EXPECT_NEAR(t.target_m.x - t.eye_m.x, 1.0f, 1e-5f);
+    EXPECT_NEAR(t.target_m.y - t.eye_m.y, 0.0f, 1e-5f);
+    turned.pitch_deg = -90;  // straight down
+    EXPECT_NEAR(resolve_view(turned, named).target_m.y, 1.0f, 1e-5f);
+
+    ViewRequest zoom;
+    zoom.yfov_deg = 20;
+    EXPECT_FLOAT_EQ(resolve_view(zoom, named).yfov_deg, 20.0f);
+
+    ViewRequest both;
+    both.target_m = glm::vec3(0);
+    both.pitch_deg = 10;
+    EXPECT_NE(error_of([&] { resolve_view(both, named); }).find("give --target or --yaw/--pitch"),
+              std::string::npos);
+    ViewRequest steep;
+    steep.pitch_deg = -91;
+    EXPECT_NE(error_of([&] { resolve_view(steep, named); }).find("--pitch -91: expected -90 to 90"),
+              std::string::npos);
+    ViewRequest wide;
+    wide.yfov_deg = 180;
+    EXPECT_NE(error_of([&] { resolve_view(wide, named); }).find("--yfov 180: expected more than 0"),
+              std::string::npos);
+    ViewRequest at_eye;
+    at_eye.target_m = named.eye_m;
+    EXPECT_NE(error_of([&] { resolve_view(at_eye, named); }).find("--target is the eye"),
+              std::string::npos);
+}
+
 }  // namespace
 }  // namespace sunlapse

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <glm/geometric.hpp>
 #include <sstream>
 
 #include "sunlapse/error.h"
@@ -152,6 +153,53 @@ std::vector<std::string> timelapse_video_command(const std::filesystem::path& ou
             "-c:v",        "libx264",
             "-pix_fmt",    "yuv420p",
             video.string()};
+}
+
+glm::vec3 parse_point(const std::string& text, const std::string& option) {
+    const std::vector<std::string> parts = split(text, ',');
+    double v[3] = {0, 0, 0};
+    if (parts.size() != 3 || !parse_float(parts[0], v[0]) || !parse_float(parts[1], v[1]) ||
+        !parse_float(parts[2], v[2]))
+        throw Error(option + " '" + text + "': expected X,Y,Z (three numbers, metres, glTF axes)");
+    return glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+}
+
+bool ViewRequest::empty() const {
+    return !eye_m && !target_m && !yaw_deg && !pitch_deg && !yfov_deg;
+}
+
+CameraView resolve_view(const ViewRequest& r, const CameraView& named) {
+    if (r.target_m && (r.yaw_deg || r.pitch_deg))
+        throw Error("give --target or --yaw/--pitch to aim the camera, not both");
+    for (const auto& [value, option] :
+         {std::pair{r.yaw_deg, "--yaw"}, {r.pitch_deg, "--pitch"}, {r.yfov_deg, "--yfov"}})
+        if (value && !std::isfinite(*value)) throw Error(std::string(option) + " is not a number");
+    if (r.pitch_deg && !(*r.pitch_deg >= -90.0 && *r.pitch_deg <= 90.0)) {
+        std::ostringstream s;
+        s << "--pitch " << *r.pitch_deg << ": expected -90 to 90 degrees (up positive)";
+        throw Error(s.str());
+    }
+    if (r.yfov_deg && !(*r.yfov_deg > 0.0 && *r.yfov_deg < 180.0)) {
+        std::ostringstream s;
+        s << "--yfov " << *r.yfov_deg << ": expected more than 0 and less than 180 degrees";
+        throw Error(s.str());
+    }
+    CameraView v = named;
+    const glm::vec3 direction = glm::normalize(named.target_m - named.eye_m);
+    if (r.eye_m) v.eye_m = *r.eye_m;
+    v.target_m = v.eye_m + direction;
+    if (r.target_m) {
+        if (glm::length(*r.target_m - v.eye_m) < 1e-6f)
+            throw Error("--target is the eye: there is no direction to look in");
+        v.target_m = *r.target_m;
+    }
+    if (r.yaw_deg || r.pitch_deg) {
+        const glm::vec2 yaw_pitch = yaw_pitch_of_direction(direction);
+        v.target_m = v.eye_m + glm::vec3(yaw_pitch_direction(r.yaw_deg.value_or(yaw_pitch.x),
+                                                             r.pitch_deg.value_or(yaw_pitch.y)));
+    }
+    if (r.yfov_deg) v.yfov_deg = float(*r.yfov_deg);
+    return v;
 }
 
 }  // namespace sunlapse

@@ -26,7 +26,8 @@ struct RenderJob {
     std::filesystem::path scene;  // empty: the pack's own
     std::vector<double> minutes;  // one, or a time-lapse's
     bool timelapse = false;       // numbered outputs OUT_0000.ext ...
-    PixelSize size;               // 0x0: the pack's
+    PixelSize size;               // 0x0: default_output_size(pack) (lookup_modes.h)
+    ViewRequest view;             // --eye/--target/--yaw/--pitch/--yfov; empty: the named camera
     int terms = kLayerAll;        // LayerBits
     std::vector<AddSpec> adds;
     std::optional<float> exposure;  // unset: auto_exposure() of the middle frame
@@ -45,7 +46,8 @@ struct RenderResult {
 };
 
 // Checks everything it can before starting GL (output type, minutes, pack,
-// scene, camera, size), then renders. Every problem is one Error; warnings
+// scene, camera, size, the view and the scene's lightmap UVs against the
+// pack's mode), then renders. Every problem is one Error; warnings
 // (a scene that is not the baked one) go to warn().
 RenderResult run_render_job(const RenderJob& job,
                             const std::function<void(const std::string&)>& warn);

@@ -4,8 +4,11 @@
 
 #include <filesystem>
 #include <glm/vec3.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "sunlapse/lookup_modes.h"
 
 namespace sunlapse {
 
@@ -34,6 +37,27 @@ struct AddSpec {
     float scale = 1.0f;
 };
 AddSpec parse_add(const std::string& text);
+
+// "X,Y,Z" in metres, glTF world axes (--eye, --target); throws Error naming `option`.
+glm::vec3 parse_point(const std::string& text, const std::string& option);
+
+// The camera words of `render` (docs/runtime-modes.md). Unset: the named camera's.
+struct ViewRequest {
+    std::optional<glm::vec3> eye_m;     // --eye: where the camera is
+    std::optional<glm::vec3> target_m;  // --target: a point it looks at
+    std::optional<double> yaw_deg;      // --yaw: 0 north (-Z), 90 east (+X)
+    std::optional<double> pitch_deg;    // --pitch: up positive, -90..90
+    std::optional<double> yfov_deg;     // --yfov: vertical field of view, 0 < yfov < 180
+    bool empty() const;
+};
+
+// The view a request makes from the named camera's: --eye moves it (keeping
+// its direction unless aimed), --target or --yaw/--pitch aim it (a missing
+// one of yaw and pitch keeps the named camera's), --yfov zooms. Throws Error
+// for --target together with --yaw/--pitch, a pitch outside -90..90, a yfov
+// outside (0, 180) or a non-finite value. Which views a pack's mode allows is
+// check_view_for_mode()'s (lookup_modes.h).
+CameraView resolve_view(const ViewRequest& request, const CameraView& named);
 
 // --timelapse FROM:TO:STEP in minutes of the day: FROM <= TO, STEP > 0.
 struct Timelapse {

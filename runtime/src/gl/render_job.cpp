@@ -34,10 +34,19 @@ RenderResult run_render_job(const RenderJob& job,
         object.scale = add.scale;
         objects.push_back(std::move(object));
     }
-    const PixelSize size = job.size.width > 0 ? job.size : PixelSize{pack.width, pack.height};
+    check_scene_for_mode(pack.mode, scene.scene, "scene " + scene.path.string());
+    if (!job.view.empty() && pack.mode == "screen")
+        throw Error("--eye, --target, --yaw, --pitch and --yfov need a cubemap or atlas pack: " +
+                    job.pack.string() + " is a screen-mode pack, renders of camera '" +
+                    pack.camera + "' that fit only its view");
+    const CameraView view = resolve_view(job.view, view_of_camera(scene.camera));
+    check_view_for_mode(pack.mode, scene.camera, view);
+    const OutputSize fallback = default_output_size(pack);
+    const PixelSize size =
+        job.size.width > 0 ? job.size : PixelSize{fallback.width, fallback.height};
     const double aspect = double(size.width) / size.height;
     const double pack_aspect = double(pack.width) / pack.height;
-    if (std::abs(aspect / pack_aspect - 1.0) > 0.01)
+    if (!mode_allows_any_aspect(pack.mode) && std::abs(aspect / pack_aspect - 1.0) > 0.01)
         throw Error("--size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
                     " does not keep the pack's aspect (" + std::to_string(pack.width) + "x" +
                     std::to_string(pack.height) + "): its images are renders of camera '" +
@@ -55,6 +64,7 @@ RenderResult run_render_job(const RenderJob& job,
     Renderer renderer(pack, scene.scene, scene.camera, job.settings);
     for (const DynamicObject& o : objects) renderer.add_object(o);
     renderer.set_output_size(size.width, size.height);
+    if (!job.view.empty()) renderer.set_view(view);
 
     RenderResult result;
     result.gl_renderer = context.info().gl_renderer;
