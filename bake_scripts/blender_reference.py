@@ -27,6 +27,11 @@ screen-mode camera render. For quality tests and figures (docs/runtime.md,
   Lambert like the scene's; lights and cameras that come with it are dropped.
 - Samples: --samples, else the manifest's; bounces are the manifest's;
   --seed (default 0) picks Cycles' noise pattern.
+- --object-mask MASK.exr (with --add): a second render, of where the added
+  objects are seen: 1 on them, 0 elsewhere, fractions at their edges
+  (coverage through Cycles' pixel filter; 64 samples). The scene stays in
+  place, black, so it hides what it hides. For the error over an object's
+  pixels (scripts/measure_add.sh).
 - OUT.exr: float32 linear RGB (Cycles' Combined pass, Standard view, no
   dither), written under a temporary name beside it and renamed into place.
 
@@ -102,6 +107,7 @@ def parse_args():
     parser.add_argument("--add", action="append", default=[])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=0, help="render threads (0: all)")
+    parser.add_argument("--object-mask", default="", help="also MASK.exr: the --add objects' coverage")
     args = parser.parse_args(argv)
     if not args.out.lower().endswith(".exr"):
         raise RenderError(f"--out '{args.out}': the reference is written as .exr")
@@ -127,6 +133,10 @@ def parse_args():
     if args.yfov and not 0 < args.yfov < 180:
         raise RenderError(f"--yfov: must be between 0 and 180 degrees, got {args.yfov}")
     args.add = [parse_add(a) for a in args.add]
+    if args.object_mask and not args.add:
+        raise RenderError("--object-mask needs --add: there is no added object to mask")
+    if args.object_mask and not args.object_mask.lower().endswith(".exr"):
+        raise RenderError(f"--object-mask '{args.object_mask}': the mask is written as .exr")
     return args
 
 
@@ -164,6 +174,62 @@ def add_object(spec):
         if obj.parent is None:
             obj.parent = anchor
             obj.matrix_parent_inverse = Matrix.Identity(4)
+    return new
+
+
+def set_object_materials(objects, material):
+    for obj in objects:
+        if obj.type != "MESH":
+            continue
+        if not obj.material_slots:
+            obj.data.materials.append(material)
+        for slot in obj.material_slots:
+            slot.link = "OBJECT"
+            slot.material = material
+
+
+def render_object_mask(scene, added, out):
+    """Coverage of the added objects: they emit 1, the scene is black and
+    nothing else shines, one bounce-free render."""
+    black = bpy.data.materials.new("sunlapse_mask_black")
+    black.use_nodes = True
+    bake.make_lambert(black)
+    next(n for n in black.node_tree.nodes if n.type == "BSDF_DIFFUSE").inputs["Color"].default_value = (0, 0, 0, 1)
+    white = bpy.data.materials.new("sunlapse_mask_white")
+    white.use_nodes = True
+    tree = white.node_tree
+    tree.nodes.clear()
+    emission = tree.nodes.new("ShaderNodeEmission")
+    emission.inputs["Color"].default_value = (1, 1, 1, 1)
+    emission.inputs["Strength"].default_value = 1.0
+    output = tree.nodes.new("ShaderNodeOutputMaterial")
+    tree.links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    added = set(added)
+    set_object_materials([o for o in bpy.data.objects if o not in added], black)
+    set_object_materials(added, white)
+    for obj in bpy.data.objects:
+        if obj.type == "LIGHT":
+            obj.hide_render = True
+    scene.world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
+    scene.cycles.samples = 64
+    scene.cycles.max_bounces = 0
+    write_render(scene, out)
+
+
+def write_render(scene, out):
+    """Renders the Combined pass into `out` through a temporary beside it."""
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    temporary = os.path.join(os.path.dirname(out), f".tmp-{os.getpid()}-reference.exr")
+    scene.render.filepath = temporary
+    scene.render.use_file_extension = False
+    try:
+        bpy.ops.render.render(write_still=True)
+        if not os.path.isfile(temporary):
+            raise RenderError(f"Blender did not write {temporary}")
+        os.replace(temporary, out)
+    finally:
+        if os.path.exists(temporary):
+            os.remove(temporary)
 
 
 def place_camera(scene, eye_gltf, target_gltf):
@@ -202,8 +268,9 @@ def main():
 
     start = time.monotonic()
     bake.import_scene(scene_path)
+    added = []
     for spec in args.add:
-        add_object(spec)
+        added += add_object(spec)
     scene = bpy.context.scene
     if args.eye:
         camera = place_camera(scene, args.eye, args.target)
@@ -233,20 +300,11 @@ def main():
     image.color_depth = "32"
     image.color_mode = "RGB"
     image.exr_codec = "ZIP"
-    out = os.path.abspath(args.out)
-    os.makedirs(os.path.dirname(out), exist_ok=True)
-    temporary = os.path.join(os.path.dirname(out), f".tmp-{os.getpid()}-reference.exr")
-    scene.render.filepath = temporary
-    scene.render.use_file_extension = False
-    try:
-        bpy.ops.render.render(write_still=True)
-        if not os.path.isfile(temporary):
-            raise RenderError(f"Blender did not write {temporary}")
-        os.replace(temporary, out)
-    finally:
-        if os.path.exists(temporary):
-            os.remove(temporary)
+    write_render(scene, os.path.abspath(args.out))
     print(f"sunlapse: done reference frame {args.frame} {time.monotonic() - start:.2f}", flush=True)
+    if args.object_mask:
+        render_object_mask(scene, added, os.path.abspath(args.object_mask))
+        print(f"sunlapse: done object mask {time.monotonic() - start:.2f}", flush=True)
 
 
 if __name__ == "__main__":

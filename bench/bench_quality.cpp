@@ -3,8 +3,10 @@
 // benchmark; scripts/measure_quality.sh runs it on the demo-size bake and
 // docs/runtime.md ("Quality against Cycles") records its figures.
 //
-//     bench_quality LABEL IMAGE REFERENCE [F [EXPOSURE_FROM]]
+//     bench_quality [--mask=MASK.exr] LABEL IMAGE REFERENCE [F [EXPOSURE_FROM]]
 //
+// --mask: the figures over the pixels where MASK > 0.5 only (an added
+// object's pixels: scripts/measure_add.sh).
 // With F > 1, IMAGE's first term was rendered F times larger and goes through
 // Cycles' pixel filter first (runtime_quality.h: cycles_pixel_filter). EXPOSURE_FROM (an
 // image sum like the others, default REFERENCE) is the image whose
@@ -50,17 +52,27 @@ sunlapse::Image read_sum(const std::string& expression, int factor = 1) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    std::string mask;
+    if (argc > 1 && std::string(argv[1]).rfind("--mask=", 0) == 0) {
+        mask = std::string(argv[1]).substr(7);
+        ++argv;
+        --argc;
+    }
     if (argc < 4 || argc > 6) {
-        std::fprintf(stderr,
-                     "usage: bench_quality LABEL IMAGE[+S*IMAGE] REFERENCE[+S*IMAGE] [F "
-                     "[EXPOSURE_FROM]]\n");
+        std::fprintf(
+            stderr,
+            "usage: bench_quality [--mask=MASK.exr] LABEL IMAGE[+S*IMAGE] REFERENCE[+S*IMAGE] [F "
+            "[EXPOSURE_FROM]]\n");
         return 2;
     }
     try {
         const sunlapse::Image image = read_sum(argv[2], argc >= 5 ? std::stoi(argv[4]) : 1);
         const sunlapse::Image reference = read_sum(argv[3]);
         const float exposure = sunlapse::auto_exposure(argc == 6 ? read_sum(argv[5]) : reference);
-        const sunlapse::quality::Figures f = sunlapse::quality::compare(image, reference, exposure);
+        const sunlapse::quality::Figures f =
+            mask.empty() ? sunlapse::quality::compare(image, reference, exposure)
+                         : sunlapse::quality::compare_in_mask(image, reference, exposure,
+                                                              sunlapse::quality::read_rgb(mask));
         std::printf("%s psnr_db %.2f failing_percent %.2f failing %ld/%ld exposure %.4g\n", argv[1],
                     f.psnr_db, f.failing_percent(), f.pixels_failed, f.pixels, f.exposure);
     } catch (const std::exception& e) {

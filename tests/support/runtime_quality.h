@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <vector>
 
 #include "sunlapse/composite_judge.h"
@@ -132,6 +133,40 @@ inline Figures compare(const Image& image, const Image& reference, float exposur
     const PdiffResult r = perceptual_diff(da, db, options);
     f.pixels_failed = r.pixels_failed;
     f.pixels = r.pixels;
+    return f;
+}
+
+// The same over the pixels where mask (first channel) > 0.5 only: PSNR of
+// those pixels, and those of Yee's failing pixels that lie there (the metric
+// itself runs on the whole image, as a viewer sees it). For the error of an
+// added object (scripts/measure_add.sh: the mask is blender_reference.py's
+// --object-mask).
+inline Figures compare_in_mask(const Image& image, const Image& reference, float exposure,
+                               const Image& mask) {
+    const Image a = rgb_of(image), b = rgb_of(reference);
+    if (!a.same_size(b) || !a.same_size(mask))
+        throw Error("image, reference and mask differ in size");
+    Figures f;
+    f.exposure = exposure;
+    const Image da = display_from_linear(a, exposure), db = display_from_linear(b, exposure);
+    PdiffOptions options;
+    options.fov_degrees = 45.0 * a.width / 800.0;
+    const PdiffResult r = perceptual_diff(da, db, options);
+    double squared = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) {
+            if (!(mask.at(x, y, 0) > 0.5f)) continue;
+            ++f.pixels;
+            f.pixels_failed +=
+                r.failure_map[std::size_t(y) * std::size_t(a.width) + std::size_t(x)];
+            for (int c = 0; c < 3; ++c) {
+                const double d = double(da.at(x, y, c)) - double(db.at(x, y, c));
+                squared += d * d;
+            }
+        }
+    if (f.pixels == 0) throw Error("the mask selects no pixel");
+    const double mse = squared / (3.0 * double(f.pixels));
+    f.psnr_db = mse > 0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
     return f;
 }
 
