@@ -4,12 +4,12 @@ When the manifest has a top-level "probes" grid (docs/probes.md), every probe
 becomes a small lat-long sphere, all of them one mesh "sunlapse_probes" with a
 white Lambert material, and Cycles' DIFFUSE bake (lighting only, no COLOR)
 gives per texel what a white Lambert surface with that normal reflects:
-E(n) / pi for its irradiance E. Per frame, one bake:
+E(n) / pi for its irradiance E. Per frame, two bakes:
 
-  DIR/probes/indirect/NNNN.exr  pass filter INDIRECT: the sun's light after
-                                at least one bounce, i.e. GI - direct of the
-                                same samples (no subtraction noise, half the
-                                cost of baking DIRECT and DIRECT+INDIRECT)
+  DIR/probes/indirect/NNNN.exr  GI - direct: pass filter DIRECT+INDIRECT minus
+                                pass filter DIRECT (the pass filter INDIRECT
+                                alone bakes black in Blender 3.4.1, tried with
+                                and without COLOR)
 and with --sky, once, DIR/probes/sky.exr: DIRECT+INDIRECT under the sky at
 scale 1 with the sun off (all the sky's light, as sky.exr holds).
 
@@ -171,7 +171,12 @@ class ProbeBaker:
         """One DIFFUSE bake of every probe; returns the strip, row 0 at the top."""
         scene = self.scene
         saved_samples = scene.cycles.samples
+        saved_persistent = scene.render.use_persistent_data
         scene.cycles.samples = self.samples
+        # A bake reusing the renders' persistent data missed the sun and world
+        # changes made since (the sky's strip baked after the sky render came
+        # out black), so each bake syncs the scene afresh.
+        scene.render.use_persistent_data = False
         self.object.hide_render = False
         try:
             for obj in bpy.context.view_layer.objects:
@@ -183,6 +188,7 @@ class ProbeBaker:
         finally:
             self.object.hide_render = True
             scene.cycles.samples = saved_samples
+            scene.render.use_persistent_data = saved_persistent
         pixels = numpy.array(self.image.pixels[:], dtype=numpy.float32)
         pixels = pixels.reshape(TILE_HEIGHT, TILE_WIDTH * self.count, 4)[::-1, :, :3]
         return numpy.ascontiguousarray(pixels)
@@ -205,7 +211,8 @@ class ProbeBaker:
                 write_strip(path, self._black())
             else:
                 aim_sun(sun, frame["sun_direction"], frame["sun_irradiance"])
-                write_strip(path, self._bake({"INDIRECT"}))
+                direct = self._bake({"DIRECT"})
+                write_strip(path, self._bake({"DIRECT", "INDIRECT"}) - direct)
             print(f"sunlapse: probes frame {frame['index']} {time.monotonic() - start:.2f}", flush=True)
 
     def bake_sky(self, world_background, sun, sky_irradiance):

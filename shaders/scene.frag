@@ -1,6 +1,7 @@
 #version 450 core
 #include "scene_common.glsl"
 #include "shadow.glsl"
+#include "sunlapse_probes.glsl"
 
 layout(binding = 3) uniform sampler2D albedo_texture;  // sRGB8: the GPU decodes to linear
 
@@ -39,5 +40,9 @@ void main() {
             radiance += brdf * sun_irradiance.rgb * ndl * visible;
         }
     }
-    out_radiance = vec4(radiance, 1.0);
+    // Added objects in a pack with probes take their sky and indirect light
+    // from the probes here; alpha 0 keeps the light passes off them.
+    bool probe_lit = dynamic_object != 0 && sunlapse_probes_present();
+    if (probe_lit) radiance += albedo * sunlapse_probe_light(v_world, n, terms);
+    out_radiance = vec4(radiance, probe_lit ? 0.0 : 1.0);
 }

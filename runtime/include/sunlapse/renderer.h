@@ -89,7 +89,9 @@ class IndirectLight {
 };
 
 // A mesh added at run time (`--add`): direct light and shadows of its own,
-// casts shadows onto the scene, indirect light from the screen-space images.
+// casts shadows onto the scene; sky and indirect light from the pack's
+// irradiance probes when it has them (docs/probes.md), else from the
+// screen-space images behind it.
 struct DynamicObject {
     GltfScene scene;
     glm::vec3 position_m{0.0f};  // where the object's origin goes, world

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
+#include <glm/ext/vector_int4.hpp>
 
 namespace sunlapse {
 
@@ -109,6 +110,19 @@ struct DrawUniforms {
     std::int32_t pad1 = 0;
 };
 
+// Irradiance probes for added objects (docs/probes.md); mirrors block
+// SunlapseProbes of shaders/sunlapse_probes.glsl. The probes' SH at the
+// frame's minute sit in an RGBA32F texture of 2 x 9 texels per probe row:
+// texel (i, p) the indirect coefficient i of probe p, (9 + i, p) its sky
+// coefficient times s(t) (ProbeField, probe_field.h).
+inline constexpr int kProbeBinding = 5;
+inline constexpr int kProbeShUnit = 12;
+struct SunlapseProbeUniforms {
+    glm::vec4 origin{0.0f};     // xyz: probe (0, 0, 0), world metres; w: 1 when there are probes
+    glm::vec4 spacing_m{1.0f};  // xyz
+    glm::ivec4 counts{1};       // xyz
+};
+
 // std140 checks: offsets must equal what the GLSL compiler computes.
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
 static_assert(offsetof(SunlapseIndirectUniforms, layer_count) == 768);
@@ -124,5 +138,7 @@ static_assert(offsetof(SceneFrameUniforms, exposure) == 224);
 static_assert(sizeof(SceneFrameUniforms) == 240);
 static_assert(offsetof(DrawUniforms, has_albedo_texture) == 16);
 static_assert(sizeof(DrawUniforms) == 32);
+static_assert(offsetof(SunlapseProbeUniforms, counts) == 32);
+static_assert(sizeof(SunlapseProbeUniforms) == 48);
 
 }  // namespace sunlapse

@@ -13,6 +13,7 @@
 
 #include "gl/gl_program.h"
 #include "gl/pixel_filter.h"
+#include "gl/probe_light.h"
 #include "sunlapse/error.h"
 #include "sunlapse/lookup_modes.h"
 
@@ -62,6 +63,7 @@ struct Renderer::Impl {
     glm::mat4 view_world{1.0f};  // camera-to-world
     std::string mode;            // the pack's
     IndirectLight indirect;
+    ProbeLight probes;  // added objects' indirect light, when the pack has probes
 
     std::vector<Vertex> vertices;
     std::vector<unsigned> indices;
@@ -89,7 +91,8 @@ struct Renderer::Impl {
     bool timer_pending = false;
     int width = 0, height = 0;
 
-    Impl(const Pack& pack, RendererSettings s) : settings(s), indirect(pack, s.lookup) {}
+    Impl(const Pack& pack, RendererSettings s)
+        : settings(s), indirect(pack, s.lookup), probes(pack) {}
 
     void add_meshes(const GltfScene& scene, const glm::mat4& transform, bool dynamic) {
         const int texture_base = int(albedo.size());
@@ -310,7 +313,9 @@ struct Renderer::Impl {
     // on the pixel alone), the visible geometry again for atlas packs.
     void draw_sky_and_indirect() {
         glEnable(GL_BLEND);
-        glBlendFunc(GL_ONE, GL_ONE);
+        // Added only where the frame's alpha is 1: 0 marks added objects that
+        // the probes lit in the direct pass (docs/probes.md).
+        glBlendFuncSeparate(GL_DST_ALPHA, GL_ONE, GL_ZERO, GL_ONE);
         if (indirect.lookup() == IndirectLookup::Atlas) {
             glDepthFunc(GL_LEQUAL);  // the same depths as the direct pass: the front surface only
             glDepthMask(GL_FALSE);
@@ -465,6 +470,7 @@ int Renderer::height() const {
 void Renderer::render(const FrameInputs& inputs) {
     Impl& m = *impl_;
     m.indirect.set_inputs(inputs);
+    m.probes.set_inputs(inputs);
 
     SceneFrameUniforms u;
     u.view_projection = m.view_projection();
@@ -515,11 +521,12 @@ void Renderer::render(const FrameInputs& inputs) {
     const GLuint geometry_fbo = ss > 1 ? m.ss_fbo.get() : m.fbo.get();
     glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
     glViewport(0, 0, ss * m.width, ss * m.height);
-    const float black[4] = {0, 0, 0, 0};
+    const float black[4] = {0, 0, 0, 1};  // alpha 1: the light passes add here
     glClearNamedFramebufferfv(geometry_fbo, GL_COLOR, 0, black);
     glClear(GL_DEPTH_BUFFER_BIT);
     glDepthFunc(GL_LESS);
     m.indirect.bind();
+    m.probes.bind();
     glBindTextureUnit(kShadowMapUnit, m.shadow_texture.get());
     glBindSampler(kShadowMapUnit, m.shadow_compare_sampler.get());
     glBindTextureUnit(kShadowDepthUnit, m.shadow_texture.get());
