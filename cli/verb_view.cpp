@@ -1,5 +1,5 @@
-// sunlapse view PACK [--scene S.glb] [--minute M] [--exposure E]
-//               [--screenshot-after N --screenshot FILE]
+// sunlapse view PACK [--scene S.glb] [--minute M] [--exposure E] [--speed M_PER_S]
+//               [--screenshot-after N --screenshot FILE] [--scripted-input STEPS]
 // A window: the pack over its scene at any minute (docs/runtime.md, "Viewer").
 // Built only with the GL runtime (SUNLAPSE_BUILD_GL).
 #if SUNLAPSE_HAVE_GL
@@ -14,7 +14,8 @@ namespace sunlapse::cli {
 namespace {
 
 struct ViewArgs {
-    std::string pack, scene, time, screenshot;
+    std::string pack, scene, time, screenshot, script;
+    float speed_m_per_s = ViewControls{}.speed_m_per_s;
     double minute = 0;
     float exposure = 0;
     int screenshot_after = 0;
@@ -31,6 +32,11 @@ const Registration registration(70, [](CLI::App& app) {
     verb->add_option("--screenshot-after", a->screenshot_after,
                      "Scripted: after N frames save --screenshot and close");
     verb->add_option("--screenshot", a->screenshot, "Screenshot file (.png)");
+    verb->add_option("--speed", a->speed_m_per_s,
+                     "Atlas packs: walking speed in m/s (default 2; shift: 4x)");
+    verb->add_option("--scripted-input", a->script,
+                     "Scripted camera input instead of keys and mouse, e.g. w+shift@10,look=40/0@5 "
+                     "(steps of KEYS@FRAMES or look=DX/DY@FRAMES)");
     verb->callback([a, verb] {
         ViewerOptions o;
         o.pack = a->pack;
@@ -45,6 +51,12 @@ const Registration registration(70, [](CLI::App& app) {
             throw Error("--screenshot-after needs --screenshot FILE.png");
         o.screenshot_after_frames = a->screenshot_after;
         o.screenshot = a->screenshot;
+        if (!(a->speed_m_per_s > 0)) throw Error("--speed must be positive (m/s)");
+        o.controls.speed_m_per_s = a->speed_m_per_s;
+        if (verb->count("--scripted-input")) o.script = parse_view_script(a->script);
+        if (!o.script.empty() && o.screenshot_after_frames <= int(o.script.size()))
+            throw Error("--scripted-input has " + std::to_string(o.script.size()) +
+                        " frames: --screenshot-after must be more, or the script is cut short");
         run_viewer(o);
     });
 });

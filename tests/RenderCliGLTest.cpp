@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "mini_gltf.h"
+#include "mode_packs.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/image.h"
@@ -225,22 +226,6 @@ TEST_F(RenderCliGLTest, NoGl45SaysWhatWasFound) {
 
 // ---- Cubemap and atlas packs: the camera words (docs/runtime-modes.md) ----
 
-// A pack of `mode` over `scene` whose indirect light is its mean, 1 + the
-// sixth of the image a row is in (a cubemap's face i: 1 + i), so that turning
-// or moving the camera changes what is seen.
-Pack mode_pack(const std::string& mode, int w, int h, const fs::path& scene) {
-    Pack p = test::tiny_pack(w, h, 2, scene);
-    p.mode = mode;
-    for (Image* im : {&p.basis[0], &p.basis[1], &*p.mean, &p.sky})
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                for (int c = 0; c < 3; ++c)
-                    im->at(x, y, c) = im == &*p.mean ? 1.0f + float(6 * y / h)
-                                      : im == &p.sky ? 0.1f
-                                                     : 0.0f;
-    return p;
-}
-
 class RenderModesCliGLTest : public RenderCliGLTest {
   protected:
     void SetUp() override {
@@ -248,12 +233,12 @@ class RenderModesCliGLTest : public RenderCliGLTest {
         if (IsSkipped()) return;
         // The tiny scene's camera is 10 m above the origin looking down.
         cube = dir / "cube.pack.exr";
-        write_pack(cube, mode_pack("cubemap", 8, 48, scene));
+        write_pack(cube, test::banded_mode_pack("cubemap", 8, 48, scene));
         atlas_scene = dir / "atlas.gltf";
         test::write_atlas_gltf(atlas_scene, test::atlas_test_quads(), "Camera", {0, 1.5f, 4},
                                {0, 0.5f, 0});
         atlas = dir / "atlas.pack.exr";
-        write_pack(atlas, mode_pack("atlas", 16, 8, atlas_scene));
+        write_pack(atlas, test::banded_mode_pack("atlas", 16, 8, atlas_scene));
     }
     test::RunResult render(const fs::path& p, const std::string& words, const std::string& out) {
         return run_cli("render " + q(p) + " --minute 700 --only indirect " + words + " -o " +

@@ -1,12 +1,16 @@
 // `sunlapse view`: the pack over its scene in a window (GLFW + Dear ImGui).
 // Scrub the minute, play/pause at a chosen speed, toggle direct / indirect /
-// sky, adjust exposure, save screenshots; the time of day is shown.
+// sky, adjust exposure, save screenshots; the time of day is shown. Atlas
+// packs get a free camera (WASD + mouse, shift faster), cubemap packs one the
+// mouse turns (view_controls.h); screen packs keep the named camera.
 #pragma once
 
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "sunlapse/renderer.h"
+#include "sunlapse/view_controls.h"
 
 namespace sunlapse {
 
@@ -19,6 +23,11 @@ struct ViewerOptions {
     // (the tone-mapped frame, no UI) and close. 0: interactive.
     int screenshot_after_frames = 0;
     std::filesystem::path screenshot;
+    // Scripted camera input, one entry per frame from the first (each lasting
+    // kScriptedFrameSeconds), used instead of the keyboard and mouse; the
+    // final camera is printed on close ("camera eye X,Y,Z yaw Y pitch P").
+    std::vector<ViewInput> script;
+    ViewControls controls;
     RendererSettings settings;
 };
 

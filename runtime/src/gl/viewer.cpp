@@ -53,6 +53,11 @@ struct ImGuiSession {
 
 void run_viewer(const ViewerOptions& o) {
     const Pack pack = read_pack(o.pack);
+    if (!o.script.empty() && pack.mode == "screen")
+        throw Error(
+            "--scripted-input moves the camera, and a screen-mode pack's camera is fixed "
+            "(its images are camera '" +
+            pack.camera + "''s)");
     const PackScene scene = load_pack_scene(pack, o.pack, o.scene, [](const std::string& w) {
         std::cerr << "sunlapse: warning: " << w << "\n";
     });
@@ -62,13 +67,19 @@ void run_viewer(const ViewerOptions& o) {
             : 0.5 * (pack.keyframe_minutes.front() + pack.keyframe_minutes.back()));
     check_minute(minute, "--minute");
 
-    const float aspect = float(pack.width) / float(pack.height);
+    // Screen packs are drawn at their images' aspect; cubemap and atlas fill the window.
+    const bool free_aspect = mode_allows_any_aspect(pack.mode);
+    const float aspect = free_aspect ? 4.0f / 3.0f : float(pack.width) / float(pack.height);
     const int window_w = 1024, window_h = int(std::lround(1024.0f / aspect));
     gl::Window window(window_w, window_h, "sunlapse view — " + o.pack.filename().string());
     GLFWwindow* handle = static_cast<GLFWwindow*>(window.native_handle());
     Renderer renderer(pack, scene.scene, scene.camera, o.settings);
     ImGuiSession imgui(handle);
 
+    CameraView view = view_of_camera(scene.camera);
+    ViewControls controls = o.controls;
+    double last_x = 0, last_y = 0;
+    glfwGetCursorPos(handle, &last_x, &last_y);
     bool direct = true, indirect = true, sky = true, playing = false;
     float speed_minutes_per_s = 30.0f;
     float exposure = 1.0f;
@@ -97,7 +108,10 @@ void run_viewer(const ViewerOptions& o) {
             if (keys.pressed(handle, GLFW_KEY_1)) direct = !direct;
             if (keys.pressed(handle, GLFW_KEY_2)) indirect = !indirect;
             if (keys.pressed(handle, GLFW_KEY_3)) sky = !sky;
-            if (keys.pressed(handle, GLFW_KEY_S)) screenshot = true;
+            // S walks back in atlas mode; P (and F12) save everywhere.
+            if (pack.mode != "atlas" && keys.pressed(handle, GLFW_KEY_S)) screenshot = true;
+            if (keys.pressed(handle, GLFW_KEY_P) || keys.pressed(handle, GLFW_KEY_F12))
+                screenshot = true;
             if (keys.pressed(handle, GLFW_KEY_ESCAPE)) window.request_close();
         }
         if (playing) minute += dt * speed_minutes_per_s;
@@ -105,11 +119,41 @@ void run_viewer(const ViewerOptions& o) {
                            double(kMinutesPerDay));
         minute = std::min(minute, double(kMinutesPerDay - 1));
 
+        double cursor_x = 0, cursor_y = 0;
+        glfwGetCursorPos(handle, &cursor_x, &cursor_y);
+        ViewInput input;
+        double seconds = dt;
+        if (frame < int(o.script.size())) {
+            input = o.script[std::size_t(frame)];
+            seconds = kScriptedFrameSeconds;
+        } else if (o.script.empty()) {
+            const auto held = [&](int key) { return glfwGetKey(handle, key) == GLFW_PRESS; };
+            if (!typing) {
+                input.forward = held(GLFW_KEY_W);
+                input.back = held(GLFW_KEY_S);
+                input.left = held(GLFW_KEY_A);
+                input.right = held(GLFW_KEY_D);
+                input.fast = held(GLFW_KEY_LEFT_SHIFT) || held(GLFW_KEY_RIGHT_SHIFT);
+            }
+            // Mouse look while the left button is held outside the UI.
+            if (glfwGetMouseButton(handle, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS &&
+                !ImGui::GetIO().WantCaptureMouse)
+                input.look_px = glm::vec2(float(cursor_x - last_x), float(cursor_y - last_y));
+        }
+        last_x = cursor_x;
+        last_y = cursor_y;
+        if (pack.mode != "screen") {
+            view = moved_view(view, pack.mode, input, seconds, controls);
+            renderer.set_view(view);
+        }
+
         int fb_w = 0, fb_h = 0;
         window.framebuffer_size(fb_w, fb_h);
-        // Keep the pack's aspect inside the window; the rest stays black.
+        // Keep the pack's aspect inside the window (the rest stays black);
+        // cubemap and atlas packs fill it.
         int out_w = std::max(fb_w, 1), out_h = std::max(int(std::lround(out_w / aspect)), 1);
-        if (out_h > fb_h && fb_h > 0) {
+        if (free_aspect) out_h = std::max(fb_h, 1);
+        if (!free_aspect && out_h > fb_h && fb_h > 0) {
             out_h = fb_h;
             out_w = std::max(int(std::lround(out_h * aspect)), 1);
         }
@@ -142,7 +186,19 @@ void run_viewer(const ViewerOptions& o) {
         ImGui::Checkbox("sky [3]", &sky);
         if (ImGui::SliderFloat("log10 exposure", &log_exposure, -5.0f, 2.0f, "%.2f"))
             exposure = std::pow(10.0f, log_exposure);
-        if (ImGui::Button("screenshot [s]")) screenshot = true;
+        if (ImGui::Button(pack.mode == "atlas" ? "screenshot [p]" : "screenshot [s]"))
+            screenshot = true;
+        const glm::vec2 yaw_pitch = yaw_pitch_of_direction(view.target_m - view.eye_m);
+        ImGui::Text("mode %s  eye %.2f, %.2f, %.2f m", pack.mode.c_str(), double(view.eye_m.x),
+                    double(view.eye_m.y), double(view.eye_m.z));
+        ImGui::Text("yaw %.1f  pitch %.1f deg", double(yaw_pitch.x), double(yaw_pitch.y));
+        if (pack.mode == "atlas") {
+            ImGui::SliderFloat("m/s", &controls.speed_m_per_s, 0.1f, 20.0f, "%.1f",
+                               ImGuiSliderFlags_Logarithmic);
+            ImGui::TextUnformatted("WASD walk, shift faster, drag to look");
+        } else if (pack.mode == "cubemap") {
+            ImGui::TextUnformatted("drag to turn");
+        }
         if (!status.empty()) ImGui::TextUnformatted(status.c_str());
         ImGui::Text("%.1f ms/frame, %s", 1000.0 * dt, window.info().gl_renderer.c_str());
         ImGui::End();
@@ -165,6 +221,10 @@ void run_viewer(const ViewerOptions& o) {
         }
         window.swap_buffers();
     }
+    const glm::vec2 yaw_pitch = yaw_pitch_of_direction(view.target_m - view.eye_m);
+    std::printf("camera eye %.4f,%.4f,%.4f yaw %.3f pitch %.3f\n", double(view.eye_m.x),
+                double(view.eye_m.y), double(view.eye_m.z), double(yaw_pitch.x),
+                double(yaw_pitch.y));
 }
 
 }  // namespace sunlapse
