@@ -2,8 +2,10 @@
 // "cubemap" spec writes strips of six 90-degree faces from the named camera's
 // position, each face oriented as the contract says (checked against Cycles
 // renders through blender_reference.py with that face's eye, target and a
-// 90-degree field of view), and `sunlapse import` packs them as a "cubemap"
-// pack. Tiny: the demo hall, faces of 24 x 24, 16 samples, 3 frames.
+// 90-degree field of view), `sunlapse import` packs them as a "cubemap" pack,
+// and `sunlapse render --yaw --pitch` of it between keyframes agrees with
+// Cycles turned the same way. Tiny: the demo hall, faces of 24 x 24, 16
+// samples, 3 frames.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,6 +27,8 @@ using test::quoted;
 
 constexpr int kFace = 24;  // N: faces of 24 x 24, strips of 24 x 144
 constexpr int kBlock = 4;
+constexpr double kRotatedMinPsnrDb = 0;  // placeholder until measured
+constexpr double kRotatedMaxFailingPercent = 100;
 constexpr int kSunlitFrame = 1;  // 12:00 on midsummer day (frames at 9:00, 12:00, 15:00)
 
 fs::path write_cubemap_spec(const fs::path& dir, int width, int height) {
@@ -90,9 +94,11 @@ class CubemapBake : public ::testing::Test {
                     out.at(x, y, c) = strip.at(x, face * strip.width + y, c);
         return out;
     }
-    // A Cycles render of frame `frame` (its sun + sky at s(t)) looking along
-    // `forward` from the named camera's position, 90 degrees, one face's size.
-    fs::path reference(int frame, const glm::dvec3& forward, const std::string& name) {
+    // A Cycles render of `manifest`'s frame `frame` (its sun + sky at s(t))
+    // looking along `forward` from the named camera's position.
+    fs::path reference(const fs::path& manifest, int frame, const glm::dvec3& forward,
+                       double yfov_degrees, const std::string& size, const std::string& name,
+                       const std::string& extra = "") {
         const GltfScene scene = load_gltf(manifest_.scene, /*geometry=*/false);
         const glm::dvec3 eye = glm::dvec3(scene.find_camera(manifest_.camera)->position());
         const glm::dvec3 target = eye + forward;
@@ -102,20 +108,29 @@ class CubemapBake : public ::testing::Test {
             return std::string(text);
         };
         const fs::path out = baked().dir / (name + ".exr");
+        // --eye=... : argparse would take "-5.6,..." for an option.
         const test::RunResult r = test::run_command(
             "blender -b --factory-startup -noaudio -P " +
             quoted(test::source_root() / "bake_scripts" / "blender_reference.py") +
-            " -- --manifest " + quoted(bake_ / "manifest.json") + " --frame " +
-            std::to_string(frame) + " --out " + quoted(out) + " --eye=" + xyz(eye) +
-            " --target=" + xyz(target) + " --yfov 90 --samples 64 --threads 2");
+            " -- --manifest " + quoted(manifest) + " --frame " + std::to_string(frame) + " --out " +
+            quoted(out) + " --eye=" + xyz(eye) + " --target=" + xyz(target) + " --yfov " +
+            std::to_string(yfov_degrees) + " --size " + size + " --samples 64 --threads 2 " +
+            extra);
         EXPECT_EQ(r.exit_code, 0) << r.output;
         return out;
+    }
+    // One face of this bake's frame, 90 degrees.
+    fs::path face_reference(int frame, const glm::dvec3& forward, const std::string& name) {
+        const std::string n = std::to_string(kFace);
+        return reference(bake_ / "manifest.json", frame, forward, 90, n + "x" + n, name);
     }
     fs::path bake_;
     Manifest manifest_;
 };
 
-TEST_F(CubemapBake, EveryImageIsAStripOfSixFaces) {
+// Each test here bakes in a process of its own (CTest), so what needs the
+// bake and little else shares one test.
+TEST_F(CubemapBake, EveryImageIsAStripOfSixFacesAndImportsAsACubemapPack) {
     EXPECT_EQ(manifest_.mode, "cubemap");
     EXPECT_EQ(manifest_.width, kFace);
     EXPECT_EQ(manifest_.height, kCubeFaces * kFace);
@@ -139,6 +154,20 @@ TEST_F(CubemapBake, EveryImageIsAStripOfSixFaces) {
     for (const auto& entry : fs::directory_iterator(bake_))
         EXPECT_EQ(entry.path().filename().string().rfind(".cubemap-faces-", 0), std::string::npos)
             << entry.path() << " left behind";
+
+    const fs::path pack_path = baked().dir / "hall.pack.exr";
+    const test::RunResult r = test::run_cli("import " + quoted(bake_) + " -o " + quoted(pack_path));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Pack pack = read_pack(pack_path);
+    EXPECT_EQ(pack.mode, "cubemap");
+    EXPECT_EQ(pack.width, kFace);
+    EXPECT_EQ(pack.height, kCubeFaces * kFace);
+    ASSERT_GE(pack.components(), 1);
+    for (const Image& b : pack.basis) {
+        EXPECT_EQ(b.width, kFace);
+        EXPECT_EQ(b.height, kCubeFaces * kFace);
+    }
+    EXPECT_EQ(pack.sky.height, kCubeFaces * kFace);
 }
 
 // Mirror images: what a face with R or U the wrong way round would hold.
@@ -163,8 +192,8 @@ TEST_F(CubemapBake, EachFaceLooksWhereTheContractSays) {
     std::vector<Image> references;
     for (int i = 0; i < kCubeFaces; ++i)
         references.push_back(
-            block_means(quality::read_rgb(reference(kSunlitFrame, kCubeFaceAxes[i].forward,
-                                                    "face" + std::to_string(i))),
+            block_means(quality::read_rgb(face_reference(kSunlitFrame, kCubeFaceAxes[i].forward,
+                                                         "face" + std::to_string(i))),
                         kBlock));
     for (int i = 0; i < kCubeFaces; ++i) {
         const Image face = block_means(face_of(strip, i), kBlock);
@@ -198,20 +227,60 @@ TEST_F(CubemapBake, EachFaceLooksWhereTheContractSays) {
     }
 }
 
-TEST_F(CubemapBake, ImportsIntoACubemapPackOfStrips) {
-    const fs::path pack_path = baked().dir / "hall.pack.exr";
-    const test::RunResult r = test::run_cli("import " + quoted(bake_) + " -o " + quoted(pack_path));
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    const Pack pack = read_pack(pack_path);
-    EXPECT_EQ(pack.mode, "cubemap");
-    EXPECT_EQ(pack.width, kFace);
-    EXPECT_EQ(pack.height, kCubeFaces * kFace);
-    ASSERT_GE(pack.components(), 1);
-    for (const Image& b : pack.basis) {
-        EXPECT_EQ(b.width, kFace);
-        EXPECT_EQ(b.height, kCubeFaces * kFace);
-    }
-    EXPECT_EQ(pack.sky.height, kCubeFaces * kFace);
+// The runtime's lookup by view direction against Cycles, end to end: at
+// 10:30, between the 9:00 and 12:00 keyframes, the view turned to yaw 135,
+// pitch -20 (south-east and down, onto the sunlit floor), 60 degrees.
+TEST_F(CubemapBake, RotatedViewBetweenKeyframesMatchesCycles) {
+    const fs::path pack_path = baked().dir / "rotated.pack.exr";
+    const test::RunResult imported =
+        test::run_cli("import " + quoted(bake_) + " -o " + quoted(pack_path));
+    ASSERT_EQ(imported.exit_code, 0) << imported.output;
+    // Cycles needs the sun at 10:30: a one-frame plan of the same day.
+    const fs::path ref_dir = baked().dir / "ref1030";
+    fs::create_directories(ref_dir);
+    test::TinySpec s;
+    s.first_minute = s.last_minute = 630;
+    s.width = 32, s.height = 24, s.samples = 64, s.bounces = 3;
+    const test::RunResult planned = test::run_cli(
+        "plan " + quoted(test::write_tiny_spec(ref_dir, s)) + " -o " + quoted(ref_dir));
+    ASSERT_EQ(planned.exit_code, 0) << planned.output;
+    const double yaw = 135, pitch = -20;
+    const Image cycles = quality::read_rgb(reference(
+        ref_dir / "manifest.json", 0, yaw_pitch_direction(yaw, pitch), 60, "32x24", "rotated_ref"));
+    auto runtime = [&](double at_yaw, const std::string& name) {
+        const fs::path out = baked().dir / (name + ".exr");
+        const test::RunResult r = test::run_cli(
+            "render " + quoted(pack_path) + " --minute 630 --yaw " + std::to_string(at_yaw) +
+            " --pitch " + std::to_string(pitch) + " --yfov 60 --size 32x24 -o " + quoted(out));
+        EXPECT_EQ(r.exit_code, 0) << r.output;
+        return quality::read_rgb(out);
+    };
+    const Image rt = runtime(yaw, "rotated");
+    const quality::Figures right = quality::compare(rt, cycles);
+    // The reference's own noise: Cycles again with another seed.
+    const Image cycles_seed1 =
+        quality::read_rgb(reference(ref_dir / "manifest.json", 0, yaw_pitch_direction(yaw, pitch),
+                                    60, "32x24", "rotated_ref1", "--seed 1"));
+    const quality::Figures floor = quality::compare(cycles_seed1, cycles, right.exposure);
+    std::printf("reference seed 1 vs 0: %.2f dB, %.1f %% failing\n", floor.psnr_db,
+                floor.failing_percent());
+    const quality::Figures turned =
+        quality::compare(runtime(yaw + 90, "rotated_wrong"), cycles, right.exposure);
+    std::printf("rotated view: %.2f dB, %.1f %% failing; turned 90 deg: %.2f dB\n", right.psnr_db,
+                right.failing_percent(), turned.psnr_db);
+    // At 32 x 24 both sides are noise-dominated, so the bounds are relative
+    // to Cycles' own seed-to-seed figures (measured 22.6 dB, 31.5 % failing).
+    // The runtime's indirect light comes from the 16-sample bake, 4x the
+    // noise variance of a 64-sample render: if all noise were indirect, the
+    // error energy would go from 2 to 5 units, -4 dB; 2 dB more allow for
+    // interpolating 3 hours between keyframes (measured: 19.2 dB, -3.4 dB).
+    EXPECT_GE(right.psnr_db, floor.psnr_db - 6.0);
+    // The same noise shows as more failing pixels; measured 38.2 %, 1.21x
+    // the reference's own; 1.5x allows the interpolation as above.
+    EXPECT_LE(right.failing_percent(), 1.5 * floor.failing_percent());
+    // The lookup follows the view: turned 90 degrees it scores far lower
+    // (measured 8.0 dB, 11 dB under the right view).
+    EXPECT_GE(right.psnr_db - turned.psnr_db, 6.0) << "the view turned 90 degrees fits as well";
 }
 
 // No renderer needed: the spec is refused before anything starts.
