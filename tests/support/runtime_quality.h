@@ -151,6 +151,7 @@ inline Figures compare_in_mask(const Image& image, const Image& reference, float
     const Image da = display_from_linear(a, exposure), db = display_from_linear(b, exposure);
     PdiffOptions options;
     options.fov_degrees = 45.0 * a.width / 800.0;
+    options.want_failure_map = true;
     const PdiffResult r = perceptual_diff(da, db, options);
     double squared = 0;
     for (int y = 0; y < a.height; ++y)
