@@ -11,13 +11,13 @@
 //
 // At 64x48 and 16 samples the Cycles images are noisy, so every bound is set
 // against the noise measured here: the same reference rendered with another
-// Cycles seed. And Cycles filters each pixel (Blackman-Harris, 3 px across)
-// where the runtime takes one sample at its centre; at 64x48 edges are a large
-// part of the image, so the runtime is also rendered 4x larger and filtered
-// like Cycles ("anti-aliased"): that measures its shading and shadows, the
-// plain render measures what a user gets. The demo-size figures (the goal
-// check: composite >= 30 dB and < 1 % failing, direct >= 32 dB) come from
-// scripts/measure_quality.sh and are in docs/runtime.md.
+// Cycles seed. Cycles filters each pixel (Blackman-Harris, 3 px across); so
+// does `sunlapse render` (its direct light supersampled 6 x 6 and resolved
+// with that filter, --supersampling), and at 64x48, where edges are a large
+// part of the image, the test holds it to the noise bound as rendered. The
+// demo-size figures (the goal check: composite >= 30 dB and < 1 % failing,
+// direct >= 32 dB) come from scripts/measure_quality.sh and are in
+// docs/runtime.md.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -83,9 +83,8 @@ TEST_F(RuntimeQuality, DirectAndCompositeBetweenKeyframesMatchCycles) {
     ASSERT_EQ(imported.exit_code, 0) << imported.output;
 
     render("--minute 560 --only direct", dir_ / "direct_560.exr");
-    render("--minute 560 --only direct --size 256x192", dir_ / "direct_560_x4.exr");
+    render("--minute 560 --only direct --supersampling 1", dir_ / "direct_560_ss1.exr");
     render("--minute 550", dir_ / "composite_550.exr");
-    render("--minute 550 --size 256x192", dir_ / "composite_550_x4.exr");
 
     const Manifest km = read_manifest(k / "manifest.json");
     const Manifest rm = read_manifest(r0 / "manifest.json");
@@ -106,58 +105,47 @@ TEST_F(RuntimeQuality, DirectAndCompositeBetweenKeyframesMatchCycles) {
     const Image cycles_direct = quality::read_rgb(k / "direct" / "0001.exr");
     const auto direct =
         quality::compare(quality::read_rgb(dir_ / "direct_560.exr"), cycles_direct, key_exposure);
-    const auto direct_aa = quality::compare(
-        quality::cycles_pixel_filter(quality::read_rgb(dir_ / "direct_560_x4.exr"), 4),
-        cycles_direct, key_exposure);
+    const auto direct_ss1 = quality::compare(quality::read_rgb(dir_ / "direct_560_ss1.exr"),
+                                             cycles_direct, key_exposure);
     // Noise of Cycles' direct image alone (9:10; seed 1 against seed 0).
     const auto direct_noise =
         quality::compare(quality::read_rgb(r1 / "direct" / "0000.exr"),
                          quality::read_rgb(r0 / "direct" / "0000.exr"), exposure);
-    print("direct (as rendered)", direct);
-    print("direct (anti-aliased like Cycles)", direct_aa);
+    print("direct (as rendered: supersampled, Cycles' pixel filter)", direct);
+    print("direct (one sample per pixel)", direct_ss1);
     print("direct: Cycles seed 1 vs seed 0", direct_noise);
     // Two independent renders differ by twice the noise variance, a noise-free
     // exact image from one render by once: so the exact image would score
-    // 3 dB ABOVE direct_noise. Anti-aliased like Cycles, the runtime must at
-    // least reach direct_noise: 3 dB of room for its own error (shadow edges,
-    // shading), which is as large as the reference's noise. A missing 1/pi
-    // (-10 dB), a shadow offset by a pixel or a wrong camera fall far below.
-    EXPECT_GE(direct_aa.psnr_db, direct_noise.psnr_db);
+    // 3 dB ABOVE direct_noise. The runtime must at least reach direct_noise:
+    // 3 dB of room for its own error (shadow edges, shading), which is as
+    // large as the reference's noise. A missing 1/pi (-10 dB), a shadow
+    // offset by a pixel or a wrong camera fall far below. (Measured when
+    // written: 24.5 dB, 5.1 % against the noise's 23.0 dB, 4.6 %.)
+    EXPECT_GE(direct.psnr_db, direct_noise.psnr_db);
     // Yee's metric sees the noise too; the runtime's failing pixels may
     // exceed the noise's by 2 % of the image (61 pixels: the hall's sunlit
     // patch outlines are ~300 pixels long at this size).
-    EXPECT_LE(direct_aa.failing_percent(), direct_noise.failing_percent() + 2.0);
-    // As rendered, without anti-aliasing, every sunlit edge is a step: the
-    // runtime's known shortfall at this size (docs/runtime.md), bounded so
-    // that it does not grow: measured 17.5 dB and 8.9 % failing when written
-    // (anti-aliased: 24.8 dB, 4.7 %; the noise bound 23.1 dB, 4.4 %).
-    EXPECT_GE(direct.psnr_db, 15.0);
-    EXPECT_LE(direct.failing_percent(), 15.0);
+    EXPECT_LE(direct.failing_percent(), direct_noise.failing_percent() + 2.0);
+    // One sample per pixel, every sunlit edge is a step: the anti-aliasing
+    // must be what brings it up (measured 17.5 dB before the renderer had it).
+    EXPECT_GT(direct.psnr_db, direct_ss1.psnr_db + 3.0);
 
     // (b) composite at 9:10 against Cycles at 9:10.
     const auto composite =
         quality::compare(quality::read_rgb(dir_ / "composite_550.exr"), cycles1, exposure);
-    const auto composite_aa = quality::compare(
-        quality::cycles_pixel_filter(quality::read_rgb(dir_ / "composite_550_x4.exr"), 4), cycles1,
-        exposure);
     const auto composite_noise = quality::compare(cycles1, cycles0, exposure);
-    print("composite 9:10 vs Cycles seed 1 (as rendered)", composite);
-    print("composite 9:10 vs Cycles seed 1 (anti-aliased)", composite_aa);
+    print("composite 9:10 vs Cycles seed 1", composite);
     print("composite: Cycles seed 1 vs seed 0", composite_noise);
     // Against the seed-1 reference, whose noise is independent of the bake's
     // (seed 0) that the pack came from. The pack carries some of the bake's
     // noise (four keyframes, K = 4: PCA cannot separate it), so the runtime
     // is itself a noisy render, and the right bound is the distance between
-    // two renders: the runtime, anti-aliased, must be no further from Cycles
-    // than Cycles is from itself with another seed.
-    EXPECT_GE(composite_aa.psnr_db, composite_noise.psnr_db);
-    EXPECT_LE(composite_aa.failing_percent(), composite_noise.failing_percent() + 2.0);
-    // As rendered: noise dominates at 16 samples, so aliasing costs less
-    // here than in (a): within 2 dB of the noise bound (measured 1.4 dB below
-    // it when written: 16.9 dB against 18.3 dB; 0.5 dB of room for another
-    // Blender build's noise).
-    EXPECT_GE(composite.psnr_db, composite_noise.psnr_db - 2.0);
-    EXPECT_LE(composite.failing_percent(), composite_noise.failing_percent() + 5.0);
+    // two renders: the runtime must be no further from Cycles than Cycles is
+    // from itself with another seed (measured when written: 18.6 dB, 42.3 %
+    // against 17.9 dB, 43.6 %; before the renderer's anti-aliasing it was
+    // allowed 2 dB below, and measured 16.9 dB).
+    EXPECT_GE(composite.psnr_db, composite_noise.psnr_db);
+    EXPECT_LE(composite.failing_percent(), composite_noise.failing_percent() + 2.0);
 }
 
 }  // namespace
