@@ -194,7 +194,8 @@ TEST_F(RendererModesGLTest, CubemapGradientHasNoSeamAcrossFacesAndMatchesCpu) {
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x) rays.push_back(pixel_ray(renderer.view(), w, h, x, y));
         const Image cpu = composite_cubemap(pack, Image(w, h, 3, 0.0f), in, rays);
-        float worst_cpu = 0, worst_truth = 0;
+        float worst_cpu = 0, worst_truth = 0, peak = 0;
+        double squared = 0;
         int off_cpu = 0;
         for (int p = 0; p < w * h; ++p) {
             const glm::vec3 d_p = rays[std::size_t(p)];
@@ -208,6 +209,8 @@ TEST_F(RendererModesGLTest, CubemapGradientHasNoSeamAcrossFacesAndMatchesCpu) {
                 worst_cpu = std::max(worst_cpu, e);
                 off_cpu += e > 1e-4f;
                 worst_truth = std::max(worst_truth, std::abs(g - truth[ch]));
+                squared += double(g - truth[ch]) * double(g - truth[ch]);
+                peak = std::max(peak, truth[ch]);
             }
         }
         // The texels hold the light at their centres' directions; between
@@ -218,10 +221,12 @@ TEST_F(RendererModesGLTest, CubemapGradientHasNoSeamAcrossFacesAndMatchesCpu) {
         // bled in, or a wrong face or orientation) is off by a sizeable
         // fraction of the faces' difference, ~0.5.
         const float bound = gradient * std::sqrt(2.0f) / float(n) + 0.01f;
+        const double psnr =
+            10.0 * std::log10(double(peak) * double(peak) / (squared / double(w * h * 3)));
         std::printf(
-            "yaw %g pitch %g: |GPU - truth| max %.4f, |GPU - CPU| max %.2g (%d of %d "
-            "samples over 1e-4), bound %.3f\n",
-            t.yaw, t.pitch, double(worst_truth), double(worst_cpu), off_cpu, w * h * 3,
+            "yaw %g pitch %g: |GPU - truth| max %.4f (PSNR %.1f dB), |GPU - CPU| max "
+            "%.2g (%d of %d samples over 1e-4), bound %.3f\n",
+            t.yaw, t.pitch, double(worst_truth), psnr, double(worst_cpu), off_cpu, w * h * 3,
             double(bound));
         EXPECT_LT(worst_truth, bound) << "yaw " << t.yaw << " pitch " << t.pitch;
         // GPU and CPU do the same float arithmetic; the pixels whose ray is on
