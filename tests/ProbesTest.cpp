@@ -267,5 +267,22 @@ TEST(ProbeField, InterpolatesInTimeAndSpaceAndClampsOutsideTheGrid) {
     EXPECT_EQ(probe_radiance(probe_field_at(pack, 500), {2, 0, 0}, side, kLayerIndirect).x, 0.0f);
 }
 
+TEST(ProbeField, ProbesInsideGeometryAreLeftOutOfTheInterpolation) {
+    // Probe 2 (x = 4 m) sees no sky at all: it is inside a pillar or a wall,
+    // and its black light must not darken what is beside it.
+    Pack pack = pack_with_linear_probes();
+    for (int i = 0; i < kProbeShCoefficients; ++i)
+        for (int c = 0; c < 3; ++c) pack.probes->sky.at(i, 2, c) = 0.0f;
+    const ProbeField field = probe_field_at(pack, 650);
+    EXPECT_EQ(field.valid, (std::vector<float>{1, 1, 0}));
+    const glm::vec3 side(1, 0, 0);
+    const float y0 = 0.282095f;
+    // Between probes 1 and 2 only probe 1 counts, at full weight.
+    EXPECT_NEAR(probe_radiance(field, {3.5f, 0, 0}, side, kLayerIndirect).x, 2 * 2.0f * y0, 1e-5);
+    EXPECT_NEAR(probe_radiance(field, {2.5f, 0, 0}, side, kLayerSky).x, 0.75f * y0, 1e-6);
+    // Beyond the last probe only the invalid one is around: no light.
+    EXPECT_EQ(probe_radiance(field, {9, 0, 0}, side, kLayerIndirect | kLayerSky).x, 0.0f);
+}
+
 }  // namespace
 }  // namespace sunlapse

@@ -28,6 +28,11 @@ ProbeField probe_field_at(const Pack& pack, double minute) {
     const float s = sun_at(pack, minute).sky_scale;
     field.indirect.assign(std::size_t(P), ShCoefficients{});
     field.sky.assign(std::size_t(P), ShCoefficients{});
+    field.valid.assign(std::size_t(P), 0.0f);
+    for (int p = 0; p < P; ++p)
+        for (int i = 0; i < kProbeShCoefficients; ++i)
+            for (int c = 0; c < 3; ++c)
+                if (probes.sky.at(i, p, c) != 0.0f) field.valid[std::size_t(p)] = 1.0f;
     for (int p = 0; p < P; ++p)
         for (int i = 0; i < kProbeShCoefficients; ++i) {
             glm::vec3 sum(0.0f);
@@ -54,6 +59,7 @@ glm::vec3 probe_radiance(const ProbeField& field, const glm::vec3& position_m,
         frac[a] = field.counts[a] > 1 ? g - float(base[a]) : 0.0f;
     }
     ShCoefficients indirect{}, sky{};
+    float total = 0.0f;
     for (int corner = 0; corner < 8; ++corner) {
         float weight = 1.0f;
         int index[3];
@@ -62,15 +68,22 @@ glm::vec3 probe_radiance(const ProbeField& field, const glm::vec3& position_m,
             index[a] = std::min(base[a] + step, field.counts[a] - 1);
             weight *= step ? frac[a] : 1.0f - frac[a];
         }
-        if (weight == 0.0f) continue;
         const std::size_t p =
             std::size_t(index[0] + field.counts[0] * (index[1] + field.counts[1] * index[2]));
+        weight *= field.valid[p];
+        if (weight == 0.0f) continue;
+        total += weight;
         for (int i = 0; i < kProbeShCoefficients; ++i) {
             indirect[std::size_t(i)] += weight * field.indirect[p][std::size_t(i)];
             sky[std::size_t(i)] += weight * field.sky[p][std::size_t(i)];
         }
     }
     glm::vec3 out(0.0f);
+    if (total == 0.0f) return out;  // every probe around is inside geometry
+    for (int i = 0; i < kProbeShCoefficients; ++i) {
+        indirect[std::size_t(i)] /= total;
+        sky[std::size_t(i)] /= total;
+    }
     if (terms & kLayerIndirect) out += glm::max(sh_evaluate(indirect, normal), glm::vec3(0.0f));
     if (terms & kLayerSky) out += glm::max(sh_evaluate(sky, normal), glm::vec3(0.0f));
     return out;

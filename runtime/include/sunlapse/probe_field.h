@@ -7,7 +7,11 @@
 //     indirect_p = sum_k w_k(m) basis_k(., p)   (w_k interpolated like weights_at)
 //     sky_p      = s(m) sky(., p)
 // At a point x with unit normal n: trilinear interpolation of the 8 probes
-// around x (clamped to the grid: outside it the nearest face's probes), then
+// around x (clamped to the grid: outside it the nearest face's probes),
+// leaving out probes inside geometry and renormalising the others' weights
+// (a probe is inside geometry when its sky light is exactly zero: any point
+// that light from outside reaches sees the sky, bounced if not directly;
+// a coarse grid puts some probes in pillars and walls), then
 //     radiance per unit albedo = max(0, indirect(x) . Y(n)) + max(0, sky(x) . Y(n))
 // in the bake's units (W m^-2 sr^-1 per unit albedo, like the images); the
 // renderer multiplies by the object's albedo.
@@ -27,6 +31,7 @@ struct ProbeField {
     std::array<int, 3> counts{1, 1, 1};
     std::vector<ShCoefficients> indirect;  // per probe, at the minute
     std::vector<ShCoefficients> sky;       // per probe, times s(minute)
+    std::vector<float> valid;              // per probe: 1, or 0 inside geometry
 };
 
 // The pack's probes at `minute`. Asserts pack.probes.

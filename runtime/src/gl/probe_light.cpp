@@ -45,6 +45,9 @@ void ProbeLight::set_inputs(const FrameInputs& inputs) {
                 texels[std::size_t(p) * row + std::size_t(kProbeShCoefficients + i) * 4 +
                        std::size_t(c)] = field.sky[std::size_t(p)][std::size_t(i)][c];
             }
+    // Alpha of texel (0, p): the probe's validity (probe_field.h).
+    for (int p = 0; p < probe_count_; ++p)
+        texels[std::size_t(p) * row + 3] = field.valid[std::size_t(p)];
     glTextureSubImage2D(texture_.get(), 0, 0, 0, 2 * kProbeShCoefficients, probe_count_, GL_RGBA,
                         GL_FLOAT, texels.data());
     uploaded_minute_ = inputs.minute;
