@@ -232,11 +232,10 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_runtime_gl: %s\n", e.what());
         return 1;
     }
-    std::printf(
-        "GL: %s | %s | %dx%d, keyframes T=%d, shadow map %d^2, PCSS, supersampling %dx%d\n",
-        g_context->info().gl_renderer.c_str(), g_context->info().gl_version.c_str(),
-        g_config.width, g_config.height, g_config.keyframes, g_config.shadow_map,
-        g_config.supersampling, g_config.supersampling);
+    std::printf("GL: %s | %s | %dx%d, keyframes T=%d, shadow map %d^2, PCSS, supersampling %dx%d\n",
+                g_context->info().gl_renderer.c_str(), g_context->info().gl_version.c_str(),
+                g_config.width, g_config.height, g_config.keyframes, g_config.shadow_map,
+                g_config.supersampling, g_config.supersampling);
 
     const std::string paper = "paper_two_frame";
     add_path(paper, 1, IndirectLookup::ScreenTwoFrame, kLayerAll);
