@@ -316,6 +316,12 @@ TEST(Spec, OptionalProbesAreReadHashedAndChecked) {
     EXPECT_EQ(error_with(1.5), "spec.json: probes: must be an object, got a number (1.5)");
     EXPECT_EQ(error_with({{"spacing_m", 1}}, "povray"),
               "spec.json: probes: only the \"blender\" renderer bakes probes, got \"povray\"");
+    json atlas = good_spec();
+    atlas["mode"] = "atlas";
+    atlas["atlas"] = {{"texels_per_meter", 8}};
+    atlas["probes"] = {{"spacing_m", 1}};
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(atlas.dump(), ".", "spec.json", false); }),
+              "spec.json: probes: not baked in mode \"atlas\" yet (screen and cubemap bake them)");
 }
 
 TEST(Spec, TooManyProbesForTheSceneAreRefusedNamingTheCount) {
