@@ -12,10 +12,14 @@
 #   bake_seconds_per_frame  manifest render_seconds (six faces, two half renders each)
 #   import_seconds, pack_bytes, raw_bytes (frames x N x 6N x RGB float32 indirect)
 #   view@HH:MM/yaw/pitch    psnr_db P failing_percent F ...
+#   noise_ref@HH:MM/...     with REF_NOISE=1: Cycles with seed 1 vs seed 0 at
+#                           REF_SAMPLES, the reference's own noise
 #
 #   scripts/measure_cubemap.sh [WORKDIR]     (default scratch/cubemap/demo)
 # SUNLAPSE and BENCH_QUALITY override the binaries (default build-farm/bin);
-# FACE, SAMPLES, REF_SAMPLES (default 256) and THREADS (default 2) the settings.
+# FACE, SAMPLES, REF_SAMPLES (default 256), THREADS (default 2), MINUTES
+# ("FIRST LAST STEP", default "600 840 30") and VIEWS ("MINUTE YAW PITCH;..."
+# default the four below) the settings.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=${1:-$root/scratch/cubemap/demo}
@@ -27,6 +31,8 @@ ref_samples=${REF_SAMPLES:-256}
 threads=${THREADS:-2}
 view_size=${VIEW_SIZE:-160x120}
 view_yfov=${VIEW_YFOV:-60}
+read -r first last step <<<"${MINUTES:-600 840 30}"
+views=${VIEWS:-647 135 -20;647 200 -35;767 250 10;767 90 -10}
 mkdir -p "$work"
 cd "$work"
 
@@ -42,7 +48,7 @@ spec() {  # NAME MODE FIRST LAST STEP WIDTH HEIGHT SAMPLES
 JSON
 }
 
-spec day cubemap 600 840 30 "$face" "$face" "$samples"
+spec day cubemap "$first" "$last" "$step" "$face" "$face" "$samples"
 start=$(date +%s.%N)
 "$sunlapse" bake day.json -o day --jobs 1 --threads "$threads" > bake.log 2>&1
 bake_wall=$(echo "$(date +%s.%N) - $start" | bc)
@@ -75,7 +81,8 @@ node = next(n for n in gltf["nodes"] if n.get("name") == "ViewCamera")
 print(",".join(f"{v:.6f}" for v in node["translation"]))
 PY
 )
-for view in "647 135 -20" "647 200 -35" "767 250 10" "767 90 -10"; do
+IFS=';' read -r -a view_list <<<"$views"
+for view in "${view_list[@]}"; do
     read -r minute yaw pitch <<<"$view"
     hhmm=$(printf "%02d:%02d" $((minute / 60)) $((minute % 60)))
     name="view_${minute}_${yaw}_${pitch}"
@@ -97,4 +104,13 @@ print(','.join(f'{a + b:.6f}' for a, b in zip(e, d)))" "$eye" "$yaw" "$pitch")
     "$sunlapse" render day.pack.exr --minute "$minute" --yaw "$yaw" --pitch "$pitch" \
         --yfov "$view_yfov" --size "$view_size" -o "$name.png" > /dev/null 2>&1 || true
     "$bench" "view@$hhmm/yaw$yaw/pitch$pitch" "$name.exr" "$name.ref.exr" | tee -a figures.txt
+    if [ "${REF_NOISE:-0}" = 1 ]; then
+        [ -f "$name.ref_seed1.exr" ] ||
+            blender -b --factory-startup -noaudio -P "$root/bake_scripts/blender_reference.py" -- \
+                --manifest "ref_$minute/manifest.json" --frame 0 --out "$name.ref_seed1.exr" \
+                --eye="$eye" --target="$target" --yfov "$view_yfov" --size "$view_size" \
+                --samples "$ref_samples" --threads "$threads" --seed 1 > "$name.ref_seed1.log" 2>&1
+        "$bench" "noise_ref@$hhmm/yaw$yaw/pitch$pitch" "$name.ref_seed1.exr" "$name.ref.exr" |
+            tee -a figures.txt
+    fi
 done
