@@ -5,6 +5,7 @@
 // after Blender's start-up.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "bake_fixture.h"
@@ -120,14 +121,16 @@ TEST_F(ReferenceRender, SkyIsAddedAtTheFramesScale) {
 }
 
 TEST_F(ReferenceRender, AddedObjectShowsUpWhereItIsPut) {
-    const auto base = dir_ / "base.exr", added = dir_ / "added.exr";
+    const auto base = dir_ / "base.exr", added = dir_ / "added.exr", mask = dir_ / "mask.exr";
     ASSERT_EQ(reference("--frame 0", base).exit_code, 0);
     // The teapot (0.6 m wide, red: albedo green 0.08, where the floor's is
     // far higher) three times its size, on the hall floor 3.6 m in front of
     // the camera.
     const std::string teapot = (test::source_root() / "scenes" / "teapot.glb").string();
-    const test::RunResult r = reference(
-        "--frame 0 --add " + test::quoted(std::filesystem::path(teapot + "@0,0,-2,3")), added);
+    const test::RunResult r =
+        reference("--frame 0 --add " + test::quoted(std::filesystem::path(teapot + "@0,0,-2,3")) +
+                      " --object-mask " + test::quoted(mask),
+                  added);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const Image a = read_image(base), b = read_image(added);
     // Both renders use seed 0, so pixels away from the object keep their
@@ -146,6 +149,29 @@ TEST_F(ReferenceRender, AddedObjectShowsUpWhereItIsPut) {
     // The floor 3.6 m ahead is below the image's middle (the camera looks
     // 20 deg down; the object's bottom is 40 deg below the horizon).
     EXPECT_GE(changed_in_lower_half, changed * 3 / 4) << changed << " changed";
+
+    // The object's mask: 1 on it, 0 elsewhere (fractions at its edges), and
+    // where it is, the image changed (its own pixels, not its shadow).
+    const Image m = read_image(mask);
+    ASSERT_TRUE(m.same_size(a));
+    int on = 0, on_and_changed = 0;
+    float largest = 0;
+    for (int y = 0; y < m.height; ++y)
+        for (int x = 0; x < m.width; ++x) {
+            largest = std::max(largest, m.at(x, y, 0));
+            if (m.at(x, y, 0) <= 0.5f) continue;
+            ++on;
+            on_and_changed +=
+                std::abs(a.at(x, y, 1) - b.at(x, y, 1)) > 0.2 * (a.at(x, y, 1) + 0.01);
+        }
+    EXPECT_NEAR(largest, 1.0f, 1e-3f) << "a pixel fully on the object is 1";
+    EXPECT_GE(on, 3);
+    EXPECT_LE(on, changed) << "the mask is larger than all that the object changed";
+    // Most of its pixels changed by over 20 % in green: not all, since its
+    // lit side against floor that its own shadow darkens keeps a similar
+    // green (measured 7 of 12). Without the object in the mask's place, a
+    // mask elsewhere would overlap the changed pixels by chance only.
+    EXPECT_GE(on_and_changed, on / 2);
 }
 
 TEST_F(ReferenceRender, BadInputIsRefusedWithOneLine) {
@@ -163,6 +189,8 @@ TEST_F(ReferenceRender, BadInputIsRefusedWithOneLine) {
         {"--frame 7",
          "blender_reference: error: " + manifest_.string() + ": no frame with index 7"},
         {"--frame 0 --eye 0,1,2", "blender_reference: error: --eye and --target go together"},
+        {"--frame 0 --object-mask m.exr",
+         "blender_reference: error: --object-mask needs --add: there is no added object to mask"},
     };
     for (const Case& c : cases) {
         const test::RunResult r = reference(c.args, out);
