@@ -4,17 +4,59 @@
 #include <cmath>
 #include <limits>
 
+#include "sunlapse/pdiff_parts.h"
 #include "sunlapse/tonemap.h"
 
 namespace sunlapse {
+
+namespace {
+
+// Each channel blurred by pdiff's 5-tap kernel along x, then y.
+Image blurred_channels(const Image& image) {
+    const std::size_t n = image.pixel_count();
+    std::vector<float> plane(n), blurred(n), scratch(n);
+    Image out(image.width, image.height, image.channels);
+    for (int c = 0; c < image.channels; ++c) {
+        for (std::size_t i = 0; i < n; ++i) plane[i] = image.pixels[i * image.channels + c];
+        pdiff::blur(plane.data(), blurred.data(), scratch.data(), image.width, image.height);
+        for (std::size_t i = 0; i < n; ++i) out.pixels[i * image.channels + c] = blurred[i];
+    }
+    return out;
+}
+
+}  // namespace
+
+Image noise_band(const Image& noise, double sigmas) {
+    // Blurring pixel-independent noise of sigma gives sigma x sqrt(sum w^2)
+    // for the 2-D kernel w = k x k: the gain is sum(k^2) = 0.29.
+    double gain = 0;
+    for (float k : pdiff::kBlurKernel) gain += double(k) * double(k);
+    const float scale = float(sigmas * gain);
+    Image band(noise.width, noise.height, noise.channels, 0.0f);
+    for (int y = 0; y < noise.height; ++y)
+        for (int x = 0; x < noise.width; ++x)
+            for (int c = 0; c < noise.channels; ++c) {
+                double sum = 0;
+                int count = 0;
+                for (int yy = std::max(0, y - 2); yy <= std::min(noise.height - 1, y + 2); ++yy)
+                    for (int xx = std::max(0, x - 2); xx <= std::min(noise.width - 1, x + 2);
+                         ++xx) {
+                        const double v = noise.at(xx, yy, c);
+                        sum += v * v;
+                        ++count;
+                    }
+                band.at(x, y, c) = scale * float(std::sqrt(sum / count));
+            }
+    return band;
+}
 
 CompositeJudge::CompositeJudge(const Bake& bake, const std::vector<Image>& reference,
                                const std::vector<bool>& usable, const JudgeOptions& options,
                                const std::vector<Image>* noise)
     : bake_(&bake), reference_(&reference), noise_(noise), options_(options) {
     validate(options_.metric);
-    if (options_.noise_probe_scale <= 0) options_.noise_probe_scale = kNoiseProbeScale;
-    allowances_.assign(reference.size(), -1);
+    if (options_.noise_band_sigmas <= 0) options_.noise_band_sigmas = kNoiseBandSigmas;
+    bands_.resize(reference.size());
     // PASS/FAIL is decided here (<= max_failing_pixels); the metric's own
     // threshold is set to agree so its `pass` field does too.
     options_.metric.threshold_pixels = options_.max_failing_pixels + 1;
@@ -43,30 +85,30 @@ bool CompositeJudge::has_noise(int t) const {
     return noise_ && std::size_t(t) < noise_->size() && !(*noise_)[std::size_t(t)].pixels.empty();
 }
 
-long CompositeJudge::noise_allowance(int t) const {
-    if (!has_noise(t)) return 0;
-    long& allowance = allowances_[std::size_t(t)];
-    if (allowance < 0) {
-        Image probed = (*reference_)[std::size_t(t)];
-        const Image& noise = (*noise_)[std::size_t(t)];
-        const float scale = float(options_.noise_probe_scale);
-        for (std::size_t i = 0; i < probed.pixels.size(); ++i)
-            probed.pixels[i] += scale * noise.pixels[i];
-        allowance = perceptual_diff(reference_display(t), display(t, probed), options_.metric)
-                        .pixels_failed;
+Image CompositeJudge::judged_candidate(int t, const Image& candidate) const {
+    if (!has_noise(t)) return candidate;
+    Image& band = bands_[std::size_t(t)];
+    if (band.pixels.empty())
+        band = noise_band((*noise_)[std::size_t(t)], options_.noise_band_sigmas);
+    const Image& source = (*reference_)[std::size_t(t)];
+    Image residual(source.width, source.height, 3);
+    for (std::size_t i = 0; i < residual.pixels.size(); ++i)
+        residual.pixels[i] = candidate.pixels[i] - source.pixels[i];
+    residual = blurred_channels(residual);
+    Image out = source;
+    for (std::size_t i = 0; i < out.pixels.size(); ++i) {
+        const float r = residual.pixels[i];
+        const float beyond = std::max(0.0f, std::abs(r) - band.pixels[i]);
+        out.pixels[i] += r < 0 ? -beyond : beyond;
     }
-    return allowance;
+    return out;
 }
 
 PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failure_map) const {
     PdiffOptions metric = options_.metric;
     metric.want_failure_map = want_failure_map;
-    PdiffResult result = perceptual_diff(reference_display(t), display(t, candidate), metric);
-    if (has_noise(t) && result.pixels_failed > 0) {
-        result.pixels_failed = std::max(0L, result.pixels_failed - noise_allowance(t));
-        result.pass = result.pixels_failed < metric.threshold_pixels;
-    }
-    return result;
+    return perceptual_diff(reference_display(t), display(t, judged_candidate(t, candidate)),
+                           metric);
 }
 
 double CompositeJudge::psnr_db(const Image& a, const Image& b) {

@@ -243,7 +243,6 @@ void Importer::verify(const Pack& stored, const std::vector<int>& keys) {
         f.failing_pixels = result.pixels_failed;
         f.psnr_db =
             CompositeJudge::psnr_db(judge_->reference_display(t), judge_->display(t, candidate));
-        f.noise_allowance_pixels = judge_->noise_allowance(t);
         if (!judge_->passes(result)) report_.all_pass = false;
         if (f.failing_pixels > worst_failed ||
             (f.failing_pixels == worst_failed && f.psnr_db < worst_psnr)) {
@@ -314,18 +313,20 @@ ImportResult Importer::run() {
     std::vector<int> usable_frames = all_keyframes(usable_);
 
     // The reference every judgement uses. With a noise image for every usable
-    // frame, the frames as baked, each judged beyond its own noise allowance
+    // frame, the frames as baked, each judged beyond its own noise band
     // (composite_judge.h); the spectral estimate is for bakes without them.
     begin("reference", 1);
     const bool every_frame_has_noise =
-        !usable_frames.empty() && std::all_of(usable_frames.begin(), usable_frames.end(),
-                                              [&](int t) { return !bake_.noise[t].pixels.empty(); });
-    const bool allow_noise = options_.reference == ReferenceMode::Denoised && every_frame_has_noise;
-    if (allow_noise) {
+        !usable_frames.empty() &&
+        std::all_of(usable_frames.begin(), usable_frames.end(),
+                    [&](int t) { return !bake_.noise[t].pixels.empty(); });
+    const bool judge_beyond_noise =
+        options_.reference == ReferenceMode::Denoised && every_frame_has_noise;
+    if (judge_beyond_noise) {
         report_.noise.reason =
-            "the frames as baked; each frame's failing pixels count beyond its noise allowance "
-            "(the pixels that 1.5 x its own noise image makes fail)";
-        report_.noise_allowance = true;
+            "the frames as baked; only what differs beyond each frame's noise band (from its own "
+            "noise image) is judged";
+        report_.noise_band = true;
         for (int t : usable_frames) {
             double sum = 0;
             for (float v : bake_.noise[t].pixels) sum += double(v) * double(v);
@@ -350,7 +351,7 @@ ImportResult Importer::run() {
         options_.fov_degrees ? *options_.fov_degrees : default_fov_degrees(m.width);
     judge_options.max_failing_pixels = report_.max_failing_pixels;
     judge_ = std::make_unique<CompositeJudge>(bake_, bake_.indirect, usable_, judge_options,
-                                              allow_noise ? &bake_.noise : nullptr);
+                                              judge_beyond_noise ? &bake_.noise : nullptr);
     report_.exposure = judge_->exposure();
     advance(1);
     end();

@@ -13,13 +13,16 @@
 //
 // Per-frame noise (when the bake has noise images, manifest.h): the source
 // frame I = truth + e carries Monte Carlo noise e that the metric can see, and
-// a good reconstruction R ~ truth differs from I by about -e. The noise image
-// n has e's statistics (not its values), so each frame gets, once, a noise
-// allowance: the metric's failing pixels between display_t(I) and
-// display_t(I + kNoiseProbeScale n). A candidate's failing pixels count only
-// beyond that allowance. Counts, not positions: e and n are independent
-// draws, so the pixels where each happens to be visible differ (a per-pixel
-// mask of n's failures measured useless, docs/import.md "Noise").
+// a good reconstruction R ~ truth differs from I by about -e. What may count
+// against R is only the part of R - I that noise cannot explain. The residual
+// is blurred (pdiff's 5-tap kernel, 2 px: indirect light is smooth, noise is
+// not) and shrunk toward zero, per pixel and channel, by a noise band of
+// kNoiseBandSigmas standard deviations of the blurred noise there (from the
+// frame's noise image: local rms over 5 x 5, times the kernel's noise gain).
+// The metric then compares display_t(I) with display_t(I + shrunk residual):
+// both carry the source's own noise, so only the unexplained change differs.
+// Measured alternatives (docs/import.md "Noise"): a per-pixel mask of where
+// I + n fails, and a count allowance, both fail a 30 % dimming or pass noise.
 #pragma once
 
 #include <cstdint>
@@ -34,23 +37,28 @@ struct JudgeOptions {
     PdiffOptions metric;          // viewing conditions (Yee's defaults)
     long max_failing_pixels = 0;  // PASS when pixels_failed <= this
     double exposure_percentile = 0.95;
-    double noise_probe_scale = 0;  // 0: kNoiseProbeScale
+    double noise_band_sigmas = 0;  // 0: kNoiseBandSigmas
 };
 
-// The noise probe is this many times the frame's noise image. Above 1
-// because what a reconstruction is judged with carries more than the
-// source's own noise: an interpolated frame also carries its ends' noise
-// (rms up to sqrt(1.5) = 1.22 sigma at an interval's middle), a PCA basis
-// the keyframes' leftover noise. On the synthetic day of ClosedLoopTest the
-// clean signal passes at 40 of 40 frames from 1.25 on; 1.5 leaves headroom.
-inline constexpr double kNoiseProbeScale = 1.5;
+// The noise band's half width in standard deviations of the blurred noise.
+// A residual that is noise alone has, blurred, a standard deviation of
+// sigma_b = 0.29 sigma (the kernel's gain) for the source's noise, up to
+// 1.22 sigma_b for an interpolated frame (its ends' noise too, at an
+// interval's middle); 4 sigma_b then leaves a Gaussian tail of ~1e-3 per
+// value, which exceeds the band by a fraction of sigma_b, far below
+// visibility. Real errors of more than ~1.2 sigma (4 x 0.29) still show.
+inline constexpr double kNoiseBandSigmas = 4.0;
+
+// The noise band of a noise image (composite_judge.cpp): per pixel and
+// channel, sigmas x kernel gain x rms of `noise` over the 5 x 5 around it.
+Image noise_band(const Image& noise, double sigmas);
 
 class CompositeJudge {
   public:
     // `reference` holds each frame's reference indirect image (the bake's, or
     // its denoised version); usable[t] says which frames exist and have sun.
     // `noise`, when given, holds per frame the frame's noise image (empty:
-    // none, that frame is judged without an allowance). It must outlive the judge.
+    // none, that frame is judged as it is). It must outlive the judge.
     CompositeJudge(const Bake& bake, const std::vector<Image>& reference,
                    const std::vector<bool>& usable, const JudgeOptions& options,
                    const std::vector<Image>* noise = nullptr);
@@ -63,17 +71,16 @@ class CompositeJudge {
     // The viewer's image of frame t with its reference indirect light.
     Image reference_display(int t) const { return display(t, (*reference_)[t]); }
 
-    // Candidate indirect light for frame t against the reference. With a
-    // noise image for t, pixels_failed is the count beyond the frame's noise
-    // allowance (pass and passes() follow it); the failure map stays the
-    // metric's own.
+    // Candidate indirect light for frame t against the reference; with a
+    // noise image for t, only the part of candidate - reference beyond the
+    // frame's noise band (above) is judged.
     PdiffResult judge(int t, const Image& candidate, bool want_failure_map = false) const;
 
-    // Whether frame t has a noise image (and so an allowance).
+    // Whether frame t has a noise image (and so a noise band).
     bool has_noise(int t) const;
-    // Frame t's noise allowance in pixels (0 without a noise image): one
-    // metric call, the first time it is asked for.
-    long noise_allowance(int t) const;
+    // What judge() shows the metric for frame t: the candidate itself, or
+    // with a noise image the reference plus the residual beyond the band.
+    Image judged_candidate(int t, const Image& candidate) const;
     bool passes(const PdiffResult& result) const {
         return result.pixels_failed <= options_.max_failing_pixels;
     }
@@ -90,8 +97,8 @@ class CompositeJudge {
     const std::vector<Image>* noise_;
     JudgeOptions options_;
     float exposure_ = 1.0f;
-    // Filled on first use (-1: not yet; the importer judges from one thread).
-    mutable std::vector<long> allowances_;
+    // Noise bands, filled on first use (the importer judges from one thread).
+    mutable std::vector<Image> bands_;
 };
 
 }  // namespace sunlapse

@@ -1,7 +1,7 @@
 // `sunlapse import`: a bake folder in, one verified pack out (paper §3.2,
 // §4.2-4.3, and the closed loop beyond it). Stages, in order:
 //   read        read_bake(): check every file, indirect = GI - direct
-//   reference   with noise images: each frame's noise allowance (composite_judge.h);
+//   reference   with noise images: each frame's noise band (composite_judge.h);
 //               without: denoise_to_reference(), the noise-free frames every
 //               judgement uses
 //   keyframes   KeyframeSelector over the usable frames (adaptive) or all of them
@@ -79,7 +79,6 @@ struct FrameReport {
     // rms of bake - reference, linear units (0 when not denoised); with noise
     // images, the rms of the frame's noise image.
     double noise_rms = 0;
-    long noise_allowance_pixels = 0;  // CompositeJudge::noise_allowance (0 without noise images)
 };
 
 struct ClosedLoopStep {
@@ -106,7 +105,7 @@ struct ImportReport {
     long max_failing_pixels = 0;
     float exposure = 1;
     NoiseFloor noise;
-    bool noise_allowance = false;  // judged with per-frame noise allowances (noise images)
+    bool noise_band = false;  // judged beyond per-frame noise bands (noise images)
     std::vector<ClosedLoopStep> closed_loop;
     std::vector<StageTiming> timings;
     std::vector<std::string> notes;
