@@ -411,8 +411,8 @@ class Renderer:
         return written
 
 
-# Per frame, two independent half-sample renders (docs/bake-blender.md,
-# "Per-frame noise"): frames are decorrelated from each other, and the half
+# Per frame, two independent half-sample renders (docs/import.md,
+# "Noise"): frames are decorrelated from each other, and the half
 # difference of the two is an image of the frame's own noise.
 SEEDS_PER_BAKE_SEED = 100000  # more than any day's frames (1440 at 1 min)
 

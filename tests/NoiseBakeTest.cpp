@@ -4,6 +4,7 @@
 // a frame missing only its noise image is rendered again on resume, alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,22 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace sunlapse::test;
+
+// Means over 8 x 8 blocks of an RGB image (64x48: 8 x 6 blocks x 3 channels).
+std::vector<float> block_means(const std::vector<float>& rgb, int width, int height) {
+    constexpr int kBlock = 8;
+    std::vector<float> out;
+    for (int by = 0; by + kBlock <= height; by += kBlock)
+        for (int bx = 0; bx + kBlock <= width; bx += kBlock)
+            for (int c = 0; c < 3; ++c) {
+                double sum = 0;
+                for (int y = by; y < by + kBlock; ++y)
+                    for (int x = bx; x < bx + kBlock; ++x)
+                        sum += rgb[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3 + c];
+                out.push_back(float(sum / (kBlock * kBlock)));
+            }
+    return out;
+}
 
 double rms(const std::vector<float>& values) {
     double sum = 0;
@@ -68,15 +85,22 @@ TEST_F(NoiseBake, EveryFrameHasANoiseImageThatMeasuresItsNoiseAndResumesAlone) {
     EXPECT_EQ(rms(noise[0]), 0.0);
     for (int index : {1, 2}) {
         SCOPED_TRACE("frame " + std::to_string(index));
+        const std::vector<float> light = indirect_of(out_, index);
         const double noise_rms = rms(noise[std::size_t(index)]);
-        const double light_rms = rms(indirect_of(out_, index));
-        std::printf("frame %d: noise rms %.4g, indirect rms %.4g (ratio %.3f)\n", index, noise_rms,
-                    light_rms, noise_rms / light_rms);
+        const double noise_blocks = rms(block_means(noise[std::size_t(index)], 64, 48));
+        const double light_blocks = rms(block_means(light, 64, 48));
+        std::printf("frame %d: noise rms %.4g, indirect rms %.4g; over 8x8 blocks %.4g and %.4g\n",
+                    index, noise_rms, rms(light), noise_blocks, light_blocks);
         EXPECT_GT(noise_rms, 0.0);
-        // 16 samples in a closed hall: the noise is visible but far below the
-        // light itself (measured about 0.2 of the indirect rms here); half of
-        // it would mean the two renders do not show the same scene.
-        EXPECT_LT(noise_rms, 0.5 * light_rms);
+        // 16 samples of a closed hall lit through windows: per pixel the noise
+        // is large (measured 0.57 and 0.66 of the indirect light's rms), but
+        // below the light...
+        EXPECT_LT(noise_rms, rms(light));
+        // ...and independent from pixel to pixel, so over 8 x 8 blocks it
+        // averages down ~8-fold while the light does not: far below it there
+        // (expected ~0.6 / 8 = 0.08 of the light; 0.2 would mean correlated
+        // noise or renders that disagree).
+        EXPECT_LT(noise_blocks, 0.2 * light_blocks);
         // Zero mean: (I_a - I_b) / 2 of two renders of one frame; a mean
         // beyond a tenth of its rms would be a bias between the two renders.
         double mean = 0;
