@@ -27,6 +27,7 @@
 #include <optional>
 
 #include "atlas_scene.h"
+#include "atlas_view.h"
 #include "bake_fixture.h"
 #include "runtime_quality.h"
 #include "sunlapse/error.h"
@@ -136,80 +137,6 @@ Image half_size(const Image& atlas) {
                     0.25f * (atlas.at(2 * x, 2 * y, c) + atlas.at(2 * x + 1, 2 * y, c) +
                              atlas.at(2 * x, 2 * y + 1, c) + atlas.at(2 * x + 1, 2 * y + 1, c));
     return out;
-}
-
-// The pixels of a view (eye, target, vertical field of view, +Y up, pixel
-// centres) whose ray hits the scene, less a one-pixel rim along every
-// silhouette: 1 there, 0 where the sky shows or a pixel mixes the two.
-Image geometry_mask(const GltfScene& scene, const glm::vec3& eye, const glm::vec3& target,
-                    float yfov_deg, int width, int height) {
-    const glm::vec3 forward = glm::normalize(target - eye);
-    const glm::vec3 right = glm::normalize(glm::cross(forward, glm::vec3(0, 1, 0)));
-    const glm::vec3 up = glm::cross(right, forward);
-    const float half = std::tan(float(M_PI) / 180 * yfov_deg / 2);
-    const float aspect = float(width) / float(height);
-    Image hit(width, height, 1);
-    for (int y = 0; y < height; ++y)
-        for (int x = 0; x < width; ++x) {
-            const glm::vec3 d = glm::normalize(
-                forward + (2 * (float(x) + 0.5f) / float(width) - 1) * half * aspect * right +
-                (1 - 2 * (float(y) + 0.5f) / float(height)) * half * up);
-            for (const GltfMesh& mesh : scene.meshes)
-                for (std::size_t i = 0; i + 2 < mesh.indices.size() && hit.at(x, y, 0) == 0;
-                     i += 3) {
-                    // Moller-Trumbore.
-                    const glm::vec3 a = mesh.positions[mesh.indices[i]];
-                    const glm::vec3 e1 = mesh.positions[mesh.indices[i + 1]] - a;
-                    const glm::vec3 e2 = mesh.positions[mesh.indices[i + 2]] - a;
-                    const glm::vec3 pv = glm::cross(d, e2);
-                    const float det = glm::dot(e1, pv);
-                    if (std::abs(det) < 1e-9f) continue;
-                    const glm::vec3 tv = eye - a;
-                    const float u = glm::dot(tv, pv) / det;
-                    const glm::vec3 qv = glm::cross(tv, e1);
-                    const float v = glm::dot(d, qv) / det;
-                    if (u >= 0 && v >= 0 && u + v <= 1 && glm::dot(e2, qv) / det > 0)
-                        hit.at(x, y, 0) = 1;
-                }
-        }
-    Image mask(width, height, 3);
-    for (int y = 1; y + 1 < height; ++y)
-        for (int x = 1; x + 1 < width; ++x) {
-            bool all = true;
-            for (int j = -1; j <= 1; ++j)
-                for (int i = -1; i <= 1; ++i) all = all && hit.at(x + i, y + j, 0) > 0;
-            for (int c = 0; c < 3; ++c) mask.at(x, y, c) = all ? 1.0f : 0.0f;
-        }
-    return mask;
-}
-
-// Figures (runtime_quality.h's definitions) over the pixels where mask > 0:
-// PSNR of their display values, and Yee's failing pixels among them (the
-// metric runs on the whole image, as a viewer sees it).
-quality::Figures compare_surfaces(const Image& image, const Image& reference, float exposure,
-                                  const Image& mask) {
-    const Image da = display_from_linear(quality::rgb_of(image), exposure);
-    const Image db = display_from_linear(quality::rgb_of(reference), exposure);
-    PdiffOptions options;
-    options.fov_degrees = 45.0 * da.width / 800.0;
-    options.want_failure_map = true;
-    const PdiffResult r = perceptual_diff(da, db, options);
-    quality::Figures f;
-    f.exposure = exposure;
-    double squared = 0;
-    for (int y = 0; y < da.height; ++y)
-        for (int x = 0; x < da.width; ++x) {
-            if (!(mask.at(x, y, 0) > 0)) continue;
-            ++f.pixels;
-            f.pixels_failed +=
-                r.failure_map[std::size_t(y) * std::size_t(da.width) + std::size_t(x)] != 0;
-            for (int c = 0; c < 3; ++c) {
-                const double d = double(da.at(x, y, c)) - double(db.at(x, y, c));
-                squared += d * d;
-            }
-        }
-    f.psnr_db = 10.0 * std::log10(3.0 * double(f.pixels) / std::max(squared, 1e-30));
-    return f;
 }
 
 class AtlasBake : public ::testing::Test {
@@ -452,15 +379,10 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
     // background in atlas mode. Judged: the surfaces, where the baked light
     // is; the runtime's background pixels take Cycles' so that the metric,
     // which looks at neighbourhoods, sees no edge the bake could not make.
-    const Image mask = geometry_mask(load_gltf(*dir_ / "court.glb"), {2.6f, 1.3f, 3.2f},
-                                     {-0.2f, 0.6f, -0.8f}, 50, 128, 128);
-    const auto with_cycles_sky = [&](Image image) {
-        image = quality::rgb_of(image);
-        for (int y = 0; y < image.height; ++y)
-            for (int x = 0; x < image.width; ++x)
-                if (mask.at(x, y, 0) == 0)
-                    for (int c = 0; c < 3; ++c) image.at(x, y, c) = cycles0.at(x, y, c);
-        return image;
+    const Image mask = test::geometry_mask(load_gltf(*dir_ / "court.glb"), {2.6f, 1.3f, 3.2f},
+                                           {-0.2f, 0.6f, -0.8f}, 50, 128, 128);
+    const auto with_cycles_sky = [&](const Image& image) {
+        return test::outside_mask_from(image, cycles0, mask);
     };
     const float exposure = auto_exposure(cycles0);
     const Image plain = with_cycles_sky(quality::read_rgb(*dir_ / "runtime.exr"));
@@ -475,9 +397,9 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
                 plain.at(x, y, 0) + plain.at(x, y, 1) + plain.at(x, y, 2) <= 0)
                 ++unlit;
     EXPECT_EQ(unlit, 0) << "surface pixels the runtime left black";
-    const auto runtime = compare_surfaces(plain, cycles0, exposure, mask);
-    const auto runtime_aa = compare_surfaces(filtered, cycles0, exposure, mask);
-    const auto noise = compare_surfaces(cycles1, cycles0, exposure, mask);
+    const auto runtime = test::compare_surfaces(plain, cycles0, exposure, mask);
+    const auto runtime_aa = test::compare_surfaces(filtered, cycles0, exposure, mask);
+    const auto noise = test::compare_surfaces(cycles1, cycles0, exposure, mask);
     std::cout << "atlas view 11:00 vs Cycles: as rendered " << runtime.psnr_db << " dB, "
               << runtime.failing_percent() << " % failing; anti-aliased " << runtime_aa.psnr_db
               << " dB, " << runtime_aa.failing_percent() << " %; Cycles seed 1 vs 0 "
