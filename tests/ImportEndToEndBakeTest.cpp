@@ -46,7 +46,12 @@ TEST(ImportEndToEnd, EveryFrameOfARealBakeIsInvisibleFromThePack) {
     JudgeOptions options;
     options.metric.fov_degrees = default_fov_degrees(pack.width);
     options.max_failing_pixels = report["max_failing_pixels"].get<long>();
-    const CompositeJudge judge(frames, frames.indirect, usable, options);
+    // A Blender bake has each frame's noise image: the importer judged beyond
+    // each frame's noise band, and so does this check.
+    ASSERT_TRUE(report["noise"]["per_frame_noise_band"].get<bool>());
+    for (std::size_t t = 0; t < usable.size(); ++t)
+        if (usable[t]) ASSERT_FALSE(frames.noise[t].pixels.empty()) << "frame " << t;
+    const CompositeJudge judge(frames, frames.indirect, usable, options, &frames.noise);
     for (std::size_t t = 0; t < usable.size(); ++t) {
         if (!usable[t]) continue;
         const int minute = frames.manifest.frames[t].minute;
