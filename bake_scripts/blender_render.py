@@ -60,8 +60,9 @@ if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
 SUN_ANGULAR_DIAMETER_DEG = 0.53  # the real sun's, for its soft shadow edges
 
 
-# Renderer.tag + slot (see Renderer.render_slots), and blender_exr.write_rgb's.
-TEMPORARY_NAME = re.compile(r"\.tmp-(\d+)-(?:direct-\d+|gi-\d+|write)\.exr")
+# Renderer.tag + slot (see Renderer.render_slots), blender_exr.write_rgb's, and
+# `-black` from earlier versions of this script (a folder baked by one may resume).
+TEMPORARY_NAME = re.compile(r"\.tmp-(\d+)-(?:direct-\d+|gi-\d+|black|write)\.exr")
 OUTPUT_FOLDERS = ("direct", "gi", "noise")
 
 
