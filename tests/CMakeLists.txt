@@ -33,9 +33,14 @@ foreach(source ${test_sources})
   if(tier STREQUAL "gl")
     target_link_libraries(${name} PRIVATE sunlapse::gl)
   endif()
-  # Bake tests render for real; give them room, the rest fail fast.
+  # Bake tests render for real; give them room, the rest fail fast. The cases
+  # of one bake test file run one at a time: some share a bake folder made by
+  # the first of them (SetUpTestSuite), and CTest runs each case in its own
+  # process, so in parallel they would race for the folder's lock.
+  set(serial "")
   if(tier STREQUAL "bake")
     set(timeout 600)
+    set(serial RESOURCE_LOCK ${name})
   else()
     set(timeout 120)
   endif()
@@ -46,5 +51,5 @@ foreach(source ${test_sources})
   endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${prefix}"
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-    PROPERTIES LABELS ${tier} TIMEOUT ${timeout})
+    PROPERTIES LABELS ${tier} TIMEOUT ${timeout} ${serial})
 endforeach()
