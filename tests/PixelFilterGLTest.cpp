@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "runtime_quality.h"
+#include "gl_fixture.h"
 #include "sunlapse/error.h"
 #include "sunlapse/frame_inputs.h"
 #include "sunlapse/gl_context.h"
@@ -20,23 +21,7 @@
 namespace sunlapse {
 namespace {
 
-std::unique_ptr<gl::HeadlessContext> g_context;
-std::string g_context_error;
-
-class PixelFilterGLTest : public ::testing::Test {
-  protected:
-    static void SetUpTestSuite() {
-        if (g_context || !g_context_error.empty()) return;
-        try {
-            g_context = std::make_unique<gl::HeadlessContext>();
-        } catch (const Error& e) {
-            g_context_error = e.what();
-        }
-    }
-    void SetUp() override {
-        if (!g_context) GTEST_SKIP() << "no headless OpenGL 4.5: " << g_context_error;
-    }
-};
+class PixelFilterGLTest : public test::HeadlessGlTest {};
 
 // A horizontal square of side 2 * half_m at height y_m, facing up.
 GltfMesh plate(float half_m, float y_m, int material) {

@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <memory>
 
+#include "gl_fixture.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/probe_field.h"
@@ -19,23 +20,7 @@
 namespace sunlapse {
 namespace {
 
-std::unique_ptr<gl::HeadlessContext> g_context;
-std::string g_context_error;
-
-class ProbesGLTest : public ::testing::Test {
-  protected:
-    static void SetUpTestSuite() {
-        if (g_context || !g_context_error.empty()) return;
-        try {
-            g_context = std::make_unique<gl::HeadlessContext>();
-        } catch (const Error& e) {
-            g_context_error = e.what();
-        }
-    }
-    void SetUp() override {
-        if (!g_context) GTEST_SKIP() << "no headless OpenGL 4.5: " << g_context_error;
-    }
-};
+class ProbesGLTest : public test::HeadlessGlTest {};
 
 constexpr int kWidth = 48, kHeight = 36;
 constexpr float kObjectHeight_m = 0.5f;

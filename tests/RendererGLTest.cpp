@@ -8,6 +8,7 @@
 #include <memory>
 #include <random>
 
+#include "gl_fixture.h"
 #include "sunlapse/compositor.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
@@ -21,23 +22,7 @@ namespace {
 
 constexpr float kPi = 3.14159265358979f;
 
-std::unique_ptr<gl::HeadlessContext> g_context;
-std::string g_context_error;
-
-class RendererGLTest : public ::testing::Test {
-  protected:
-    static void SetUpTestSuite() {
-        if (g_context || !g_context_error.empty()) return;
-        try {
-            g_context = std::make_unique<gl::HeadlessContext>();
-        } catch (const Error& e) {
-            g_context_error = e.what();
-        }
-    }
-    void SetUp() override {
-        if (!g_context) GTEST_SKIP() << "no headless OpenGL 4.5: " << g_context_error;
-    }
-};
+class RendererGLTest : public test::HeadlessGlTest {};
 
 // A quad in the plane y = height, from (x0, z0) to (x1, z1), facing up.
 GltfMesh quad(float x0, float z0, float x1, float z1, float height, int material) {
@@ -154,9 +139,9 @@ Stats abs_diff(const Image& a, const Image& b) {
 }
 
 TEST_F(RendererGLTest, ContextIsOpenGL45Core) {
-    EXPECT_GE(g_context->info().major * 10 + g_context->info().minor, 45)
-        << g_context->info().gl_version;
-    EXPECT_FALSE(g_context->info().gl_renderer.empty());
+    EXPECT_GE(context()->info().major * 10 + context()->info().minor, 45)
+        << context()->info().gl_version;
+    EXPECT_FALSE(context()->info().gl_renderer.empty());
 }
 
 // The GLSL compiler's std140 offsets are the C++ structs' (uniforms.h).
