@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_args.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/lookup_modes.h"
@@ -149,18 +150,8 @@ struct Path {
     }
 };
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-bool parse_flag(const char* arg, const char* name, std::string& value) {
-    const std::size_t n = std::strlen(name);
-    if (std::strncmp(arg, name, n) != 0 || arg[n] != '=') return false;
-    value = arg + n + 1;
-    return true;
-}
+using sunlapse::bench::median;
+using sunlapse::bench::parse_flag;
 
 }  // namespace
 
