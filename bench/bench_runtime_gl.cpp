@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "bench_args.h"
+#include "bench_scene.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/renderer.h"
@@ -46,83 +47,6 @@ struct Config {
 };
 Config g_config;
 std::unique_ptr<gl::HeadlessContext> g_context;
-
-// Smooth, made-up images: the benchmark times memory traffic and ALU, not content.
-Image smooth_image(int w, int h, float phase) {
-    Image im(w, h, 3);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-            for (int c = 0; c < 3; ++c)
-                im.at(x, y, c) =
-                    0.5f + 0.4f * std::sin(phase + 0.01f * float(x) + 0.013f * float(y) + float(c));
-    return im;
-}
-
-Pack make_pack(int K) {
-    Pack p;
-    p.width = g_config.width;
-    p.height = g_config.height;
-    p.camera = "Camera";
-    const int T = g_config.keyframes;
-    for (int t = 0; t < T; ++t) p.keyframe_minutes.push_back(300 + t * 900 / std::max(T - 1, 1));
-    for (int k = 0; k < K; ++k)
-        for (int t = 0; t < T; ++t)
-            p.coefficients.push_back(std::cos(0.1f * float(k * t)) / float(k + 1));
-    p.variance.assign(std::size_t(T), 1.0f);
-    for (int k = 0; k < K; ++k) p.basis.push_back(smooth_image(p.width, p.height, float(k)));
-    p.mean = smooth_image(p.width, p.height, -1.0f);
-    p.sky = smooth_image(p.width, p.height, 2.0f);
-    for (int m = 300; m <= 1200; m += 15) {
-        PackSunSample s;
-        s.minute = m;
-        const float a = float(m - 750) / 450.0f;
-        s.direction = glm::normalize(glm::vec3(a, 1.0f - 0.8f * a * a, 0.4f));
-        s.irradiance = glm::vec3(900.0f, 870.0f, 820.0f);
-        s.sky_scale = 1.0f;
-        p.sun.push_back(s);
-    }
-    return p;
-}
-
-GltfMesh box(glm::vec3 lo, glm::vec3 hi) {
-    GltfMesh m;
-    const glm::vec3 c[8] = {{lo.x, lo.y, lo.z}, {hi.x, lo.y, lo.z}, {hi.x, hi.y, lo.z},
-                            {lo.x, hi.y, lo.z}, {lo.x, lo.y, hi.z}, {hi.x, lo.y, hi.z},
-                            {hi.x, hi.y, hi.z}, {lo.x, hi.y, hi.z}};
-    const int faces[6][4] = {{0, 1, 2, 3}, {5, 4, 7, 6}, {4, 0, 3, 7},
-                             {1, 5, 6, 2}, {3, 2, 6, 7}, {4, 5, 1, 0}};
-    for (const auto& f : faces) {
-        const glm::vec3 n = glm::normalize(glm::cross(c[f[1]] - c[f[0]], c[f[2]] - c[f[0]]));
-        const unsigned base = unsigned(m.positions.size());
-        for (int i : f) {
-            m.positions.push_back(c[i]);
-            m.normals.push_back(n);
-        }
-        for (unsigned i : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + i);
-    }
-    return m;
-}
-
-// A floor with a 6 x 6 grid of pillars, seen from above at an angle: every
-// pixel is covered, with shadows everywhere.
-GltfScene make_scene(GltfCamera& camera) {
-    GltfScene s;
-    s.materials.push_back({});
-    s.materials[0].base_color = {0.7f, 0.7f, 0.7f, 1.0f};
-    s.meshes.push_back(box({-20, -0.1f, -20}, {20, 0, 20}));
-    for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) {
-            const float x = -7.5f + 3.0f * float(i), z = -7.5f + 3.0f * float(j);
-            s.meshes.push_back(
-                box({x - 0.4f, 0, z - 0.4f}, {x + 0.4f, 1.0f + float((i + j) % 4), z + 0.4f}));
-        }
-    for (GltfMesh& m : s.meshes) m.material = 0;
-    camera.name = "Camera";
-    camera.yfov_radians = 0.9f;
-    camera.world =
-        glm::inverse(glm::lookAt(glm::vec3(0, 9, 14), glm::vec3(0, 0, 0), glm::vec3(0, 1, 0)));
-    return s;
-}
 
 // One renderer per path, built once (uploading the paper's T frames is slow).
 struct Path {
@@ -154,12 +78,12 @@ Path& add_path(const std::string& name, int K, IndirectLookup lookup, int terms)
     p->lookup = lookup;
     p->terms = terms;
     GltfCamera camera;
-    const GltfScene scene = make_scene(camera);
+    const GltfScene scene = bench::make_scene(camera, /*lightmap_uvs=*/false);
     RendererSettings settings;
     settings.shadow_map_size = g_config.shadow_map;
     settings.supersampling = g_config.supersampling;
     settings.lookup = lookup;
-    p->pack = make_pack(K);
+    p->pack = bench::make_pack("screen", g_config.width, g_config.height, K, g_config.keyframes);
     p->renderer = std::make_unique<Renderer>(p->pack, scene, camera, settings);
     p->frame();  // shader compilation and first-use costs, outside any timing
     g_paths.push_back(std::move(p));
