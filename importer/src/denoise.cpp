@@ -1,0 +1,248 @@
+#include "sunlapse/denoise.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "sunlapse/error.h"
+
+namespace sunlapse {
+
+namespace {
+
+// The window over which n^2 is averaged into a variance: one n^2 is a
+// one-sample (chi-square, 1 dof) estimate; 25 of them have a relative
+// standard deviation of sqrt(2 / 25) = 0.28 per channel, the judge's noise
+// band uses the same 5 x 5 (composite_judge.h), and a wider window smears
+// the variance across the edges where it changes.
+constexpr int kVarianceRadius = 2;
+// Keeps d finite where both pixels have no noise at all (n = 0): any
+// difference then gives a weight of exp(-huge) = 0, so noise-free input
+// comes back as it was. Far below any float difference of light values.
+constexpr float kEpsilon = 1e-20f;
+
+std::string size_text(const Image& image) {
+    return std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
+           std::to_string(image.channels) + " channels";
+}
+
+struct Rows {
+    int first, end;  // [first, end)
+};
+
+// The bands of rows that neighbours and patches may not leave.
+std::vector<Rows> bands_of(int height, int tile_height) {
+    std::vector<Rows> bands;
+    const int step = tile_height > 0 ? tile_height : height;
+    for (int y = 0; y < height; y += step) bands.push_back({y, std::min(height, y + step)});
+    return bands;
+}
+
+// Mean over the (2r+1)^2 window around each value inside `rows` of a W x H
+// map of `stride` interleaved values (the window is clipped to the image and
+// the band; the mean is over what remains). In place, separable.
+void box_mean(std::vector<float>& map, int width, Rows rows, int x_first, int x_end, int stride,
+              int r, std::vector<float>& scratch) {
+    const int w = x_end - x_first;
+    const int h = rows.end - rows.first;
+    if (w <= 0 || h <= 0 || r <= 0) return;
+    scratch.resize(std::size_t(w) * std::size_t(h) * std::size_t(stride));
+    auto m = [&](int x, int y, int c) -> float& {
+        return map[(std::size_t(y) * width + x) * stride + c];
+    };
+    auto s = [&](int x, int y, int c) -> float& {
+        return scratch[(std::size_t(y - rows.first) * w + (x - x_first)) * stride + c];
+    };
+    // Running sums in double: a window slides over ~200 values whose sizes
+    // differ by many orders (a patch over an edge), and float would drift.
+    for (int y = rows.first; y < rows.end; ++y)
+        for (int c = 0; c < stride; ++c) {
+            double sum = 0;
+            int lo = x_first, hi = x_first;  // window [lo, hi)
+            for (int x = x_first; x < x_end; ++x) {
+                const int want_lo = std::max(x_first, x - r), want_hi = std::min(x_end, x + r + 1);
+                for (; hi < want_hi; ++hi) sum += m(hi, y, c);
+                for (; lo < want_lo; ++lo) sum -= m(lo, y, c);
+                s(x, y, c) = float(sum / double(hi - lo));
+            }
+        }
+    for (int x = x_first; x < x_end; ++x)
+        for (int c = 0; c < stride; ++c) {
+            double sum = 0;
+            int lo = rows.first, hi = rows.first;
+            for (int y = rows.first; y < rows.end; ++y) {
+                const int want_lo = std::max(rows.first, y - r);
+                const int want_hi = std::min(rows.end, y + r + 1);
+                for (; hi < want_hi; ++hi) sum += s(x, hi, c);
+                for (; lo < want_lo; ++lo) sum -= s(x, lo, c);
+                m(x, y, c) = float(sum / double(hi - lo));
+            }
+        }
+}
+
+// The weighted sums of one thread's share of the neighbour offsets.
+struct Accumulator {
+    std::vector<float> sum_a, sum_b;                     // sum of w_B A(q), w_A B(q), per value
+    std::vector<float> weight_a, weight_b;               // sum of w_B, w_A, per pixel
+    std::vector<float> distance_a, distance_b, scratch;  // per offset, per pixel
+
+    explicit Accumulator(std::size_t values, std::size_t pixels)
+        : sum_a(values, 0.0f),
+          sum_b(values, 0.0f),
+          weight_a(pixels, 0.0f),
+          weight_b(pixels, 0.0f),
+          distance_a(pixels, 0.0f),
+          distance_b(pixels, 0.0f) {}
+};
+
+struct Buffers {
+    int width, height, channels;
+    std::vector<float> a, b, variance;  // interleaved like the images
+};
+
+// Adds the neighbour at offset (dx, dy) of every pixel to `acc`, band by band.
+void add_offset(const Buffers& f, const std::vector<Rows>& bands, int dx, int dy,
+                const DenoiseOptions& options, Accumulator& acc) {
+    const int W = f.width, C = f.channels;
+    const float k2 = float(options.strength * options.strength);
+    const float inv_c = 1.0f / float(C);
+    const int x_first = std::max(0, -dx), x_end = std::min(W, W - dx);
+    for (const Rows& band : bands) {
+        // Pixels whose neighbour at (dx, dy) lies in the image and the same band.
+        const Rows rows{std::max(band.first, band.first - dy), std::min(band.end, band.end - dy)};
+        if (x_first >= x_end || rows.first >= rows.end) continue;
+        for (int y = rows.first; y < rows.end; ++y)
+            for (int x = x_first; x < x_end; ++x) {
+                const std::size_t p = std::size_t(y) * W + x;
+                const std::size_t q = std::size_t(y + dy) * W + (x + dx);
+                float da = 0, db = 0;
+                for (int c = 0; c < C; ++c) {
+                    const float vp = f.variance[p * C + c], vq = f.variance[q * C + c];
+                    // Expected (u(p) - u(q))^2 of two equal values is v(p) + v(q);
+                    // the min() keeps the cancellation from over-subtracting
+                    // next to a much noisier neighbour (Rousselle et al. 2012).
+                    const float cancel = vp + std::min(vp, vq);
+                    const float norm = 1.0f / (kEpsilon + k2 * (vp + vq));
+                    const float ea = f.a[p * C + c] - f.a[q * C + c];
+                    const float eb = f.b[p * C + c] - f.b[q * C + c];
+                    da += (ea * ea - cancel) * norm;
+                    db += (eb * eb - cancel) * norm;
+                }
+                acc.distance_a[p] = da * inv_c;
+                acc.distance_b[p] = db * inv_c;
+            }
+        box_mean(acc.distance_a, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
+        box_mean(acc.distance_b, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
+        for (int y = rows.first; y < rows.end; ++y)
+            for (int x = x_first; x < x_end; ++x) {
+                const std::size_t p = std::size_t(y) * W + x;
+                const std::size_t q = std::size_t(y + dy) * W + (x + dx);
+                // Cross filtering: A is averaged with B's weights and B with A's.
+                const float w_from_b = std::exp(-std::max(0.0f, acc.distance_b[p]));
+                const float w_from_a = std::exp(-std::max(0.0f, acc.distance_a[p]));
+                acc.weight_a[p] += w_from_b;
+                acc.weight_b[p] += w_from_a;
+                for (int c = 0; c < C; ++c) {
+                    acc.sum_a[p * C + c] += w_from_b * f.a[q * C + c];
+                    acc.sum_b[p * C + c] += w_from_a * f.b[q * C + c];
+                }
+            }
+    }
+}
+
+void check_options(const DenoiseOptions& o) {
+    if (o.search_radius < 0)
+        throw Error("denoise: search_radius must be >= 0, got " + std::to_string(o.search_radius));
+    if (o.patch_radius < 0)
+        throw Error("denoise: patch_radius must be >= 0, got " + std::to_string(o.patch_radius));
+    if (!(o.strength > 0) || !std::isfinite(o.strength))
+        throw Error("denoise: strength must be > 0, got " + std::to_string(o.strength));
+    if (o.tile_height < 0)
+        throw Error("denoise: tile_height must be >= 0, got " + std::to_string(o.tile_height));
+}
+
+}  // namespace
+
+DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
+                            const DenoiseOptions& options) {
+    if (!indirect.same_size(noise) || indirect.channels != noise.channels)
+        throw Error("denoise: the indirect image is " + size_text(indirect) +
+                    " but its noise image is " + size_text(noise));
+    check_options(options);
+    if (options.tile_height > 0 && indirect.height % options.tile_height != 0)
+        throw Error("denoise: tile_height " + std::to_string(options.tile_height) +
+                    " does not divide the image height " + std::to_string(indirect.height));
+    const int W = indirect.width, H = indirect.height, C = indirect.channels;
+    const std::size_t pixels = indirect.pixel_count();
+    const std::size_t values = pixels * std::size_t(C);
+    if (values == 0) return {indirect, noise};
+
+    Buffers f{W,
+              H,
+              C,
+              std::vector<float>(values),
+              std::vector<float>(values),
+              std::vector<float>(values)};
+    for (std::size_t i = 0; i < values; ++i) {
+        f.a[i] = indirect.pixels[i] + noise.pixels[i];
+        f.b[i] = indirect.pixels[i] - noise.pixels[i];
+        f.variance[i] = noise.pixels[i] * noise.pixels[i];
+    }
+    const std::vector<Rows> bands = bands_of(H, options.tile_height);
+    {
+        std::vector<float> scratch;
+        for (const Rows& band : bands)
+            box_mean(f.variance, W, band, 0, W, C, kVarianceRadius, scratch);
+        // E[n^2] = Var(I); each half buffer has twice that.
+        for (float& v : f.variance) v *= 2.0f;
+    }
+
+    std::vector<std::pair<int, int>> offsets;
+    const int r = options.search_radius;
+    for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) offsets.emplace_back(dx, dy);
+    // Threads split the offsets, each summing into its own accumulator: no
+    // locks, and a small frame (tests) stays on one thread.
+    const double work = double(values) * double(offsets.size());
+    const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+    const int threads =
+        int(std::clamp<double>(std::floor(work / 2e6), 1.0, double(std::min(hardware, 16u))));
+    std::vector<Accumulator> accumulators;
+    for (int t = 0; t < threads; ++t) accumulators.emplace_back(values, pixels);
+    auto run = [&](int t) {
+        for (std::size_t i = std::size_t(t); i < offsets.size(); i += std::size_t(threads))
+            add_offset(f, bands, offsets[i].first, offsets[i].second, options, accumulators[t]);
+    };
+    {
+        std::vector<std::jthread> workers;
+        for (int t = 1; t < threads; ++t) workers.emplace_back(run, t);
+        run(0);
+    }
+    Accumulator& total = accumulators[0];
+    for (int t = 1; t < threads; ++t) {
+        for (std::size_t i = 0; i < values; ++i) {
+            total.sum_a[i] += accumulators[t].sum_a[i];
+            total.sum_b[i] += accumulators[t].sum_b[i];
+        }
+        for (std::size_t i = 0; i < pixels; ++i) {
+            total.weight_a[i] += accumulators[t].weight_a[i];
+            total.weight_b[i] += accumulators[t].weight_b[i];
+        }
+    }
+
+    DenoisedFrame out{Image(W, H, C), Image(W, H, C)};
+    for (std::size_t p = 0; p < pixels; ++p)
+        for (int c = 0; c < C; ++c) {
+            const std::size_t i = p * C + c;
+            // The pixel itself always has weight 1 (d <= 0), so no division by zero.
+            const float fa = total.sum_a[i] / total.weight_a[p];
+            const float fb = total.sum_b[i] / total.weight_b[p];
+            out.indirect.pixels[i] = 0.5f * (fa + fb);
+            out.noise.pixels[i] = 0.5f * (fa - fb);
+        }
+    return out;
+}
+
+}  // namespace sunlapse
