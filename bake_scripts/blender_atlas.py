@@ -28,7 +28,11 @@ farm work unchanged):
    uniform sky at scale 1, DIRECT+INDIRECT) into DIR/sky.exr. Texel (x, y)
    holds TEXCOORD_1 (u, v) = ((x + 0.5) / W, (y + 0.5) / H), row 0 at the
    top. Each chart is dilated CHART_PADDING_TEXELS beyond its edges (bake
-   margin, EXTEND). Night frames are black without a bake.
+   margin, EXTEND). Night frames are black without a bake. The sky bakes at
+   the manifest's sky_samples (spec render.sky_samples; absent: samples).
+3. When the manifest has a probes grid, the irradiance probes
+   (blender_probes.py) exactly as camera bakes bake them: DIR/probes/sky.exr
+   with the sky, DIR/probes/indirect/NNNN.exr before each frame's atlas.
 
 Lights, the sun, the world and the Lambert materials are blender_render.py's
 own functions (passed in as `render`), so an atlas texel and a screen pixel
@@ -321,30 +325,24 @@ def prepare_atlas_scene(scene_path, out_dir, atlas, settings):
         temporary = os.path.join(out_dir, f".tmp-{os.getpid()}-{atlas['atlas_scene']}")
         if not temporary.endswith(".glb"):
             temporary += ".glb"
-        try:
+
+        def write(temporary):
             missing = meshes_without_uv1(gltf_json(scene_path))
             if not missing and scene_path.lower().endswith(".glb"):
                 shutil.copyfile(scene_path, temporary)
-                how = "copied"
-            else:
-                render.import_scene(scene_path)
-                if missing:
-                    texels = atlas["texels_per_meter"]
-                    if texels is None:
-                        fail(f"{scene_path}: mesh '{missing[0]}' has no TEXCOORD_1 and the spec "
-                             "gives no atlas.texels_per_meter to generate lightmap UVs at")
-                    generate_lightmap_uvs(texels, settings["width"], settings["height"], scene_path)
-                export_scene(temporary)
-                keep_cameras(temporary, scene_path)
-                how = "generated" if missing else "converted"
-            os.replace(temporary, target)
-        except BaseException:
-            try:
-                os.remove(temporary)
-            except OSError:
-                pass
-            raise
-    return how
+                return "copied"
+            render.import_scene(scene_path)
+            if missing:
+                texels = atlas["texels_per_meter"]
+                if texels is None:
+                    fail(f"{scene_path}: mesh '{missing[0]}' has no TEXCOORD_1 and the spec "
+                         "gives no atlas.texels_per_meter to generate lightmap UVs at")
+                generate_lightmap_uvs(texels, settings["width"], settings["height"], scene_path)
+            export_scene(temporary)
+            keep_cameras(temporary, scene_path)
+            return "generated" if missing else "converted"
+
+        return blender_exr.write_through(temporary, target, write)
 
 
 # ---------------------------------------------------------------- bake
@@ -387,18 +385,24 @@ class AtlasBaker:
             node.image = self.image
             node.interpolation = "Closest"
             material.node_tree.nodes.active = node
-        bpy.ops.object.select_all(action="DESELECT")
-        for obj in self.objects:
-            obj.select_set(True)
-        bpy.context.view_layer.objects.active = self.objects[0]
+        self.select()
         bake = scene.render.bake
         bake.margin = CHART_PADDING_TEXELS
         bake.margin_type = "EXTEND"
         bake.use_clear = False
 
+    def select(self):
+        """Selects exactly the baked meshes: Blender bakes the selection, and
+        the probes' bake (blender_probes.py) selects its own spheres."""
+        bpy.ops.object.select_all(action="DESELECT")
+        for obj in self.objects:
+            obj.select_set(True)
+        bpy.context.view_layer.objects.active = self.objects[0]
+
     def bake(self, passes):
         """Bakes DIFFUSE light (no colour) of the given passes; the atlas as
         float32 H x W x 3, row 0 at the top."""
+        self.select()
         zero = numpy.zeros(self.width * self.height * 4, dtype=numpy.float32)
         zero[3::4] = 1.0
         self.image.pixels.foreach_set(zero)  # texels no chart covers stay black
@@ -451,15 +455,19 @@ def bake_frames(baker, sun, world_background, frames, out_dir, bake_seed):
     scene.cycles.seed = bake_seed
 
 
-def bake_sky(baker, sun, world_background, sky_irradiance, out_dir):
-    # The uniform sky of horizontal irradiance sky_irradiance (E = pi L).
+def bake_sky(baker, sun, world_background, sky_irradiance, sky_samples, out_dir):
+    # The uniform sky of horizontal irradiance sky_irradiance (E = pi L), at
+    # the manifest's sky_samples (the one sky image of a bake).
     world_background.inputs["Color"].default_value = (*[c / math.pi for c in sky_irradiance], 1.0)
     world_background.inputs["Strength"].default_value = 1.0
     baker.scene.world.cycles.sampling_method = "AUTOMATIC"
     sun.hide_render = True
+    frame_samples = baker.scene.cycles.samples
+    baker.scene.cycles.samples = sky_samples
     start = time.monotonic()
     blender_exr.write_rgb(os.path.join(out_dir, "sky.exr"), baker.bake({"DIRECT", "INDIRECT"}))
     print(f"sunlapse: done sky {time.monotonic() - start:.2f}", flush=True)
+    baker.scene.cycles.samples = frame_samples
     sun.hide_render = False
     world_background.inputs["Strength"].default_value = 0.0
     baker.scene.world.cycles.sampling_method = "NONE"
@@ -498,7 +506,19 @@ def main(render_module, args, startup_seconds):
     world_background = render.setup_world(scene)
     sun = render.setup_sun(scene)
     baker = AtlasBaker(scene, settings, atlas_path)
+    # Irradiance probes when the manifest has a grid (docs/probes.md), as for
+    # camera bakes: made after the atlas's join (the spheres are a mesh of
+    # their own, hidden from every bake but theirs), baked before a frame's
+    # atlas so a frame reported done has its probe strips too.
+    import blender_probes
+    probes = blender_probes.ProbeBaker.from_manifest(args.manifest, out_dir, scene, settings["samples"])
     print(f"sunlapse: scene import {time.monotonic() - import_start:.2f}", flush=True)
     if args.sky:
-        bake_sky(baker, sun, world_background, settings["sky_irradiance"], out_dir)
+        # Manifests from before render.sky_samples bake the sky at the frames' samples.
+        bake_sky(baker, sun, world_background, settings["sky_irradiance"],
+                 settings.get("sky_samples", settings["samples"]), out_dir)
+        if probes:
+            probes.bake_sky(world_background, sun, settings["sky_irradiance"])
+    if probes:
+        probes.bake_frames(frames, sun, world_background, render.aim_sun)
     bake_frames(baker, sun, world_background, frames, out_dir, args.seed)

@@ -112,18 +112,29 @@ def encode_rgb(array):
     return header + struct.pack(f"<{len(offsets)}Q", *offsets) + b"".join(blocks)
 
 
-def write_rgb(path, array):
-    """Writes array (float H x W x 3, row 0 at the top) to path as a float
-    RGB EXR, through a temporary in the same folder and a rename."""
-    data = encode_rgb(array)
-    temporary = temporary_path(path)
+def write_through(temporary, path, write):
+    """Calls write(temporary), then renames temporary to path (atomic in one
+    folder), so a reader never sees a partial path; on any failure the
+    temporary is removed and the error goes on. Returns what write returned."""
     try:
-        with open(temporary, "wb") as f:
-            f.write(data)
+        result = write(temporary)
         os.replace(temporary, path)
+        return result
     except BaseException:
         try:
             os.remove(temporary)
         except OSError:
             pass
         raise
+
+
+def write_rgb(path, array):
+    """Writes array (float H x W x 3, row 0 at the top) to path as a float
+    RGB EXR, through a temporary in the same folder and a rename."""
+    data = encode_rgb(array)
+
+    def write(temporary):
+        with open(temporary, "wb") as f:
+            f.write(data)
+
+    write_through(temporary_path(path), path, write)

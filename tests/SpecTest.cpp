@@ -320,8 +320,8 @@ TEST(Spec, OptionalProbesAreReadHashedAndChecked) {
     atlas["mode"] = "atlas";
     atlas["atlas"] = {{"texels_per_meter", 8}};
     atlas["probes"] = {{"spacing_m", 1}};
-    EXPECT_EQ(test::error_of([&] { parse_bake_spec(atlas.dump(), ".", "spec.json", false); }),
-              "spec.json: probes: not baked in mode \"atlas\" yet (screen and cubemap bake them)");
+    // Every mode bakes probes (atlas bakes through blender_atlas.py's hook).
+    EXPECT_EQ(parse_bake_spec(atlas.dump(), ".", "spec.json", false).probe_spacing_m, 1.0);
 }
 
 TEST(Spec, TooManyProbesForTheSceneAreRefusedNamingTheCount) {

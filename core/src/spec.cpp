@@ -332,9 +332,6 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         if (spec.renderer != "blender")
             r.fail("probes", "only the \"blender\" renderer bakes probes, got \"" + spec.renderer +
                                  "\"");
-        // Atlas bakes go through blender_atlas.py, which has no probe hook yet.
-        if (spec.mode == "atlas")
-            r.fail("probes", "not baked in mode \"atlas\" yet (screen and cubemap bake them)");
         spec.probe_spacing_m = spacing;
     }
 
