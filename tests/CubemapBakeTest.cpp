@@ -27,8 +27,6 @@ using test::quoted;
 
 constexpr int kFace = 24;  // N: faces of 24 x 24, strips of 24 x 144
 constexpr int kBlock = 4;
-constexpr double kRotatedMinPsnrDb = 0;  // placeholder until measured
-constexpr double kRotatedMaxFailingPercent = 100;
 constexpr int kSunlitFrame = 1;  // 12:00 on midsummer day (frames at 9:00, 12:00, 15:00)
 
 fs::path write_cubemap_spec(const fs::path& dir, int width, int height) {
