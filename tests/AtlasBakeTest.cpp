@@ -25,6 +25,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <tuple>
 
 #include "atlas_scene.h"
 #include "atlas_view.h"
@@ -348,7 +349,8 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
         run_cli("import " + quoted(bake_dir()) + " -o " + quoted(pack_path));
     ASSERT_EQ(imported.exit_code, 0) << imported.output;
     for (const auto& [size, out] :
-         {std::pair{"128x128", "runtime.exr"}, std::pair{"512x512", "runtime_x4.exr"}}) {
+         {std::pair{"128x128", "runtime.exr"}, std::pair{"512x512", "runtime_x4.exr"},
+          std::pair{"128x128 --only direct", "runtime_direct.exr"}}) {
         const test::RunResult r = run_cli("render " + quoted(pack_path) + " --minute 660 " + view +
                                           " --size " + size + " -o " + quoted(*dir_ / out));
         if (r.exit_code != 0 && r.output.find("EGL") != std::string::npos)
@@ -363,12 +365,21 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
     fs::create_directories(ref_dir);
     const fs::path ref_spec = write_atlas_spec(ref_dir, *dir_ / "court.glb", at_11);
     ASSERT_EQ(run_cli("plan " + quoted(ref_spec) + " -o " + quoted(ref_dir)).exit_code, 0);
-    for (int seed : {0, 1}) {
+    // And the sun alone (no bounces, no sky): Cycles' direct light at 11:00.
+    {
+        nlohmann::json direct = nlohmann::json::parse(test::read_text(ref_dir / "manifest.json"));
+        direct["bounces"] = 0;
+        direct["frames"][0]["sky_scale"] = 0.0;
+        std::ofstream(ref_dir / "direct.json") << direct.dump(2);
+    }
+    for (const auto& [manifest, out, seed] : {std::tuple{"manifest.json", "cycles0.exr", 0},
+                                              std::tuple{"manifest.json", "cycles1.exr", 1},
+                                              std::tuple{"direct.json", "cycles_direct.exr", 0}}) {
         const test::RunResult r = test::run_command(
             "blender -b --factory-startup -noaudio -P " +
             quoted(test::source_root() / "bake_scripts" / "blender_reference.py") +
-            " -- --manifest " + quoted(ref_dir / "manifest.json") + " --frame 0 --out " +
-            quoted(ref_dir / ("cycles" + std::to_string(seed) + ".exr")) +
+            " -- --manifest " + quoted(ref_dir / manifest) + " --frame 0 --out " +
+            quoted(ref_dir / out) +
             " --size 128x128 --eye=2.6,1.3,3.2 --target=-0.2,0.6,-0.8 --yfov 50 --samples " +
             std::to_string(kReferenceSamples) + " --seed " + std::to_string(seed) + " --threads 2");
         ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -397,6 +408,60 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
                 plain.at(x, y, 0) + plain.at(x, y, 1) + plain.at(x, y, 2) <= 0)
                 ++unlit;
     EXPECT_EQ(unlit, 0) << "surface pixels the runtime left black";
+    // The view's mean light against Cycles': a bias (the whole view darker
+    // or brighter, as an unnormalised bake, a missing term or coarse
+    // keyframes make) hides in PSNR among the noise but not in the mean.
+    const double reference_mean = test::mean_luminance(cycles0, mask);
+    const double runtime_ratio = test::mean_luminance(plain, mask) / reference_mean;
+    const double noise_ratio = test::mean_luminance(cycles1, mask) / reference_mean;
+    std::cout << "atlas view 11:00 mean luminance over the surfaces / Cycles': runtime "
+              << runtime_ratio << ", Cycles seed 1 " << noise_ratio << "\n";
+    // Measured 0.996 (0.990 while the pack's sun was interpolated between
+    // frames 2 h apart), Cycles' own 1.00003: 1.5 % leaves room for what the
+    // runtime does interpolate, the indirect light and the sky weights
+    // between keyframes (23 % of this view's light), and the 16-sample
+    // bake's noise in the view's ~1000 texels, and still fails a bake whose
+    // normalisation or sky term is off by the 2 % a viewer starts to see.
+    EXPECT_NEAR(runtime_ratio, 1.0, 0.015);
+    EXPECT_NEAR(noise_ratio, 1.0, 0.015);
+    // The direct light on its own, surface by surface: the runtime's sun at
+    // a minute between frames must be the sun at that minute. Over sunlit
+    // pixels where Cycles' sun-only render is flat (its 5 x 5 neighbourhood
+    // within 2 % of the pixel: no shadow edge, no edge between two faces
+    // that a pixel filter would mix; and an unoccluded pixel there has no
+    // noise, every shadow ray of a sun lamp reaching it), runtime / Cycles
+    // within 1 %. Measured: all such pixels within 0.25 %; with the sun
+    // lerped between 10:00 and 12:00 the wall and the box's sides were 3.4 %
+    // dark (over a quarter of the sunlit pixels).
+    {
+        const Image cycles_direct = quality::read_rgb(ref_dir / "cycles_direct.exr");
+        const Image runtime_direct = quality::read_rgb(*dir_ / "runtime_direct.exr");
+        const auto lum = [](const Image& i, int x, int y) {
+            return 0.2126 * i.at(x, y, 0) + 0.7152 * i.at(x, y, 1) + 0.0722 * i.at(x, y, 2);
+        };
+        double brightest = 0;
+        for (int y = 0; y < cycles_direct.height; ++y)
+            for (int x = 0; x < cycles_direct.width; ++x)
+                brightest = std::max(brightest, lum(cycles_direct, x, y));
+        long lit = 0, off = 0;
+        for (int y = 2; y + 2 < cycles_direct.height; ++y)
+            for (int x = 2; x + 2 < cycles_direct.width; ++x) {
+                const double centre = lum(cycles_direct, x, y);
+                bool flat = mask.at(x, y, 0) > 0 && centre > 0.02 * brightest;
+                for (int j = -2; j <= 2 && flat; ++j)
+                    for (int i = -2; i <= 2 && flat; ++i)
+                        flat = std::abs(lum(cycles_direct, x + i, y + j) - centre) <= 0.02 * centre;
+                if (!flat) continue;
+                ++lit;
+                off += std::abs(lum(runtime_direct, x, y) / centre - 1) > 0.01;
+            }
+        std::cout << "direct light runtime / Cycles: " << off << " of " << lit
+                  << " sunlit pixels off by more than 1 %\n";
+        EXPECT_GT(lit, 5000);
+        // 1 % of them: a flat neighbourhood in Cycles may still hold a
+        // shadow-map texel's edge of the runtime's.
+        EXPECT_LE(off, lit / 100);
+    }
     const auto runtime = test::compare_surfaces(plain, cycles0, exposure, mask);
     const auto runtime_aa = test::compare_surfaces(filtered, cycles0, exposure, mask);
     const auto noise = test::compare_surfaces(cycles1, cycles0, exposure, mask);
@@ -410,13 +475,15 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
         // Two Cycles renders differ by twice the reference's noise variance;
         // 3 dB below that lets the runtime's own error (the bake's 16-sample
         // atlas noise, 8 cm texels, shadow-map edges) be as large as the
-        // reference's noise, no more. Measured when written: 40.1 dB as
-        // rendered, 40.2 anti-aliased, against 41.6.
+        // reference's noise, no more. Measured: 41.8 dB as rendered, 41.9
+        // anti-aliased, against 41.6 (40.1 and 40.2 while the pack's sun was
+        // interpolated between frames).
         EXPECT_GE(figures->psnr_db, noise.psnr_db - 3.0);
         // The 2 % of failing surface pixels, counted beyond those the
-        // reference's own noise makes fail (measured: 3.4 % against 1.6 %;
-        // the failures are speckles in the shadow and on the wall, noise, with
-        // none along the box's or the wall's chart edges).
+        // reference's own noise makes fail (measured: 1.7 % against 1.6 %,
+        // 3.4 % with the interpolated sun; the failures are speckles in the
+        // shadow and on the wall, noise, with none along the box's or the
+        // wall's chart edges).
         EXPECT_LE(figures->failing_percent(), noise.failing_percent() + 2.0);
     }
 }

@@ -160,6 +160,8 @@ Pack Importer::base_pack() const {
         s.sky_scale = float(f.sky_scale);
         pack.sun.push_back(s);
     }
+    // A free camera's minutes lie anywhere between frames (docs/atlas.md).
+    if (pack.mode == "atlas") pack.sun = exact_sun_table(m, pack.sun);
     return pack;
 }
 

@@ -90,6 +90,22 @@ inline quality::Figures compare_surfaces(const Image& image, const Image& refere
     return f;
 }
 
+// The mean luminance (Rec. 709 weights) of the linear image over the pixels
+// where mask > 0: a bias of the whole view (a darker or brighter runtime)
+// shows in the ratio of two such means, which per-pixel figures dilute.
+inline double mean_luminance(const Image& image, const Image& mask) {
+    double sum = 0;
+    long pixels = 0;
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) {
+            if (!(mask.at(x, y, 0) > 0)) continue;
+            ++pixels;
+            sum += 0.2126 * image.at(x, y, 0) + 0.7152 * image.at(x, y, 1) +
+                   0.0722 * image.at(x, y, 2);
+        }
+    return pixels ? sum / double(pixels) : 0.0;
+}
+
 // `image` (RGB) with the pixels outside `mask` taken from `reference`.
 inline Image outside_mask_from(const Image& image, const Image& reference, const Image& mask) {
     Image out = quality::rgb_of(image);
