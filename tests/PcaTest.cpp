@@ -5,24 +5,13 @@
 #include <random>
 
 #include "sunlapse/temporal_basis.h"
+#include "support/temporal_sequence.h"
 
 namespace sunlapse {
 namespace {
 
-// X (N x T) held column-major, served in tiles like a bake would be.
-struct Sequence {
-    std::size_t rows;
-    int frames;
-    std::vector<float> x;  // [t * rows + r]
-    TileSource source() const {
-        return [this](std::size_t begin, std::size_t count, float* tile) {
-            for (int t = 0; t < frames; ++t)
-                std::copy(x.begin() + std::ptrdiff_t(t * rows + begin),
-                          x.begin() + std::ptrdiff_t(t * rows + begin + count),
-                          tile + std::size_t(t) * count);
-        };
-    }
-};
+using test::rank3;
+using test::Sequence;
 
 double max_reconstruction_error(const Sequence& s, const TemporalBasis& b) {
     double worst = 0;
@@ -34,20 +23,6 @@ double max_reconstruction_error(const Sequence& s, const TemporalBasis& b) {
             worst = std::max(worst, std::abs(value - s.x[t * s.rows + r]));
         }
     return worst;
-}
-
-Sequence rank3(std::size_t rows, int frames) {
-    Sequence s{rows, frames, std::vector<float>(rows * std::size_t(frames))};
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    std::vector<float> images(rows * 3);
-    for (float& v : images) v = u(rng);
-    for (int t = 0; t < frames; ++t) {
-        const float a = std::sin(0.1f * t) + 1.5f, b = 0.02f * t, c = std::cos(0.3f * t);
-        for (std::size_t r = 0; r < rows; ++r)
-            s.x[t * rows + r] = a * images[r] + b * images[rows + r] + c * images[2 * rows + r];
-    }
-    return s;
 }
 
 TEST(Pca, ConstantSequenceIsOneComponentExactly) {

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <thread>
 
 namespace sunlapse {
@@ -96,20 +97,37 @@ std::vector<double> gram_matrix(std::size_t rows, int frames, const TileSource& 
     return out;
 }
 
-TemporalSpectrum temporal_spectrum(std::size_t rows, int frames, const TileSource& source,
-                                   bool centre, const StreamingOptions& options) {
-    assert(rows > 0 && frames > 0 && "temporal_spectrum: needs rows and frames");
-    const int T = frames;
-    MatrixD G = gram(rows, T, source, options);
-    if (centre) {
-        const MatrixD P = MatrixD::Identity(T, T) - MatrixD::Constant(T, T, 1.0 / T);
-        G = P * G * P;
-    }
-    Eigen::SelfAdjointEigenSolver<MatrixD> solver(G);
+namespace {
+
+[[maybe_unused]] bool valid_weights(const std::vector<double>& weights, int T) {
+    if (weights.empty()) return true;
+    if (int(weights.size()) != T) return false;
+    for (double w : weights)
+        if (!(std::isfinite(w) && w > 0)) return false;
+    return true;
+}
+
+// Eigendecomposition of (W) G (W), or of the centred Gram, descending.
+TemporalSpectrum solve(MatrixD G, std::size_t rows, bool centre,
+                       const std::vector<double>& weights) {
+    const int T = int(G.rows());
+    assert(valid_weights(weights, T) && "temporal_spectrum: weights are T finite values > 0");
+    assert(!(centre && !weights.empty()) && "temporal_spectrum: weights need an uncentred PCA");
     TemporalSpectrum spectrum;
     spectrum.rows = rows;
     spectrum.frames = T;
     spectrum.centred = centre;
+    spectrum.weights = weights;
+    spectrum.gram.resize(std::size_t(T) * T);
+    Eigen::Map<MatrixD>(spectrum.gram.data(), T, T) = G;
+    if (centre) {
+        const MatrixD P = MatrixD::Identity(T, T) - MatrixD::Constant(T, T, 1.0 / T);
+        G = P * G * P;
+    } else if (!weights.empty()) {
+        const Eigen::Map<const Eigen::VectorXd> w(weights.data(), T);
+        G = w.asDiagonal() * G * w.asDiagonal();
+    }
+    Eigen::SelfAdjointEigenSolver<MatrixD> solver(G);
     spectrum.eigenvalues.resize(std::size_t(T));
     spectrum.eigenvectors.resize(std::size_t(T) * T);
     // Eigen sorts ascending; we want descending.
@@ -125,6 +143,73 @@ TemporalSpectrum temporal_spectrum(std::size_t rows, int frames, const TileSourc
     return spectrum;
 }
 
+// A weighted component this far below the first holds nothing a half-float
+// pack can keep (half has 11 bits), while 1 / lambda would amplify the float
+// roundoff of its basis image (B = X W v, |B| = sqrt(lambda)): its
+// coefficients are set to 0 instead.
+constexpr double kNegligibleEigenvalue = 1e-12;
+
+// diag(lambda)^-1 V_K^T W G (K x T): the projections U_K^T x_t, scaled so that
+// X ~= (X W V_K) * this.
+MatrixD weighted_coefficients(const TemporalSpectrum& s, int K) {
+    const int T = s.frames;
+    const Eigen::Map<const MatrixD> V(s.eigenvectors.data(), T, T);
+    const Eigen::Map<const MatrixD> G(s.gram.data(), T, T);
+    const Eigen::Map<const Eigen::VectorXd> w(s.weights.data(), T);
+    MatrixD C = V.leftCols(K).transpose() * w.asDiagonal() * G;
+    const double top = s.eigenvalues.empty() ? 0.0 : s.eigenvalues[0];
+    for (int k = 0; k < K; ++k) {
+        const double l = s.eigenvalues[std::size_t(k)];
+        if (l > kNegligibleEigenvalue * top)
+            C.row(k) /= l;
+        else
+            C.row(k).setZero();
+    }
+    return C;
+}
+
+}  // namespace
+
+double TemporalSpectrum::energy_captured(int components) const {
+    if (weights.empty() || centred) return captured(components);
+    const int T = frames;
+    const Eigen::Map<const MatrixD> G(gram.data(), T, T);
+    const double all = G.trace();
+    if (all <= 0) return 1.0;
+    const int K = std::clamp(components, 0, T);
+    // ||U_K^T X||^2 = sum_k (v_k^T W G G W v_k) / lambda_k = sum_k lambda_k |C_k|^2.
+    const MatrixD C = weighted_coefficients(*this, K);
+    double held = 0;
+    for (int k = 0; k < K; ++k) held += eigenvalues[std::size_t(k)] * C.row(k).squaredNorm();
+    return std::min(1.0, held / all);
+}
+
+TemporalSpectrum temporal_spectrum(std::size_t rows, int frames, const TileSource& source,
+                                   bool centre, const StreamingOptions& options,
+                                   const std::vector<double>& column_weights) {
+    assert(rows > 0 && frames > 0 && "temporal_spectrum: needs rows and frames");
+    return solve(gram(rows, frames, source, options), rows, centre, column_weights);
+}
+
+TemporalSpectrum reweighted(const TemporalSpectrum& spectrum,
+                            const std::vector<double>& column_weights) {
+    assert(!spectrum.centred && "reweighted: needs an uncentred spectrum");
+    const int T = spectrum.frames;
+    assert(spectrum.gram.size() == std::size_t(T) * T && "reweighted: spectrum without its Gram");
+    return solve(Eigen::Map<const MatrixD>(spectrum.gram.data(), T, T), spectrum.rows, false,
+                 column_weights);
+}
+
+std::vector<double> inverse_norm_weights(const TemporalSpectrum& spectrum) {
+    const int T = spectrum.frames;
+    std::vector<double> w(std::size_t(T), 1.0);
+    for (int t = 0; t < T; ++t) {
+        const double norm2 = spectrum.gram[std::size_t(t) * T + t];
+        if (norm2 > 0) w[t] = 1.0 / std::sqrt(norm2);
+    }
+    return w;
+}
+
 TemporalBasis temporal_basis(const TemporalSpectrum& spectrum, int components,
                              const TileSource& source, const StreamingOptions& options) {
     const int T = spectrum.frames;
@@ -137,12 +222,19 @@ TemporalBasis temporal_basis(const TemporalSpectrum& spectrum, int components,
     out.basis.assign(std::size_t(K), std::vector<float>(N, 0.0f));
     if (spectrum.centred) out.mean.assign(N, 0.0f);
     out.coefficients.resize(std::size_t(K) * T);
-    MatrixF V(T, K);
+    const bool weighted = !spectrum.weights.empty();
+    MatrixF V(T, K);  // V_K, or W V_K when weighted
     for (int k = 0; k < K; ++k)
         for (int t = 0; t < T; ++t) {
-            V(t, k) = float(spectrum.eigenvectors[std::size_t(k) * T + t]);
-            out.coefficients[std::size_t(k) * T + t] = V(t, k);
+            const double v = spectrum.eigenvectors[std::size_t(k) * T + t];
+            V(t, k) = float(weighted ? spectrum.weights[std::size_t(t)] * v : v);
+            out.coefficients[std::size_t(k) * T + t] = float(v);
         }
+    if (weighted) {
+        const MatrixD C = weighted_coefficients(spectrum, K);
+        for (int k = 0; k < K; ++k)
+            for (int t = 0; t < T; ++t) out.coefficients[std::size_t(k) * T + t] = float(C(k, t));
+    }
     // With centring, X_c V = X V - m (1^T V).
     const Eigen::RowVectorXf column_sums = V.colwise().sum();
     const int threads = thread_count(N, options);

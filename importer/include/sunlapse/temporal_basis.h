@@ -14,6 +14,18 @@
 // X_c = X - m 1^T has Gram (I - 11^T/T) G (I - 11^T/T), so it costs no extra
 // pass; B = X_c V_K and the mean image m come from pass 2. docs/import.md
 // records the measurement that decided the importer's default (uncentred).
+//
+// Column weights (optional, uncentred only): with W = diag(w_t), the basis is
+// that of Y = X W, whose Gram is W G W = V diag(lambda) V^T: the spatial basis
+// is U_K = X W V_K diag(lambda)^-1/2 (orthonormal), so each frame counts in it
+// by w_t (w_t = 1 / ||x_t||: every frame counts equally, where the plain PCA
+// minimises the ABSOLUTE squared error and leaves the dim frames of a day the
+// largest RELATIVE errors). Each frame's coefficients are still the projection
+// of the unweighted frame onto that basis, U_K^T x_t, so X ~= U_K U_K^T X and
+// the pack's format (basis images, K x T coefficients) does not change. Both
+// come from G itself, so weighting costs no extra pass:
+//   B = X W V_K (pass 2),  coefficients = diag(lambda)^-1 V_K^T W G.
+// With w = 1 this is the plain case above (diag(lambda)^-1 V^T G = V^T).
 #pragma once
 
 #include <cstddef>
@@ -39,24 +51,44 @@ struct TemporalSpectrum {
     bool centred = false;
     std::vector<double> eigenvalues;   // lambda, descending, T of them (clamped at 0)
     std::vector<double> eigenvectors;  // V, T x T column-major: V(t, k) = [k * T + t]
+    // The unweighted Gram matrix G = X^T X (T x T, symmetric; uncentred even
+    // when `centred`), kept so that reweighted() and the weighted
+    // coefficients need no pass over X.
+    std::vector<double> gram;
+    std::vector<double> weights;  // w_t the basis was found with; empty: all 1
 
-    double total() const;  // sum of lambda = ||X||_F^2 (or ||X_c||_F^2)
+    double total() const;  // sum of lambda = ||W X||_F^2 (or ||X_c||_F^2)
     double captured(
         int components) const;  // fraction of total held by the first K (1 when total is 0)
     // The smallest K whose captured() reaches `fraction` (in (0, 1]); at least 1 when T > 0.
     int components_for(double fraction) const;
+    // Fraction of the UNWEIGHTED ||X||_F^2 that the projection onto the first
+    // K basis images holds (= captured() when unweighted; uncentred only).
+    double energy_captured(int components) const;
 };
 
-// Pass 1. Throws nothing for valid input; asserts rows > 0 and frames > 0.
+// Pass 1. Throws nothing for valid input; asserts rows > 0 and frames > 0,
+// and that column weights (empty, or T finite values > 0) come without centring.
 TemporalSpectrum temporal_spectrum(std::size_t rows, int frames, const TileSource& source,
-                                   bool centre = false, const StreamingOptions& options = {});
+                                   bool centre = false, const StreamingOptions& options = {},
+                                   const std::vector<double>& column_weights = {});
+
+// The same spectrum decomposed with other column weights (empty: none), from
+// its stored Gram matrix: no pass over X. Asserts an uncentred spectrum.
+TemporalSpectrum reweighted(const TemporalSpectrum& spectrum,
+                            const std::vector<double>& column_weights);
+
+// w_t = 1 / ||x_t|| from the Gram diagonal (1 for an all-zero frame, which
+// adds nothing to the basis whatever its weight): every frame counts equally.
+std::vector<double> inverse_norm_weights(const TemporalSpectrum& spectrum);
 
 struct TemporalBasis {
     int components = 0;                     // K
     int frames = 0;                         // T
     std::vector<std::vector<float>> basis;  // K vectors of N floats (B = X V_K)
     std::vector<float> mean;                // N floats when centred, else empty
-    std::vector<float> coefficients;        // K x T row-major: [k * T + t] = V(t, k)
+    // K x T row-major: [k * T + t] = V(t, k) (weighted: the projection above)
+    std::vector<float> coefficients;
 };
 
 // Pass 2: the first `components` basis vectors (and the mean when the spectrum is centred).
