@@ -1,6 +1,7 @@
 // sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
 //     [--components K | --variance V] [--quality invisible|none]
-//     [--max-failing N|F%] [--reference denoised|baked] [--fix-nonfinite] [--report DIR]
+//     [--max-failing N|F%] [--reference denoised|baked] [--denoise auto|on|off]
+//     [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
 #include <iostream>
@@ -28,6 +29,7 @@ struct ImportVerbOptions {
     std::string quality = "invisible";
     std::string max_failing;
     std::string reference = "denoised";
+    std::string denoise = "auto";
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -41,6 +43,9 @@ void run(const ImportVerbOptions& o) {
     options.quality = o.quality == "none" ? QualityMode::None : QualityMode::Invisible;
     if (!o.max_failing.empty()) options.max_failing = MaxFailing::parse(o.max_failing);
     options.reference = o.reference == "baked" ? ReferenceMode::AsBaked : ReferenceMode::Denoised;
+    options.denoise = o.denoise == "on"    ? DenoiseMode::On
+                      : o.denoise == "off" ? DenoiseMode::Off
+                                           : DenoiseMode::Auto;
     options.fix_nonfinite = o.fix_nonfinite;
     options.fov_degrees = o.fov_degrees;
 
@@ -104,6 +109,12 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--reference", o->reference,
                      "Judge against the denoised frames (default) or the frames as baked")
         ->check(CLI::IsMember({"denoised", "baked"}));
+    verb->add_option("--denoise", o->denoise,
+                     "Denoise every sunlit frame first from its noise image (dual-buffer "
+                     "non-local means; docs/import.md \"Denoising\"): auto (default: when every "
+                     "sunlit frame has one, except atlas bakes and --reference baked), on (an "
+                     "error names the first frame without one) or off")
+        ->check(CLI::IsMember({"auto", "on", "off"}));
     verb->add_option("--fov", o->fov_degrees,
                      "Viewer's field of view across the image, degrees (default 45 x width / 800)")
         ->check(CLI::Range(0.01, 179.0));

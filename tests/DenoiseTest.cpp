@@ -93,7 +93,7 @@ TEST(Denoise, RemovesMostOfTheNoise) {
     const double after = rms_difference(d.indirect, truth);
     std::printf("rms error vs truth: noisy %.5f, denoised %.5f (%.1fx smaller)\n", before, after,
                 before / after);
-    // Measured 6.8x (seeds 21-23: 6.5-6.7x). Averaging M equal-weight
+    // Measured 6.8x (seeds 21-23: 6.5-6.8x). Averaging M equal-weight
     // independent neighbours divides the rms by sqrt(M); on the smooth
     // parts the 15x15 window has far more than the 9 equal ones 3x needs, and
     // the patch distance rejects the neighbours across the edge and the line.
@@ -118,7 +118,7 @@ TEST(Denoise, KeepsTheStepEdgeAndTheLineSharp) {
     // A blurred edge (0.4 high) or line (0.8) leaves errors of a sizeable
     // part of the step, several times the noise (0.02-0.08): no worse than
     // the noisy input on exactly those pixels means not blurred. Measured
-    // edge 0.057 -> 0.019, line 0.036 -> 0.011 (seed 12; seeds
+    // edge 0.057 -> 0.019, line 0.036 -> 0.010 (seed 12; seeds
     // 21-23 alike).
     EXPECT_LE(edge_after, edge_before);
     EXPECT_LE(line_after, line_before);
@@ -135,8 +135,8 @@ TEST(Denoise, ItsNoiseImagePredictsItsError) {
     // F(A) and F(B) average independent noise with weights that do not
     // follow it, so (F(A) - F(B)) / 2 has the variance of (F(A) + F(B)) / 2's
     // noise; what it cannot see is the filter's bias (the little light the
-    // weights mix in), which is why the ratio is below 1. Measured 0.91
-    // (seeds 21-23: 0.86-0.90); within a factor 1.5 either way says the judge's noise
+    // weights mix in), which is why the ratio is below 1. Measured 0.90
+    // (seeds 21-23: 0.85-0.89); within a factor 1.5 either way says the judge's noise
     // band, which reads this image, is sized for the denoised frame's noise,
     // not for the 6x larger noise of the frame as baked.
     EXPECT_GT(predicted / real, 1.0 / 1.5);
@@ -180,7 +180,7 @@ TEST(Denoise, KeepsNegativesAndAddsNoBiasToDimLight) {
     // filter's weights sum to one, so it adds no bias of its own, and 0.004
     // (8 standard errors) catches clamping the half buffers or the input at
     // zero before filtering, which lifts the mean by 0.015 (E max(0, X) for
-    // X ~ N(0.01, 0.05)). Measured 0.00997.
+    // X ~ N(0.01, 0.05)). Measured 0.01003.
     EXPECT_NEAR(mean, 0.01, 0.004);
     std::printf("dim light 0.01: denoised mean %.5f\n", mean);
 }

@@ -102,7 +102,12 @@ struct Buffers {
     std::vector<float> a, b, variance;  // interleaved like the images
 };
 
-// Adds the neighbour at offset (dx, dy) of every pixel to `acc`, band by band.
+// Weights below this are left out (exp(-20) = 2e-9 of the pixel's own).
+constexpr float kMaxDistance = 20.0f;
+
+// Adds the pairs (p, p + (dx, dy)) to `acc`, band by band, in both
+// directions: the distance is symmetric, so q's weight for p is p's for q and
+// half of the search window covers all of it.
 void add_offset(const Buffers& f, const std::vector<Rows>& bands, int dx, int dy,
                 const DenoiseOptions& options, Accumulator& acc) {
     const int W = f.width, C = f.channels;
@@ -119,35 +124,43 @@ void add_offset(const Buffers& f, const std::vector<Rows>& bands, int dx, int dy
                 const std::size_t q = std::size_t(y + dy) * W + (x + dx);
                 float da = 0, db = 0;
                 for (int c = 0; c < C; ++c) {
+                    // Two equal values differ by v(p) + v(q) in the mean square:
+                    // cancelled exactly. Rousselle et al. 2012 cancel
+                    // v(p) + min(v(p), v(q)) instead; on the demo day that
+                    // let bright noisy pixels take dark neighbours but not the
+                    // reverse and darkened the frame by 5 % (docs/import.md).
                     const float vp = f.variance[p * C + c], vq = f.variance[q * C + c];
-                    // Expected (u(p) - u(q))^2 of two equal values is v(p) + v(q);
-                    // the min() keeps the cancellation from over-subtracting
-                    // next to a much noisier neighbour (Rousselle et al. 2012).
-                    const float cancel = vp + std::min(vp, vq);
                     const float norm = 1.0f / (kEpsilon + k2 * (vp + vq));
                     const float ea = f.a[p * C + c] - f.a[q * C + c];
                     const float eb = f.b[p * C + c] - f.b[q * C + c];
-                    da += (ea * ea - cancel) * norm;
-                    db += (eb * eb - cancel) * norm;
+                    da += (ea * ea - (vp + vq)) * norm;
+                    db += (eb * eb - (vp + vq)) * norm;
                 }
                 acc.distance_a[p] = da * inv_c;
                 acc.distance_b[p] = db * inv_c;
             }
         box_mean(acc.distance_a, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
         box_mean(acc.distance_b, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
+        // Both pixels of the pair take each other with weight exp(-max(0, D)).
+        auto add_pair = [C](std::size_t p, std::size_t q, float distance,
+                            const std::vector<float>& u, std::vector<float>& weight,
+                            std::vector<float>& sum) {
+            if (distance >= kMaxDistance) return;
+            const float w = std::exp(-std::max(0.0f, distance));
+            weight[p] += w;
+            weight[q] += w;
+            for (int c = 0; c < C; ++c) {
+                sum[p * C + c] += w * u[q * C + c];
+                sum[q * C + c] += w * u[p * C + c];
+            }
+        };
         for (int y = rows.first; y < rows.end; ++y)
             for (int x = x_first; x < x_end; ++x) {
                 const std::size_t p = std::size_t(y) * W + x;
                 const std::size_t q = std::size_t(y + dy) * W + (x + dx);
                 // Cross filtering: A is averaged with B's weights and B with A's.
-                const float w_from_b = std::exp(-std::max(0.0f, acc.distance_b[p]));
-                const float w_from_a = std::exp(-std::max(0.0f, acc.distance_a[p]));
-                acc.weight_a[p] += w_from_b;
-                acc.weight_b[p] += w_from_a;
-                for (int c = 0; c < C; ++c) {
-                    acc.sum_a[p * C + c] += w_from_b * f.a[q * C + c];
-                    acc.sum_b[p * C + c] += w_from_a * f.b[q * C + c];
-                }
+                add_pair(p, q, acc.distance_b[p], f.a, acc.weight_a, acc.sum_a);
+                add_pair(p, q, acc.distance_a[p], f.b, acc.weight_b, acc.sum_b);
             }
     }
 }
@@ -199,10 +212,13 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
         for (float& v : f.variance) v *= 2.0f;
     }
 
+    // Half the window (the other half is the same pairs seen from q); the
+    // pixel itself, with weight exp(0) = 1, starts the sums below.
     std::vector<std::pair<int, int>> offsets;
     const int r = options.search_radius;
-    for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) offsets.emplace_back(dx, dy);
+    for (int dy = 0; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx)
+            if (dy > 0 || dx > 0) offsets.emplace_back(dx, dy);
     // Threads split the offsets, each summing into its own accumulator: no
     // locks, and a small frame (tests) stays on one thread.
     const double work = double(values) * double(offsets.size());
@@ -211,6 +227,10 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
         int(std::clamp<double>(std::floor(work / 2e6), 1.0, double(std::min(hardware, 16u))));
     std::vector<Accumulator> accumulators;
     for (int t = 0; t < threads; ++t) accumulators.emplace_back(values, pixels);
+    accumulators[0].sum_a = f.a;
+    accumulators[0].sum_b = f.b;
+    std::fill(accumulators[0].weight_a.begin(), accumulators[0].weight_a.end(), 1.0f);
+    std::fill(accumulators[0].weight_b.begin(), accumulators[0].weight_b.end(), 1.0f);
     auto run = [&](int t) {
         for (std::size_t i = std::size_t(t); i < offsets.size(); i += std::size_t(threads))
             add_offset(f, bands, offsets[i].first, offsets[i].second, options, accumulators[t]);
@@ -236,7 +256,7 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
     for (std::size_t p = 0; p < pixels; ++p)
         for (int c = 0; c < C; ++c) {
             const std::size_t i = p * C + c;
-            // The pixel itself always has weight 1 (d <= 0), so no division by zero.
+            // The pixel itself has weight 1, so no division by zero.
             const float fa = total.sum_a[i] / total.weight_a[p];
             const float fb = total.sum_b[i] / total.weight_b[p];
             out.indirect.pixels[i] = 0.5f * (fa + fb);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <set>
 
+#include "import_denoise.h"
 #include "sunlapse/atlas_import.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
@@ -314,6 +315,30 @@ ImportResult Importer::run() {
     }
     std::vector<int> usable_frames = all_keyframes(usable_);
 
+    // Denoising (import_denoise.h, docs/import.md "Denoising"): each usable
+    // frame's indirect light and noise image become denoise_frame()'s, and
+    // every stage below (noise band, keyframes, PCA, closed loop, verify)
+    // works on them.
+    {
+        const DenoiseDecision denoise =
+            decide_denoise(bake_, usable_frames, options_.denoise, options_.reference);
+        if (denoise.apply) {
+            begin("denoise", int(usable_frames.size()));
+            for (int t : usable_frames) report_.frames[t].noise_rms = image_rms(bake_.noise[t]);
+            denoise_bake_frames(bake_, usable_frames, denoise.options, [&](int t, double rms) {
+                report_.frames[t].noise_rms_denoised = rms;
+                // What the judge's noise band reads from here on: the denoised
+                // noise is smooth, not pixel-independent (import_denoise.h).
+                bake_.noise[t] =
+                    band_equivalent_noise(bake_.noise[t], band_window_radius(denoise.options));
+                advance(1);
+            });
+            end();
+        }
+        report_.denoised = denoise.apply;
+        note("denoise: " + denoise.reason);
+    }
+
     // The reference every judgement uses. With a noise image for every usable
     // frame, the frames as baked, each judged beyond its own noise band
     // (composite_judge.h); the spectral estimate is for bakes without them.
@@ -332,6 +357,8 @@ ImportResult Importer::run() {
         for (int t : usable_frames) {
             double sum = 0;
             for (float v : bake_.noise[t].pixels) sum += double(v) * double(v);
+            // Denoised: noise_rms stays the bake's, noise_rms_denoised is this one.
+            if (report_.denoised) continue;
             report_.frames[t].noise_rms =
                 std::sqrt(sum / double(std::max<std::size_t>(1, bake_.noise[t].pixels.size())));
         }

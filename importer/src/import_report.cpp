@@ -73,6 +73,7 @@ json report_json(const ImportReport& r) {
                   {"ratio", r.raw_bytes ? double(r.pack_bytes) / double(r.raw_bytes) : 0.0}};
     j["noise"] = {{"applied", r.noise.applied},
                   {"per_frame_noise_band", r.noise_band},
+                  {"denoised", r.denoised},
                   {"summary", r.noise.reason},
                   {"signal_components", r.noise.signal_components},
                   {"tail_median_eigenvalue", r.noise.tail_median},
@@ -85,7 +86,8 @@ json report_json(const ImportReport& r) {
                           {"keyframe", f.keyframe},
                           {"failing_pixels", f.failing_pixels},
                           {"psnr_db", f.usable ? finite_or_null(f.psnr_db) : json(nullptr)},
-                          {"noise_rms", f.noise_rms}});
+                          {"noise_rms", f.noise_rms},
+                          {"noise_rms_denoised", f.noise_rms_denoised}});
     j["frames"] = frames;
     json per_k = json::array();
     for (std::size_t k = 0; k < r.variance_captured.size(); ++k)

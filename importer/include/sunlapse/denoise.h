@@ -8,8 +8,10 @@
 //   A = I + n, B = I - n            the two half-sample renders, rebuilt
 //   v(p, c) = 2 mean_{5x5}(n^2)     per-pixel variance of ONE half buffer
 //                                   (Var A = Var B = 2 Var I = 2 Var n)
-//   d_u(p, q) = 1/C sum_c [ (u(p) - u(q))^2 - (v(p) + min(v(p), v(q))) ]
+//   d_u(p, q) = 1/C sum_c [ (u(p) - u(q))^2 - (v(p) + v(q)) ]
 //                       / [ eps + k^2 (v(p) + v(q)) ]
+//                                   (symmetric: the paper's min(v(p), v(q))
+//                                   in the cancellation biased the demo day)
 //   D_u(p, q) = mean of d_u(p + o, q + o) over the patch offsets o
 //   w_u(p, q) = exp(-max(0, D_u(p, q)))
 //   F(A)(p) = sum_q w_B(p, q) A(q) / sum_q w_B(p, q), F(B) likewise with w_A

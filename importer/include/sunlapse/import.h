@@ -1,6 +1,8 @@
 // `sunlapse import`: a bake folder in, one verified pack out (paper §3.2,
 // §4.2-4.3, and the closed loop beyond it). Stages, in order:
 //   read        read_bake(): check every file, indirect = GI - direct
+//   denoise     with noise images (DenoiseMode): denoise_frame() on every usable
+//               frame, whose indirect light and noise image every later stage uses
 //   reference   with noise images: each frame's noise band (composite_judge.h);
 //               without: denoise_to_reference(), the noise-free frames every
 //               judgement uses
@@ -41,6 +43,10 @@ struct MaxFailing {
 enum class KeyframeMode { Adaptive, All };
 enum class QualityMode { Invisible, None };
 enum class ReferenceMode { Denoised, AsBaked };
+// `--denoise`: the importer's denoiser (denoise.h, docs/import.md "Denoising")
+// on every usable frame right after reading. Auto = on when every usable frame
+// has a noise image, the reference is Denoised and the bake is not an atlas.
+enum class DenoiseMode { Auto, On, Off };
 
 struct ImportOptions {
     KeyframeMode keyframes = KeyframeMode::Adaptive;
@@ -49,6 +55,7 @@ struct ImportOptions {
     QualityMode quality = QualityMode::Invisible;
     MaxFailing max_failing;
     ReferenceMode reference = ReferenceMode::Denoised;
+    DenoiseMode denoise = DenoiseMode::Auto;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
@@ -79,6 +86,9 @@ struct FrameReport {
     // rms of bake - reference, linear units (0 when not denoised); with noise
     // images, the rms of the frame's noise image.
     double noise_rms = 0;
+    // When denoised: the rms of the denoised frame's noise image (what the
+    // judge's noise band then reads); 0 otherwise.
+    double noise_rms_denoised = 0;
 };
 
 struct ClosedLoopStep {
@@ -106,6 +116,7 @@ struct ImportReport {
     float exposure = 1;
     NoiseFloor noise;
     bool noise_band = false;  // judged beyond per-frame noise bands (noise images)
+    bool denoised = false;    // the frames were denoised first (DenoiseMode)
     std::vector<ClosedLoopStep> closed_loop;
     std::vector<StageTiming> timings;
     std::vector<std::string> notes;

@@ -1,0 +1,129 @@
+#include "import_denoise.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sunlapse/error.h"
+#include "sunlapse/pdiff_parts.h"
+
+namespace sunlapse {
+
+namespace {
+
+std::string options_text(const DenoiseOptions& o) {
+    std::string text = "search radius " + std::to_string(o.search_radius) + ", patch radius " +
+                       std::to_string(o.patch_radius) + ", k " + std::to_string(o.strength);
+    if (o.tile_height > 0) text += ", per " + std::to_string(o.tile_height) + "-row face";
+    return text;
+}
+
+}  // namespace
+
+int band_window_radius(const DenoiseOptions& options) {
+    return options.search_radius + options.patch_radius + 2;
+}
+
+double image_rms(const Image& image) {
+    if (image.pixels.empty()) return 0;
+    double sum = 0;
+    for (float v : image.pixels) sum += double(v) * double(v);
+    return std::sqrt(sum / double(image.pixels.size()));
+}
+
+Image band_equivalent_noise(const Image& noise, int window_radius) {
+    const int w = noise.width, h = noise.height, channels = noise.channels;
+    double gain = 0;
+    for (float k : pdiff::kBlurKernel) gain += double(k) * double(k);
+    const std::size_t n = noise.pixel_count();
+    std::vector<float> plane(n), blurred(n), scratch(n);
+    // Integral image of blur(noise)^2: any window's sum in four reads.
+    std::vector<double> integral(std::size_t(w + 1) * std::size_t(h + 1));
+    auto sat = [&](int x, int y) -> double& { return integral[std::size_t(y) * (w + 1) + x]; };
+    Image out(w, h, channels, 0.0f);
+    for (int c = 0; c < channels; ++c) {
+        for (std::size_t i = 0; i < n; ++i) plane[i] = noise.pixels[i * channels + c];
+        pdiff::blur(plane.data(), blurred.data(), scratch.data(), w, h);
+        for (int y = 0; y < h; ++y) {
+            double row = 0;
+            for (int x = 0; x < w; ++x) {
+                const double v = blurred[std::size_t(y) * w + x];
+                row += v * v;
+                sat(x + 1, y + 1) = sat(x + 1, y) + row;
+            }
+        }
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const int x0 = std::max(0, x - window_radius),
+                          x1 = std::min(w, x + window_radius + 1);
+                const int y0 = std::max(0, y - window_radius),
+                          y1 = std::min(h, y + window_radius + 1);
+                const double sum = sat(x1, y1) - sat(x0, y1) - sat(x1, y0) + sat(x0, y0);
+                const double count = double(x1 - x0) * double(y1 - y0);
+                out.at(x, y, c) = float(std::sqrt(std::max(0.0, sum) / count) / gain);
+            }
+    }
+    return out;
+}
+
+DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_frames,
+                               DenoiseMode mode, ReferenceMode reference) {
+    DenoiseDecision d;
+    const Manifest& m = bake.manifest;
+    // Cubemap strips stack six faces that are not neighbours across their
+    // borders (docs/cubemap.md): patches and neighbours stay inside a face.
+    if (m.mode == "cubemap") d.options.tile_height = m.width;
+    const auto missing = std::find_if(usable_frames.begin(), usable_frames.end(),
+                                      [&](int t) { return bake.noise[t].pixels.empty(); });
+    if (mode == DenoiseMode::Off) {
+        d.reason = "off (--denoise off)";
+        return d;
+    }
+    if (mode == DenoiseMode::On && missing != usable_frames.end()) {
+        const ManifestFrame& f = m.frames[*missing];
+        throw Error("--denoise on: frame " + std::to_string(f.index) + " (minute " +
+                    std::to_string(f.minute) +
+                    ") has no noise image (manifest key 'noise'); denoising needs the two "
+                    "half-sample renders' noise/NNNN.exr of every sunlit frame");
+    }
+    if (mode == DenoiseMode::Auto) {
+        if (usable_frames.empty()) {
+            d.reason = "off (no usable frames)";
+            return d;
+        }
+        if (missing != usable_frames.end()) {
+            d.reason =
+                "off (frame " + std::to_string(m.frames[*missing].index) + " has no noise image)";
+            return d;
+        }
+        if (reference == ReferenceMode::AsBaked) {
+            d.reason = "off (--reference baked judges the frames as baked)";
+            return d;
+        }
+        // An atlas packs unrelated surface charts side by side (docs/atlas.md):
+        // texels next to each other in the image are not neighbours in the
+        // scene, so an image filter could mix light across charts. Not
+        // measured yet; `--denoise on` filters it as an image anyway.
+        if (m.mode == "atlas") {
+            d.reason =
+                "off for atlas bakes (neighbouring texels may be other charts); "
+                "--denoise on filters them as images";
+            return d;
+        }
+    }
+    d.apply = true;
+    d.reason = "every usable frame (" + std::to_string(usable_frames.size()) +
+               ") denoised, dual-buffer non-local means (" + options_text(d.options) + ")";
+    return d;
+}
+
+void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
+                         const std::function<void(int t, double noise_rms)>& on_frame) {
+    for (int t : frames) {
+        DenoisedFrame d = denoise_frame(bake.indirect[t], bake.noise[t], options);
+        bake.indirect[t] = std::move(d.indirect);
+        bake.noise[t] = std::move(d.noise);
+        if (on_frame) on_frame(t, image_rms(bake.noise[t]));
+    }
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,55 @@
+// The import's "denoise" stage (docs/import.md "Denoising"): whether to
+// denoise a bake, with which options, and replacing each usable frame's
+// indirect light and noise image by denoise_frame()'s.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sunlapse/bake_reader.h"
+#include "sunlapse/denoise.h"
+#include "sunlapse/import.h"
+
+namespace sunlapse {
+
+struct DenoiseDecision {
+    bool apply = false;
+    std::string reason;  // one line for the notes
+    DenoiseOptions options;
+};
+
+// Auto: on when every usable frame has a noise image, the frames are judged
+// beyond their noise (--reference denoised) and the bake is not an atlas.
+// On: throws Error naming the first usable frame without a noise image.
+// Cubemap strips are denoised face by face (tile_height = the face size).
+DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_frames,
+                               DenoiseMode mode, ReferenceMode reference);
+
+// Replaces bake.indirect[t] and bake.noise[t] of every frame in `frames`;
+// calls on_frame(t, rms of the new noise image) as each finishes.
+void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
+                         const std::function<void(int t, double noise_rms)>& on_frame);
+
+// The noise image that the judge's noise band (composite_judge.h) should read
+// for a frame whose noise is NOT independent from pixel to pixel, such as a
+// denoised frame's. noise_band() takes the blurred noise's standard deviation
+// to be the kernel's gain (0.29) x the local rms of the noise image over
+// 5 x 5, which holds for independent pixels only: the denoiser's noise is
+// smooth over its search window, so blurring barely lowers it, and 5 x 5 of
+// it hold about one independent value. Returned per pixel and channel: the
+// rms of blur(noise) over the (2 window_radius + 1)^2 around it divided by
+// that gain, so noise_band() of it is the band of the blurred noise as it
+// really is (docs/import.md "Denoising" has the window measured).
+Image band_equivalent_noise(const Image& noise, int window_radius);
+
+// The window for band_equivalent_noise() after denoise_frame(options): the
+// denoiser's noise is correlated over its search window and patches
+// (2 (r + p) + 1 = 21 px by default); a window wider than that holds several
+// independent values of it.
+int band_window_radius(const DenoiseOptions& options);
+
+// The rms of an image's values (0 for an empty image).
+double image_rms(const Image& image);
+
+}  // namespace sunlapse

@@ -1,0 +1,111 @@
+// `sunlapse import --denoise`: the importer denoises every usable frame from
+// its noise image before anything else (import.h, docs/import.md
+// "Denoising"), so a noisy but low-rank day compresses into fewer
+// components x keyframes; and it says clearly when it cannot.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "sunlapse/import.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The rank-2 day of ClosedLoopTest (40 frames, 48x36) with each frame's noise
+// image, at sigma 0.03 on light of ~0.3: there the noise band alone measured
+// K 12 with 27 keyframes (docs/import.md), far from the day's own K 2 / 9.
+test::SyntheticDay noisy_day(bool write_noise) {
+    test::SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = test::minutes_from(420, 15, 40);
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.15f * std::sin(0.2f * f); }});
+    day.noise_sigma = 0.03f;
+    day.seed = 11;
+    day.write_noise = write_noise;
+    return day;
+}
+
+// scratch_dir() is fresh at every call, so each test takes it once.
+fs::path bake_in(const fs::path& scratch, const std::string& name, bool write_noise) {
+    const fs::path dir = scratch / name;
+    test::write_synthetic_bake(dir, noisy_day(write_noise));
+    return dir;
+}
+
+ImportResult import_with(const fs::path& dir, DenoiseMode mode) {
+    ImportOptions options;
+    options.denoise = mode;
+    return import_bake(dir, options);
+}
+
+TEST(ImportDenoise, TheDenoisedDayNeedsFewerComponentsTimesKeyframes) {
+    const fs::path dir = bake_in(test::scratch_dir(), "noisy", true);
+    const ImportResult off = import_with(dir, DenoiseMode::Off);
+    const ImportResult on = import_with(dir, DenoiseMode::Auto);  // every frame has noise: on
+    EXPECT_FALSE(off.report.denoised);
+    EXPECT_TRUE(on.report.denoised);
+    EXPECT_TRUE(off.report.all_pass);
+    EXPECT_TRUE(on.report.all_pass);
+    const int off_size = off.pack.components() * off.pack.keyframes();
+    const int on_size = on.pack.components() * on.pack.keyframes();
+    std::printf("denoise off: K %d x %d keyframes; on: K %d x %d keyframes\n",
+                off.pack.components(), off.pack.keyframes(), on.pack.components(),
+                on.pack.keyframes());
+    // Measured off K 12 x 27 = 324, on K 3 x 21 = 63. Half is a margin
+    // over seeds while still far from equal: the noise band alone lets the
+    // Gaussian tail of 0.03 noise fail single pixels until K is large.
+    EXPECT_LT(2 * on_size, off_size);
+    bool noted = false;
+    for (const std::string& n : on.report.notes) noted = noted || n.rfind("denoise: every", 0) == 0;
+    EXPECT_TRUE(noted) << "a note line says the frames were denoised";
+    for (const FrameReport& f : on.report.frames) {
+        SCOPED_TRACE("frame " + std::to_string(f.index));
+        // noise_rms stays the bake's (sigma 0.03, within ~3 % over 5184
+        // values); the denoised frame's noise image is several times
+        // smaller (DenoiseTest measures 6-7x on its images).
+        EXPECT_NEAR(f.noise_rms, 0.03, 0.003);
+        EXPECT_GT(f.noise_rms_denoised, 0.0);
+        EXPECT_LT(f.noise_rms_denoised, f.noise_rms / 3);
+        EXPECT_EQ(off.report.frames[f.index].noise_rms_denoised, 0.0);
+    }
+    // The stage shows up in the timings (the progress bar's "denoise").
+    bool timed = false;
+    for (const StageTiming& t : on.report.timings) timed = timed || t.stage == "denoise";
+    EXPECT_TRUE(timed);
+}
+
+TEST(ImportDenoise, AutoIsOffWithoutNoiseImagesOrForTheBakedReference) {
+    const fs::path scratch = test::scratch_dir();
+    const ImportResult plain = import_with(bake_in(scratch, "plain", false), DenoiseMode::Auto);
+    EXPECT_FALSE(plain.report.denoised);
+    ImportOptions baked;
+    baked.reference = ReferenceMode::AsBaked;
+    const ImportResult as_baked = import_bake(bake_in(scratch, "noisy", true), baked);
+    EXPECT_FALSE(as_baked.report.denoised);
+}
+
+TEST(ImportDenoise, OnWithoutNoiseImagesNamesTheFirstFrame) {
+    const fs::path dir = bake_in(test::scratch_dir(), "plain", false);
+    const std::string message = test::error_of([&] { import_with(dir, DenoiseMode::On); });
+    EXPECT_NE(message.find("--denoise on"), std::string::npos) << message;
+    EXPECT_NE(message.find("frame 0 (minute 420)"), std::string::npos) << message;
+    EXPECT_NE(message.find("no noise image"), std::string::npos) << message;
+    // The CLI says it in one line and writes nothing.
+    const fs::path pack = dir.parent_path() / "refused.pack.exr";
+    const test::RunResult cli =
+        test::run_cli("import " + dir.string() + " -o " + pack.string() + " --denoise on");
+    EXPECT_NE(cli.exit_code, 0);
+    EXPECT_NE(cli.output.find("frame 0 (minute 420) has no noise image"), std::string::npos)
+        << cli.output;
+    EXPECT_FALSE(fs::exists(pack));
+}
+
+}  // namespace
+}  // namespace sunlapse
