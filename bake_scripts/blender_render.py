@@ -9,7 +9,8 @@ image size through the manifest's camera:
   DIR/gi/NNNN.exr      sun with up to `bounces` bounces, sky off
   DIR/noise/NNNN.exr   the frame's Monte Carlo noise: (I_a - I_b) / 2
 and with --sky, once, DIR/sky.exr: the sky at scale 1 (uniform radiance
-sky_irradiance / pi), all bounces, sun off. NNNN is the frame index, 4 digits.
+sky_irradiance / pi), all bounces, sun off, at the manifest's sky_samples
+(absent: samples). NNNN is the frame index, 4 digits.
 
 Direct and GI of a render come from ONE Cycles render (docs/bake-blender.md
 has the measurement against two renders): direct = DiffDir x DiffCol, GI =
@@ -160,6 +161,13 @@ def read_manifest(path, want_frames, want_sky):
             raise RenderError(f"{path}: key '{key}' must be positive, got {settings[key]}")
     if settings["bounces"] < 0:
         raise RenderError(f"{path}: key 'bounces' must be >= 0, got {settings['bounces']}")
+    # The sky image's own samples (spec render.sky_samples); manifests from
+    # before the key rendered it with the frames' samples.
+    settings["sky_samples"] = manifest.get("sky_samples", settings["samples"])
+    if isinstance(settings["sky_samples"], bool) or not isinstance(settings["sky_samples"], int) \
+            or settings["sky_samples"] <= 0:
+        raise RenderError(f"{path}: key 'sky_samples' must be a positive integer, "
+                          f"got {settings['sky_samples']!r}")
     if want_sky:
         settings["sky_irradiance"] = require(manifest, "sky_irradiance", "rgb", path)
     frames = {}
@@ -503,12 +511,15 @@ def render_sky(renderer, sun, world_background, sky_irradiance):
     world_background.inputs["Strength"].default_value = 1.0
     scene.world.cycles.sampling_method = "AUTOMATIC"
     sun.hide_render = True
+    frame_samples = scene.cycles.samples
+    scene.cycles.samples = renderer.settings["sky_samples"]
     start = time.monotonic()
     direct_slot, gi_slot = renderer.render_slots()
     os.remove(direct_slot)
     os.replace(gi_slot, os.path.join(renderer.out_dir, "sky.exr"))
     seconds = time.monotonic() - start
     print(f"sunlapse: done sky {seconds:.2f}", flush=True)
+    scene.cycles.samples = frame_samples
     sun.hide_render = False
     world_background.inputs["Strength"].default_value = 0.0
     scene.world.cycles.sampling_method = "NONE"

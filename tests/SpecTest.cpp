@@ -134,6 +134,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "mode: must be \"screen\", \"cubemap\" or \"atlas\""},
         BadSpec{"SamplesZero", "/render/samples", json(0), "render.samples: must be >= 1"},
         BadSpec{"BouncesNegative", "/render/bounces", json(-1), "render.bounces: must be >= 0"},
+        BadSpec{"SkySamplesZero", "/render/sky_samples", json(0),
+                "render.sky_samples: must be >= 1, got 0"},
+        BadSpec{"SkySamplesFractional", "/render/sky_samples", json(64.5),
+                "render.sky_samples: must be an integer"},
+        BadSpec{"SkySamplesAString", "/render/sky_samples", json("512"),
+                "render.sky_samples: must be an integer"},
         BadSpec{"UtcOffsetAbsurd", "/location/utc_offset_hours", json(15),
                 "location.utc_offset_hours: must be in [-14, 14]"},
         BadSpec{"SceneFileMissing", "/scene", json("nowhere.glb"), "scene: no such file"},
@@ -220,6 +226,45 @@ TEST(Spec, OptionalAtlasAndJobsAreRead) {
     const BakeSpec plain = parse_bake_spec(good_spec().dump(), ".", "spec.json", false);
     EXPECT_FALSE(plain.atlas_texels_per_meter);
     EXPECT_FALSE(plain.jobs);
+}
+
+// The sky image's samples: the spec's when given, else default_sky_samples();
+// the manifest carries them, and a manifest without the key (planned before
+// it) means the frames' samples.
+TEST(Spec, SkySamplesAreReadDefaultedHashedOnlyWhenGivenAndPlanned) {
+    const BakeSpec plain = parse_bake_spec(good_spec().dump(), "/tmp", "s", false);
+    EXPECT_FALSE(plain.sky_samples);
+    // An eighth of the frames' samples, between samples and 512: a tiny test
+    // day renders its sky as before, the demo day (288 frames) at 512.
+    EXPECT_EQ(default_sky_samples(16, 4), 16);
+    EXPECT_EQ(default_sky_samples(32, 25), 100);
+    EXPECT_EQ(default_sky_samples(32, 288), 512);
+    EXPECT_EQ(default_sky_samples(2048, 288), 2048);  // never fewer than the frames'
+    json j = good_spec();
+    j["render"]["sky_samples"] = 1024;
+    const BakeSpec given = parse_bake_spec(j.dump(), "/tmp", "s", false);
+    ASSERT_TRUE(given.sky_samples);
+    EXPECT_EQ(*given.sky_samples, 1024);
+    // Another sky is another bake; a spec without the key keeps the hash it had.
+    EXPECT_NE(spec_hash(given), spec_hash(plain));
+    EXPECT_EQ(canonical_spec_json(plain).find("sky_samples"), std::string::npos);
+
+    const Folder f = prepare(j.dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    EXPECT_EQ(read_manifest(f.manifest).sky_samples, 1024);
+    const Folder d = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(d)).exit_code, 0);
+    // The good spec: 19 frames (4:00-22:00 hourly) of 8 samples.
+    EXPECT_EQ(read_manifest(d.manifest).sky_samples, 19);
+
+    json old = json::parse(read_text_file(d.manifest));
+    old.erase("sky_samples");
+    write_text_file(d.manifest, old.dump());
+    EXPECT_EQ(read_manifest(d.manifest).sky_samples, 0);  // 0: the frames' samples
+    old["sky_samples"] = 0;
+    write_text_file(d.manifest, old.dump());
+    EXPECT_NE(test::error_of([&] { read_manifest(d.manifest); }).find("sky_samples: must be >= 1"),
+              std::string::npos);
 }
 
 TEST(Spec, FrameMinutesStepFromFirstUpToLast) {

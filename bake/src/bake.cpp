@@ -645,6 +645,9 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
                 if (std::size_t(frame.index) < old->frames.size())
                     frame.render_seconds = old->frames[std::size_t(frame.index)].render_seconds;
             job.manifest.renderer_version = old->renderer_version;
+            // A sky already rendered keeps the samples it was rendered with
+            // (0 from a manifest before render.sky_samples: the frames').
+            if (!old->sky.empty()) job.manifest.sky_samples = old->sky_samples;
         }
     }
     if (with_programs) {

@@ -45,6 +45,8 @@ Manifest plan_day(const BakeSpec& spec) {
     m.renderer = spec.renderer;
     m.samples = spec.samples;
     m.bounces = spec.bounces;
+    m.sky_samples = spec.sky_samples.value_or(
+        default_sky_samples(spec.samples, int(spec.frame_minutes().size())));
     m.sky_irradiance = sky_irradiance_at_scale_one_w_m2();
     if (spec.mode == "atlas") {
         // The bake writes it before any frame (bake_scripts/blender_atlas.py).

@@ -151,6 +151,7 @@ void write_manifest(const fs::path& path, const Manifest& m) {
                        {"tile", {g.tile_width, g.tile_height}}};
         if (!m.probe_sky.empty()) j["probe_sky"] = m.probe_sky;
     }
+    if (m.sky_samples > 0) j["sky_samples"] = m.sky_samples;
     // Atlas keys only where they mean something, so other modes' manifests stay as they were.
     if (!m.atlas_scene.empty()) j["atlas_scene"] = m.atlas_scene;
     if (m.atlas_texels_per_meter > 0) j["atlas_texels_per_meter"] = m.atlas_texels_per_meter;
@@ -196,6 +197,10 @@ Manifest read_manifest(const fs::path& path) {
     m.renderer = r.string(j, "", "renderer");
     m.samples = r.integer(j, "", "samples");
     m.bounces = r.integer(j, "", "bounces");
+    if (j.contains("sky_samples")) {
+        m.sky_samples = r.integer(j, "", "sky_samples");
+        if (m.sky_samples < 1) r.fail("sky_samples", "must be >= 1");
+    }
     m.sky_irradiance = r.vec3(j, "", "sky_irradiance");
     if (m.sky_irradiance.x < 0 || m.sky_irradiance.y < 0 || m.sky_irradiance.z < 0)
         r.fail("sky_irradiance", "must be >= 0");

@@ -2,6 +2,7 @@
 // "<file>: <key path>: <what is wrong>".
 #include "sunlapse/spec.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
@@ -276,7 +277,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     spec.height = r.integer_in(image, "image", "height", 1, kMaxImageSide);
 
     const json& render = r.object(root, "", "render");
-    r.check_keys(render, "render", {"renderer", "samples", "bounces"},
+    r.check_keys(render, "render", {"renderer", "samples", "bounces", "sky_samples"},
                  {"renderer", "samples", "bounces"});
     spec.renderer = r.string(render, "render", "renderer");
     if (spec.renderer != "blender" && spec.renderer != "povray")
@@ -284,6 +285,8 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                "must be \"blender\" or \"povray\", got \"" + spec.renderer + "\"");
     spec.samples = r.integer_in(render, "render", "samples", 1, 1 << 20);
     spec.bounces = r.integer_in(render, "render", "bounces", 0, 1024);
+    if (render.contains("sky_samples"))
+        spec.sky_samples = r.integer_in(render, "render", "sky_samples", 1, 1 << 20);
 
     spec.mode = r.string(root, "", "mode");
     if (spec.mode != "screen" && spec.mode != "cubemap" && spec.mode != "atlas")
@@ -384,11 +387,18 @@ std::string canonical_spec_json(const BakeSpec& spec) {
     j["image"] = {{"width", spec.width}, {"height", spec.height}};
     j["render"] = {
         {"renderer", spec.renderer}, {"samples", spec.samples}, {"bounces", spec.bounces}};
+    // Only when given: a spec without the key hashes as it did before the key.
+    if (spec.sky_samples) j["render"]["sky_samples"] = *spec.sky_samples;
     j["mode"] = spec.mode;
     if (spec.atlas_texels_per_meter)
         j["atlas"] = {{"texels_per_meter", *spec.atlas_texels_per_meter}};
     if (spec.probe_spacing_m) j["probes"] = {{"spacing_m", *spec.probe_spacing_m}};
     return j.dump();
+}
+
+int default_sky_samples(int samples, int frame_count) {
+    const long long eighth = (long long)samples * std::max(frame_count, 0) / 8;
+    return int(std::clamp<long long>(eighth, samples, std::max(samples, kDefaultSkySamplesCap)));
 }
 
 std::string fnv1a64_hex(const void* data, std::size_t size) {

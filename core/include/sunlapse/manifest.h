@@ -63,6 +63,10 @@ struct Manifest {
     int width = 0, height = 0;  // image size in pixels
     std::string renderer;       // blender | povray
     int samples = 0, bounces = 0;
+    // The samples of the one sky image (the spec's render.sky_samples or its
+    // default); 0, absent from the JSON: the same as samples, as bakes
+    // planned before the key rendered it.
+    int sky_samples = 0;
     // The sky at scale 1: its horizontal irradiance, linear RGB W/m^2. Renderers
     // make a uniform sky of radiance sky_irradiance / pi; see docs/sun.md.
     glm::dvec3 sky_irradiance{0};

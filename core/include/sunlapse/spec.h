@@ -23,6 +23,10 @@ struct BakeSpec {
     int width = 0, height = 0;
     std::string renderer;  // blender | povray
     int samples = 0, bounces = 0;
+    // "render": {"sky_samples"}: the samples of the bake's ONE sky-only image
+    // (docs/spec.md). Absent: default_sky_samples(), and the hash is
+    // that of a spec without the key, so bakes planned before it keep theirs.
+    std::optional<int> sky_samples;
     std::string mode;  // screen | cubemap | atlas
     // Optional keys for later stages (documented in docs/spec.md).
     std::optional<double> atlas_texels_per_meter;  // "atlas": {"texels_per_meter"}
@@ -34,6 +38,16 @@ struct BakeSpec {
     // first, first + step, ... up to and including last when it falls on a step.
     std::vector<int> frame_minutes() const;
 };
+
+// The sky image's samples when the spec does not say: samples x frames / 8,
+// at least samples and at most max(samples, 512). The sky is rendered once
+// per bake but enters every frame of the composite at s(t) with ONE noise
+// pattern, so its noise is never averaged away (docs/runtime.md, "Quality
+// against Cycles": a 512-sample sky gains 2.2 dB over the demo's 32); an
+// eighth of the frames' samples keeps it a small part of the bake, so tiny
+// test days (3-8 frames) render it as before.
+constexpr int kDefaultSkySamplesCap = 512;
+int default_sky_samples(int samples, int frame_count);
 
 // Reads, validates and resolves a spec file, including that the scene file
 // exists and holds the named camera.
