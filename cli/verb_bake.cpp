@@ -33,7 +33,8 @@ struct BakeVerbOptions {
     std::vector<std::string> sbatch_args;
     bool no_wait = false;
     bool status = false;
-    bool adaptive = false;  // render only what the keyframe bisection asks (adaptive_bake.h)
+    bool adaptive = false;    // render only what the keyframe bisection asks (adaptive_bake.h)
+    std::string max_failing;  // --adaptive's judge; empty: the importer's default
 };
 
 // The same plan and resume, the frames rendered by Slurm; --threads is then
@@ -73,7 +74,8 @@ void run(const BakeVerbOptions& o) {
     options.terminal = stderr_is_terminal();
     if (!o.farm.empty()) return run_on_farm(o, options);
     if (o.adaptive) {
-        run_adaptive_bake(options);
+        run_adaptive_bake(options,
+                          o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing));
         return;
     }
     run_bake(options);
@@ -118,8 +120,12 @@ const Registration registration(20, [](CLI::App& app) {
     verb->add_flag("--status", o->status,
                    "Show the submitted farm bake's progress (exit 1 until complete)")
         ->needs(farm);
-    verb->add_flag("--adaptive", o->adaptive,
-                   "Render only the frames the keyframe bisection asks for (see docs/import.md)");
+    CLI::Option* adaptive = verb->add_flag(
+        "--adaptive", o->adaptive,
+        "Render only the frames the keyframe bisection asks for (see docs/import.md)");
+    verb->add_option("--max-failing", o->max_failing,
+                     "--adaptive's judge: failing pixels allowed, N or P% (default: import's)")
+        ->needs(adaptive);
     verb->callback([o] { run(*o); });
 });
 

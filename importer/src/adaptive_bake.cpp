@@ -1,28 +1,95 @@
 #include "sunlapse/adaptive_bake.h"
 
 #include <algorithm>
-#include <cmath>
 #include <iostream>
-#include <limits>
-#include <map>
-#include <optional>
 
+#include "sunlapse/error.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/progress.h"
-#include "sunlapse/tonemap.h"
 
 namespace sunlapse {
 
 namespace fs = std::filesystem;
 
-namespace {
+JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& max_failing) {
+    // As `sunlapse import` sets them up by default (import.cpp), so that the
+    // bake keeps the frames the import's judge will ask for.
+    JudgeOptions options;
+    options.metric.fov_degrees = default_fov_degrees(manifest.width);
+    options.max_failing_pixels =
+        max_failing.pixels_for(long(manifest.width) * long(manifest.height));
+    return options;
+}
 
-struct RenderedFrame {
-    Image direct;
-    Image indirect;
-};
+MiddleFrameJudge::MiddleFrameJudge(fs::path bake_dir, const Manifest& manifest,
+                                   const JudgeOptions& options)
+    : dir_(std::move(bake_dir)), manifest_(&manifest), options_(options) {
+    validate(options_.metric);
+    options_ = resolved(options_);
+}
 
-}  // namespace
+const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
+    auto it = frames_.find(t);
+    if (it != frames_.end()) return it->second;
+    const ManifestFrame& entry = manifest_->frames.at(std::size_t(t));
+    const std::string where = "frame " + std::to_string(t);
+    if (entry.direct.empty() || entry.gi.empty())
+        throw Error("bake --adaptive: " + where + " is judged but the manifest names no image");
+    LoadedFrame f;
+    f.direct = read_image(dir_ / entry.direct);
+    f.indirect = subtract_direct(read_image(dir_ / entry.gi), f.direct, where).image;
+    if (!entry.noise.empty())
+        f.band = noise_band(read_image(dir_ / entry.noise), options_.noise_band_sigmas);
+    return frames_.emplace(t, std::move(f)).first->second;
+}
+
+JudgedFrame MiddleFrameJudge::judged(int t) {
+    if (!sky_) sky_ = read_image(dir_ / manifest_->sky);
+    const LoadedFrame& f = load(t);
+    JudgedFrame frame;
+    frame.direct = &f.direct;
+    frame.sky = &*sky_;
+    frame.sky_scale = manifest_->frames[std::size_t(t)].sky_scale;
+    frame.reference = &f.indirect;
+    if (!f.band.pixels.empty()) frame.band = &f.band;
+    return frame;
+}
+
+bool MiddleFrameJudge::has_noise(int t) {
+    return !load(t).band.pixels.empty();
+}
+
+void MiddleFrameJudge::update_exposure() {
+    if (exposure_fixed_) return;
+    exposure_counted_.resize(manifest_->frames.size(), false);
+    std::vector<JudgedFrame> added;
+    for (int t = 0; t < int(manifest_->frames.size()); ++t) {
+        const ManifestFrame& f = manifest_->frames[std::size_t(t)];
+        if (!f.sun_up() || f.gi.empty() || exposure_counted_[std::size_t(t)]) continue;
+        added.push_back(judged(t));
+        exposure_counted_[std::size_t(t)] = true;
+    }
+    // day_exposure() is a minimum over frames, so taking it over the new
+    // frames and the old value is taking it over all of them.
+    if (added.empty()) return;
+    const float lowest = day_exposure(added, options_);
+    exposure_ = exposure_ ? std::min(*exposure_, lowest) : lowest;
+}
+
+float MiddleFrameJudge::exposure() {
+    if (!exposure_) update_exposure();
+    return exposure_.value_or(1.0f);  // day_exposure()'s value for no frames
+}
+
+PdiffResult MiddleFrameJudge::judge(int first, int middle, int last) {
+    const float day = exposure();
+    const auto minute = [&](int t) { return manifest_->frames[std::size_t(t)].minute; };
+    const double alpha =
+        double(minute(middle) - minute(first)) / double(minute(last) - minute(first));
+    const Image interpolated =
+        interpolated_indirect(load(first).indirect, load(last).indirect, alpha);
+    return judge_frame(judged(middle), interpolated, day, options_);
+}
 
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFailing& max_failing) {
     BakeJob job = prepare_bake(options, /*with_programs=*/true);
@@ -32,17 +99,6 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     for (int i = 0; i < n; ++i) sun_up[i] = plan.frames[i].sun_up();
 
     bool sky_done = false;
-    Image sky;
-    std::map<int, RenderedFrame> frames;
-    const auto load = [&](int i) -> const RenderedFrame& {
-        auto it = frames.find(i);
-        if (it != frames.end()) return it->second;
-        RenderedFrame f;
-        f.direct = read_image(job.bake_dir / direct_image_path(i));
-        const Image gi = read_image(job.bake_dir / gi_image_path(i));
-        f.indirect = subtract_direct(gi, f.direct, "frame " + std::to_string(i)).image;
-        return frames.emplace(i, std::move(f)).first->second;
-    };
     const auto render = [&](const std::vector<int>& wanted) {
         // Frames already valid from an earlier (interrupted) run are not rendered again.
         const std::vector<int> todo = frames_to_render(job, wanted);
@@ -51,53 +107,36 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
             Progress progress("bake --adaptive", int(todo.size()), options.terminal);
             render_frames(job, todo, need_sky, &progress);
         }
-        if (!sky_done) {
-            sky = read_image(job.bake_dir / kSkyImagePath);
-            sky_done = true;
-        }
+        sky_done = true;
     };
 
-    std::optional<float> exposure;
-    PdiffOptions metric;
-    metric.fov_degrees = default_fov_degrees(plan.width);
-    const long allowed = max_failing.pixels_for(long(plan.width) * long(plan.height));
-    const auto composite = [&](int i, const Image& indirect) {
-        Image out = load(i).direct;
-        const float s = float(plan.frames[i].sky_scale);
-        for (std::size_t p = 0; p < out.pixels.size(); ++p)
-            out.pixels[p] += s * sky.pixels[p] + std::max(0.0f, indirect.pixels[p]);
-        return out;
+    // The exposure follows the frames as they come in (update_exposure) rather
+    // than being fixed after the first level: the day's brightest frame need
+    // not be one of the first three (measured on the demo day: fixed, the
+    // exposure stayed 1.74 x the importer's and 90 % of the sunlit frames were
+    // rendered; following, it ends within 0.3 % of it, docs/import.md).
+    MiddleFrameJudge judge(job.bake_dir, job.manifest, adaptive_judge_options(plan, max_failing));
+    const auto render_and_update = [&](const std::vector<int>& wanted) {
+        render(wanted);
+        judge.update_exposure();
     };
-    const auto middle_ok = [&](int a, int mid, int b) {
-        if (!exposure) {
-            float lowest = std::numeric_limits<float>::infinity();
-            for (int i = 0; i < n; ++i)
-                if (sun_up[i] && frame_problem(job, i).empty())
-                    lowest = std::min(lowest, auto_exposure(composite(i, load(i).indirect)));
-            exposure = std::isfinite(lowest) ? lowest : 1.0f;
-        }
-        const RenderedFrame& fa = load(a);
-        const RenderedFrame& fb = load(b);
-        const double alpha = double(plan.frames[mid].minute - plan.frames[a].minute) /
-                             double(plan.frames[b].minute - plan.frames[a].minute);
-        Image interpolated = fa.indirect;
-        for (std::size_t p = 0; p < interpolated.pixels.size(); ++p)
-            interpolated.pixels[p] =
-                float((1 - alpha) * fa.indirect.pixels[p] + alpha * fb.indirect.pixels[p]);
-        metric.threshold_pixels = allowed + 1;
-        const PdiffResult r =
-            perceptual_diff(display_from_linear(composite(mid, load(mid).indirect), *exposure),
-                            display_from_linear(composite(mid, interpolated), *exposure), metric);
-        return r.pixels_failed <= allowed;
-    };
-
     AdaptiveBakeSummary summary;
+    const auto middle_ok = [&](int a, int mid, int b) {
+        const PdiffResult r = judge.judge(a, mid, b);
+        summary.intervals.push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
+        return judge.passes(r);
+    };
+
     summary.frame_count = n;
-    summary.rendered = adaptive_bake(sun_up, render, middle_ok);
+    summary.rendered = adaptive_bake(sun_up, render_and_update, middle_ok);
     if (summary.rendered.empty()) render({});  // a night-only day still gets its sky
+    if (!summary.intervals.empty()) summary.exposure = judge.exposure();
     std::cerr << "sunlapse bake --adaptive: rendered " << summary.rendered.size() << " of " << n
               << " frames (" << std::count(sun_up.begin(), sun_up.end(), true)
-              << " with the sun up)\n";
+              << " with the sun up); " << summary.intervals.size() << " intervals judged, "
+              << std::count_if(summary.intervals.begin(), summary.intervals.end(),
+                               [](const JudgedInterval& i) { return i.passed; })
+              << " accepted\n";
     return summary;
 }
 

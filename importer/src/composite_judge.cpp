@@ -50,47 +50,24 @@ Image noise_band(const Image& noise, double sigmas) {
     return band;
 }
 
-CompositeJudge::CompositeJudge(const Bake& bake, const std::vector<Image>& reference,
-                               const std::vector<bool>& usable, const JudgeOptions& options,
-                               const std::vector<Image>* noise)
-    : bake_(&bake), reference_(&reference), noise_(noise), options_(options) {
-    validate(options_.metric);
-    if (options_.noise_band_sigmas <= 0) options_.noise_band_sigmas = kNoiseBandSigmas;
-    bands_.resize(reference.size());
-    // PASS/FAIL is decided here (<= max_failing_pixels); the metric's own
-    // threshold is set to agree so its `pass` field does too.
-    options_.metric.threshold_pixels = options_.max_failing_pixels + 1;
-    float lowest = std::numeric_limits<float>::infinity();
-    for (int t = 0; t < int(usable.size()); ++t) {
-        if (!usable[t]) continue;
-        lowest = std::min(lowest,
-                          auto_exposure(composite(t, reference[t]), options_.exposure_percentile));
-    }
-    exposure_ = std::isfinite(lowest) ? lowest : 1.0f;
+JudgeOptions resolved(JudgeOptions options) {
+    if (options.noise_band_sigmas <= 0) options.noise_band_sigmas = kNoiseBandSigmas;
+    options.metric.threshold_pixels = options.max_failing_pixels + 1;
+    return options;
 }
 
-Image CompositeJudge::composite(int t, const Image& indirect) const {
-    Image out = bake_->direct[t];
-    const float s = float(bake_->manifest.frames[t].sky_scale);
+Image composite(const JudgedFrame& frame, const Image& indirect) {
+    Image out = *frame.direct;
+    const float s = float(frame.sky_scale);
     for (std::size_t i = 0; i < out.pixels.size(); ++i)
-        out.pixels[i] += s * bake_->sky.pixels[i] + std::max(0.0f, indirect.pixels[i]);
+        out.pixels[i] += s * frame.sky->pixels[i] + std::max(0.0f, indirect.pixels[i]);
     return out;
 }
 
-Image CompositeJudge::display(int t, const Image& indirect) const {
-    return display_from_linear(composite(t, indirect), exposure_);
-}
-
-bool CompositeJudge::has_noise(int t) const {
-    return noise_ && std::size_t(t) < noise_->size() && !(*noise_)[std::size_t(t)].pixels.empty();
-}
-
-Image CompositeJudge::judged_candidate(int t, const Image& candidate) const {
-    if (!has_noise(t)) return candidate;
-    Image& band = bands_[std::size_t(t)];
-    if (band.pixels.empty())
-        band = noise_band((*noise_)[std::size_t(t)], options_.noise_band_sigmas);
-    const Image& source = (*reference_)[std::size_t(t)];
+Image judged_candidate(const JudgedFrame& frame, const Image& candidate) {
+    if (!frame.band) return candidate;
+    const Image& band = *frame.band;
+    const Image& source = *frame.reference;
     Image residual(source.width, source.height, 3);
     for (std::size_t i = 0; i < residual.pixels.size(); ++i)
         residual.pixels[i] = candidate.pixels[i] - source.pixels[i];
@@ -104,11 +81,83 @@ Image CompositeJudge::judged_candidate(int t, const Image& candidate) const {
     return out;
 }
 
-PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failure_map) const {
-    PdiffOptions metric = options_.metric;
+PdiffResult judge_frame(const JudgedFrame& frame, const Image& candidate, float exposure,
+                        const JudgeOptions& options, bool want_failure_map) {
+    PdiffOptions metric = options.metric;
     metric.want_failure_map = want_failure_map;
-    return perceptual_diff(reference_display(t), display(t, judged_candidate(t, candidate)),
-                           metric);
+    return perceptual_diff(
+        display_from_linear(composite(frame, *frame.reference), exposure),
+        display_from_linear(composite(frame, judged_candidate(frame, candidate)), exposure),
+        metric);
+}
+
+Image interpolated_indirect(const Image& first, const Image& last, double alpha) {
+    Image out(first.width, first.height, 3);
+    const float wa = float(1.0 - alpha), wb = float(alpha);
+    for (std::size_t i = 0; i < out.pixels.size(); ++i)
+        out.pixels[i] = wa * first.pixels[i] + wb * last.pixels[i];
+    return out;
+}
+
+float day_exposure(const std::vector<JudgedFrame>& frames, const JudgeOptions& options) {
+    float lowest = std::numeric_limits<float>::infinity();
+    for (const JudgedFrame& frame : frames)
+        lowest = std::min(
+            lowest, auto_exposure(composite(frame, *frame.reference), options.exposure_percentile));
+    return std::isfinite(lowest) ? lowest : 1.0f;
+}
+
+CompositeJudge::CompositeJudge(const Bake& bake, const std::vector<Image>& reference,
+                               const std::vector<bool>& usable, const JudgeOptions& options,
+                               const std::vector<Image>* noise)
+    : bake_(&bake), reference_(&reference), noise_(noise), options_(options) {
+    validate(options_.metric);
+    options_ = resolved(options_);
+    bands_.resize(reference.size());
+    std::vector<JudgedFrame> usable_frames;
+    for (int t = 0; t < int(usable.size()); ++t)
+        if (usable[t]) usable_frames.push_back(frame(t));
+    exposure_ = day_exposure(usable_frames, options_);
+}
+
+JudgedFrame CompositeJudge::frame(int t) const {
+    JudgedFrame f;
+    f.direct = &bake_->direct[std::size_t(t)];
+    f.sky = &bake_->sky;
+    f.sky_scale = bake_->manifest.frames[std::size_t(t)].sky_scale;
+    f.reference = &(*reference_)[std::size_t(t)];
+    return f;
+}
+
+Image CompositeJudge::composite(int t, const Image& indirect) const {
+    return sunlapse::composite(frame(t), indirect);
+}
+
+Image CompositeJudge::display(int t, const Image& indirect) const {
+    return display_from_linear(composite(t, indirect), exposure_);
+}
+
+bool CompositeJudge::has_noise(int t) const {
+    return noise_ && std::size_t(t) < noise_->size() && !(*noise_)[std::size_t(t)].pixels.empty();
+}
+
+JudgedFrame CompositeJudge::frame_with_band(int t) const {
+    JudgedFrame f = frame(t);
+    if (has_noise(t)) {
+        Image& band = bands_[std::size_t(t)];
+        if (band.pixels.empty())
+            band = noise_band((*noise_)[std::size_t(t)], options_.noise_band_sigmas);
+        f.band = &band;
+    }
+    return f;
+}
+
+Image CompositeJudge::judged_candidate(int t, const Image& candidate) const {
+    return sunlapse::judged_candidate(frame_with_band(t), candidate);
+}
+
+PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failure_map) const {
+    return judge_frame(frame_with_band(t), candidate, exposure_, options_, want_failure_map);
 }
 
 double CompositeJudge::psnr_db(const Image& a, const Image& b) {

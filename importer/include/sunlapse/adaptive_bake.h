@@ -2,25 +2,90 @@
 // bisection asks for (keyframes.h adaptive_bake()). The sky and each sunlit
 // run's two ends first, then level by level the middle frame of every open
 // interval; an interval is accepted when its middle frame, linearly
-// interpolated from its ends, is invisible to the importer's judge (tone-mapped
-// composites, one exposure, Yee's metric at the importer's default viewing
-// conditions). The exposure is fixed once the first middle frames (near solar
-// noon) are in: the smallest auto_exposure() of the frames rendered by then.
-// Night frames are not rendered (no sun, no light with the sky off). Frames
-// not rendered keep empty file names in the manifest, which `sunlapse import`
-// reads as "not rendered": interpolated, not judged.
+// interpolated from its ends, passes the importer's judge (composite_judge.h
+// judge_frame(): tone-mapped composites, one exposure, Yee's metric at the
+// importer's default viewing conditions, and beyond the middle frame's noise
+// band when it has a noise image, as the importer judges a bake whose frames
+// all have one). The exposure is the importer's rule (day_exposure()) over the
+// frames rendered when the first middle frames (near solar noon) are in, and
+// fixed from then on, so that every interval is judged alike. Night frames are
+// not rendered (no sun, no light with the sky off). Frames not rendered keep
+// empty file names in the manifest, which `sunlapse import` reads as "not
+// rendered": interpolated, not judged.
 #pragma once
 
+#include <filesystem>
+#include <map>
+#include <optional>
 #include <vector>
 
 #include "sunlapse/bake.h"
+#include "sunlapse/composite_judge.h"
 #include "sunlapse/import.h"
 
 namespace sunlapse {
 
+// The importer's judge options for a bake of this size: its default viewing
+// conditions (default_fov_degrees) and max_failing in pixels.
+JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& max_failing);
+
+// How the adaptive bake judges an interval [first, last] by its middle frame.
+// Frames are read from bake_dir as `manifest` names them (direct, gi and the
+// optional noise image; the manifest is referenced, so frames rendered after
+// construction are found), each once, and kept.
+class MiddleFrameJudge {
+  public:
+    MiddleFrameJudge(std::filesystem::path bake_dir, const Manifest& manifest,
+                     const JudgeOptions& options);
+
+    // The day's exposure: day_exposure() over the sunlit frames the manifest
+    // names files for when update_exposure() was last called (at the first
+    // judge() when never), or what set_exposure() fixed.
+    float exposure();
+    // Takes in the frames rendered since: the exposure can only go down (the
+    // day's brightest frame so far sets it).
+    void update_exposure();
+    void set_exposure(float exposure) { exposure_ = exposure, exposure_fixed_ = true; }
+    // The middle frame's render against its interpolation from first and last
+    // (in time, with the importer's float weights).
+    PdiffResult judge(int first, int middle, int last);
+    bool passes(const PdiffResult& result) const {
+        return result.pixels_failed <= options_.max_failing_pixels;
+    }
+    // Whether frame t was judged beyond a noise band (it has a noise image).
+    bool has_noise(int t);
+
+  private:
+    struct LoadedFrame {
+        Image direct;
+        Image indirect;
+        Image band;  // empty: no noise image
+    };
+    const LoadedFrame& load(int t);
+    JudgedFrame judged(int t);
+
+    std::filesystem::path dir_;
+    const Manifest* manifest_;
+    JudgeOptions options_;
+    std::optional<Image> sky_;
+    std::optional<float> exposure_;
+    bool exposure_fixed_ = false;
+    std::vector<bool> exposure_counted_;  // per frame: in exposure_ already
+    std::map<int, LoadedFrame> frames_;
+};
+
+// One interval the bake judged.
+struct JudgedInterval {
+    int first = 0, middle = 0, last = 0;  // frame indices
+    long pixels_failed = 0;
+    bool passed = false;
+};
+
 struct AdaptiveBakeSummary {
-    int frame_count = 0;        // frames in the plan
-    std::vector<int> rendered;  // frames rendered (or already valid), in time order
+    int frame_count = 0;                    // frames in the plan
+    std::vector<int> rendered;              // frames rendered (or already valid), in time order
+    std::vector<JudgedInterval> intervals;  // in the order judged
+    float exposure = 1.0f;                  // the judge's
 };
 
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options,

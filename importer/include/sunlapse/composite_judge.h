@@ -53,6 +53,41 @@ inline constexpr double kNoiseBandSigmas = 4.0;
 // channel, sigmas x kernel gain x rms of `noise` over the 5 x 5 around it.
 Image noise_band(const Image& noise, double sigmas);
 
+// The options as judged: the noise band's default filled in, and the
+// metric's own threshold set to agree with max_failing_pixels (so its `pass`
+// field says what passes() does).
+JudgeOptions resolved(JudgeOptions options);
+
+// One frame as the judge sees it, without a whole Bake (`bake --adaptive`
+// judges frames as they are rendered): the light that is not indirect, the
+// reference indirect light, and the noise band of its noise image if any.
+// CompositeJudge judges each frame through these functions, so both judge alike.
+struct JudgedFrame {
+    const Image* direct = nullptr;     // linear RGB
+    const Image* sky = nullptr;        // sky at scale 1
+    double sky_scale = 0;              // s(t)
+    const Image* reference = nullptr;  // the frame's reference indirect light
+    const Image* band = nullptr;       // noise_band() of its noise image; null: none
+};
+
+// direct + s(t) sky + max(0, indirect), linear RGB.
+Image composite(const JudgedFrame& frame, const Image& indirect);
+// What the metric is shown for `candidate`: the candidate itself, or with a
+// band the reference plus the blurred residual beyond the band.
+Image judged_candidate(const JudgedFrame& frame, const Image& candidate);
+// The metric on display images at `exposure`; `options` as resolved().
+PdiffResult judge_frame(const JudgedFrame& frame, const Image& candidate, float exposure,
+                        const JudgeOptions& options, bool want_failure_map = false);
+// The linear interpolation of two frames' indirect light, (1 - alpha) first +
+// alpha last, in float weights as the importer's keyframe test forms it
+// (alpha: the minute's fraction of the way from first to last).
+Image interpolated_indirect(const Image& first, const Image& last, double alpha);
+
+// The day's ONE exposure (above): the smallest auto_exposure() at
+// options.exposure_percentile of the frames' reference composites; 1 when
+// there are none.
+float day_exposure(const std::vector<JudgedFrame>& frames, const JudgeOptions& options);
+
 class CompositeJudge {
   public:
     // `reference` holds each frame's reference indirect image (the bake's, or
@@ -92,6 +127,9 @@ class CompositeJudge {
     Image composite(int t, const Image& indirect) const;
 
   private:
+    JudgedFrame frame(int t) const;            // without its noise band
+    JudgedFrame frame_with_band(int t) const;  // with it, when t has a noise image
+
     const Bake* bake_;
     const std::vector<Image>* reference_;
     const std::vector<Image>* noise_;

@@ -1,0 +1,192 @@
+// `bake --adaptive` against a uniform bake of the same spec (docs/import.md
+// "On-demand adaptive bake"). Both bakes render a frame with the same seeds
+// (blender_render.py frame_seeds), so a frame both rendered is the same.
+//
+//     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--intervals]
+//
+// Without --adaptive: the bisection `bake --adaptive` would run, predicted
+// from the uniform bake's frames (its judge, its decisions, its frames), in
+// seconds and without a renderer. With --adaptive: the real adaptive bake.
+// Either way it prints the frames rendered against the uniform bake's sunlit
+// frames, the render seconds of both (the manifests' render_seconds: each
+// renderer process's wall time per frame), and for every sunlit frame the
+// adaptive bake skipped, its linear interpolation from the adaptive bake's
+// rendered neighbours judged against the uniform bake's frame by the
+// importer's judge (CompositeJudge, beyond the uniform frame's noise band,
+// the importer's exposure over the uniform day, the default max_failing).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "bench_args.h"
+#include "sunlapse/adaptive_bake.h"
+#include "sunlapse/bake_reader.h"
+#include "sunlapse/error.h"
+#include "sunlapse/keyframes.h"
+
+namespace fs = std::filesystem;
+using namespace sunlapse;
+
+namespace {
+
+double render_seconds(const Manifest& m) {
+    double sum = 0;
+    for (const ManifestFrame& f : m.frames) sum += f.render_seconds;
+    return sum;
+}
+
+// The frames `bake --adaptive` would render, decided on the uniform bake's
+// frames: each "render" just names the uniform bake's files in a manifest
+// that starts with none.
+// exposure: "first" (fixed at the first judgement), "running" (updated after
+// every level), or a number (fixed).
+AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& uniform,
+                                   const std::string& exposure, const MaxFailing& max_failing) {
+    Manifest growing = uniform;
+    for (ManifestFrame& f : growing.frames) f.direct = f.gi = f.noise = "";
+    MiddleFrameJudge judge(uniform_dir, growing, adaptive_judge_options(uniform, max_failing));
+    if (exposure != "first" && exposure != "running") judge.set_exposure(std::stof(exposure));
+    std::vector<bool> sun_up;
+    for (const ManifestFrame& f : uniform.frames) sun_up.push_back(f.sun_up());
+    AdaptiveBakeSummary summary;
+    summary.frame_count = int(uniform.frames.size());
+    const auto render = [&](const std::vector<int>& frames) {
+        for (int t : frames) growing.frames[t] = uniform.frames[t];
+        if (exposure == "running") judge.update_exposure();
+    };
+    const auto middle_ok = [&](int a, int mid, int b) {
+        const PdiffResult r = judge.judge(a, mid, b);
+        summary.intervals.push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
+        return judge.passes(r);
+    };
+    summary.rendered = adaptive_bake(sun_up, render, middle_ok);
+    summary.exposure = judge.exposure();
+    return summary;
+}
+
+double max_abs_difference(const Image& a, const Image& b) {
+    double worst = 0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i)
+        worst = std::max(worst, double(std::abs(a.pixels[i] - b.pixels[i])));
+    return worst;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+    std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing;
+    bool print_intervals = false;
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--intervals") {
+            print_intervals = true;
+        } else if (!bench::parse_flag(argv[i], "--uniform", uniform_text) &&
+                   !bench::parse_flag(argv[i], "--exposure", exposure) &&
+                   !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
+                   !bench::parse_flag(argv[i], "--adaptive", adaptive_text)) {
+            std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
+            return 2;
+        }
+    if (uniform_text.empty()) {
+        std::fprintf(stderr, "usage: bench_adaptive --uniform=DIR [--adaptive=DIR]\n");
+        return 2;
+    }
+    const fs::path uniform_dir = uniform_text;
+    const Bake uniform = read_bake(uniform_dir);
+    const Manifest& um = uniform.manifest;
+    const int n = int(um.frames.size());
+
+    // Which frames the adaptive bake has, and their indirect light.
+    std::vector<bool> adaptive_rendered(std::size_t(n), false);
+    std::optional<Bake> adaptive;
+    std::printf("uniform bake %s: %d frames, %.0f render seconds\n", uniform_dir.c_str(), n,
+                render_seconds(um));
+    if (adaptive_text.empty()) {
+        const AdaptiveBakeSummary predicted = predicted_bake(
+            uniform_dir, um, exposure,
+            bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing));
+        for (int t : predicted.rendered) adaptive_rendered[t] = true;
+        std::printf(
+            "predicted adaptive bake (from the uniform frames): %zu intervals judged, "
+            "exposure %.4g\n",
+            predicted.intervals.size(), predicted.exposure);
+        if (print_intervals)
+            for (const JudgedInterval& i : predicted.intervals)
+                std::printf("  interval %d-%d (minutes %d-%d), middle %d: %ld pixels fail%s\n",
+                            i.first, i.last, um.frames[i.first].minute, um.frames[i.last].minute,
+                            i.middle, i.pixels_failed, i.passed ? "" : " (split)");
+    } else {
+        adaptive = read_bake(adaptive_text);
+        if (int(adaptive->manifest.frames.size()) != n)
+            throw Error("bench_adaptive: " + adaptive_text + " has " +
+                        std::to_string(adaptive->manifest.frames.size()) + " frames, the uniform " +
+                        std::to_string(n));
+        adaptive_rendered = adaptive->rendered;
+        std::printf("adaptive bake %s: %.0f render seconds\n", adaptive_text.c_str(),
+                    render_seconds(adaptive->manifest));
+        // The same seeds: a frame both rendered should be the same image.
+        int compared = 0;
+        double worst = 0;
+        for (int t = 0; t < n; ++t)
+            if (adaptive_rendered[t] && uniform.rendered[t] && um.frames[t].sun_up()) {
+                worst = std::max({worst, max_abs_difference(adaptive->direct[t], uniform.direct[t]),
+                                  max_abs_difference(adaptive->indirect[t], uniform.indirect[t])});
+                ++compared;
+            }
+        std::printf("frames both rendered: %d, largest |difference| of direct or indirect: %g\n",
+                    compared, worst);
+    }
+    const Bake& rendered_source = adaptive ? *adaptive : uniform;
+
+    std::vector<bool> usable(std::size_t(n), false);
+    int sunlit = 0, rendered_sunlit = 0;
+    for (int t = 0; t < n; ++t) {
+        usable[t] = uniform.rendered[t] && um.frames[t].sun_up();
+        sunlit += usable[t];
+        rendered_sunlit += usable[t] && adaptive_rendered[t];
+    }
+    std::printf("frames rendered: %d of %d sunlit (%.1f %%; goal <= 50 %%)\n", rendered_sunlit,
+                sunlit, 100.0 * rendered_sunlit / std::max(1, sunlit));
+
+    const JudgeOptions options = adaptive_judge_options(um, MaxFailing{});
+    const CompositeJudge judge(uniform, uniform.indirect, usable, options, &uniform.noise);
+    int skipped = 0, failing = 0;
+    long worst_pixels = 0, total_pixels = 0;
+    int worst_frame = -1;
+    for (int t = 0; t < n; ++t) {
+        if (!usable[t] || adaptive_rendered[t]) continue;
+        int a = t, b = t;
+        while (a >= 0 && !adaptive_rendered[a]) --a;
+        while (b < n && !adaptive_rendered[b]) ++b;
+        if (a < 0 || b >= n)
+            throw Error("bench_adaptive: sunlit frame " + std::to_string(t) +
+                        " has no rendered frame on both sides");
+        const double alpha = double(um.frames[t].minute - um.frames[a].minute) /
+                             double(um.frames[b].minute - um.frames[a].minute);
+        const Image interpolated =
+            interpolated_indirect(rendered_source.indirect[a], rendered_source.indirect[b], alpha);
+        const PdiffResult r = judge.judge(t, interpolated);
+        ++skipped;
+        if (!judge.passes(r)) {
+            ++failing;
+            total_pixels += r.pixels_failed;
+            std::printf("  frame %d (minute %d, from %d and %d): %ld pixels fail\n", t,
+                        um.frames[t].minute, a, b, r.pixels_failed);
+        }
+        if (r.pixels_failed > worst_pixels) {
+            worst_pixels = r.pixels_failed;
+            worst_frame = t;
+        }
+    }
+    std::printf(
+        "skipped sunlit frames: %d; failing the importer's judge (> %ld pixels): %d, %ld pixels "
+        "in all; worst frame %d with %ld pixels (exposure %.4g)\n",
+        skipped, judge.max_failing_pixels(), failing, total_pixels, worst_frame, worst_pixels,
+        judge.exposure());
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_adaptive: %s\n", e.what());
+    return 1;
+}

@@ -1,0 +1,162 @@
+// How `bake --adaptive` judges an interval by its middle frame
+// (adaptive_bake.h MiddleFrameJudge), on synthetic bake folders: beyond the
+// middle frame's noise band, as the importer judges (composite_judge.h), so a
+// noisy but smooth day passes where the same day without noise images fails,
+// while a real change of the light still fails; and with the importer's
+// numbers exactly (same exposure rule, same failing pixels).
+#include <gtest/gtest.h>
+
+#include "sunlapse/adaptive_bake.h"
+#include "sunlapse/bake_reader.h"
+#include "sunlapse/composite_judge.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kFrames = 9;  // 07:00 to 11:00 every 30 minutes
+constexpr int kMiddle = kFrames / 2;
+
+// Indirect light linear in time, so the interpolation of the day's two ends
+// is the middle frame's light exactly and only noise (or `middle_scale`)
+// tells them apart. Noise of sigma 0.02 against light of ~0.3 is visible to
+// the metric (the importer's NoiseJudgeTest: the clean light fails against it).
+test::SyntheticDay smooth_noisy_day(bool write_noise, float middle_scale = 1.0f) {
+    test::SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = test::minutes_from(420, 30, kFrames);
+    const auto linear = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.1f + 0.005f * f; }});
+    day.indirect = [=](int f) {
+        Image image = linear(f);
+        if (f == kMiddle)
+            for (float& v : image.pixels) v *= middle_scale;
+        return image;
+    };
+    day.noise_sigma = 0.02f;
+    day.seed = 11;
+    day.write_noise = write_noise;
+    return day;
+}
+
+struct WrittenBake {
+    fs::path dir;
+    Manifest manifest;
+};
+
+WrittenBake write_day(const test::SyntheticDay& day) {
+    WrittenBake out;
+    out.dir = test::scratch_dir() / "bake";
+    out.manifest = test::write_synthetic_bake(out.dir, day);
+    return out;
+}
+
+JudgeOptions options_for(const Manifest& m) {
+    return adaptive_judge_options(m, MaxFailing{});
+}
+
+TEST(AdaptiveJudge, ANoisySmoothDayPassesOnlyWithTheNoiseBand) {
+    const WrittenBake with_noise = write_day(smooth_noisy_day(/*write_noise=*/true));
+    MiddleFrameJudge judge(with_noise.dir, with_noise.manifest, options_for(with_noise.manifest));
+    EXPECT_TRUE(judge.has_noise(kMiddle));
+    const PdiffResult passed = judge.judge(0, kMiddle, kFrames - 1);
+    EXPECT_TRUE(judge.passes(passed)) << passed.pixels_failed << " pixels fail";
+
+    // The same day and noise level, but the bake has no noise images: the
+    // interval's noise alone is then judged, and fails.
+    const WrittenBake without = write_day(smooth_noisy_day(/*write_noise=*/false));
+    MiddleFrameJudge plain(without.dir, without.manifest, options_for(without.manifest));
+    EXPECT_FALSE(plain.has_noise(kMiddle));
+    const PdiffResult failed = plain.judge(0, kMiddle, kFrames - 1);
+    EXPECT_FALSE(plain.passes(failed)) << failed.pixels_failed << " pixels fail";
+}
+
+TEST(AdaptiveJudge, AMiddleFrameThirtyPercentDimmerStillFails) {
+    const WrittenBake bake = write_day(smooth_noisy_day(/*write_noise=*/true, 0.7f));
+    MiddleFrameJudge judge(bake.dir, bake.manifest, options_for(bake.manifest));
+    const PdiffResult r = judge.judge(0, kMiddle, kFrames - 1);
+    EXPECT_FALSE(judge.passes(r)) << r.pixels_failed << " pixels fail";
+    // A change a viewer sees at once: far more than the allowance (0 pixels
+    // at 48 x 36) fail, not a few noise-borne ones. 100 of 1728 is what the
+    // importer's NoiseJudgeTest asks of the same dimming.
+    EXPECT_GT(r.pixels_failed, 100);
+}
+
+TEST(AdaptiveJudge, JudgesAsTheImporterDoes) {
+    const WrittenBake bake = write_day(smooth_noisy_day(/*write_noise=*/true, 0.9f));
+    const JudgeOptions options = options_for(bake.manifest);
+    MiddleFrameJudge adaptive(bake.dir, bake.manifest, options);
+
+    const Bake read = read_bake(bake.dir);
+    const std::vector<bool> usable(kFrames, true);
+    const CompositeJudge importer(read, read.indirect, usable, options, &read.noise);
+    // Every frame is on disk, so the adaptive judge's exposure is over the
+    // same frames as the importer's.
+    EXPECT_EQ(adaptive.exposure(), importer.exposure());
+    for (const auto& [a, b] : std::vector<std::pair<int, int>>{{0, 8}, {0, 4}, {2, 6}}) {
+        SCOPED_TRACE("interval " + std::to_string(a) + "-" + std::to_string(b));
+        const int mid = a + (b - a) / 2;
+        const double alpha =
+            double(bake.manifest.frames[mid].minute - bake.manifest.frames[a].minute) /
+            double(bake.manifest.frames[b].minute - bake.manifest.frames[a].minute);
+        const Image interpolated = interpolated_indirect(read.indirect[a], read.indirect[b], alpha);
+        const PdiffResult expected = importer.judge(mid, interpolated);
+        const PdiffResult got = adaptive.judge(a, mid, b);
+        EXPECT_EQ(got.pixels_failed, expected.pixels_failed);
+        EXPECT_EQ(adaptive.passes(got), importer.passes(expected));
+    }
+}
+
+TEST(AdaptiveJudge, TheExposureFollowsTheBrightestFrameRenderedSoFar) {
+    // The last frame is the brightest; a bake that has rendered only the
+    // first two frames knows nothing of it.
+    test::SyntheticDay day = smooth_noisy_day(/*write_noise=*/true);
+    day.direct = [&](int f) { return test::sunlit_direct(day.width, day.height, 1.0f + 0.5f * f); };
+    WrittenBake bake = write_day(day);
+    Manifest growing = bake.manifest;
+    for (std::size_t t = 2; t < growing.frames.size(); ++t)
+        growing.frames[t].direct = growing.frames[t].gi = growing.frames[t].noise = "";
+    MiddleFrameJudge judge(bake.dir, growing, options_for(bake.manifest));
+    const float early = judge.exposure();
+    growing.frames = bake.manifest.frames;  // the rest rendered
+    EXPECT_EQ(judge.exposure(), early) << "changes only when told to";
+    judge.update_exposure();
+    EXPECT_LT(judge.exposure(), early);
+
+    const Bake read = read_bake(bake.dir);
+    const CompositeJudge importer(read, read.indirect, std::vector<bool>(kFrames, true),
+                                  options_for(bake.manifest), &read.noise);
+    EXPECT_EQ(judge.exposure(), importer.exposure());
+}
+
+TEST(AdaptiveJudge, AFrameWithoutImagesIsRefusedNamingIt) {
+    WrittenBake bake = write_day(smooth_noisy_day(/*write_noise=*/true));
+    bake.manifest.frames[kMiddle].direct = bake.manifest.frames[kMiddle].gi = "";
+    MiddleFrameJudge judge(bake.dir, bake.manifest, options_for(bake.manifest));
+    const std::string message = test::error_of([&] { judge.judge(0, kMiddle, kFrames - 1); });
+    EXPECT_NE(message.find("frame 4"), std::string::npos) << message;
+    EXPECT_NE(message.find("names no image"), std::string::npos) << message;
+}
+
+TEST(AdaptiveBakeCli, ABadMaxFailingIsRefusedBeforeAnythingIsRendered) {
+    const fs::path dir = test::scratch_dir();
+    const test::RunResult r =
+        test::run_cli("bake " + (dir / "day.json").string() + " -o " + (dir / "bake").string() +
+                      " --adaptive --max-failing lots");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("--max-failing: 'lots'"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "bake"));
+    // The judge's allowance is --adaptive's only.
+    const test::RunResult alone = test::run_cli("bake " + (dir / "day.json").string() + " -o " +
+                                                (dir / "bake").string() + " --max-failing 10");
+    EXPECT_NE(alone.exit_code, 0);
+    EXPECT_NE(alone.output.find("--adaptive"), std::string::npos) << alone.output;
+}
+
+}  // namespace
+}  // namespace sunlapse
