@@ -8,7 +8,8 @@
 // references' size; RUNTIME_X4 the same 4x larger (then filtered like Cycles);
 // CYCLES0/1: blender_reference.py from the same eye with seeds 0 and 1.
 // Prints PSNR and Yee's failing pixels of each against CYCLES0, with ONE
-// exposure (auto_exposure of CYCLES0), and of CYCLES1 (the reference's own noise).
+// exposure (auto_exposure of CYCLES0), and of CYCLES1 (the reference's own noise),
+// and each one's mean luminance over the surfaces / CYCLES0's (mean_ratio).
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -44,9 +45,14 @@ int main(int argc, char** argv) {
         const auto report = [&](const char* label, const Image& image) {
             const quality::Figures f = test::compare_surfaces(
                 test::outside_mask_from(image, cycles0, mask), cycles0, exposure, mask);
-            std::printf("%s psnr_db %.2f failing_percent %.2f failing %ld/%ld exposure %g\n", label,
-                        f.psnr_db, f.failing_percent(), f.pixels_failed, f.pixels,
-                        double(f.exposure));
+            // The mean over the surfaces against Cycles': a bias of the whole view.
+            const double mean_ratio =
+                test::mean_luminance(image, mask) / test::mean_luminance(cycles0, mask);
+            std::printf(
+                "%s psnr_db %.2f failing_percent %.2f failing %ld/%ld exposure %g mean_ratio "
+                "%.4f\n",
+                label, f.psnr_db, f.failing_percent(), f.pixels_failed, f.pixels,
+                double(f.exposure), mean_ratio);
         };
         report("runtime", quality::read_rgb(argv[5]));
         report("runtime_antialiased", quality::cycles_pixel_filter(quality::read_rgb(argv[6]), 4));

@@ -1,16 +1,24 @@
 #!/usr/bin/env bash
 # The atlas (free camera) mode at the demo size; figures in docs/atlas.md.
 #
-# Bakes the demo hall as a 512 x 512 atlas at 8 texels per metre (32 samples,
-# 4 bounces, like scenes/hall.day.json) for 9:00 to 15:00 every 90 minutes,
-# imports it as the demo does, renders a camera the bake never used (south-
-# east in the hall, looking north-west past the table) at 11:15 (between the
-# 10:30 and 12:00 frames), and compares it with Cycles from the same eye at
-# 11:15 (REF_SAMPLES samples, twice with independent noise) over the hall's
-# surfaces (bench_atlas_view: the runtime draws no sky past the windows).
+# Bakes the demo hall as a 512 x 512 atlas at 8 texels per metre (SAMPLES
+# samples, default 64; 4 bounces) for 9:00 to 15:00 every STEP minutes
+# (default 30), imports it as the demo does, renders a camera the bake never
+# used (south-east in the hall, looking north-west past the table) at 11:15
+# (between the 11:00 and 11:30 frames), and compares it with Cycles from the
+# same eye at 11:15 (REF_SAMPLES samples, twice with independent noise) over
+# the hall's surfaces (bench_atlas_view: the runtime draws no sky past the
+# windows).
 #
 #   scripts/measure_atlas.sh [WORKDIR]        (default scratch/atlas/demo)
-# SUNLAPSE and BENCH override the binaries (default build-bake/bin).
+# SUNLAPSE and BENCH override the binaries (default build-bake/bin). The
+# Cycles references (cycles0.exr, cycles1.exr) are kept when WORKDIR has
+# them: they depend only on the scene, the eye and the minute, not the bake.
+#
+# The step matters: the runtime blends the indirect light linearly between
+# keyframes, and in the hall the sun's patches through the windows make it
+# far from linear over an hour (docs/atlas.md: every 90 minutes the view was
+# 6 % dark at 11:15 though each frame itself matched Cycles).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=${1:-$root/scratch/atlas/demo}
@@ -18,6 +26,8 @@ sunlapse=${SUNLAPSE:-$root/build-bake/bin/sunlapse}
 bench=${BENCH:-$root/build-bake/bin/bench_atlas_view}
 threads=${THREADS:-2}
 ref_samples=${REF_SAMPLES:-256}
+samples=${SAMPLES:-64}
+step=${STEP:-30}
 size=${SIZE:-400x300}
 eye=2.8,1.7,4.5
 target=-1.5,1.0,-2.5
@@ -32,11 +42,11 @@ spec() {  # NAME FIRST LAST STEP
  "date": "2024-06-21",
  "minutes": {"first": $2, "last": $3, "step": $4},
  "image": {"width": 512, "height": 512},
- "render": {"renderer": "blender", "samples": 32, "bounces": 4},
+ "render": {"renderer": "blender", "samples": $samples, "bounces": 4},
  "mode": "atlas", "atlas": {"texels_per_meter": 8}}
 JSON
 }
-spec day 540 900 90
+spec day 540 900 "$step"
 spec ref 675 675 5
 
 start=$(date +%s.%N)
@@ -58,6 +68,7 @@ echo "import wall seconds: $(echo "$(date +%s.%N) - $start" | bc)"
 
 "$sunlapse" plan ref.json -o ref > /dev/null
 for seed in 0 1; do
+    if [ -f "cycles$seed.exr" ]; then echo "cycles$seed.exr kept"; continue; fi
     blender -b --factory-startup -noaudio -P "$root/bake_scripts/blender_reference.py" -- \
         --manifest ref/manifest.json --frame 0 --out "cycles$seed.exr" --size "$size" \
         --eye="$eye" --target="$target" --yfov "$yfov" --samples "$ref_samples" --seed "$seed" \
