@@ -30,6 +30,7 @@ struct ImportVerbOptions {
     std::string max_failing;
     std::string reference = "denoised";
     std::string denoise = "auto";
+    DenoiseOptions denoise_options = ImportOptions{}.denoise_options;
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -46,6 +47,7 @@ void run(const ImportVerbOptions& o) {
     options.denoise = o.denoise == "on"    ? DenoiseMode::On
                       : o.denoise == "off" ? DenoiseMode::Off
                                            : DenoiseMode::Auto;
+    options.denoise_options = o.denoise_options;
     options.fix_nonfinite = o.fix_nonfinite;
     options.fov_degrees = o.fov_degrees;
 
@@ -115,6 +117,15 @@ const Registration registration(30, [](CLI::App& app) {
                      "sunlit frame has one, except atlas bakes and --reference baked), on (an "
                      "error names the first frame without one) or off")
         ->check(CLI::IsMember({"auto", "on", "off"}));
+    verb->add_option("--denoise-search", o->denoise_options.search_radius,
+                     "Denoiser: search radius, pixels (default 7)")
+        ->check(CLI::Range(0, 64));
+    verb->add_option("--denoise-patch", o->denoise_options.patch_radius,
+                     "Denoiser: patch radius, pixels (default 3)")
+        ->check(CLI::Range(0, 64));
+    verb->add_option("--denoise-strength", o->denoise_options.strength,
+                     "Denoiser: k of the variance-normalised patch distance (default 0.45)")
+        ->check(CLI::Range(1e-3, 100.0));
     verb->add_option("--fov", o->fov_degrees,
                      "Viewer's field of view across the image, degrees (default 45 x width / 800)")
         ->check(CLI::Range(0.01, 179.0));

@@ -320,8 +320,8 @@ ImportResult Importer::run() {
     // every stage below (noise band, keyframes, PCA, closed loop, verify)
     // works on them.
     {
-        const DenoiseDecision denoise =
-            decide_denoise(bake_, usable_frames, options_.denoise, options_.reference);
+        const DenoiseDecision denoise = decide_denoise(
+            bake_, usable_frames, options_.denoise, options_.reference, options_.denoise_options);
         if (denoise.apply) {
             begin("denoise", int(usable_frames.size()));
             for (int t : usable_frames) report_.frames[t].noise_rms = image_rms(bake_.noise[t]);

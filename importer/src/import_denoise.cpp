@@ -66,8 +66,10 @@ Image band_equivalent_noise(const Image& noise, int window_radius) {
 }
 
 DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_frames,
-                               DenoiseMode mode, ReferenceMode reference) {
+                               DenoiseMode mode, ReferenceMode reference,
+                               const DenoiseOptions& options) {
     DenoiseDecision d;
+    d.options = options;
     const Manifest& m = bake.manifest;
     // Cubemap strips stack six faces that are not neighbours across their
     // borders (docs/cubemap.md): patches and neighbours stay inside a face.

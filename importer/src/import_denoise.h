@@ -24,7 +24,8 @@ struct DenoiseDecision {
 // On: throws Error naming the first usable frame without a noise image.
 // Cubemap strips are denoised face by face (tile_height = the face size).
 DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_frames,
-                               DenoiseMode mode, ReferenceMode reference);
+                               DenoiseMode mode, ReferenceMode reference,
+                               const DenoiseOptions& options = {});
 
 // Replaces bake.indirect[t] and bake.noise[t] of every frame in `frames`;
 // calls on_frame(t, rms of the new noise image) as each finishes.

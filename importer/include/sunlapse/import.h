@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "sunlapse/composite_judge.h"
+#include "sunlapse/denoise.h"
 #include "sunlapse/noise_floor.h"
 #include "sunlapse/pack.h"
 
@@ -56,6 +57,11 @@ struct ImportOptions {
     MaxFailing max_failing;
     ReferenceMode reference = ReferenceMode::Denoised;
     DenoiseMode denoise = DenoiseMode::Auto;
+    // The denoiser's parameters (tile_height: set from the bake, cubemap faces).
+    // denoise.h's defaults: on the demo day search radius 3 made a 13 % smaller
+    // pack, but on ClosedLoopTest's synthetic day a far larger one than no
+    // denoising at all, where 7 is better than off on both (docs/import.md).
+    DenoiseOptions denoise_options;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
