@@ -2,8 +2,9 @@
 # The cubemap mode at the demo size (issue 7); figures in docs/cubemap.md.
 #
 # Bakes the demo hall as a cubemap (faces of FACE pixels, SAMPLES samples,
-# 4 bounces) over MINUTES, imports it as the demo does (adaptive keyframes,
-# closed loop, IMPORT_ARGS added), then for rotated views at minutes between
+# SKY_SAMPLES for the sky, 4 bounces) over MINUTES, imports it as the demo
+# does (adaptive keyframes, closed loop, denoised; IMPORT_ARGS), then for
+# rotated views at minutes between
 # the keyframes renders the runtime (`sunlapse render --yaw --pitch`) and
 # Cycles (blender_reference.py, eye = the named camera's position, target =
 # eye + d(yaw, pitch), the same vertical field of view) and compares them
@@ -19,17 +20,18 @@
 #   budget_*@HH:MM/...      with BUDGET=1, the error budget: Cycles' reference
 #                           with ONE term replaced by the runtime's (below)
 #
-#   scripts/measure_cubemap.sh [WORKDIR]     (default scratch/cubemap/demo)
+#   scripts/measure_cubemap.sh [WORKDIR]     (default scratch/cubemap/best)
 #
-# Settings (environment):
+# The defaults are the configuration that meets issue 7's goal (docs/cubemap.md,
+# "Figures at the demo size"); the environment changes them:
 #   SUNLAPSE, BENCH_QUALITY  the binaries (default build-farm/bin)
-#   FACE (128), SAMPLES (32), SKY_SAMPLES (unset: the spec's default,
-#   docs/spec.md), THREADS (2), MINUTES ("FIRST LAST STEP", "600 840 30")
+#   FACE (256), SAMPLES (128), SKY_SAMPLES (512; empty: the spec's default,
+#   docs/spec.md), THREADS (2), MINUTES ("FIRST LAST STEP", "630 690 30")
 #   BAKE=DIR                 use this finished cubemap bake instead of baking one
-#   IMPORT_ARGS              added to `sunlapse import` (e.g. "--denoise on")
-#   VIEWS                    "MINUTE YAW PITCH;..." (default the four below)
+#   IMPORT_ARGS              added to `sunlapse import` ("--denoise on")
+#   VIEWS                    "MINUTE YAW PITCH;..." (default the two below)
 #   VIEW_SIZE (160x120), VIEW_YFOV (60), SUPERSAMPLING (unset: render's default)
-#   REF_SAMPLES (256), REF_SEEDS ("0"), REFS=DIR (where references are kept,
+#   REF_SAMPLES (2048), REF_SEEDS ("2 3"), REFS=DIR (where references are kept,
 #                            default WORKDIR: several configurations share them)
 #   BUDGET=1, BUDGET_SAMPLES (256): Cycles' own direct, gi and sky at each view
 #                            from a one-frame screen bake through a copy of the
@@ -45,21 +47,25 @@ set -euo pipefail
 # file while a measurement runs does not change that run.
 main() {
 root=$(cd "$(dirname "$0")/.." && pwd)
-work=${1:-$root/scratch/cubemap/demo}
+work=${1:-$root/scratch/cubemap/best}
 sunlapse=${SUNLAPSE:-$root/build-farm/bin/sunlapse}
 bench=${BENCH_QUALITY:-$root/build-farm/bin/bench_quality}
 views_py=$root/scripts/cubemap_views.py
-face=${FACE:-128}
-samples=${SAMPLES:-32}
-ref_samples=${REF_SAMPLES:-256}
-read -r -a ref_seeds <<<"${REF_SEEDS:-0}"
+face=${FACE:-256}
+samples=${SAMPLES:-128}
+sky_samples=${SKY_SAMPLES-512}
+ref_samples=${REF_SAMPLES:-2048}
+read -r -a ref_seeds <<<"${REF_SEEDS:-2 3}"
 threads=${THREADS:-2}
 view_size=${VIEW_SIZE:-160x120}
 view_yfov=${VIEW_YFOV:-60}
 budget_samples=${BUDGET_SAMPLES:-256}
-read -r first last step <<<"${MINUTES:-600 840 30}"
-views=${VIEWS:-647 135 -20;647 200 -35;767 250 10;767 90 -10}
-read -r -a import_args <<<"${IMPORT_ARGS:-}"
+read -r first last step <<<"${MINUTES:-630 690 30}"
+# 10:47 and 11:17, between the bake's frames: south-east and down across the
+# +X/+Z face edge onto the sunlit floor and the window wall; the east wall
+# head-on, at the middle of face +X, where the faces' texels are largest.
+views=${VIEWS:-647 135 -20;677 90 -10}
+read -r -a import_args <<<"${IMPORT_ARGS---denoise on}"
 render_args=()
 [ -n "${SUPERSAMPLING:-}" ] && render_args=(--supersampling "$SUPERSAMPLING")
 mkdir -p "$work"
@@ -77,7 +83,7 @@ blender_py() {  # SCRIPT ARGS...: a script inside Blender, quietly
 
 spec() {  # NAME MODE FIRST LAST STEP WIDTH HEIGHT SAMPLES [SCENE CAMERA]
     local sky=""
-    [ -n "${SKY_SAMPLES:-}" ] && sky=", \"sky_samples\": $SKY_SAMPLES"
+    [ -n "$sky_samples" ] && sky=", \"sky_samples\": $sky_samples"
     cat > "$1.json" <<JSON
 {"scene": "${9:-$root/scenes/hall.glb}", "camera": "${10:-ViewCamera}",
  "location": {"latitude": 55.49, "longitude": 9.47, "utc_offset_hours": 2},
@@ -105,7 +111,7 @@ start=$(date +%s.%N)
 import_seconds=$(echo "$(date +%s.%N) - $start" | bc)
 
 {
-    echo "configuration face ${FACE:-from BAKE} samples ${SAMPLES:-from BAKE} import_args '${IMPORT_ARGS:-}'"
+    echo "configuration bake ${bake:-$face-pixel faces, $samples samples} import_args '${import_args[*]}'"
     python3 - "$day/manifest.json" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
@@ -194,4 +200,4 @@ for view in "${view_list[@]}"; do
     fi
 done
 }
-main "$@"
+main "$@"; exit  # on the same line: bash reads no further, whatever the file is now
