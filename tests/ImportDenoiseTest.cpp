@@ -58,7 +58,8 @@ TEST(ImportDenoise, TheDenoisedDayNeedsFewerComponentsTimesKeyframes) {
     std::printf("denoise off: K %d x %d keyframes; on: K %d x %d keyframes\n",
                 off.pack.components(), off.pack.keyframes(), on.pack.components(),
                 on.pack.keyframes());
-    // Measured off K 12 x 27 = 324, on K 3 x 21 = 63. Half is a margin
+    // Measured off K 12-13 x 27 = 324-351 (13 with the PCA's changes in
+    // the tree at 17:30), on K 3 x 21 = 63. Half is a margin
     // over seeds while still far from equal: the noise band alone lets the
     // Gaussian tail of 0.03 noise fail single pixels until K is large.
     EXPECT_LT(2 * on_size, off_size);

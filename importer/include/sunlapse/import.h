@@ -58,9 +58,11 @@ struct ImportOptions {
     ReferenceMode reference = ReferenceMode::Denoised;
     DenoiseMode denoise = DenoiseMode::Auto;
     // The denoiser's parameters (tile_height: set from the bake, cubemap faces).
-    // denoise.h's defaults: on the demo day search radius 3 made a 13 % smaller
-    // pack, but on ClosedLoopTest's synthetic day a far larger one than no
-    // denoising at all, where 7 is better than off on both (docs/import.md).
+    // denoise.h's defaults. Measured (docs/import.md "Denoising"): on the demo
+    // day search radius 3 is better (no denoised frame differs from the frame as
+    // baked beyond its noise band, against 23 of 209 with 7; closer to a
+    // 512-sample render; a 13 % smaller pack), but on ClosedLoopTest's
+    // synthetic day it ends with a larger pack than no denoising at all.
     DenoiseOptions denoise_options;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
