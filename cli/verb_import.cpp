@@ -1,7 +1,8 @@
 // sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
 //     [--components K | --variance V] [--quality invisible|none]
-//     [--max-failing N|F%] [--reference denoised|baked] [--denoise auto|on|off]
-//     [--fix-nonfinite] [--report DIR]
+//     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
+//     [--grow keyframes|components]
+//     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
 #include <iostream>
@@ -31,6 +32,8 @@ struct ImportVerbOptions {
     std::string reference = "denoised";
     std::string denoise = "auto";
     DenoiseOptions denoise_options = ImportOptions{}.denoise_options;
+    std::string weighting = "noise";
+    std::string grow = "keyframes";
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -44,11 +47,15 @@ void run(const ImportVerbOptions& o) {
     options.quality = o.quality == "none" ? QualityMode::None : QualityMode::Invisible;
     if (!o.max_failing.empty()) options.max_failing = MaxFailing::parse(o.max_failing);
     options.reference = o.reference == "baked" ? ReferenceMode::AsBaked : ReferenceMode::Denoised;
+    options.weighting = o.weighting == "norm"    ? BasisWeighting::InverseNorm
+                        : o.weighting == "noise" ? BasisWeighting::InverseNoise
+                                                 : BasisWeighting::None;
     options.denoise = o.denoise == "on"    ? DenoiseMode::On
                       : o.denoise == "off" ? DenoiseMode::Off
                                            : DenoiseMode::Auto;
     options.denoise_options = o.denoise_options;
     options.fix_nonfinite = o.fix_nonfinite;
+    options.failing_frames_become_keyframes = o.grow == "keyframes";
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -126,9 +133,17 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--denoise-strength", o->denoise_options.strength,
                      "Denoiser: k of the variance-normalised patch distance (default 0.45)")
         ->check(CLI::Range(1e-3, 100.0));
+    verb->add_option("--weighting", o->weighting,
+                     "How much each keyframe counts in the PCA's basis: noise (default: 1 / its "
+                     "noise rms), norm (1 / its norm) or none (plain PCA); see docs/import.md")
+        ->check(CLI::IsMember({"none", "norm", "noise"}));
     verb->add_option("--fov", o->fov_degrees,
                      "Viewer's field of view across the image, degrees (default 45 x width / 800)")
         ->check(CLI::Range(0.01, 179.0));
+    verb->add_option("--grow", o->grow,
+                     "Closed loop, for a failing frame between keyframes: keyframes (default: it "
+                     "becomes one before K grows) or components (K grows first)")
+        ->check(CLI::IsMember({"keyframes", "components"}));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -11,6 +11,8 @@
 #include "sunlapse/import.h"
 #include "sunlapse/temporal_basis.h"
 #include "support/temporal_sequence.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
 
 namespace sunlapse {
 namespace {
@@ -155,6 +157,112 @@ TEST(WeightedPca, EqualWeightsRebuildTheDimDawnWithSmallerRelativeError) {
     // Eckart-Young: the plain PCA holds the most unweighted energy at any K.
     for (int k = 1; k <= 5; ++k)
         EXPECT_LE(equal.energy_captured(k), plain.captured(k) + 1e-12) << k;
+}
+
+// The same shape of day as a bake, through the whole importer: 24 bright
+// frames (two smooth patterns, light ~0.3) and a dim dawn of 6 frames with a
+// pattern of its own (below). Render noise scales with the light, as Monte Carlo noise at a fixed
+// sample count does (5 % of each frame's mean indirect light), and each
+// frame has its noise image (two half renders a, b: the frame gets
+// (a + b) / 2, the noise image (a - b) / 2, both of standard deviation sigma_t).
+constexpr int kDawnFrames = 6;
+constexpr float kRelativeNoise = 0.05f;
+// The dawn's pattern (smooth_pattern 3) at 0.02 under a direct level of 0.02.
+// Its noise, 5 % of its light, is some 20x smaller than the bright frames',
+// so is what its noise band forgives: the plain PCA's absolute error, spread
+// over the day by the bright frames' noise components, fails the dawn frames
+// (by 2-4 pixels, measured) until K 11-13, where the weighted one fits
+// them at K 3. Measured with the plain PCA: at 0.015 the dawn's pattern is
+// close enough to the bright ones' (plain K 2, weighted 3), at 0.03 it is
+// taken third (plain K 4, weighted 3), at 0.02 plain K 13, weighted 3.
+constexpr float kDawnLight = 0.02f, kDawnDirect = 0.02f;
+constexpr int kDawnPattern = 3;
+
+std::filesystem::path write_dim_dawn_bake(const std::string& name) {
+    test::SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = test::minutes_from(300, 20, 30);
+    const int w = day.width, h = day.height;
+    const Image p0 = test::smooth_pattern(w, h, 0), p1 = test::smooth_pattern(w, h, 1),
+                dawn = test::smooth_pattern(w, h, kDawnPattern);
+    std::vector<Image> frames, noise;
+    for (int f = 0; f < int(day.minutes.size()); ++f) {
+        Image clean(w, h, 3, 0.0f);
+        for (std::size_t i = 0; i < clean.pixels.size(); ++i)
+            clean.pixels[i] = f < kDawnFrames ? kDawnLight * (1.0f + 0.1f * f) * dawn.pixels[i]
+                                              : (0.3f + 0.005f * f) * p0.pixels[i] +
+                                                    0.1f * std::sin(0.3f * f) * p1.pixels[i];
+        double mean = 0;
+        for (float v : clean.pixels) mean += v;
+        mean /= double(clean.pixels.size());
+        const float half_sigma = kRelativeNoise * float(mean) * std::sqrt(2.0f);
+        std::mt19937 rng(1000u + unsigned(f));
+        std::normal_distribution<float> g(0.0f, 1.0f);
+        Image frame = clean, n(w, h, 3, 0.0f);
+        for (std::size_t i = 0; i < frame.pixels.size(); ++i) {
+            const float a = half_sigma * g(rng), b = half_sigma * g(rng);
+            frame.pixels[i] += 0.5f * (a + b);
+            n.pixels[i] = 0.5f * (a - b);
+        }
+        frames.push_back(std::move(frame));
+        noise.push_back(std::move(n));
+    }
+    day.indirect = [&](int f) { return frames[std::size_t(f)]; };
+    day.direct = [=](int f) {
+        return test::sunlit_direct(w, h, f < kDawnFrames ? kDawnDirect : 1.0f);
+    };
+    day.write_noise = true;  // with noise_sigma 0: zero noise images, replaced below
+    const auto dir = test::scratch_dir() / name;
+    const Manifest m = test::write_synthetic_bake(dir, day);
+    for (std::size_t f = 0; f < m.frames.size(); ++f) write_exr(dir / m.frames[f].noise, noise[f]);
+    return dir;
+}
+
+TEST(WeightedPca, TheClosedLoopNeedsFewerComponentsForADimDawnWeighted) {
+    ImportOptions options;                  // --quality invisible
+    options.keyframes = KeyframeMode::All;  // the PCA alone, no interpolation
+    options.denoise = DenoiseMode::Off;     // the PCA's weighting alone
+    options.components = 1;                 // the loop grows K from 1
+    options.weighting = BasisWeighting::None;
+    const ImportResult plain = import_bake(write_dim_dawn_bake("plain"), options);
+    options.weighting = BasisWeighting::InverseNoise;
+    const ImportResult weighted = import_bake(write_dim_dawn_bake("weighted"), options);
+    std::printf("dim dawn: plain K %d, %d keyframes; weighted K %d, %d keyframes\n",
+                plain.pack.components(), plain.pack.keyframes(), weighted.pack.components(),
+                weighted.pack.keyframes());
+    EXPECT_TRUE(plain.report.noise_band);
+    EXPECT_TRUE(plain.report.all_pass);
+    EXPECT_TRUE(weighted.report.all_pass);
+    // The day has rank 3 (two bright patterns, the dawn's).
+    EXPECT_LE(weighted.pack.components(), 3);
+    EXPECT_LT(weighted.pack.components(), plain.pack.components());
+}
+
+TEST(WeightedPca, AFailingFrameBetweenKeyframesBecomesAKeyframeBeforeKGrows) {
+    // The bisection accepts an interval at up to --max-failing pixels (here 0),
+    // so a frame between keyframes can sit at the edge: any change of the
+    // keyframes' light by the PCA then tips it over, and growing K does not
+    // bring it back until nearly every component is kept.
+    ImportOptions options;  // adaptive keyframes, --quality invisible
+    options.denoise = DenoiseMode::Off;
+    options.components = 1;
+    options.weighting = BasisWeighting::InverseNoise;
+    options.failing_frames_become_keyframes = false;
+    const ImportResult grow_k = import_bake(write_dim_dawn_bake("grow_k"), options);
+    options.failing_frames_become_keyframes = true;
+    const ImportResult promote = import_bake(write_dim_dawn_bake("promote"), options);
+    std::printf(
+        "adaptive: K grown first: K %d, %d keyframes; failing frames become keyframes: "
+        "K %d, %d keyframes\n",
+        grow_k.pack.components(), grow_k.pack.keyframes(), promote.pack.components(),
+        promote.pack.keyframes());
+    EXPECT_TRUE(grow_k.report.all_pass);
+    EXPECT_TRUE(promote.report.all_pass);
+    EXPECT_LE(promote.pack.components(), 3);  // the day's rank
+    EXPECT_LT(promote.pack.components(), grow_k.pack.components());
+    // A keyframe costs K coefficients, a component a whole image.
+    EXPECT_GT(promote.pack.keyframes(), grow_k.pack.keyframes());
 }
 
 }  // namespace

@@ -96,6 +96,9 @@ class Importer {
     Image interpolated(int a, int b, int t) const;
     bool interval_invisible(int a, int b);
     Pack base_pack() const;
+    // The PCA's column weights for keyframes `keys` (options_.weighting; empty: none).
+    std::vector<double> basis_weights(const TemporalSpectrum& plain,
+                                      const std::vector<int>& keys) const;
     Pack build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const;
     // The usable frames that fail from `stored`; judges last failures first and,
     // with stop_early, returns at the first failure.
@@ -164,6 +167,24 @@ Pack Importer::base_pack() const {
     // A free camera's minutes lie anywhere between frames (docs/atlas.md).
     if (pack.mode == "atlas") pack.sun = exact_sun_table(m, pack.sun);
     return pack;
+}
+
+std::vector<double> Importer::basis_weights(const TemporalSpectrum& plain,
+                                            const std::vector<int>& keys) const {
+    if (options_.weighting == BasisWeighting::None) return {};
+    if (options_.weighting == BasisWeighting::InverseNoise && report_.noise_band) {
+        // The noise images the judge's bands read (the denoised ones when denoised).
+        std::vector<double> w;
+        for (int t : keys) {
+            double sum = 0;
+            for (float v : bake_.noise[t].pixels) sum += double(v) * double(v);
+            if (sum > 0) w.push_back(std::sqrt(double(bake_.noise[t].pixels.size()) / sum));
+        }
+        // A frame without noise (all-zero noise image) has no scale of its own.
+        return w.size() == keys.size() ? w : std::vector<double>{};
+    }
+    if (options_.weighting == BasisWeighting::InverseNoise) return {};  // no noise images
+    return inverse_norm_weights(plain);
 }
 
 Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const {
@@ -412,8 +433,11 @@ ImportResult Importer::run() {
         auto spectrum_of = [&](const std::vector<int>& ks) {
             std::vector<const Image*> columns;
             for (int t : ks) columns.push_back(&bake_.indirect[t]);
-            return temporal_spectrum(bake_.indirect[ks[0]].pixels.size(), int(ks.size()),
-                                     image_columns(columns), false, options_.streaming);
+            const TemporalSpectrum plain =
+                temporal_spectrum(bake_.indirect[ks[0]].pixels.size(), int(ks.size()),
+                                  image_columns(columns), false, options_.streaming);
+            const std::vector<double> weights = basis_weights(plain, ks);
+            return weights.empty() ? plain : reweighted(plain, weights);
         };
         spectrum = spectrum_of(keys);
         int K =
@@ -441,6 +465,18 @@ ImportResult Importer::run() {
                     }
                     if (pack.components() != hi) pack = build(keys, spectrum, hi);
                     break;
+                }
+                // A failing frame between keyframes may fail by its interpolation
+                // alone (the bisection accepted it at up to --max-failing pixels, so
+                // any PCA change can tip it over); as a keyframe it costs K
+                // coefficients, where one more component costs a whole image.
+                const int first_failing = report_.closed_loop.back().first_failing_frame;
+                if (options_.failing_frames_become_keyframes && first_failing >= 0 &&
+                    !std::binary_search(keys.begin(), keys.end(), first_failing)) {
+                    keys.insert(std::lower_bound(keys.begin(), keys.end(), first_failing),
+                                first_failing);
+                    spectrum = spectrum_of(keys);
+                    continue;
                 }
                 if (K < int(keys.size())) {
                     ++K;
@@ -472,7 +508,7 @@ ImportResult Importer::run() {
     report_.keyframes = pack.keyframes();
     report_.eigenvalues = spectrum.eigenvalues;
     for (int k = 1; k <= spectrum.frames; ++k)
-        report_.variance_captured.push_back(spectrum.captured(k));
+        report_.variance_captured.push_back(spectrum.energy_captured(k));
     verify(as_stored(pack), keys);
     if (options_.quality == QualityMode::None) report_.all_pass = true;  // not asked
     return ImportResult{std::move(pack), std::move(report_)};

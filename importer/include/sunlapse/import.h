@@ -48,6 +48,14 @@ enum class ReferenceMode { Denoised, AsBaked };
 // on every usable frame right after reading. Auto = on when every usable frame
 // has a noise image, the reference is Denoised and the bake is not an atlas.
 enum class DenoiseMode { Auto, On, Off };
+// How much each keyframe counts in the PCA's basis (temporal_basis.h, column
+// weights; docs/import.md "Mean-centring and weighting"): None = the plain PCA
+// (absolute squared error), InverseNorm = w_t = 1 / ||x_t||, InverseNoise =
+// w_t = 1 / the rms of the frame's noise image as the judge's band reads it
+// (errors then count in units of what the band forgives; without noise
+// images: None). Coefficients are always the projections of the unweighted
+// frames, so the pack format is the same.
+enum class BasisWeighting { None, InverseNorm, InverseNoise };
 
 struct ImportOptions {
     KeyframeMode keyframes = KeyframeMode::Adaptive;
@@ -64,6 +72,11 @@ struct ImportOptions {
     // 512-sample render; a 13 % smaller pack), but on ClosedLoopTest's
     // synthetic day it ends with a larger pack than no denoising at all.
     DenoiseOptions denoise_options;
+    BasisWeighting weighting = BasisWeighting::InverseNoise;
+    // Closed loop: a failing frame that is not a keyframe becomes one before K
+    // grows (docs/import.md "The demo day"); false: K grows first, keyframes
+    // are added only at K = T (the loop before 2026-12-12).
+    bool failing_frames_become_keyframes = true;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
