@@ -196,7 +196,10 @@ class CubeFaces:
         return timings
 
     def render_sky(self, renderer, sun, world_background, *rest, **options):
-        """blender_render.render_sky as six faces stitched into sky.exr."""
+        """blender_render.render_sky as six faces stitched into sky.exr. Each
+        face takes the manifest's sky_samples (spec render.sky_samples) as a
+        screen sky does: render_sky reads them from the face renderer's
+        settings, a copy of the bake's (CubemapBakeTest checks the six)."""
         start = time.monotonic()
         faces = []
         with self.faces(renderer) as (face, aim):

@@ -28,15 +28,21 @@ using test::quoted;
 constexpr int kFace = 24;  // N: faces of 24 x 24, strips of 24 x 144
 constexpr int kBlock = 4;
 constexpr int kSunlitFrame = 1;  // 12:00 on midsummer day (frames at 9:00, 12:00, 15:00)
+constexpr int kSamples = 16;     // the frames': two half renders of 8
+constexpr int kSkySamples =
+    24;  // render.sky_samples: neither 16 nor 8, so the log tells them apart
 
 fs::path write_cubemap_spec(const fs::path& dir, int width, int height) {
     test::TinySpec s;
     s.first_minute = 540, s.last_minute = 900, s.step_minutes = 180;  // 3 frames, sun up
-    s.width = width, s.height = height, s.samples = 16, s.bounces = 3;
+    s.width = width, s.height = height, s.samples = kSamples, s.bounces = 3;
     const fs::path path = test::write_tiny_spec(dir, s);
     std::string text = test::read_text(path);
     const std::string screen = "\"mode\": \"screen\"";
     text.replace(text.find(screen), screen.size(), "\"mode\": \"cubemap\"");
+    const std::string bounces = "\"bounces\": 3";
+    text.replace(text.find(bounces), bounces.size(),
+                 bounces + ", \"sky_samples\": " + std::to_string(kSkySamples));
     std::ofstream(path) << text;
     return path;
 }
@@ -225,6 +231,33 @@ TEST_F(CubemapBake, EachFaceLooksWhereTheContractSays) {
     }
 }
 
+// How many Cycles renders in `log` finished with `samples` samples: Cycles
+// prints "Sample N/N" once when a render of N samples is done.
+int renders_finished_with(const std::string& log, int samples) {
+    const std::string line =
+        "Sample " + std::to_string(samples) + "/" + std::to_string(samples) + "\n";
+    int count = 0;
+    for (std::size_t at = log.find(line); at != std::string::npos; at = log.find(line, at + 1))
+        ++count;
+    return count;
+}
+
+// render.sky_samples reaches the cubemap's sky: blender_cubemap.py renders the
+// sky through blender_render's own render_sky once per face, with the face
+// renderer's copy of the manifest's settings, so all six sky faces take the
+// sky's samples and every frame face its two half renders of the frames'.
+TEST_F(CubemapBake, TheSkyFacesTakeTheSkySamplesAndTheFrameFacesTheirs) {
+    EXPECT_EQ(manifest_.sky_samples, kSkySamples);
+    std::string log;
+    for (const auto& entry : fs::directory_iterator(bake_ / "logs"))
+        log += test::read_text(entry.path());
+    ASSERT_FALSE(log.empty()) << "no Blender log in " << bake_ / "logs";
+    EXPECT_EQ(renders_finished_with(log, kSkySamples), kCubeFaces) << log;
+    // 3 sunlit frames x 6 faces x 2 half renders.
+    EXPECT_EQ(renders_finished_with(log, kSamples / 2), 3 * kCubeFaces * 2) << log;
+    EXPECT_EQ(renders_finished_with(log, kSamples), 0) << log;
+}
+
 // The runtime's lookup by view direction against Cycles, end to end: at
 // 10:30, between the 9:00 and 12:00 keyframes, the view turned to yaw 135,
 // pitch -20 (south-east and down, onto the sunlit floor), 60 degrees.
@@ -271,13 +304,16 @@ TEST_F(CubemapBake, RotatedViewBetweenKeyframesMatchesCycles) {
     // The runtime's indirect light comes from the 16-sample bake, 4x the
     // noise variance of a 64-sample render: if all noise were indirect, the
     // error energy would go from 2 to 5 units, -4 dB; 2 dB more allow for
-    // interpolating 3 hours between keyframes (measured: 19.2 dB, -3.4 dB).
+    // interpolating 3 hours between keyframes (measured 19.2 dB, -3.4 dB, as
+    // baked; 20.2 dB, -2.4 dB, with the import's denoising and the 24-sample
+    // sky).
     EXPECT_GE(right.psnr_db, floor.psnr_db - 6.0);
     // The same noise shows as more failing pixels; measured 38.2 %, 1.21x
-    // the reference's own; 1.5x allows the interpolation as above.
+    // the reference's own (34.1 %, 1.08x, denoised); 1.5x allows the
+    // interpolation as above.
     EXPECT_LE(right.failing_percent(), 1.5 * floor.failing_percent());
     // The lookup follows the view: turned 90 degrees it scores far lower
-    // (measured 8.0 dB, 11 dB under the right view).
+    // (measured 8.0-8.3 dB, 11-12 dB under the right view).
     EXPECT_GE(right.psnr_db - turned.psnr_db, 6.0) << "the view turned 90 degrees fits as well";
 }
 
