@@ -48,32 +48,8 @@ constexpr int kAtlasSide = 128;
 constexpr double kTexelsPerMeter = 12;
 constexpr int kReferenceSamples = 64;
 
-struct AtlasSpec {
-    int first_minute = 600, last_minute = 840, step_minutes = 120;
-    int samples = 16;
-    double texels_per_meter = kTexelsPerMeter;
-};
-
-fs::path write_atlas_spec(const fs::path& dir, const fs::path& scene, const AtlasSpec& s) {
-    const fs::path path = dir / "spec.json";
-    std::ofstream(path)
-        << nlohmann::json{{"scene", scene.string()},
-                          {"camera", "Camera"},
-                          {"location",
-                           {{"latitude", 55.49}, {"longitude", 9.47}, {"utc_offset_hours", 2}}},
-                          {"date", "2026-06-21"},
-                          {"minutes",
-                           {{"first", s.first_minute},
-                            {"last", s.last_minute},
-                            {"step", s.step_minutes}}},
-                          {"image", {{"width", kAtlasSide}, {"height", kAtlasSide}}},
-                          {"render",
-                           {{"renderer", "blender"}, {"samples", s.samples}, {"bounces", 3}}},
-                          {"mode", "atlas"},
-                          {"atlas", {{"texels_per_meter", s.texels_per_meter}}}}
-               .dump(2);
-    return path;
-}
+using test::AtlasSpec;
+using test::write_atlas_spec;
 
 std::string file_bytes(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atlas_scene.h"
+#include "atlas_view.h"
 #include "bake_fixture.h"
 #include "runtime_quality.h"
 #include "sunlapse/gltf.h"
@@ -42,25 +43,16 @@ const glm::vec3 kTeapotAt{1.2f, 0.0f, 1.3f};
 constexpr float kTeapotScale = 1.5f;
 // One sample per pixel: with supersampling, Cycles' pixel filter (1.5 px
 // wide) would mix the teapot's rim into pixels of the floor around it.
+const test::AtlasSpec kSpec{.first_minute = kNoon,
+                            .last_minute = kNoon,
+                            .step_minutes = 60,
+                            .samples = 8,
+                            .texels_per_meter = 6,
+                            .side = 96,
+                            .bounces = 2,
+                            .probe_spacing_m = 2.0};
 const std::string kView =
     "--eye 2.6,1.3,3.2 --target -0.2,0.6,-0.8 --yfov 50 --size 128x128 --supersampling 1";
-
-fs::path write_spec(const fs::path& dir, const fs::path& scene) {
-    const fs::path path = dir / "spec.json";
-    std::ofstream(path) << nlohmann::json{
-        {"scene", scene.string()},
-        {"camera", "Camera"},
-        {"location", {{"latitude", 55.49}, {"longitude", 9.47}, {"utc_offset_hours", 2}}},
-        {"date", "2026-06-21"},
-        {"minutes", {{"first", kNoon}, {"last", kNoon}, {"step", 60}}},
-        {"image", {{"width", 96}, {"height", 96}}},
-        {"render", {{"renderer", "blender"}, {"samples", 8}, {"bounces", 2}}},
-        {"mode", "atlas"},
-        {"atlas", {{"texels_per_meter", 6}}},
-        {"probes",
-         {{"spacing_m", 2.0}}}}.dump(2);
-    return path;
-}
 
 TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
     if (!test::have_program("blender"))
@@ -68,8 +60,9 @@ TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
     const fs::path dir = test::scratch_dir();
     test::write_atlas_scene(dir / "court.glb");
     const fs::path bake = dir / "bake";
-    const test::RunResult baked = run_cli("bake " + quoted(write_spec(dir, dir / "court.glb")) +
-                                          " -o " + quoted(bake) + " --threads 2");
+    const test::RunResult baked =
+        run_cli("bake " + quoted(test::write_atlas_spec(dir, dir / "court.glb", kSpec)) + " -o " +
+                quoted(bake) + " --threads 2");
     ASSERT_EQ(baked.exit_code, 0) << baked.output;
 
     // The bake: the manifest names the probe strips, as a camera bake's does.
@@ -144,31 +137,20 @@ TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
     const GltfScene teapot = load_gltf(test::source_root() / "scenes" / "teapot.glb");
     const glm::vec3 albedo = glm::vec3(teapot.materials.at(0).base_color);
     const glm::vec3 eye{2.6f, 1.3f, 3.2f}, target{-0.2f, 0.6f, -0.8f};
-    const glm::vec3 forward = glm::normalize(target - eye);
-    const glm::vec3 right = glm::normalize(glm::cross(forward, glm::vec3(0, 1, 0)));
-    const glm::vec3 up = glm::cross(right, forward);
-    const float half = std::tan(float(M_PI) / 180 * 50 / 2);
     const auto cast = [&](int x, int y, glm::vec3& point, glm::vec3& normal) {
-        const glm::vec3 d = glm::normalize(
-            forward + (2 * (float(x) + 0.5f) / float(with.width) - 1) * half * right +
-            (1 - 2 * (float(y) + 0.5f) / float(with.height)) * half * up);
+        const glm::vec3 d = test::view_ray(eye, target, 50, with.width, with.height, x, y);
         float nearest = 1e30f;
         for (const GltfMesh& mesh : teapot.meshes)
             for (std::size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
                 const unsigned ia = mesh.indices[i], ib = mesh.indices[i + 1],
                                ic = mesh.indices[i + 2];
-                const glm::vec3 a = kTeapotAt + kTeapotScale * mesh.positions[ia];
-                const glm::vec3 e1 = kTeapotScale * (mesh.positions[ib] - mesh.positions[ia]);
-                const glm::vec3 e2 = kTeapotScale * (mesh.positions[ic] - mesh.positions[ia]);
-                const glm::vec3 pv = glm::cross(d, e2);
-                const float det = glm::dot(e1, pv);
-                if (std::abs(det) < 1e-12f) continue;
-                const glm::vec3 tv = eye - a;
-                const float u = glm::dot(tv, pv) / det;
-                const glm::vec3 qv = glm::cross(tv, e1);
-                const float v = glm::dot(d, qv) / det;
-                const float t = glm::dot(e2, qv) / det;
-                if (u < 0 || v < 0 || u + v > 1 || t <= 0 || t >= nearest) continue;
+                const auto placed = [&](unsigned k) {
+                    return kTeapotAt + kTeapotScale * mesh.positions[k];
+                };
+                float t = 0, u = 0, v = 0;
+                if (!test::ray_triangle(eye, d, placed(ia), placed(ib), placed(ic), t, u, v) ||
+                    t >= nearest)
+                    continue;
                 nearest = t;
                 point = eye + t * d;
                 normal = glm::normalize((1 - u - v) * mesh.normals[ia] + u * mesh.normals[ib] +
@@ -221,7 +203,7 @@ TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
     // 1e-3 of the teapot's brightest probe light: both evaluate the same
     // SH from the same float coefficients; what differs is the GPU's
     // interpolated normal and position against this cast's, and float
-    // rounding (measured 5.6e-4 of a peak of 30, i.e. 2e-5). A missing
+    // rounding (measured 6.3e-4 of a peak of 30, i.e. 2e-5). A missing
     // albedo, a normal facing away or the wrong probe would be 10-100 % off.
     EXPECT_LE(worst, 1e-3 * peak) << "max |GPU - CPU| over the teapot";
 }

@@ -197,4 +197,22 @@ void write_atlas_scene(const std::filesystem::path& path, const AtlasSceneOption
     out.write(reinterpret_cast<const char*>(bin.data()), std::streamsize(bin.size()));
 }
 
+std::filesystem::path write_atlas_spec(const std::filesystem::path& dir,
+                                       const std::filesystem::path& scene, const AtlasSpec& s) {
+    nlohmann::json spec{
+        {"scene", scene.string()},
+        {"camera", "Camera"},
+        {"location", {{"latitude", 55.49}, {"longitude", 9.47}, {"utc_offset_hours", 2}}},
+        {"date", "2026-06-21"},
+        {"minutes", {{"first", s.first_minute}, {"last", s.last_minute}, {"step", s.step_minutes}}},
+        {"image", {{"width", s.side}, {"height", s.side}}},
+        {"render", {{"renderer", "blender"}, {"samples", s.samples}, {"bounces", s.bounces}}},
+        {"mode", "atlas"},
+        {"atlas", {{"texels_per_meter", s.texels_per_meter}}}};
+    if (s.probe_spacing_m > 0) spec["probes"] = {{"spacing_m", s.probe_spacing_m}};
+    const std::filesystem::path path = dir / "spec.json";
+    std::ofstream(path) << spec.dump(2);
+    return path;
+}
+
 }  // namespace sunlapse::test

@@ -27,6 +27,22 @@ inline const glm::vec3 kAtlasBoxMin{-0.5f, 0.5f, -0.5f}, kAtlasBoxMax{0.5f, 1.5f
 // Writes the scene as .glb.
 void write_atlas_scene(const std::filesystem::path& path, const AtlasSceneOptions& options = {});
 
+// An atlas bake spec of a scene (camera "Camera", Kolding on the 2026
+// solstice, Blender): the minutes, samples, density, atlas side and bounces,
+// and a probe grid when probe_spacing_m > 0.
+struct AtlasSpec {
+    int first_minute = 600, last_minute = 840, step_minutes = 120;
+    int samples = 16;
+    double texels_per_meter = 12;
+    int side = 128;  // the atlas is side x side texels
+    int bounces = 3;
+    double probe_spacing_m = 0;  // 0: no probes
+};
+
+// Writes the spec as dir / "spec.json" and returns that path.
+std::filesystem::path write_atlas_spec(const std::filesystem::path& dir,
+                                       const std::filesystem::path& scene, const AtlasSpec& spec);
+
 // With own_lightmap_uvs: the TEXCOORD_1 of a floor point (x, z): the floor's
 // chart is u in [0.05, 0.45] along x, v in [0.05, 0.45] along z.
 glm::vec2 atlas_scene_floor_uv1(float x_m, float z_m);

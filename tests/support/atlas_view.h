@@ -16,39 +16,53 @@
 
 namespace sunlapse::test {
 
-// The pixels of a view (eye, target, vertical field of view, +Y up, pixel
-// centres) whose ray hits the scene, less a one-pixel rim along every
-// silhouette: 1 there, 0 where the sky shows or a pixel mixes the two.
-inline Image geometry_mask(const GltfScene& scene, const glm::vec3& eye, const glm::vec3& target,
-                           float yfov_deg, int width, int height) {
+// The unit ray through the centre of pixel (x, y) of a view (eye, target,
+// vertical field of view, +Y up, row 0 at the top): the runtime's and
+// blender_reference.py's pinhole.
+inline glm::vec3 view_ray(const glm::vec3& eye, const glm::vec3& target, float yfov_deg, int width,
+                          int height, int x, int y) {
     const glm::vec3 forward = glm::normalize(target - eye);
     const glm::vec3 right = glm::normalize(glm::cross(forward, glm::vec3(0, 1, 0)));
     const glm::vec3 up = glm::cross(right, forward);
     const float half = std::tan(float(M_PI) / 180 * yfov_deg / 2);
     const float aspect = float(width) / float(height);
+    return glm::normalize(forward +
+                          (2 * (float(x) + 0.5f) / float(width) - 1) * half * aspect * right +
+                          (1 - 2 * (float(y) + 0.5f) / float(height)) * half * up);
+}
+
+// Moller-Trumbore: where the ray origin + t d (t > 0) meets triangle a, b, c,
+// with barycentrics (1 - u - v, u, v); false when it misses.
+inline bool ray_triangle(const glm::vec3& origin, const glm::vec3& d, const glm::vec3& a,
+                         const glm::vec3& b, const glm::vec3& c, float& t, float& u, float& v) {
+    const glm::vec3 e1 = b - a, e2 = c - a;
+    const glm::vec3 pv = glm::cross(d, e2);
+    const float det = glm::dot(e1, pv);
+    if (std::abs(det) < 1e-9f) return false;
+    const glm::vec3 tv = origin - a;
+    u = glm::dot(tv, pv) / det;
+    const glm::vec3 qv = glm::cross(tv, e1);
+    v = glm::dot(d, qv) / det;
+    t = glm::dot(e2, qv) / det;
+    return u >= 0 && v >= 0 && u + v <= 1 && t > 0;
+}
+
+// The pixels of a view (eye, target, vertical field of view, +Y up, pixel
+// centres) whose ray hits the scene, less a one-pixel rim along every
+// silhouette: 1 there, 0 where the sky shows or a pixel mixes the two.
+inline Image geometry_mask(const GltfScene& scene, const glm::vec3& eye, const glm::vec3& target,
+                           float yfov_deg, int width, int height) {
     Image hit(width, height, 1);
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
-            const glm::vec3 d = glm::normalize(
-                forward + (2 * (float(x) + 0.5f) / float(width) - 1) * half * aspect * right +
-                (1 - 2 * (float(y) + 0.5f) / float(height)) * half * up);
+            const glm::vec3 d = view_ray(eye, target, yfov_deg, width, height, x, y);
+            float t = 0, u = 0, v = 0;
             for (const GltfMesh& mesh : scene.meshes)
-                for (std::size_t i = 0; i + 2 < mesh.indices.size() && hit.at(x, y, 0) == 0;
-                     i += 3) {
-                    // Moller-Trumbore.
-                    const glm::vec3 a = mesh.positions[mesh.indices[i]];
-                    const glm::vec3 e1 = mesh.positions[mesh.indices[i + 1]] - a;
-                    const glm::vec3 e2 = mesh.positions[mesh.indices[i + 2]] - a;
-                    const glm::vec3 pv = glm::cross(d, e2);
-                    const float det = glm::dot(e1, pv);
-                    if (std::abs(det) < 1e-9f) continue;
-                    const glm::vec3 tv = eye - a;
-                    const float u = glm::dot(tv, pv) / det;
-                    const glm::vec3 qv = glm::cross(tv, e1);
-                    const float v = glm::dot(d, qv) / det;
-                    if (u >= 0 && v >= 0 && u + v <= 1 && glm::dot(e2, qv) / det > 0)
+                for (std::size_t i = 0; i + 2 < mesh.indices.size() && hit.at(x, y, 0) == 0; i += 3)
+                    if (ray_triangle(eye, d, mesh.positions[mesh.indices[i]],
+                                     mesh.positions[mesh.indices[i + 1]],
+                                     mesh.positions[mesh.indices[i + 2]], t, u, v))
                         hit.at(x, y, 0) = 1;
-                }
         }
     Image mask(width, height, 3);
     for (int y = 1; y + 1 < height; ++y)
