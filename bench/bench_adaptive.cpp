@@ -2,7 +2,8 @@
 // "On-demand adaptive bake"). Both bakes render a frame with the same seeds
 // (blender_render.py frame_seeds), so a frame both rendered is the same.
 //
-//     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--intervals]
+//     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
+//         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
@@ -21,6 +22,7 @@
 #include <optional>
 #include <string>
 
+#include "../importer/src/import_denoise.h"
 #include "bench_args.h"
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake_reader.h"
@@ -44,10 +46,12 @@ double render_seconds(const Manifest& m) {
 // exposure: "first" (fixed at the first judgement), "running" (updated after
 // every level), or a number (fixed).
 AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& uniform,
-                                   const std::string& exposure, const MaxFailing& max_failing) {
+                                   const std::string& exposure, const MaxFailing& max_failing,
+                                   const std::optional<DenoiseOptions>& denoise) {
     Manifest growing = uniform;
     for (ManifestFrame& f : growing.frames) f.direct = f.gi = f.noise = "";
-    MiddleFrameJudge judge(uniform_dir, growing, adaptive_judge_options(uniform, max_failing));
+    MiddleFrameJudge judge(uniform_dir, growing, adaptive_judge_options(uniform, max_failing),
+                           denoise);
     if (exposure != "first" && exposure != "running") judge.set_exposure(std::stof(exposure));
     std::vector<bool> sun_up;
     for (const ManifestFrame& f : uniform.frames) sun_up.push_back(f.sun_up());
@@ -67,6 +71,18 @@ AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& 
     return summary;
 }
 
+// What `sunlapse import` does to a bake when it denoises (import.cpp): every
+// usable frame's indirect light and noise image replaced, the noise image as
+// the judge's band reads it.
+void denoise_as_the_importer_does(Bake& bake, const DenoiseOptions& options) {
+    std::vector<int> frames;
+    for (int t = 0; t < int(bake.manifest.frames.size()); ++t)
+        if (bake.rendered[t] && bake.manifest.frames[t].sun_up()) frames.push_back(t);
+    denoise_bake_frames(bake, frames, options, [&](int t, double) {
+        bake.noise[t] = band_equivalent_noise(bake.noise[t], band_window_radius(options));
+    });
+}
+
 double max_abs_difference(const Image& a, const Image& b) {
     double worst = 0;
     for (std::size_t i = 0; i < a.pixels.size(); ++i)
@@ -78,10 +94,12 @@ double max_abs_difference(const Image& a, const Image& b) {
 
 int main(int argc, char** argv) try {
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing;
-    bool print_intervals = false;
+    bool print_intervals = false, denoise = false;
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--intervals") {
             print_intervals = true;
+        } else if (std::string(argv[i]) == "--denoise") {
+            denoise = true;
         } else if (!bench::parse_flag(argv[i], "--uniform", uniform_text) &&
                    !bench::parse_flag(argv[i], "--exposure", exposure) &&
                    !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
@@ -94,7 +112,7 @@ int main(int argc, char** argv) try {
         return 2;
     }
     const fs::path uniform_dir = uniform_text;
-    const Bake uniform = read_bake(uniform_dir);
+    Bake uniform = read_bake(uniform_dir);
     const Manifest& um = uniform.manifest;
     const int n = int(um.frames.size());
 
@@ -106,7 +124,8 @@ int main(int argc, char** argv) try {
     if (adaptive_text.empty()) {
         const AdaptiveBakeSummary predicted = predicted_bake(
             uniform_dir, um, exposure,
-            bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing));
+            bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing),
+            denoise ? std::optional<DenoiseOptions>(DenoiseOptions{}) : std::nullopt);
         for (int t : predicted.rendered) adaptive_rendered[t] = true;
         std::printf(
             "predicted adaptive bake (from the uniform frames): %zu intervals judged, "
@@ -137,6 +156,11 @@ int main(int argc, char** argv) try {
             }
         std::printf("frames both rendered: %d, largest |difference| of direct or indirect: %g\n",
                     compared, worst);
+    }
+    if (denoise) {
+        denoise_as_the_importer_does(uniform, DenoiseOptions{});
+        if (adaptive) denoise_as_the_importer_does(*adaptive, DenoiseOptions{});
+        std::printf("judged as `sunlapse import` judges denoised bakes (--denoise auto)\n");
     }
     const Bake& rendered_source = adaptive ? *adaptive : uniform;
 

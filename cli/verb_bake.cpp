@@ -33,8 +33,9 @@ struct BakeVerbOptions {
     std::vector<std::string> sbatch_args;
     bool no_wait = false;
     bool status = false;
-    bool adaptive = false;    // render only what the keyframe bisection asks (adaptive_bake.h)
-    std::string max_failing;  // --adaptive's judge; empty: the importer's default
+    bool adaptive = false;         // render only what the keyframe bisection asks (adaptive_bake.h)
+    std::string max_failing;       // --adaptive's judge; empty: the importer's default
+    std::string denoise = "auto";  // --adaptive's judge, as import --denoise
 };
 
 // The same plan and resume, the frames rendered by Slurm; --threads is then
@@ -75,7 +76,10 @@ void run(const BakeVerbOptions& o) {
     if (!o.farm.empty()) return run_on_farm(o, options);
     if (o.adaptive) {
         run_adaptive_bake(options,
-                          o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing));
+                          o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing),
+                          o.denoise == "on"    ? DenoiseMode::On
+                          : o.denoise == "off" ? DenoiseMode::Off
+                                               : DenoiseMode::Auto);
         return;
     }
     run_bake(options);
@@ -125,6 +129,10 @@ const Registration registration(20, [](CLI::App& app) {
         "Render only the frames the keyframe bisection asks for (see docs/import.md)");
     verb->add_option("--max-failing", o->max_failing,
                      "--adaptive's judge: failing pixels allowed, N or P% (default: import's)")
+        ->needs(adaptive);
+    verb->add_option("--denoise", o->denoise,
+                     "--adaptive's judge judges denoised frames: auto|on|off, as import's")
+        ->check(CLI::IsMember({"auto", "on", "off"}))
         ->needs(adaptive);
     verb->callback([o] { run(*o); });
 });

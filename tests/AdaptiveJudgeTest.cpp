@@ -6,6 +6,7 @@
 // numbers exactly (same exposure rule, same failing pixels).
 #include <gtest/gtest.h>
 
+#include "../importer/src/import_denoise.h"
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/composite_judge.h"
@@ -85,6 +86,40 @@ TEST(AdaptiveJudge, AMiddleFrameThirtyPercentDimmerStillFails) {
     // at 48 x 36) fail, not a few noise-borne ones. 100 of 1728 is what the
     // importer's NoiseJudgeTest asks of the same dimming.
     EXPECT_GT(r.pixels_failed, 100);
+}
+
+TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
+    // As `sunlapse import --denoise auto` judges a bake with noise images
+    // (import.cpp: denoise_bake_frames(), then the band from
+    // band_equivalent_noise()). Whether the smooth day passes then is the
+    // denoiser's matter (measured: 3 pixels fail here, 0 allowed, 48 x 36);
+    // that both judges agree, and that a real change fails, is this one's.
+    const DenoiseOptions denoise;
+    for (const float middle_scale : {1.0f, 0.7f}) {
+        SCOPED_TRACE("middle frame x " + std::to_string(middle_scale));
+        const WrittenBake bake = write_day(smooth_noisy_day(/*write_noise=*/true, middle_scale));
+        const JudgeOptions options = options_for(bake.manifest);
+        MiddleFrameJudge adaptive(bake.dir, bake.manifest, options, denoise);
+
+        Bake read = read_bake(bake.dir);
+        std::vector<int> all(kFrames);
+        for (int t = 0; t < kFrames; ++t) all[t] = t;
+        denoise_bake_frames(read, all, denoise, [&](int t, double) {
+            read.noise[t] = band_equivalent_noise(read.noise[t], band_window_radius(denoise));
+        });
+        const CompositeJudge importer(read, read.indirect, std::vector<bool>(kFrames, true),
+                                      options, &read.noise);
+        EXPECT_EQ(adaptive.exposure(), importer.exposure());
+        const Image interpolated =
+            interpolated_indirect(read.indirect[0], read.indirect[kFrames - 1], 0.5);
+        const PdiffResult expected = importer.judge(kMiddle, interpolated);
+        const PdiffResult got = adaptive.judge(0, kMiddle, kFrames - 1);
+        EXPECT_EQ(got.pixels_failed, expected.pixels_failed);
+        // A 30 % dimmer middle frame stays a change a viewer sees at once.
+        if (middle_scale < 1) {
+            EXPECT_GT(got.pixels_failed, 100);
+        }
+    }
 }
 
 TEST(AdaptiveJudge, JudgesAsTheImporterDoes) {

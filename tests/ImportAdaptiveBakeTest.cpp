@@ -3,11 +3,11 @@
 // (frames not rendered are read as such). How MANY frames it saves is not
 // asserted: on this tiny bake (75-minute steps, 16 samples) every middle frame
 // differs visibly from its interpolation, so the bisection renders all of them
-// (measured: 9 of 9; discounting each middle frame's own noise, estimated
-// against a blurred copy, did not change that, so the steps themselves are
-// too coarse). The bisection's savings are tested with a fake renderer in
-// KeyframesTest (AdaptiveBake.*); the demo day at 5-minute steps is where
-// the <= 50 % goal is to be measured.
+// (measured: 9 of 9, with each middle frame judged beyond its own noise band
+// as the importer judges, so the steps themselves are too coarse). The
+// bisection's savings are tested with a fake renderer in KeyframesTest
+// (AdaptiveBake.*), its judge without a renderer in AdaptiveJudgeTest; the
+// demo day at 5-minute steps is measured in docs/import.md.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -47,8 +47,9 @@ TEST(AdaptiveBake, RendersFewerFramesAndImports) {
     const fs::path pack = dir / "hall.pack.exr";
     const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack));
     ASSERT_EQ(imported.exit_code, 0) << imported.output;
-    if (rendered < 9)
+    if (rendered < 9) {
         EXPECT_NE(imported.output.find("not rendered"), std::string::npos) << imported.output;
+    }
     const Pack p = read_pack(pack);
     EXPECT_EQ(p.sun.size(), 9u);
     EXPECT_LE(p.keyframes(), rendered);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <iostream>
 
+#include "import_denoise.h"
 #include "sunlapse/error.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/progress.h"
@@ -22,8 +23,9 @@ JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& 
 }
 
 MiddleFrameJudge::MiddleFrameJudge(fs::path bake_dir, const Manifest& manifest,
-                                   const JudgeOptions& options)
-    : dir_(std::move(bake_dir)), manifest_(&manifest), options_(options) {
+                                   const JudgeOptions& options,
+                                   const std::optional<DenoiseOptions>& denoise)
+    : dir_(std::move(bake_dir)), manifest_(&manifest), options_(options), denoise_(denoise) {
     validate(options_.metric);
     options_ = resolved(options_);
 }
@@ -38,8 +40,15 @@ const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
     LoadedFrame f;
     f.direct = read_image(dir_ / entry.direct);
     f.indirect = subtract_direct(read_image(dir_ / entry.gi), f.direct, where).image;
-    if (!entry.noise.empty())
-        f.band = noise_band(read_image(dir_ / entry.noise), options_.noise_band_sigmas);
+    if (!entry.noise.empty()) {
+        Image noise = read_image(dir_ / entry.noise);
+        if (denoise_) {
+            DenoisedFrame d = denoise_frame(f.indirect, noise, *denoise_);
+            f.indirect = std::move(d.indirect);
+            noise = band_equivalent_noise(d.noise, band_window_radius(*denoise_));
+        }
+        f.band = noise_band(noise, options_.noise_band_sigmas);
+    }
     return frames_.emplace(t, std::move(f)).first->second;
 }
 
@@ -91,7 +100,8 @@ PdiffResult MiddleFrameJudge::judge(int first, int middle, int last) {
     return judge_frame(judged(middle), interpolated, day, options_);
 }
 
-AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFailing& max_failing) {
+AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFailing& max_failing,
+                                      DenoiseMode denoise) {
     BakeJob job = prepare_bake(options, /*with_programs=*/true);
     const Manifest& plan = job.manifest;
     const int n = int(plan.frames.size());
@@ -115,22 +125,45 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     // not be one of the first three (measured on the demo day: fixed, the
     // exposure stayed 1.74 x the importer's and 90 % of the sunlit frames were
     // rendered; following, it ends within 0.3 % of it, docs/import.md).
-    MiddleFrameJudge judge(job.bake_dir, job.manifest, adaptive_judge_options(plan, max_failing));
+    // Denoised or not as `sunlapse import` will decide (import_denoise.h), from
+    // the first frames rendered, so that the bake's decisions and the import's
+    // agree (measured on the demo day, docs/import.md: judging denoised frames
+    // renders fewer frames and leaves fewer skipped frames visibly different).
+    std::optional<MiddleFrameJudge> judge;
+    AdaptiveBakeSummary summary;
     const auto render_and_update = [&](const std::vector<int>& wanted) {
         render(wanted);
-        judge.update_exposure();
+        if (!judge) {
+            Bake first;
+            first.manifest = job.manifest;
+            first.noise.resize(std::size_t(n));
+            std::vector<int> usable;
+            for (int t : wanted) {
+                if (!sun_up[t]) continue;
+                usable.push_back(t);
+                const std::string& noise = job.manifest.frames[std::size_t(t)].noise;
+                if (!noise.empty()) first.noise[std::size_t(t)] = read_image(job.bake_dir / noise);
+            }
+            const DenoiseDecision d =
+                decide_denoise(first, usable, denoise, ReferenceMode::Denoised);
+            summary.denoised = d.apply;
+            std::cerr << "sunlapse bake --adaptive: judging with denoise "
+                      << (d.apply ? "on" : "off") << " (as import would: " << d.reason << ")\n";
+            judge.emplace(job.bake_dir, job.manifest, adaptive_judge_options(plan, max_failing),
+                          d.apply ? std::optional<DenoiseOptions>(d.options) : std::nullopt);
+        }
+        judge->update_exposure();
     };
-    AdaptiveBakeSummary summary;
     const auto middle_ok = [&](int a, int mid, int b) {
-        const PdiffResult r = judge.judge(a, mid, b);
-        summary.intervals.push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
-        return judge.passes(r);
+        const PdiffResult r = judge->judge(a, mid, b);
+        summary.intervals.push_back({a, mid, b, r.pixels_failed, judge->passes(r)});
+        return judge->passes(r);
     };
 
     summary.frame_count = n;
     summary.rendered = adaptive_bake(sun_up, render_and_update, middle_ok);
     if (summary.rendered.empty()) render({});  // a night-only day still gets its sky
-    if (!summary.intervals.empty()) summary.exposure = judge.exposure();
+    if (judge) summary.exposure = judge->exposure();
     std::cerr << "sunlapse bake --adaptive: rendered " << summary.rendered.size() << " of " << n
               << " frames (" << std::count(sun_up.begin(), sun_up.end(), true)
               << " with the sun up); " << summary.intervals.size() << " intervals judged, "

@@ -21,6 +21,7 @@
 
 #include "sunlapse/bake.h"
 #include "sunlapse/composite_judge.h"
+#include "sunlapse/denoise.h"
 #include "sunlapse/import.h"
 
 namespace sunlapse {
@@ -35,8 +36,13 @@ JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& 
 // construction are found), each once, and kept.
 class MiddleFrameJudge {
   public:
+    // With `denoise`, each frame that has a noise image is judged as `sunlapse
+    // import` judges it when it denoises (import.cpp): denoise_frame()'s
+    // indirect light, and the noise band of its noise image through
+    // band_equivalent_noise().
     MiddleFrameJudge(std::filesystem::path bake_dir, const Manifest& manifest,
-                     const JudgeOptions& options);
+                     const JudgeOptions& options,
+                     const std::optional<DenoiseOptions>& denoise = std::nullopt);
 
     // The day's exposure: day_exposure() over the sunlit frames the manifest
     // names files for when update_exposure() was last called (at the first
@@ -67,6 +73,7 @@ class MiddleFrameJudge {
     std::filesystem::path dir_;
     const Manifest* manifest_;
     JudgeOptions options_;
+    std::optional<DenoiseOptions> denoise_;
     std::optional<Image> sky_;
     std::optional<float> exposure_;
     bool exposure_fixed_ = false;
@@ -86,9 +93,15 @@ struct AdaptiveBakeSummary {
     std::vector<int> rendered;              // frames rendered (or already valid), in time order
     std::vector<JudgedInterval> intervals;  // in the order judged
     float exposure = 1.0f;                  // the judge's
+    bool denoised = false;                  // the judge judged denoised frames
 };
 
+// `denoise`: as `sunlapse import --denoise` (Auto: on when the frames have
+// noise images, import_denoise.h decide_denoise()), decided on the first
+// frames rendered; the middle frames are then judged as MiddleFrameJudge does
+// with DenoiseOptions.
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options,
-                                      const MaxFailing& max_failing = {});
+                                      const MaxFailing& max_failing = {},
+                                      DenoiseMode denoise = DenoiseMode::Auto);
 
 }  // namespace sunlapse
