@@ -22,11 +22,11 @@
 #include <optional>
 #include <string>
 
-#include "../importer/src/import_denoise.h"
 #include "bench_args.h"
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/error.h"
+#include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
 
 namespace fs = std::filesystem;
@@ -78,9 +78,7 @@ void denoise_as_the_importer_does(Bake& bake, const DenoiseOptions& options) {
     std::vector<int> frames;
     for (int t = 0; t < int(bake.manifest.frames.size()); ++t)
         if (bake.rendered[t] && bake.manifest.frames[t].sun_up()) frames.push_back(t);
-    denoise_bake_frames(bake, frames, options, [&](int t, double) {
-        bake.noise[t] = band_equivalent_noise(bake.noise[t], band_window_radius(options));
-    });
+    denoise_bake_frames(bake, frames, options, {});
 }
 
 double max_abs_difference(const Image& a, const Image& b) {

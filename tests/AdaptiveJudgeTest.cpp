@@ -6,10 +6,10 @@
 // numbers exactly (same exposure rule, same failing pixels).
 #include <gtest/gtest.h>
 
-#include "../importer/src/import_denoise.h"
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/composite_judge.h"
+#include "sunlapse/import_denoise.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
@@ -90,8 +90,8 @@ TEST(AdaptiveJudge, AMiddleFrameThirtyPercentDimmerStillFails) {
 
 TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
     // As `sunlapse import --denoise auto` judges a bake with noise images
-    // (import.cpp: denoise_bake_frames(), then the band from
-    // band_equivalent_noise()). Whether the smooth day passes then is the
+    // (import.cpp: denoise_bake_frames(), whose noise images are the band-
+    // equivalent ones the judge reads). Whether the smooth day passes then is the
     // denoiser's matter (measured: 3 pixels fail here, 0 allowed, 48 x 36);
     // that both judges agree, and that a real change fails, is this one's.
     const DenoiseOptions denoise;
@@ -104,9 +104,7 @@ TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
         Bake read = read_bake(bake.dir);
         std::vector<int> all(kFrames);
         for (int t = 0; t < kFrames; ++t) all[t] = t;
-        denoise_bake_frames(read, all, denoise, [&](int t, double) {
-            read.noise[t] = band_equivalent_noise(read.noise[t], band_window_radius(denoise));
-        });
+        denoise_bake_frames(read, all, denoise, {});
         const CompositeJudge importer(read, read.indirect, std::vector<bool>(kFrames, true),
                                       options, &read.noise);
         EXPECT_EQ(adaptive.exposure(), importer.exposure());

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <iostream>
 
-#include "import_denoise.h"
 #include "sunlapse/error.h"
+#include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/progress.h"
 
@@ -43,9 +43,9 @@ const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
     if (!entry.noise.empty()) {
         Image noise = read_image(dir_ / entry.noise);
         if (denoise_) {
-            DenoisedFrame d = denoise_frame(f.indirect, noise, *denoise_);
+            DenoisedFrame d = denoise_for_judging(f.indirect, noise, *denoise_);
             f.indirect = std::move(d.indirect);
-            noise = band_equivalent_noise(d.noise, band_window_radius(*denoise_));
+            noise = std::move(d.noise);
         }
         f.band = noise_band(noise, options_.noise_band_sigmas);
     }

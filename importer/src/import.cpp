@@ -7,10 +7,10 @@
 #include <memory>
 #include <set>
 
-#include "import_denoise.h"
 #include "sunlapse/atlas_import.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
+#include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/probe_import.h"
@@ -346,12 +346,11 @@ ImportResult Importer::run() {
         if (denoise.apply) {
             begin("denoise", int(usable_frames.size()));
             for (int t : usable_frames) report_.frames[t].noise_rms = image_rms(bake_.noise[t]);
+            // From here on the judge's noise band reads each frame's band-
+            // equivalent noise: the denoised noise is smooth, not pixel-
+            // independent (import_denoise.h).
             denoise_bake_frames(bake_, usable_frames, denoise.options, [&](int t, double rms) {
                 report_.frames[t].noise_rms_denoised = rms;
-                // What the judge's noise band reads from here on: the denoised
-                // noise is smooth, not pixel-independent (import_denoise.h).
-                bake_.noise[t] =
-                    band_equivalent_noise(bake_.noise[t], band_window_radius(denoise.options));
                 advance(1);
             });
             end();

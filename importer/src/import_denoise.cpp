@@ -1,4 +1,4 @@
-#include "import_denoise.h"
+#include "sunlapse/import_denoise.h"
 
 #include <algorithm>
 #include <cmath>
@@ -118,13 +118,22 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
     return d;
 }
 
+DenoisedFrame denoise_for_judging(const Image& indirect, const Image& noise,
+                                  const DenoiseOptions& options, double* noise_rms) {
+    DenoisedFrame d = denoise_frame(indirect, noise, options);
+    if (noise_rms) *noise_rms = image_rms(d.noise);
+    d.noise = band_equivalent_noise(d.noise, band_window_radius(options));
+    return d;
+}
+
 void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
                          const std::function<void(int t, double noise_rms)>& on_frame) {
     for (int t : frames) {
-        DenoisedFrame d = denoise_frame(bake.indirect[t], bake.noise[t], options);
+        double noise_rms = 0;
+        DenoisedFrame d = denoise_for_judging(bake.indirect[t], bake.noise[t], options, &noise_rms);
         bake.indirect[t] = std::move(d.indirect);
         bake.noise[t] = std::move(d.noise);
-        if (on_frame) on_frame(t, image_rms(bake.noise[t]));
+        if (on_frame) on_frame(t, noise_rms);
     }
 }
 

@@ -27,8 +27,16 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
                                DenoiseMode mode, ReferenceMode reference,
                                const DenoiseOptions& options = {});
 
-// Replaces bake.indirect[t] and bake.noise[t] of every frame in `frames`;
-// calls on_frame(t, rms of the new noise image) as each finishes.
+// One frame denoised for judging: denoise_frame()'s indirect light, and as
+// its noise image band_equivalent_noise() of the denoised noise (below), the
+// image the judge's noise band must read for it. `noise_rms`, when given,
+// receives the rms of the denoised noise image itself (for the report).
+DenoisedFrame denoise_for_judging(const Image& indirect, const Image& noise,
+                                  const DenoiseOptions& options, double* noise_rms = nullptr);
+
+// denoise_for_judging() of every frame in `frames`, replacing bake.indirect[t]
+// and bake.noise[t]; calls on_frame(t, rms of the denoised noise image) as
+// each finishes. What `sunlapse import` and `bake --adaptive` judge.
 void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
                          const std::function<void(int t, double noise_rms)>& on_frame);
 
