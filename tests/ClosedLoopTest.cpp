@@ -65,16 +65,8 @@ TEST(ClosedLoop, StartingHighFindsTheSmallestPassingK) {
 
 // A rank-2 day with render noise the metric can see.
 test::SyntheticDay noisy_day() {
-    test::SyntheticDay day;
-    day.width = 48;
-    day.height = 36;
-    day.minutes = test::minutes_from(420, 15, 40);
-    day.indirect = test::low_rank_indirect(
-        day.width, day.height,
-        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.15f * std::sin(0.2f * f); }});
-    day.noise_sigma = 0.05f;
-    day.seed = 11;
-    return day;
+    return test::rank2_noisy_day(/*frames=*/40, /*step_minutes=*/15, /*swing_per_frame=*/0.2f,
+                                 /*sigma=*/0.05f, /*seed=*/11, /*write_noise=*/false);
 }
 
 TEST(ClosedLoop, NoisyLowRankDayStillCompresses) {

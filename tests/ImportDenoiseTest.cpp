@@ -19,17 +19,8 @@ namespace fs = std::filesystem;
 // image, at sigma 0.03 on light of ~0.3: there the noise band alone measured
 // K 12 with 27 keyframes (docs/import.md), far from the day's own K 2 / 9.
 test::SyntheticDay noisy_day(bool write_noise) {
-    test::SyntheticDay day;
-    day.width = 48;
-    day.height = 36;
-    day.minutes = test::minutes_from(420, 15, 40);
-    day.indirect = test::low_rank_indirect(
-        day.width, day.height,
-        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.15f * std::sin(0.2f * f); }});
-    day.noise_sigma = 0.03f;
-    day.seed = 11;
-    day.write_noise = write_noise;
-    return day;
+    return test::rank2_noisy_day(/*frames=*/40, /*step_minutes=*/15, /*swing_per_frame=*/0.2f,
+                                 /*sigma=*/0.03f, /*seed=*/11, write_noise);
 }
 
 // scratch_dir() is fresh at every call, so each test takes it once.

@@ -19,17 +19,8 @@ namespace fs = std::filesystem;
 
 // 12 frames of rank-2 light with visible noise and the renderer's noise images.
 test::SyntheticDay noisy_day() {
-    test::SyntheticDay day;
-    day.width = 48;
-    day.height = 36;
-    day.minutes = test::minutes_from(420, 30, 12);
-    day.indirect = test::low_rank_indirect(
-        day.width, day.height,
-        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.15f * std::sin(0.5f * f); }});
-    day.noise_sigma = 0.02f;
-    day.seed = 5;
-    day.write_noise = true;
-    return day;
+    return test::rank2_noisy_day(/*frames=*/12, /*step_minutes=*/30, /*swing_per_frame=*/0.5f,
+                                 /*sigma=*/0.02f, /*seed=*/5, /*write_noise=*/true);
 }
 
 class NoiseJudge : public ::testing::Test {

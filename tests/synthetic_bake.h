@@ -160,4 +160,23 @@ inline std::function<Image(int)> low_rank_indirect(int w, int h,
     };
 }
 
+// The closed-loop tests' noisy day: 48x36 frames every `step_minutes` from
+// 07:00, indirect light of rank 2 (a slow rise, ~0.2, and a swing of 0.15 at
+// `swing_per_frame` radians per frame) with Gaussian render noise of `sigma`.
+inline SyntheticDay rank2_noisy_day(int frames, int step_minutes, float swing_per_frame,
+                                    float sigma, unsigned seed, bool write_noise) {
+    SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = minutes_from(420, step_minutes, frames);
+    day.indirect = low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.2f + 0.01f * f; },
+         [swing_per_frame](int f) { return 0.15f * std::sin(swing_per_frame * f); }});
+    day.noise_sigma = sigma;
+    day.seed = seed;
+    day.write_noise = write_noise;
+    return day;
+}
+
 }  // namespace sunlapse::test

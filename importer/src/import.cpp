@@ -120,13 +120,7 @@ class Importer {
 
 Image Importer::interpolated(int a, int b, int t) const {
     const double alpha = double(minute(t) - minute(a)) / double(minute(b) - minute(a));
-    const Image& ia = bake_.indirect[a];
-    const Image& ib = bake_.indirect[b];
-    Image out(ia.width, ia.height, 3);
-    const float wa = float(1.0 - alpha), wb = float(alpha);
-    for (std::size_t i = 0; i < out.pixels.size(); ++i)
-        out.pixels[i] = wa * ia.pixels[i] + wb * ib.pixels[i];
-    return out;
+    return interpolated_indirect(bake_.indirect[a], bake_.indirect[b], alpha);
 }
 
 bool Importer::interval_invisible(int a, int b) {
