@@ -31,9 +31,10 @@ echo "== bake: Blender Cycles renders the day (resumable: rerun to continue)"
 "$sunlapse" bake "$spec" -o "$out/bake" --jobs 2
 
 echo "== import: indirect light, keyframes, PCA -> one pack"
-# 16 components: at the demo's 32 samples the bake's Monte Carlo noise is
-# itself visible to the metric, and the closed loop (--quality invisible)
-# still grows K to chase it (93 components on this day; see docs/import.md).
+# 16 components: the importer denoises the 32-sample frames (--denoise auto)
+# and judges beyond each frame's noise, but the closed loop (--quality
+# invisible) still needs K = 73 on this day (docs/import.md, "The demo day"),
+# above the runtime's 63.
 "$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --components 16 --quality none \
   --report "$out/report"
 "$sunlapse" info "$out/hall.pack.exr"
