@@ -51,7 +51,7 @@
 #define SUNLAPSE_LOOKUP_ATLAS 3
 
 layout(std140, binding = SUNLAPSE_INDIRECT_BINDING) uniform SunlapseIndirect {
-    vec4 sunlapse_slot_weights[48];  // c_l(t) of slot j = 3 l + c, in [j / 4][j % 4]
+    vec4 sunlapse_slot_weights[96];  // c_l(t) of slot j = 3 l + c, in [j / 4][j % 4]
     int sunlapse_layer_count;   // RGB layers; 0: no indirect light at this minute
     int sunlapse_lookup;        // SUNLAPSE_LOOKUP_*
     int sunlapse_frame_a;       // two-frame path: the keyframes around t

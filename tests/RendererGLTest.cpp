@@ -524,6 +524,41 @@ TEST_F(RendererGLTest, OutputSizeMustKeepTheAspect) {
 
 // Cubemap and atlas packs are drawn (RendererModesGLTest); a mode the
 // runtime does not know is refused, naming it.
+// The largest pack the runtime takes (kMaxIndirectLayers - 1 components and
+// the mean) draws what the CPU compositor computes, the last layers included.
+TEST_F(RendererGLTest, GpuCompositeMatchesCpuAtTheMostComponents) {
+    const int w = 16, h = 12;
+    const Pack pack = random_pack(w, h, kMaxIndirectLayers - 1, 31);
+    GltfScene scene;
+    scene.materials.push_back({});
+    scene.meshes.push_back(quad(-8, -8, 8, 8, 0, 0));
+    Renderer renderer(pack, scene, top_camera());
+    FrameInputs in = frame_inputs_at(pack, 700.0, kLayerDirect);
+    renderer.render(in);
+    const Image direct = renderer.read_linear();
+    in.terms = kLayerAll;
+    renderer.render(in);
+    const Stats d = abs_diff(renderer.read_linear(), composite(pack, direct, in));
+    // 128 products of half-exact values of |B| <= 0.5 and |c| <= 1, summed in
+    // float32 in a different order on each side: the sums stay below ~16, so a
+    // few ulp are ~1e-5; 1e-4 leaves room. A layer dropped or its weight taken
+    // from the wrong slot is off by up to 0.5 at some pixel, so it fails.
+    EXPECT_LT(d.max, 1e-4);
+    EXPECT_LT(d.mean, 1e-5);
+}
+
+TEST_F(RendererGLTest, APackWithMoreComponentsThanTheRuntimeTakesIsRefused) {
+    const Pack pack = random_pack(4, 3, kMaxIndirectLayers, 37);  // + the mean: one too many
+    try {
+        IndirectLight light(pack);
+        FAIL() << "a pack of " << pack.components() << " components and a mean was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("at most " + std::to_string(kMaxIndirectLayers - 1)),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST_F(RendererGLTest, UnknownModePackIsRefused) {
     Pack pack = random_pack(16, 12, 1, 29);
     pack.mode = "sphere";

@@ -19,8 +19,11 @@
 namespace sunlapse {
 
 // Layers the indirect light may have: K basis images plus the mean image
-// (which is just one more layer with a constant weight of 1).
-inline constexpr int kMaxIndirectLayers = 64;
+// (which is just one more layer with a constant weight of 1). 128: the demo
+// day's closed loop needs K = 73 (docs/import.md "The demo day"); the weights
+// are then 1.5 KiB of the uniform block (GL guarantees 16 KiB) and the packed
+// array 48 layers (GL guarantees 256).
+inline constexpr int kMaxIndirectLayers = 128;
 // The layers' RGB values are stored as packed halves: for a pixel, the 3 L
 // values (layer l, channel c at slot j = 3 l + c) fill RGBA32UI texels of 8
 // halves each, slot j in packed layer j / 8, component (j % 8) / 2, low half
@@ -125,9 +128,9 @@ struct SunlapseProbeUniforms {
 
 // std140 checks: offsets must equal what the GLSL compiler computes.
 static_assert(sizeof(glm::vec4) == 16 && sizeof(glm::mat4) == 64);
-static_assert(offsetof(SunlapseIndirectUniforms, layer_count) == 768);
-static_assert(offsetof(SunlapseIndirectUniforms, sky_scale) == 784);
-static_assert(sizeof(SunlapseIndirectUniforms) == 800);
+static_assert(offsetof(SunlapseIndirectUniforms, layer_count) == 1536);
+static_assert(offsetof(SunlapseIndirectUniforms, sky_scale) == 1552);
+static_assert(sizeof(SunlapseIndirectUniforms) == 1568);
 static_assert(sizeof(SunlapseIndirectUniforms) % 16 == 0);
 static_assert(offsetof(SceneFrameUniforms, light_view_projection) == 64);
 static_assert(offsetof(SceneFrameUniforms, sun_direction) == 128);
