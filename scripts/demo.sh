@@ -31,12 +31,11 @@ echo "== bake: Blender Cycles renders the day (resumable: rerun to continue)"
 "$sunlapse" bake "$spec" -o "$out/bake" --jobs 2
 
 echo "== import: indirect light, keyframes, PCA -> one pack"
-# 16 components: the importer denoises the 32-sample frames (--denoise auto)
-# and judges beyond each frame's noise, but the closed loop (--quality
-# invisible) still needs K = 73 on this day (docs/import.md, "The demo day"),
-# above the runtime's 63.
-"$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --components 16 --quality none \
-  --report "$out/report"
+# The defaults: the frames denoised from their two half renders, adaptive
+# keyframes and the closed loop, so every frame of the day is judged
+# invisible from the pack (K = 73, 96 keyframes, 14 % of the raw indirect
+# light on this day; 28 s here; docs/import.md, "The demo day").
+"$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --report "$out/report"
 "$sunlapse" info "$out/hall.pack.exr"
 
 echo "== render: a time-lapse of the day"
