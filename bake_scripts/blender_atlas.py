@@ -53,6 +53,7 @@ import numpy
 from bpy_extras import bmesh_utils
 
 import blender_exr
+import blender_sky
 
 DEFAULT_ATLAS_SCENE = "scene_atlas.glb"
 # Texels of dilated margin around every chart (so 2x this between two charts):
@@ -456,21 +457,12 @@ def bake_frames(baker, sun, world_background, frames, out_dir, bake_seed):
 
 
 def bake_sky(baker, sun, world_background, sky_irradiance, sky_samples, out_dir):
-    # The uniform sky of horizontal irradiance sky_irradiance (E = pi L), at
-    # the manifest's sky_samples (the one sky image of a bake).
-    world_background.inputs["Color"].default_value = (*[c / math.pi for c in sky_irradiance], 1.0)
-    world_background.inputs["Strength"].default_value = 1.0
-    baker.scene.world.cycles.sampling_method = "AUTOMATIC"
-    sun.hide_render = True
-    frame_samples = baker.scene.cycles.samples
-    baker.scene.cycles.samples = sky_samples
-    start = time.monotonic()
-    blender_exr.write_rgb(os.path.join(out_dir, "sky.exr"), baker.bake({"DIRECT", "INDIRECT"}))
-    print(f"sunlapse: done sky {time.monotonic() - start:.2f}", flush=True)
-    baker.scene.cycles.samples = frame_samples
-    sun.hide_render = False
-    world_background.inputs["Strength"].default_value = 0.0
-    baker.scene.world.cycles.sampling_method = "NONE"
+    # The bake's sky (blender_sky.py), at the manifest's sky_samples (the one
+    # sky image of a bake).
+    with blender_sky.sky_only(baker.scene, sun, world_background, sky_irradiance, sky_samples):
+        start = time.monotonic()
+        blender_exr.write_rgb(os.path.join(out_dir, "sky.exr"), baker.bake({"DIRECT", "INDIRECT"}))
+        print(f"sunlapse: done sky {time.monotonic() - start:.2f}", flush=True)
 
 
 def main(render_module, args, startup_seconds):

@@ -35,6 +35,7 @@ import os
 import time
 
 import blender_exr  # blender_render.py puts this folder on sys.path
+import blender_sky
 import bpy
 import numpy
 from mathutils import Vector
@@ -216,18 +217,10 @@ class ProbeBaker:
             print(f"sunlapse: probes frame {frame['index']} {time.monotonic() - start:.2f}", flush=True)
 
     def bake_sky(self, world_background, sun, sky_irradiance):
-        """The sky's strip at scale 1: the same uniform sky as sky.exr, sun off."""
-        scene = self.scene
-        world_background.inputs["Color"].default_value = (*[c / math.pi for c in sky_irradiance], 1.0)
-        world_background.inputs["Strength"].default_value = 1.0
-        scene.world.cycles.sampling_method = "AUTOMATIC"
-        sun.hide_render = True
+        """The sky's strip at scale 1: the same uniform sky as sky.exr, sun off
+        (blender_sky.py), at the frames' samples."""
         start = time.monotonic()
-        try:
+        with blender_sky.sky_only(self.scene, sun, world_background, sky_irradiance):
             write_strip(os.path.join(self.out_dir, "probes", "sky.exr"),
-                            self._bake({"DIRECT", "INDIRECT"}))
-        finally:
-            sun.hide_render = False
-            world_background.inputs["Strength"].default_value = 0.0
-            scene.world.cycles.sampling_method = "NONE"
+                        self._bake({"DIRECT", "INDIRECT"}))
         print(f"sunlapse: probes sky {time.monotonic() - start:.2f}", flush=True)

@@ -53,6 +53,7 @@ from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_exr  # noqa: E402  (needs the path above)
+import blender_sky  # noqa: E402
 
 # Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
 if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
@@ -504,25 +505,14 @@ def render_frames(renderer, sun, world_background, frames, two_renders, bake_see
 
 
 def render_sky(renderer, sun, world_background, sky_irradiance):
-    scene = renderer.scene
-    # A uniform sky whose horizontal irradiance is sky_irradiance:
-    # E = pi * L for a uniform radiance L over the upper hemisphere.
-    world_background.inputs["Color"].default_value = (*[c / math.pi for c in sky_irradiance], 1.0)
-    world_background.inputs["Strength"].default_value = 1.0
-    scene.world.cycles.sampling_method = "AUTOMATIC"
-    sun.hide_render = True
-    frame_samples = scene.cycles.samples
-    scene.cycles.samples = renderer.settings["sky_samples"]
-    start = time.monotonic()
-    direct_slot, gi_slot = renderer.render_slots()
-    os.remove(direct_slot)
-    os.replace(gi_slot, os.path.join(renderer.out_dir, "sky.exr"))
-    seconds = time.monotonic() - start
-    print(f"sunlapse: done sky {seconds:.2f}", flush=True)
-    scene.cycles.samples = frame_samples
-    sun.hide_render = False
-    world_background.inputs["Strength"].default_value = 0.0
-    scene.world.cycles.sampling_method = "NONE"
+    with blender_sky.sky_only(renderer.scene, sun, world_background, sky_irradiance,
+                              renderer.settings["sky_samples"]):
+        start = time.monotonic()
+        direct_slot, gi_slot = renderer.render_slots()
+        os.remove(direct_slot)
+        os.replace(gi_slot, os.path.join(renderer.out_dir, "sky.exr"))
+        seconds = time.monotonic() - start
+        print(f"sunlapse: done sky {seconds:.2f}", flush=True)
 
 
 def remove_temporaries(out_dir, only_pid=None):
