@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 
@@ -241,6 +242,179 @@ TEST(Denoise, RefusesImpossibleOptions) {
     options.tile_height = 3;
     const std::string message = test::error_of([&] { denoise_frame(image, image, options); });
     EXPECT_NE(message.find("tile_height 3"), std::string::npos) << message;
+}
+
+// ---- Guides (DenoiseGuide): features and regions ----
+
+// A weak step (0.04) under noise of 0.05: the patch distance alone cannot
+// tell the two sides apart, so the filter blurs it; a normal image with an
+// edge at the same column can.
+struct WeakEdge {
+    Image truth{kWidth, kHeight, 3};
+    Image normal{kWidth, kHeight, 3, 0.0f};
+    NoisyFrame frame;
+};
+
+WeakEdge weak_edge(unsigned seed) {
+    WeakEdge e;
+    for (int y = 0; y < kHeight; ++y)
+        for (int x = 0; x < kWidth; ++x) {
+            for (int c = 0; c < 3; ++c) e.truth.at(x, y, c) = x >= kEdgeX ? 0.54f : 0.5f;
+            e.normal.at(x, y, x >= kEdgeX ? 2 : 0) = 1.0f;  // a wall meets the floor
+        }
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> g(0.0f, 1.0f);
+    e.frame = {e.truth, Image(kWidth, kHeight, 3)};
+    for (std::size_t i = 0; i < e.truth.pixels.size(); ++i) {
+        const float half_sigma = 0.05f * std::sqrt(2.0f);
+        const float a = e.truth.pixels[i] + half_sigma * g(rng);
+        const float b = e.truth.pixels[i] + half_sigma * g(rng);
+        e.frame.indirect.pixels[i] = 0.5f * (a + b);
+        e.frame.noise.pixels[i] = 0.5f * (a - b);
+    }
+    return e;
+}
+
+TEST(DenoiseGuide, AFeatureEdgeKeepsTheLightsEdgeSharp) {
+    const WeakEdge e = weak_edge(31);
+    DenoiseGuide guide;
+    // Unit normals 90 degrees apart differ by sqrt(2): exp(-2 / (2 * 0.25^2)) = e^-16.
+    guide.features.push_back({e.normal, 0.25});
+    const DenoisedFrame plain = denoise_frame(e.frame.indirect, e.frame.noise);
+    const DenoisedFrame guided = denoise_frame(e.frame.indirect, e.frame.noise, {}, guide);
+    // The three columns either side of the step, and the flat parts well away from it.
+    const auto edge = [](int x, int) { return x >= kEdgeX - 3 && x < kEdgeX + 3; };
+    const auto flat = [](int x, int) { return std::abs(x - kEdgeX) > 10; };
+    const double plain_edge = rms_difference(plain.indirect, e.truth, edge);
+    const double guided_edge = rms_difference(guided.indirect, e.truth, edge);
+    const double guided_flat = rms_difference(guided.indirect, e.truth, flat);
+    std::printf("edge rms vs truth: unguided %.5f, guided %.5f; guided flat parts %.5f\n",
+                plain_edge, guided_edge, guided_flat);
+    // Next to the edge the guided filter keeps only its own side's 8 of the
+    // window's 15 columns (noise up to sqrt(15/8) = 1.4 x the flat parts'),
+    // and the patches of its neighbours reach across the edge, which makes
+    // their weights noisier: 2 x the flat residual is "no blur, only the
+    // noise of fewer neighbours". Measured guided 1.5 x, unguided 4.5 x (seed
+    // 31): the unguided filter must exceed the same bound (its blur is a
+    // sizeable part of the 0.04 step), else the test could not tell them apart.
+    EXPECT_LT(guided_edge, 2.0 * guided_flat);
+    EXPECT_GT(plain_edge, 2.0 * guided_flat);
+}
+
+TEST(DenoiseGuide, AConstantFeatureChangesNothing) {
+    const WeakEdge e = weak_edge(32);
+    DenoiseGuide guide;
+    guide.features.push_back({Image(kWidth, kHeight, 1, 0.3f), 0.01});
+    const DenoisedFrame plain = denoise_frame(e.frame.indirect, e.frame.noise);
+    const DenoisedFrame guided = denoise_frame(e.frame.indirect, e.frame.noise, {}, guide);
+    // Equal features give a factor exp(-0) = 1 on every pair: bit for bit.
+    EXPECT_EQ(guided.indirect.pixels, plain.indirect.pixels);
+    EXPECT_EQ(guided.noise.pixels, plain.noise.pixels);
+}
+
+TEST(DenoiseGuide, OneRegionIsTheUnguidedFilter) {
+    const Image truth = truth_image();
+    const NoisyFrame f = noisy(truth, 33);
+    DenoiseGuide guide;
+    guide.regions.assign(truth.pixel_count(), 7u);
+    const DenoisedFrame plain = denoise_frame(f.indirect, f.noise);
+    const DenoisedFrame region = denoise_frame(f.indirect, f.noise, {}, guide);
+    // The same weights, summed in another order (each window on its own
+    // instead of running sums): float rounding, ~1e-7 of the values.
+    for (std::size_t i = 0; i < truth.pixels.size(); ++i) {
+        ASSERT_NEAR(region.indirect.pixels[i], plain.indirect.pixels[i], 1e-5f) << "value " << i;
+        ASSERT_NEAR(region.noise.pixels[i], plain.noise.pixels[i], 1e-5f) << "value " << i;
+    }
+}
+
+// Region 1 left of a slanted boundary, region 2 right of it, and a strip of
+// id 0 (no surface) through both.
+std::vector<std::uint32_t> two_regions(int w, int h) {
+    std::vector<std::uint32_t> id(std::size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            id[std::size_t(y) * w + x] = (y >= 20 && y < 24) ? 0u : (x < w / 3 + y / 2 ? 1u : 2u);
+    return id;
+}
+
+TEST(DenoiseGuide, RegionsNeverMix) {
+    const Image truth = truth_image();
+    const NoisyFrame f = noisy(truth, 34);
+    DenoiseGuide guide;
+    guide.regions = two_regions(kWidth, kHeight);
+    const DenoisedFrame d = denoise_frame(f.indirect, f.noise, {}, guide);
+    // Other light (and noise) in region 2 and in the id 0 strip.
+    NoisyFrame other = noisy(truth, 35);
+    NoisyFrame changed = f;
+    for (std::size_t p = 0; p < truth.pixel_count(); ++p)
+        if (guide.regions[p] != 1)
+            for (int c = 0; c < 3; ++c) {
+                changed.indirect.pixels[p * 3 + c] = 3.0f * other.indirect.pixels[p * 3 + c];
+                changed.noise.pixels[p * 3 + c] = 2.0f * other.noise.pixels[p * 3 + c];
+            }
+    const DenoisedFrame e = denoise_frame(changed.indirect, changed.noise, {}, guide);
+    for (std::size_t p = 0; p < truth.pixel_count(); ++p)
+        for (int c = 0; c < 3; ++c) {
+            const std::size_t i = p * 3 + c;
+            if (guide.regions[p] == 1) {
+                ASSERT_EQ(e.indirect.pixels[i], d.indirect.pixels[i]) << "pixel " << p;
+                ASSERT_EQ(e.noise.pixels[i], d.noise.pixels[i]) << "pixel " << p;
+            }
+            if (guide.regions[p] == 0) {  // as it came
+                ASSERT_EQ(d.indirect.pixels[i], f.indirect.pixels[i]) << "pixel " << p;
+                ASSERT_EQ(d.noise.pixels[i], f.noise.pixels[i]) << "pixel " << p;
+                ASSERT_EQ(e.indirect.pixels[i], changed.indirect.pixels[i]) << "pixel " << p;
+            }
+        }
+    // The control: without regions the change reaches region 1 (so the check
+    // above can fail).
+    const DenoisedFrame plain_d = denoise_frame(f.indirect, f.noise);
+    const DenoisedFrame plain_e = denoise_frame(changed.indirect, changed.noise);
+    int moved = 0;
+    for (std::size_t p = 0; p < truth.pixel_count(); ++p)
+        if (guide.regions[p] == 1 &&
+            plain_e.indirect.pixels[p * 3] != plain_d.indirect.pixels[p * 3])
+            ++moved;
+    EXPECT_GT(moved, 100) << "without regions region 2's light should reach region 1";
+}
+
+TEST(DenoiseGuide, ARegionIsStillDenoised) {
+    const Image truth = truth_image();
+    const NoisyFrame f = noisy(truth, 36);
+    DenoiseGuide guide;
+    guide.regions = two_regions(kWidth, kHeight);
+    const DenoisedFrame d = denoise_frame(f.indirect, f.noise, {}, guide);
+    const auto in_regions = [&](int x, int y) {
+        return guide.regions[std::size_t(y) * kWidth + x] != 0;
+    };
+    const double before = rms_difference(f.indirect, truth, in_regions);
+    const double after = rms_difference(d.indirect, truth, in_regions);
+    std::printf("rms error in the regions: noisy %.5f, denoised %.5f (%.1fx)\n", before, after,
+                before / after);
+    // The same 3x as RemovesMostOfTheNoise: the regions cut few neighbours.
+    EXPECT_GT(before / after, 3.0);
+}
+
+TEST(DenoiseGuide, RefusesBadGuides) {
+    const Image image(8, 6, 3, 0.0f);
+    DenoiseGuide guide;
+    guide.features.push_back({Image(4, 6, 3, 0.0f), 0.1});
+    std::string message = test::error_of([&] { denoise_frame(image, image, {}, guide); });
+    EXPECT_NE(message.find("feature 0 is 4x6"), std::string::npos) << message;
+    EXPECT_NE(message.find("frame is 8x6"), std::string::npos) << message;
+    guide.features = {{Image(8, 6, 3, 0.0f), 0.1}, {Image(8, 6, 2, 0.0f), 0.1}};
+    message = test::error_of([&] { denoise_frame(image, image, {}, guide); });
+    EXPECT_NE(message.find("feature 1 has 2 channels"), std::string::npos) << message;
+    for (const double sigma : {0.0, -1.0}) {
+        guide.features = {{Image(8, 6, 1, 0.0f), sigma}};
+        message = test::error_of([&] { denoise_frame(image, image, {}, guide); });
+        EXPECT_NE(message.find("feature 0: sigma must be > 0"), std::string::npos) << message;
+    }
+    guide.features.clear();
+    guide.regions.assign(47, 1u);
+    message = test::error_of([&] { denoise_frame(image, image, {}, guide); });
+    EXPECT_NE(message.find("regions has 47 ids"), std::string::npos) << message;
+    EXPECT_NE(message.find("48 pixels"), std::string::npos) << message;
 }
 
 }  // namespace

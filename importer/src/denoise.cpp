@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <thread>
 #include <vector>
@@ -87,6 +88,9 @@ struct Accumulator {
     std::vector<float> sum_a, sum_b;                     // sum of w_B A(q), w_A B(q), per value
     std::vector<float> weight_a, weight_b;               // sum of w_B, w_A, per pixel
     std::vector<float> distance_a, distance_b, scratch;  // per offset, per pixel
+    // Regions only: 1 where p and q share a region (not 0), the patch means
+    // and the row sums they are built from.
+    std::vector<float> same, patch_a, patch_b, rows_a, rows_b, rows_same;
 
     explicit Accumulator(std::size_t values, std::size_t pixels)
         : sum_a(values, 0.0f),
@@ -97,10 +101,74 @@ struct Accumulator {
           distance_b(pixels, 0.0f) {}
 };
 
+// One feature as the pair loop reads it.
+struct FeatureView {
+    const float* values;
+    int channels;
+    float inv_two_sigma2;  // 1 / (2 sigma^2)
+};
+
 struct Buffers {
     int width, height, channels;
     std::vector<float> a, b, variance;  // interleaved like the images
+    std::vector<FeatureView> features;
+    const std::uint32_t* regions = nullptr;  // null: one region, no id 0
+    // Regions only: 1 where every pixel of the patch window (clipped to the
+    // image and the band) is in the pixel's own region, so the separable
+    // patch sums see that region alone.
+    std::vector<std::uint8_t> pure;
 };
+
+// The patch means D(p, q) for pairs that share a region, from the per-pixel
+// distances d times `same` (p + o and q + o in one region): the separable sums
+// over the window for a pure p (its whole window is its region, so d * same
+// there is exactly "both in p's region"), a direct masked sum elsewhere. Sums
+// are over each pixel's own window in a fixed order, never running sums that
+// carry other regions' values in their rounding, so the result is bit for bit
+// a function of p's region.
+void region_patch_mean(const Buffers& f, Rows rows, int x_first, int x_end, int dx, int dy, int r,
+                       const std::vector<float>& distance, std::vector<float>& row_sum,
+                       std::vector<float>& patch, Accumulator& acc) {
+    const int W = f.width;
+    const std::uint32_t* id = f.regions;
+    row_sum.resize(distance.size());
+    acc.rows_same.resize(distance.size());
+    for (int y = rows.first; y < rows.end; ++y)
+        for (int x = x_first; x < x_end; ++x) {
+            double sum = 0, count = 0;
+            for (int xx = std::max(x_first, x - r); xx < std::min(x_end, x + r + 1); ++xx) {
+                const std::size_t i = std::size_t(y) * W + xx;
+                sum += double(distance[i]) * acc.same[i];
+                count += acc.same[i];
+            }
+            row_sum[std::size_t(y) * W + x] = float(sum);
+            acc.rows_same[std::size_t(y) * W + x] = float(count);
+        }
+    for (int y = rows.first; y < rows.end; ++y)
+        for (int x = x_first; x < x_end; ++x) {
+            const std::size_t p = std::size_t(y) * W + x;
+            if (acc.same[p] == 0.0f) continue;
+            double sum = 0, count = 0;
+            const int y_lo = std::max(rows.first, y - r), y_hi = std::min(rows.end, y + r + 1);
+            if (f.pure[p]) {
+                for (int yy = y_lo; yy < y_hi; ++yy) {
+                    sum += row_sum[std::size_t(yy) * W + x];
+                    count += acc.rows_same[std::size_t(yy) * W + x];
+                }
+            } else {
+                const std::uint32_t own = id[p];
+                for (int yy = y_lo; yy < y_hi; ++yy)
+                    for (int xx = std::max(x_first, x - r); xx < std::min(x_end, x + r + 1); ++xx) {
+                        const std::size_t i = std::size_t(yy) * W + xx;
+                        const std::size_t j = std::size_t(yy + dy) * W + (xx + dx);
+                        if (id[i] != own || id[j] != own) continue;
+                        sum += distance[i];
+                        count += 1;
+                    }
+            }
+            patch[p] = float(sum / count);  // p itself counts: count >= 1
+        }
+}
 
 // Weights below this are left out (exp(-20) = 2e-9 of the pixel's own).
 constexpr float kMaxDistance = 20.0f;
@@ -139,14 +207,36 @@ void add_offset(const Buffers& f, const std::vector<Rows>& bands, int dx, int dy
                 acc.distance_a[p] = da * inv_c;
                 acc.distance_b[p] = db * inv_c;
             }
-        box_mean(acc.distance_a, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
-        box_mean(acc.distance_b, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
-        // Both pixels of the pair take each other with weight exp(-max(0, D)).
-        auto add_pair = [C](std::size_t p, std::size_t q, float distance,
+        const std::vector<float>* patch_a = &acc.distance_a;
+        const std::vector<float>* patch_b = &acc.distance_b;
+        if (f.regions) {
+            acc.same.assign(acc.distance_a.size(), 0.0f);
+            for (int y = rows.first; y < rows.end; ++y)
+                for (int x = x_first; x < x_end; ++x) {
+                    const std::size_t p = std::size_t(y) * W + x;
+                    const std::size_t q = std::size_t(y + dy) * W + (x + dx);
+                    acc.same[p] = f.regions[p] != 0 && f.regions[p] == f.regions[q] ? 1.0f : 0.0f;
+                }
+            acc.patch_a.resize(acc.distance_a.size());
+            acc.patch_b.resize(acc.distance_b.size());
+            region_patch_mean(f, rows, x_first, x_end, dx, dy, options.patch_radius, acc.distance_a,
+                              acc.rows_a, acc.patch_a, acc);
+            region_patch_mean(f, rows, x_first, x_end, dx, dy, options.patch_radius, acc.distance_b,
+                              acc.rows_b, acc.patch_b, acc);
+            patch_a = &acc.patch_a;
+            patch_b = &acc.patch_b;
+        } else {
+            box_mean(acc.distance_a, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
+            box_mean(acc.distance_b, W, rows, x_first, x_end, 1, options.patch_radius, acc.scratch);
+        }
+        // Both pixels of the pair take each other with weight
+        // exp(-max(0, D) - feature distance).
+        auto add_pair = [C](std::size_t p, std::size_t q, float distance, float feature,
                             const std::vector<float>& u, std::vector<float>& weight,
                             std::vector<float>& sum) {
-            if (distance >= kMaxDistance) return;
-            const float w = std::exp(-std::max(0.0f, distance));
+            const float total = std::max(0.0f, distance) + feature;
+            if (total >= kMaxDistance) return;
+            const float w = std::exp(-total);
             weight[p] += w;
             weight[q] += w;
             for (int c = 0; c < C; ++c) {
@@ -158,9 +248,19 @@ void add_offset(const Buffers& f, const std::vector<Rows>& bands, int dx, int dy
             for (int x = x_first; x < x_end; ++x) {
                 const std::size_t p = std::size_t(y) * W + x;
                 const std::size_t q = std::size_t(y + dy) * W + (x + dx);
+                if (f.regions && acc.same[p] == 0.0f) continue;
+                float feature = 0;
+                for (const FeatureView& g : f.features) {
+                    float d2 = 0;
+                    for (int c = 0; c < g.channels; ++c) {
+                        const float e = g.values[p * g.channels + c] - g.values[q * g.channels + c];
+                        d2 += e * e;
+                    }
+                    feature += d2 * g.inv_two_sigma2;
+                }
                 // Cross filtering: A is averaged with B's weights and B with A's.
-                add_pair(p, q, acc.distance_b[p], f.a, acc.weight_a, acc.sum_a);
-                add_pair(p, q, acc.distance_a[p], f.b, acc.weight_b, acc.sum_b);
+                add_pair(p, q, (*patch_b)[p], feature, f.a, acc.weight_a, acc.sum_a);
+                add_pair(p, q, (*patch_a)[p], feature, f.b, acc.weight_b, acc.sum_b);
             }
     }
 }
@@ -176,10 +276,89 @@ void check_options(const DenoiseOptions& o) {
         throw Error("denoise: tile_height must be >= 0, got " + std::to_string(o.tile_height));
 }
 
+void check_guide(const DenoiseGuide& guide, const Image& frame) {
+    for (std::size_t i = 0; i < guide.features.size(); ++i) {
+        const DenoiseFeature& feature = guide.features[i];
+        const std::string name = "denoise: guide feature " + std::to_string(i);
+        if (!feature.image.same_size(frame))
+            throw Error(name + " is " + size_text(feature.image) + " but the frame is " +
+                        size_text(frame));
+        const int c = feature.image.channels;
+        if (c != 1 && c != 3 && c != 4)
+            throw Error(name + " has " + std::to_string(c) + " channels, not 1, 3 or 4");
+        if (!(feature.sigma > 0) || !std::isfinite(feature.sigma))
+            throw Error(name + ": sigma must be > 0, got " + std::to_string(feature.sigma));
+    }
+    if (!guide.regions.empty() && guide.regions.size() != frame.pixel_count())
+        throw Error("denoise: guide regions has " + std::to_string(guide.regions.size()) +
+                    " ids but the frame has " + std::to_string(frame.pixel_count()) + " pixels (" +
+                    std::to_string(frame.width) + "x" + std::to_string(frame.height) + ")");
+}
+
+// The band a row belongs to.
+const Rows& band_of(const std::vector<Rows>& bands, int y) {
+    for (const Rows& band : bands)
+        if (y < band.end) return band;
+    return bands.back();
+}
+
+// Mean of each value over the (2r+1)^2 window clipped to the image, the band
+// and the pixel's own region (id 0 pixels: left as they are, never used).
+std::vector<float> region_mean(const std::vector<float>& map, const std::vector<std::uint32_t>& id,
+                               int width, int stride, const std::vector<Rows>& bands, int r) {
+    std::vector<float> out = map;
+    const int height = int(id.size() / std::size_t(width));
+    for (int y = 0; y < height; ++y) {
+        const Rows& band = band_of(bands, y);
+        for (int x = 0; x < width; ++x) {
+            const std::size_t p = std::size_t(y) * width + x;
+            if (id[p] == 0) continue;
+            for (int c = 0; c < stride; ++c) {
+                double sum = 0;
+                int count = 0;
+                for (int yy = std::max(band.first, y - r); yy < std::min(band.end, y + r + 1); ++yy)
+                    for (int xx = std::max(0, x - r); xx < std::min(width, x + r + 1); ++xx) {
+                        const std::size_t q = std::size_t(yy) * width + xx;
+                        if (id[q] != id[p]) continue;
+                        sum += map[q * stride + c];
+                        ++count;
+                    }
+                out[p * stride + c] = float(sum / double(count));
+            }
+        }
+    }
+    return out;
+}
+
+// Buffers::pure for patches of radius r.
+std::vector<std::uint8_t> pure_windows(const std::vector<std::uint32_t>& id, int width,
+                                       const std::vector<Rows>& bands, int r) {
+    const int height = int(id.size() / std::size_t(width));
+    std::vector<std::uint8_t> pure(id.size(), 0);
+    for (int y = 0; y < height; ++y) {
+        const Rows& band = band_of(bands, y);
+        for (int x = 0; x < width; ++x) {
+            const std::size_t p = std::size_t(y) * width + x;
+            bool all = id[p] != 0;
+            for (int yy = std::max(band.first, y - r); all && yy < std::min(band.end, y + r + 1);
+                 ++yy)
+                for (int xx = std::max(0, x - r); all && xx < std::min(width, x + r + 1); ++xx)
+                    all = id[std::size_t(yy) * width + xx] == id[p];
+            pure[p] = all ? 1 : 0;
+        }
+    }
+    return pure;
+}
+
 }  // namespace
 
 DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
                             const DenoiseOptions& options) {
+    return denoise_frame(indirect, noise, options, DenoiseGuide{});
+}
+
+DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
+                            const DenoiseOptions& options, const DenoiseGuide& guide) {
     if (!indirect.same_size(noise) || indirect.channels != noise.channels)
         throw Error("denoise: the indirect image is " + size_text(indirect) +
                     " but its noise image is " + size_text(noise));
@@ -187,6 +366,7 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
     if (options.tile_height > 0 && indirect.height % options.tile_height != 0)
         throw Error("denoise: tile_height " + std::to_string(options.tile_height) +
                     " does not divide the image height " + std::to_string(indirect.height));
+    check_guide(guide, indirect);
     const int W = indirect.width, H = indirect.height, C = indirect.channels;
     const std::size_t pixels = indirect.pixel_count();
     const std::size_t values = pixels * std::size_t(C);
@@ -204,13 +384,20 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
         f.variance[i] = noise.pixels[i] * noise.pixels[i];
     }
     const std::vector<Rows> bands = bands_of(H, options.tile_height);
-    {
+    for (const DenoiseFeature& feature : guide.features)
+        f.features.push_back({feature.image.pixels.data(), feature.image.channels,
+                              float(1.0 / (2.0 * feature.sigma * feature.sigma))});
+    if (!guide.regions.empty()) {
+        f.regions = guide.regions.data();
+        f.variance = region_mean(f.variance, guide.regions, W, C, bands, kVarianceRadius);
+        f.pure = pure_windows(guide.regions, W, bands, options.patch_radius);
+    } else {
         std::vector<float> scratch;
         for (const Rows& band : bands)
             box_mean(f.variance, W, band, 0, W, C, kVarianceRadius, scratch);
-        // E[n^2] = Var(I); each half buffer has twice that.
-        for (float& v : f.variance) v *= 2.0f;
     }
+    // E[n^2] = Var(I); each half buffer has twice that.
+    for (float& v : f.variance) v *= 2.0f;
 
     // Half the window (the other half is the same pairs seen from q); the
     // pixel itself, with weight exp(0) = 1, starts the sums below.
@@ -262,6 +449,15 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
             out.indirect.pixels[i] = 0.5f * (fa + fb);
             out.noise.pixels[i] = 0.5f * (fa - fb);
         }
+    if (f.regions)
+        for (std::size_t p = 0; p < pixels; ++p)
+            if (f.regions[p] == 0)
+                for (int c = 0; c < C; ++c) {
+                    // Outside every region: as it came, bit for bit (the
+                    // sums above would give back a + b halves' rounding).
+                    out.indirect.pixels[p * C + c] = indirect.pixels[p * C + c];
+                    out.noise.pixels[p * C + c] = noise.pixels[p * C + c];
+                }
     return out;
 }
 

@@ -26,6 +26,9 @@
 // docs/import.md "Denoising" has the measured choices.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "sunlapse/image.h"
 
 namespace sunlapse {
@@ -49,5 +52,32 @@ struct DenoisedFrame {
 // Throws Error when the two images differ in size or channels (naming both) or
 // the options are impossible (naming the option).
 DenoisedFrame denoise_frame(const Image& indirect, const Image& noise, const DenoiseOptions& = {});
+
+// What the renderer knows about the surface seen at each pixel, to keep the
+// filter from averaging across geometric edges (features) or across surfaces
+// that are not neighbours at all (regions: atlas charts, cubemap faces).
+struct DenoiseFeature {
+    Image image;       // same width and height as the frame; 1, 3 or 4 channels
+    double sigma = 0;  // in the feature's units: a neighbour whose feature differs by
+                       // sigma (Euclidean over the channels) weighs exp(-1/2) as much
+};
+struct DenoiseGuide {
+    std::vector<DenoiseFeature>
+        features;  // weight(p, q) *= prod_f exp(-|f(p) - f(q)|^2 / (2 sigma_f^2))
+    // Empty, or width * height ids: neighbours q AND the patch pixels compared come
+    // only from p's region; id 0 = outside every region: the pixel is returned as
+    // it is, its noise unchanged, and is never a neighbour.
+    std::vector<std::uint32_t> regions;
+};
+
+// The same filter with a guide. The feature factor multiplies the pair weight
+// exp(-max(0, D(p, q))) (it is symmetric in p and q, so the noise image keeps
+// its contract). With regions, the variance v is also averaged only over p's
+// region, so a pixel's result depends on its own region's pixels alone (bit for
+// bit). An empty guide gives exactly the 3-argument result.
+// Throws Error naming the bad part: a feature of another size or channel count
+// (not 1, 3 or 4), a sigma that is not > 0, a regions vector of the wrong length.
+DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
+                            const DenoiseOptions& options, const DenoiseGuide& guide);
 
 }  // namespace sunlapse
