@@ -3,7 +3,7 @@
 // (blender_render.py frame_seeds), so a frame both rendered is the same.
 //
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
-//         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%]
+//         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--maps=DIR]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
@@ -88,10 +88,29 @@ double max_abs_difference(const Image& a, const Image& b) {
     return worst;
 }
 
+// For a failing skipped frame, what one needs to see whether the difference
+// is the light's or the reference's noise: the frame as baked, as
+// interpolated, what the metric was shown (the band applied), and the
+// failed pixels (white), each a PNG at the judge's exposure.
+void write_failure_maps(const fs::path& dir, int t, const CompositeJudge& judge,
+                        const Image& interpolated, const PdiffResult& r) {
+    fs::create_directories(dir);
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "frame_%04d_", t);
+    write_png(dir / (std::string(stem) + "baked.png"), judge.reference_display(t));
+    write_png(dir / (std::string(stem) + "interpolated.png"), judge.display(t, interpolated));
+    write_png(dir / (std::string(stem) + "judged.png"),
+              judge.display(t, judge.judged_candidate(t, interpolated)));
+    Image failed(judge.reference_display(t).width, judge.reference_display(t).height, 3);
+    for (std::size_t i = 0; i < r.failure_map.size(); ++i)
+        for (int c = 0; c < 3; ++c) failed.pixels[i * 3 + c] = r.failure_map[i] ? 1.0f : 0.0f;
+    write_png(dir / (std::string(stem) + "failed.png"), failed);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
-    std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing;
+    std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text;
     bool print_intervals = false, denoise = false;
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--intervals") {
@@ -101,6 +120,7 @@ int main(int argc, char** argv) try {
         } else if (!bench::parse_flag(argv[i], "--uniform", uniform_text) &&
                    !bench::parse_flag(argv[i], "--exposure", exposure) &&
                    !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
+                   !bench::parse_flag(argv[i], "--maps", maps_text) &&
                    !bench::parse_flag(argv[i], "--adaptive", adaptive_text)) {
             std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
             return 2;
@@ -189,10 +209,11 @@ int main(int argc, char** argv) try {
                              double(um.frames[b].minute - um.frames[a].minute);
         const Image interpolated =
             interpolated_indirect(rendered_source.indirect[a], rendered_source.indirect[b], alpha);
-        const PdiffResult r = judge.judge(t, interpolated);
+        const PdiffResult r = judge.judge(t, interpolated, /*want_failure_map=*/!maps_text.empty());
         ++skipped;
         if (!judge.passes(r)) {
             ++failing;
+            if (!maps_text.empty()) write_failure_maps(maps_text, t, judge, interpolated, r);
             total_pixels += r.pixels_failed;
             std::printf("  frame %d (minute %d, from %d and %d): %ld pixels fail\n", t,
                         um.frames[t].minute, a, b, r.pixels_failed);
