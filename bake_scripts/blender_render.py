@@ -12,6 +12,20 @@ and with --sky, once, DIR/sky.exr: the sky at scale 1 (uniform radiance
 sky_irradiance / pi), all bounces, sun off, at the manifest's sky_samples
 (absent: samples). NNNN is the frame index, 4 digits.
 
+With --features (screen mode; `sunlapse bake` asks for it with the sky),
+once, the screen features the importer's denoiser is guided by (docs/import.md
+"Denoising"), the camera being static:
+  DIR/features_normal.exr  Cycles' Normal pass: the world-space unit normal of
+                           the first surface hit, Blender axes, pixel-filtered
+                           (a pixel over an edge holds the mean of both sides'),
+                           0 where the camera sees no surface
+  DIR/features_albedo.exr  Cycles' DiffCol pass: the Lambert albedo there
+at FEATURE_SAMPLES samples (anti-aliasing only: both are first-hit values).
+--features-only renders just these two for a bake that exists and adds them
+to its manifest (key "features", docs/manifest.md), without touching the
+frames: `blender -b --factory-startup -noaudio -P bake_scripts/blender_render.py
+-- --manifest DIR/manifest.json --out DIR --features-only`.
+
 Direct and GI of a render come from ONE Cycles render (docs/bake-blender.md
 has the measurement against two renders): direct = DiffDir x DiffCol, GI =
 Combined. Every material is a pure Lambert Diffuse BSDF, so those two passes
@@ -103,13 +117,21 @@ def parse_args():
     # Cycles seed gives an independent noise pattern, so two references at one
     # minute measure the render noise itself. Bakes keep seed 0.
     parser.add_argument("--seed", type=int, default=0, help=argparse.SUPPRESS)
+    parser.add_argument("--features", action="store_true",
+                        help="also render features_normal.exr and features_albedo.exr")
+    parser.add_argument("--features-only", action="store_true",
+                        help="render only the features and add them to the manifest")
     args = parser.parse_args(argv)
+    if args.features_only:
+        args.features = True
     try:
         args.frames = [int(f) for f in args.frames.split(",") if f.strip()]
     except ValueError:
         raise RenderError(f"--frames: expected comma-separated frame indices, got '{args.frames}'")
-    if not args.frames and not args.sky and not args.prepare_atlas:
+    if not args.frames and not args.sky and not args.prepare_atlas and not args.features:
         raise RenderError("nothing to render: give --frames and/or --sky")
+    if args.features_only and (args.frames or args.sky):
+        raise RenderError("--features-only renders the features alone: drop --frames and --sky")
     if args.threads < 0:
         raise RenderError(f"--threads: must be >= 0, got {args.threads}")
     return args
@@ -515,6 +537,58 @@ def render_sky(renderer, sun, world_background, sky_irradiance):
         print(f"sunlapse: done sky {seconds:.2f}", flush=True)
 
 
+# Samples of the feature images: Normal and DiffCol are first-hit passes
+# without Monte Carlo noise of their own, so the samples only anti-alias them
+# (16 is the tests' bake samples; the pixel filter is what matters at edges).
+FEATURE_SAMPLES = 16
+FEATURE_FILES = {"normal": "features_normal.exr", "albedo": "features_albedo.exr"}
+
+
+def render_features(renderer):
+    """DIR/features_normal.exr and DIR/features_albedo.exr (module docstring):
+    one render with the compositor's two file slots fed Normal and DiffCol
+    instead of the direct and GI light, then the frames' wiring is restored."""
+    scene = renderer.scene
+    view_layer = scene.view_layers[0]
+    tree = scene.node_tree
+    layers = next(n for n in tree.nodes if n.type == "R_LAYERS")
+    saved = [(link.from_socket, link.to_socket) for link in tree.links
+             if link.to_node == renderer.files]
+    view_layer.use_pass_normal = True
+    samples, bounces = scene.cycles.samples, scene.cycles.max_bounces
+    scene.cycles.samples = FEATURE_SAMPLES
+    scene.cycles.max_bounces = 0  # first hits only: no light transport needed
+    for link in [l for l in tree.links if l.to_node == renderer.files]:
+        tree.links.remove(link)
+    tree.links.new(layers.outputs["Normal"], renderer.files.inputs[0])
+    tree.links.new(layers.outputs["DiffCol"], renderer.files.inputs[1])
+    try:
+        start = time.monotonic()
+        normal_slot, albedo_slot = renderer.render_slots()
+        os.replace(normal_slot, os.path.join(renderer.out_dir, FEATURE_FILES["normal"]))
+        os.replace(albedo_slot, os.path.join(renderer.out_dir, FEATURE_FILES["albedo"]))
+        print(f"sunlapse: done features {time.monotonic() - start:.2f}", flush=True)
+    finally:
+        for link in [l for l in tree.links if l.to_node == renderer.files]:
+            tree.links.remove(link)
+        for from_socket, to_socket in saved:
+            tree.links.new(from_socket, to_socket)
+        scene.cycles.samples, scene.cycles.max_bounces = samples, bounces
+        view_layer.use_pass_normal = False
+
+
+def add_features_to_manifest(path):
+    """--features-only: the manifest gains "features" (written to a temporary
+    and renamed, as the C++ side writes it)."""
+    with open(path) as f:
+        manifest = json.load(f)
+    manifest["features"] = dict(FEATURE_FILES)
+    temporary = f"{path}.tmp-{os.getpid()}-features"
+    with open(temporary, "w") as f:
+        json.dump(manifest, f, indent=2)
+    os.replace(temporary, path)
+
+
 def remove_temporaries(out_dir, only_pid=None):
     """Removes this script's temporaries (`.tmp-PID-direct-*`, `-gi-*`,
     `-write.exr` in direct/, gi/ and noise/) left by this process (only_pid) or by
@@ -599,6 +673,14 @@ def main():
     # before the images so a frame reported done has its probe strips too.
     import blender_probes
     probes = blender_probes.ProbeBaker.from_manifest(args.manifest, out_dir, scene, settings["samples"])
+    if args.features:
+        if blender_cubemap.manifest_is_cubemap(args.manifest):
+            raise RenderError(f"{args.manifest}: --features: screen features are for screen "
+                              "bakes, this one is a cubemap")
+        render_features(renderer)
+        if args.features_only:
+            add_features_to_manifest(args.manifest)
+            return
     if args.sky:
         render_sky(renderer, sun, world_background, settings["sky_irradiance"])
         if probes:

@@ -14,11 +14,22 @@
 // IMAGE and REFERENCE are linear EXRs, each optionally a sum of scaled images:
 // `gi.exr+0.73*sky.exr` is the Cycles render of sun + sky at s(t) = 0.73.
 // Prints one line: LABEL psnr_db P failing_percent F failing N/M exposure E.
+//
+//     bench_quality --denoise BAKE FRAME OUT.exr [FEATURE.exr=SIGMA]...
+//
+// writes manifest frame FRAME's indirect light (GI - direct) as the importer
+// denoises it (denoise_frame, default options), guided by the features
+// given: what the pack's indirect light would be without PCA and keyframes,
+// to split the composite's error by cause (docs/runtime.md).
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "../tests/support/runtime_quality.h"
+#include "sunlapse/bake_reader.h"
+#include "sunlapse/denoise.h"
+#include "sunlapse/image.h"
 
 namespace {
 
@@ -49,9 +60,43 @@ sunlapse::Image read_sum(const std::string& expression, int factor = 1) {
     return sum;
 }
 
+int denoise_one(int argc, char** argv) {
+    if (argc < 5) {
+        std::fprintf(stderr,
+                     "usage: bench_quality --denoise BAKE FRAME OUT.exr [FEATURE.exr=SIGMA]...\n");
+        return 2;
+    }
+    const sunlapse::Bake bake = sunlapse::read_bake(argv[2]);
+    const int frame = std::stoi(argv[3]);
+    if (frame < 0 || frame >= int(bake.indirect.size()) || bake.noise[frame].pixels.empty())
+        throw sunlapse::Error(std::string(argv[2]) + ": frame " + argv[3] +
+                              " is not a rendered frame with a noise image");
+    sunlapse::DenoiseGuide guide;
+    for (int i = 5; i < argc; ++i) {
+        const std::string arg = argv[i];
+        const std::size_t eq = arg.rfind('=');
+        if (eq == std::string::npos)
+            throw sunlapse::Error("feature '" + arg + "' is not FILE=SIGMA");
+        guide.features.push_back(
+            {sunlapse::read_image(arg.substr(0, eq)), std::stod(arg.substr(eq + 1))});
+    }
+    const sunlapse::DenoisedFrame d =
+        sunlapse::denoise_frame(bake.indirect[frame], bake.noise[frame], {}, guide);
+    sunlapse::write_exr(argv[4], d.indirect);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]) == "--denoise") {
+        try {
+            return denoise_one(argc, argv);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "bench_quality: error: %s\n", e.what());
+            return 2;
+        }
+    }
     std::string mask;
     if (argc > 1 && std::string(argv[1]).rfind("--mask=", 0) == 0) {
         mask = std::string(argv[1]).substr(7);

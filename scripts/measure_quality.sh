@@ -52,6 +52,11 @@
 # of a bake of the whole day (e.g. the demo's, which has noise images) into
 # day_H_cut instead of baking them. BAKE_NOISE=0 skips the seed-1 render of each
 # bake's frame at the hour (noise_bake*).
+# FEATURES=1 makes sure each hour's bake has screen features (manifest
+# "features": a bake from before them gets them from `blender_render.py
+# --features-only`, ~2 s, frames untouched) and names its packs ..._feat: the
+# importer's denoiser is then guided by them (docs/import.md "Denoising").
+# Bakes made now have them anyway; FEATURES=0 (default) leaves a bake as it is.
 #
 # The best configuration measured (docs/runtime.md), one command:
 #   HQ_SAMPLES_13=4096 BAKE_SAMPLES=128 SKY_SAMPLES=512 DENOISE=on scripts/measure_quality.sh
@@ -168,9 +173,16 @@ for hour in $hours; do
         bake "$bake_name.json" "$bake_name"
     fi
     name=$bake_name
+    if [ "${FEATURES:-0}" = 1 ]; then
+        grep -q '"features"' "$bake_name/manifest.json" ||
+            nice -n 5 blender -b --factory-startup -noaudio -P "$root/bake_scripts/blender_render.py" -- \
+                --manifest "$bake_name/manifest.json" --out "$bake_name" --features-only \
+                --threads "$threads" > "$bake_name.features.log" 2>&1
+        name=${name}_feat
+    fi
     import_args=()
     if [ -n "$denoise" ]; then
-        name=${bake_name}_dn$denoise
+        name=${bake_name}_dn$denoise${name#"$bake_name"}
         import_args=(--denoise "$denoise")
     fi
     [ -f "$name.pack.exr" ] ||

@@ -6,7 +6,11 @@
 
 #include <string>
 
+#include "sunlapse/bake_reader.h"
+#include "sunlapse/image.h"
 #include "sunlapse/import.h"
+#include "sunlapse/import_denoise.h"
+#include "sunlapse/manifest.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
@@ -97,6 +101,68 @@ TEST(ImportDenoise, OnWithoutNoiseImagesNamesTheFirstFrame) {
     EXPECT_NE(cli.output.find("frame 0 (minute 420) has no noise image"), std::string::npos)
         << cli.output;
     EXPECT_FALSE(fs::exists(pack));
+}
+
+// The noisy day with screen features as blender_render.py --features writes
+// them (docs/manifest.md "features"): a wall meeting the floor at x = 24
+// (normals 90 degrees apart) and two albedos.
+fs::path bake_with_features(const fs::path& scratch, const std::string& name) {
+    const fs::path dir = bake_in(scratch, name, true);
+    Manifest m = read_manifest(dir / "manifest.json");
+    Image normal(m.width, m.height, 3, 0.0f), albedo(m.width, m.height, 3, 0.5f);
+    for (int y = 0; y < m.height; ++y)
+        for (int x = 0; x < m.width; ++x) {
+            normal.at(x, y, x < 24 ? 1 : 2) = 1.0f;
+            if (x >= 24)
+                for (int c = 0; c < 3; ++c) albedo.at(x, y, c) = 0.8f;
+        }
+    write_exr(dir / "features_normal.exr", normal);
+    write_exr(dir / "features_albedo.exr", albedo);
+    m.features_normal = "features_normal.exr";
+    m.features_albedo = "features_albedo.exr";
+    write_manifest(dir / "manifest.json", m);
+    return dir;
+}
+
+TEST(ImportDenoise, TheBakesScreenFeaturesGuideTheDenoiser) {
+    const fs::path dir = bake_with_features(test::scratch_dir(), "features");
+    const Bake bake = read_bake(dir);
+    const DenoiseGuide guide = bake_denoise_guide(bake);
+    ASSERT_EQ(guide.features.size(), 2u);
+    EXPECT_EQ(guide.features[0].sigma, kFeatureNormalSigma);
+    EXPECT_EQ(guide.features[1].sigma, kFeatureAlbedoSigma);
+    EXPECT_EQ(guide.features[0].image.pixels, read_image(dir / "features_normal.exr").pixels);
+    EXPECT_EQ(guide.features[1].image.pixels, read_image(dir / "features_albedo.exr").pixels);
+    // What import denoises (denoise_bake_frames) is the guided filter, bit for
+    // bit, and the guide changes it (else the check could not fail).
+    Bake denoised = bake;
+    denoise_bake_frames(denoised, {3}, {}, {});
+    const DenoisedFrame guided =
+        denoise_for_judging(bake.indirect[3], bake.noise[3], {}, nullptr, guide);
+    const DenoisedFrame plain = denoise_for_judging(bake.indirect[3], bake.noise[3], {});
+    EXPECT_EQ(denoised.indirect[3].pixels, guided.indirect.pixels);
+    EXPECT_EQ(denoised.noise[3].pixels, guided.noise.pixels);
+    EXPECT_NE(plain.indirect.pixels, guided.indirect.pixels);
+    // import says so in its notes.
+    const ImportResult imported = import_with(dir, DenoiseMode::Auto);
+    bool noted = false;
+    for (const std::string& n : imported.report.notes)
+        noted = noted || n.find("guided by the bake's screen features") != std::string::npos;
+    EXPECT_TRUE(noted) << "a note line names the features";
+}
+
+TEST(ImportDenoise, BadFeatureImagesAreNamed) {
+    const fs::path scratch = test::scratch_dir();
+    const fs::path missing = bake_with_features(scratch, "missing");
+    fs::remove(missing / "features_albedo.exr");
+    std::string message = test::error_of([&] { import_with(missing, DenoiseMode::Auto); });
+    EXPECT_NE(message.find("features_albedo.exr"), std::string::npos) << message;
+    const fs::path small = bake_with_features(scratch, "small");
+    write_exr(small / "features_normal.exr", Image(16, 12, 3, 0.0f));
+    message = test::error_of([&] { import_with(small, DenoiseMode::Auto); });
+    EXPECT_NE(message.find("features_normal.exr: the feature image is 16x12"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("frames 48x36"), std::string::npos) << message;
 }
 
 }  // namespace

@@ -109,6 +109,9 @@ RenderCommand render_command(const BakeJob& job, const RenderBatch& batch,
         command.argv.push_back(join_indices(batch.frames, ","));
     }
     if (batch.sky) command.argv.push_back("--sky");
+    // The denoiser's screen features (docs/manifest.md "features") come with
+    // the sky: one render per bake, the camera being static.
+    if (batch.sky && renderer_writes_features(job)) command.argv.push_back("--features");
     if (threads_per_process > 0) {
         command.argv.push_back("--threads");
         command.argv.push_back(std::to_string(threads_per_process));
@@ -221,6 +224,30 @@ std::string frame_problem(const BakeJob& job, int frame_index) {
         if (!problem.empty()) return relative + ": " + problem;
     }
     return probe_strip_problem(job, {probe_indirect_path(frame_index)});
+}
+
+bool renderer_writes_features(const BakeJob& job) {
+    return job.renderer == Renderer::blender && job.manifest.mode == "screen";
+}
+
+// Empty when both feature images are there at the bake's size. A bake
+// without them is still complete (they are optional: bakes from before them,
+// POV-Ray's), and they are not rendered again with a sky that exists:
+// `blender_render.py --features-only` adds them (docs/manifest.md).
+static std::string features_problem(const BakeJob& job) {
+    for (const char* relative : {kFeaturesNormalPath, kFeaturesAlbedoPath}) {
+        const std::string problem =
+            check_exr(job.bake_dir / relative, job.manifest.width, job.manifest.height);
+        if (!problem.empty()) return std::string(relative) + ": " + problem;
+    }
+    return {};
+}
+
+// Names the feature images in the manifest when they are valid on disk.
+static void record_features(BakeJob& job) {
+    const bool valid = renderer_writes_features(job) && features_problem(job).empty();
+    job.manifest.features_normal = valid ? kFeaturesNormalPath : "";
+    job.manifest.features_albedo = valid ? kFeaturesAlbedoPath : "";
 }
 
 std::string sky_problem(const BakeJob& job) {
@@ -430,6 +457,7 @@ class Runner {
             if (problem.empty()) {
                 job_.manifest.sky = kSkyImagePath;
                 if (job_.manifest.probes) job_.manifest.probe_sky = kProbeSkyPath;
+                record_features(job_);
                 save_manifest(job_);
             } else {
                 fail("the sky image", problem);
@@ -484,6 +512,7 @@ std::vector<int> frames_to_render(BakeJob& job, const std::vector<int>& selected
     }
     job.manifest.sky = sky_problem(job).empty() ? kSkyImagePath : "";
     job.manifest.probe_sky = job.manifest.probes && !job.manifest.sky.empty() ? kProbeSkyPath : "";
+    record_features(job);
     return todo;
 }
 

@@ -155,6 +155,8 @@ void write_manifest(const fs::path& path, const Manifest& m) {
     // Atlas keys only where they mean something, so other modes' manifests stay as they were.
     if (!m.atlas_scene.empty()) j["atlas_scene"] = m.atlas_scene;
     if (m.atlas_texels_per_meter > 0) j["atlas_texels_per_meter"] = m.atlas_texels_per_meter;
+    if (!m.features_normal.empty())
+        j["features"] = {{"normal", m.features_normal}, {"albedo", m.features_albedo}};
     write_text_file(path, j.dump(2) + "\n");
 }
 
@@ -218,6 +220,19 @@ Manifest read_manifest(const fs::path& path) {
         if (!(m.atlas_texels_per_meter > 0)) r.fail("atlas_texels_per_meter", "must be > 0");
     }
 
+    if (j.contains("features")) {
+        const json& features = r.field(j, "", "features");
+        if (!features.is_object()) r.fail("features", "must be an object {\"normal\", \"albedo\"}");
+        m.features_normal = r.string(features, "features.", "normal");
+        m.features_albedo = r.string(features, "features.", "albedo");
+        for (const auto& [key, name] :
+             {std::pair{"normal", m.features_normal}, std::pair{"albedo", m.features_albedo}}) {
+            const fs::path file(name);
+            if (name.empty() || file.is_absolute() || file.filename() != file)
+                r.fail(std::string("features.") + key,
+                       "must be a file name inside the bake folder, got \"" + name + "\"");
+        }
+    }
     if (j.contains("probes")) m.probes = read_probe_grid(r, r.field(j, "", "probes"));
     if (j.contains("probe_sky")) m.probe_sky = r.string(j, "", "probe_sky");
     const json& frames = r.field(j, "", "frames");

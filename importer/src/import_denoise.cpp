@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sunlapse/error.h"
+#include "sunlapse/image.h"
 #include "sunlapse/pdiff_parts.h"
 
 namespace sunlapse {
@@ -115,12 +116,34 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
     d.apply = true;
     d.reason = "every usable frame (" + std::to_string(usable_frames.size()) +
                ") denoised, dual-buffer non-local means (" + options_text(d.options) + ")";
+    if (m.mode == "screen" && !m.features_normal.empty())
+        d.reason += ", guided by the bake's screen features (" + m.features_normal + " sigma " +
+                    std::to_string(kFeatureNormalSigma) + ", " + m.features_albedo + " sigma " +
+                    std::to_string(kFeatureAlbedoSigma) + ")";
     return d;
 }
 
+DenoiseGuide bake_denoise_guide(const Bake& bake) {
+    const Manifest& m = bake.manifest;
+    DenoiseGuide guide;
+    if (m.mode != "screen" || m.features_normal.empty()) return guide;
+    for (const auto& [file, sigma] : {std::pair{m.features_normal, kFeatureNormalSigma},
+                                      std::pair{m.features_albedo, kFeatureAlbedoSigma}}) {
+        const std::filesystem::path path = bake.dir / file;
+        Image image = read_image(path);
+        if (image.width != m.width || image.height != m.height)
+            throw Error(path.string() + ": the feature image is " + std::to_string(image.width) +
+                        "x" + std::to_string(image.height) + ", the bake's frames " +
+                        std::to_string(m.width) + "x" + std::to_string(m.height));
+        guide.features.push_back({std::move(image), sigma});
+    }
+    return guide;
+}
+
 DenoisedFrame denoise_for_judging(const Image& indirect, const Image& noise,
-                                  const DenoiseOptions& options, double* noise_rms) {
-    DenoisedFrame d = denoise_frame(indirect, noise, options);
+                                  const DenoiseOptions& options, double* noise_rms,
+                                  const DenoiseGuide& guide) {
+    DenoisedFrame d = denoise_frame(indirect, noise, options, guide);
     if (noise_rms) *noise_rms = image_rms(d.noise);
     d.noise = band_equivalent_noise(d.noise, band_window_radius(options));
     return d;
@@ -128,9 +151,11 @@ DenoisedFrame denoise_for_judging(const Image& indirect, const Image& noise,
 
 void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
                          const std::function<void(int t, double noise_rms)>& on_frame) {
+    const DenoiseGuide guide = bake_denoise_guide(bake);
     for (int t : frames) {
         double noise_rms = 0;
-        DenoisedFrame d = denoise_for_judging(bake.indirect[t], bake.noise[t], options, &noise_rms);
+        DenoisedFrame d =
+            denoise_for_judging(bake.indirect[t], bake.noise[t], options, &noise_rms, guide);
         bake.indirect[t] = std::move(d.indirect);
         bake.noise[t] = std::move(d.noise);
         if (on_frame) on_frame(t, noise_rms);

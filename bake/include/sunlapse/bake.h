@@ -113,6 +113,11 @@ std::string noise_image_path(int frame_index);   // "noise/0007.exr"
 // a mode whose renderer path writes none changes it here.
 bool renderer_writes_noise(const BakeJob& job);
 inline constexpr const char* kSkyImagePath = "sky.exr";
+// Screen bakes by Blender: the denoiser's screen features, rendered with the
+// sky (blender_render.py --features; manifest "features", docs/manifest.md).
+bool renderer_writes_features(const BakeJob& job);
+inline constexpr const char* kFeaturesNormalPath = "features_normal.exr";
+inline constexpr const char* kFeaturesAlbedoPath = "features_albedo.exr";
 
 // Why frame `index` is not done ("gi/0003.exr: missing"), or "" when all
 // its images are valid.

@@ -85,6 +85,13 @@ struct Manifest {
     // at scale 1, filled by bake.
     std::optional<ProbeGrid> probes;
     std::string probe_sky;
+    // Screen mode: the features the importer's denoiser is guided by
+    // (docs/manifest.md "features", bake_scripts/blender_render.py --features):
+    // file names inside the bake folder of ONE normal and ONE albedo image for
+    // the whole bake (the camera is static). JSON key "features": {"normal",
+    // "albedo"}, absent (both empty) when the bake has none.
+    std::string features_normal;
+    std::string features_albedo;
     std::vector<ManifestFrame> frames;
 };
 

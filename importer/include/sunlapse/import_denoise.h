@@ -32,9 +32,23 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
 // image the judge's noise band must read for it. `noise_rms`, when given,
 // receives the rms of the denoised noise image itself (for the report).
 DenoisedFrame denoise_for_judging(const Image& indirect, const Image& noise,
-                                  const DenoiseOptions& options, double* noise_rms = nullptr);
+                                  const DenoiseOptions& options, double* noise_rms = nullptr,
+                                  const DenoiseGuide& guide = {});
 
-// denoise_for_judging() of every frame in `frames`, replacing bake.indirect[t]
+// The screen features' sigmas (docs/import.md "Denoising", measured on the
+// demo hall): normals are unit vectors (a 90-degree turn differs by 1.41),
+// albedo is the Lambert reflectance in [0, 1].
+constexpr double kFeatureNormalSigma = 0.3;
+constexpr double kFeatureAlbedoSigma = 0.1;
+
+// The guide a bake's manifest gives the denoiser: its screen features
+// (manifest "features": normal and albedo images) with the sigmas above, in
+// screen mode; an empty guide for a bake without them. Throws Error naming
+// the file when a feature image is missing, unreadable or of another size.
+DenoiseGuide bake_denoise_guide(const Bake& bake);
+
+// denoise_for_judging() of every frame in `frames`, guided by
+// bake_denoise_guide(bake), replacing bake.indirect[t]
 // and bake.noise[t]; calls on_frame(t, rms of the denoised noise image) as
 // each finishes. What `sunlapse import` and `bake --adaptive` judge.
 void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
