@@ -1,7 +1,7 @@
 // sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
 //     [--components K | --variance V] [--quality invisible|none]
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
-//     [--grow keyframes|components]
+//     [--grow keyframes|components] [--basis-storage quantized|half]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
@@ -34,6 +34,7 @@ struct ImportVerbOptions {
     DenoiseOptions denoise_options = ImportOptions{}.denoise_options;
     std::string weighting = "noise";
     std::string grow = "keyframes";
+    std::string basis_storage = "quantized";
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -56,6 +57,8 @@ void run(const ImportVerbOptions& o) {
     options.denoise_options = o.denoise_options;
     options.fix_nonfinite = o.fix_nonfinite;
     options.failing_frames_become_keyframes = o.grow == "keyframes";
+    options.basis_storage =
+        o.basis_storage == "half" ? BasisStorage::Half : BasisStorage::Quantized;
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -144,6 +147,11 @@ const Registration registration(30, [](CLI::App& app) {
                      "Closed loop, for a failing frame between keyframes: keyframes (default: it "
                      "becomes one before K grows) or components (K grows first)")
         ->check(CLI::IsMember({"keyframes", "components"}));
+    verb->add_option("--basis-storage", o->basis_storage,
+                     "Basis images: quantized (default: the coarsest per-component step with "
+                     "which every frame still passes, judged as stored) or half (each value "
+                     "rounded to half only); see docs/pack.md")
+        ->check(CLI::IsMember({"quantized", "half"}));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -3,13 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstdio>
 
 #include "sunlapse/import.h"
+#include "sunlapse/pack_writer.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
 namespace sunlapse {
 namespace {
+
+namespace fs = std::filesystem;
 
 // Three temporal components, each strong enough to see on its own.
 test::SyntheticDay rank3_day() {
@@ -140,6 +145,67 @@ TEST(ClosedLoop, TheSameNoiseImagesIgnoredTheLoopChasesNoise) {
               2 * masked.pack.keyframes() * masked.pack.components())
         << r.pack.keyframes() << " keyframes, " << r.pack.components() << " components against "
         << masked.pack.keyframes() << " and " << masked.pack.components() << " with noise bands";
+}
+
+// The quantised basis (docs/pack.md "Quantised basis"): judged as stored, the
+// coarsest step with which every frame passes, on the noisy day as a Blender
+// bake makes it.
+// The defaults' import of that day, shared by the two tests below.
+const ImportResult& quantized_noisy_day() {
+    static const ImportResult result =
+        run(noisy_day_with_noise_images(), ImportOptions{}, "quantized");
+    return result;
+}
+
+TEST(ClosedLoop, TheQuantizedPackStillPassesEveryFrameAndIsSmaller) {
+    const ImportResult& q = quantized_noisy_day();
+    ImportOptions half_options;
+    half_options.basis_storage = BasisStorage::Half;
+    const ImportResult h = run(noisy_day_with_noise_images(), half_options, "half");
+    EXPECT_TRUE(q.report.all_pass);
+    // The quantisation comes after the loop: the same keyframes, the same K.
+    EXPECT_EQ(q.pack.keyframe_minutes, h.pack.keyframe_minutes);
+    EXPECT_EQ(q.pack.components(), h.pack.components());
+    EXPECT_EQ(q.report.quantized_components, q.pack.components());
+    EXPECT_GT(q.report.basis_change_exposed, 0.0);
+    EXPECT_EQ(h.report.quantized_components, 0);
+    EXPECT_TRUE(h.report.quantization_trials.empty());
+    // verify() judged every frame from the quantised pack as stored.
+    for (const FrameReport& f : q.report.frames)
+        EXPECT_LE(f.failing_pixels, q.report.max_failing_pixels) << "frame " << f.index;
+    // The file is what the loop judged, and smaller.
+    const auto dir = test::scratch_dir();
+    write_pack(dir / "q.pack.exr", q.pack);
+    write_pack(dir / "h.pack.exr", h.pack);
+    const Pack read = read_pack(dir / "q.pack.exr");
+    EXPECT_EQ(read.basis[0].pixels, as_stored(q.pack).basis[0].pixels);
+    EXPECT_LT(fs::file_size(dir / "q.pack.exr"), fs::file_size(dir / "h.pack.exr"));
+    std::printf("quantised: change %.4g exposed, %ju bytes against %ju as half\n",
+                q.report.basis_change_exposed, std::uintmax_t(fs::file_size(dir / "q.pack.exr")),
+                std::uintmax_t(fs::file_size(dir / "h.pack.exr")));
+}
+
+TEST(ClosedLoop, AQuantizationThatWouldFailAFrameIsTightened) {
+    // The ladder's coarsest steps are far beyond what this day's frames
+    // forgive: the search must see a frame fail there and settle finer, on a
+    // step that passes. (A judge blind to the quantisation would take the
+    // coarsest and this test would fail.)
+    const ImportResult& r = quantized_noisy_day();
+    const auto& trials = r.report.quantization_trials;
+    ASSERT_FALSE(trials.empty());
+    double coarsest_failing = 0;
+    for (const QuantizationTrial& t : trials)
+        if (!t.passed) {
+            EXPECT_GE(t.first_failing_frame, 0);
+            EXPECT_GT(t.failing_pixels, r.report.max_failing_pixels);
+            coarsest_failing = std::max(coarsest_failing, t.change_exposed);
+        }
+    EXPECT_GT(coarsest_failing, 0.0) << "no step failed: the search never had to tighten";
+    EXPECT_LT(r.report.basis_change_exposed, coarsest_failing);
+    EXPECT_TRUE(std::any_of(trials.begin(), trials.end(), [&](const QuantizationTrial& t) {
+        return t.passed && t.change_exposed == r.report.basis_change_exposed;
+    }));
+    EXPECT_TRUE(r.report.all_pass);
 }
 
 }  // namespace

@@ -1,12 +1,15 @@
 // Pack round trip (with half rounding modelled) and every corrupt pack refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <iterator>
+#include <random>
 
+#include "sunlapse/basis_quantization.h"
 #include "sunlapse/error.h"
 #include "sunlapse/pack_layout.h"
 #include "sunlapse/pack_writer.h"
@@ -78,6 +81,131 @@ class PackFile : public ::testing::Test {
     }
     fs::path dir, good;
 };
+
+// A pack whose higher components are noise, as a real bake's are: K = 3 at
+// 32 x 24, T = 4, unit-peak basis images, coefficients falling with k.
+Pack noisy_basis_pack() {
+    Pack pack = sample_pack();
+    pack.width = 32;
+    pack.height = 24;
+    pack.keyframe_minutes = {400, 430, 470, 500};
+    pack.coefficients = {20.0f, 22.0f, 21.0f, 18.0f,  // k = 0: the day's light
+                         -3.0f, 1.0f,  2.5f,  0.5f,   // k = 1
+                         0.4f,  -0.6f, 0.2f,  0.1f};  // k = 2: noise
+    pack.variance = {900.0f, 30.0f, 1.0f, 0.1f};
+    std::mt19937 rng(7);
+    std::normal_distribution<float> gauss(0.0f, 0.3f);
+    pack.basis = {pattern(32, 24, 1.0f), pattern(32, 24, 0.7f), Image(32, 24, 3)};
+    for (float& v : pack.basis[2].pixels) v = std::clamp(gauss(rng), -1.0f, 1.0f);
+    for (Image& b : pack.basis) {
+        float peak = 0;
+        for (float v : b.pixels) peak = std::max(peak, std::abs(v));
+        for (float& v : b.pixels) v /= peak;
+    }
+    pack.sky = pattern(32, 24, 2.0f);
+    return pack;
+}
+
+// The change basis_quantization.h allows per component term, in the pack's units.
+constexpr double kMaxChange = 0.05;
+
+TEST(QuantizedBasis, EveryTermMovesByAtMostHalfTheChangeAndTheFileHoldsItExactly) {
+    const Pack original = noisy_basis_pack();
+    const BasisQuantization q = quantized_basis(original, kMaxChange);
+    EXPECT_EQ(q.quantized_components, 3);
+    const int T = original.keyframes();
+    for (int k = 0; k < 3; ++k) {
+        const Image& b = q.pack.basis[std::size_t(k)];
+        for (std::size_t i = 0; i < b.pixels.size(); ++i) {
+            const float v = b.pixels[i];
+            // Whole multiples of 1 / 2048 within unit peak: exact in half.
+            ASSERT_EQ(v * 2048.0f, std::round(v * 2048.0f)) << "k " << k << " value " << i;
+            ASSERT_LE(std::abs(v), 1.0f);
+            ASSERT_EQ(half_rounded(v), v);
+            for (int t = 0; t < T; ++t) {
+                const double was = double(original.coefficients[std::size_t(k * T + t)]) *
+                                   double(original.basis[std::size_t(k)].pixels[i]);
+                const double now = double(q.pack.coefficients[std::size_t(k * T + t)]) * double(v);
+                // Half the change, plus float32 rounding of the product (~1e-6 of 22).
+                ASSERT_LE(std::abs(now - was), 0.5 * kMaxChange + 1e-5) << "k " << k << " t " << t;
+            }
+        }
+    }
+    // Written and read back: exactly the quantised pack (nothing more is lost)...
+    const fs::path dir = test::scratch_dir();
+    const fs::path path = dir / "quantized.pack.exr";
+    write_pack(path, q.pack);
+    const Pack read = read_pack(path);
+    for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(read.basis[std::size_t(k)].pixels, q.pack.basis[std::size_t(k)].pixels);
+    EXPECT_EQ(read.coefficients, q.pack.coefficients);
+    // ...so every minute, keyframe or between, is within K x change / 2 of the
+    // half-stored original (the terms' bounds add; weights between keyframes are
+    // convex combinations of theirs).
+    const Pack half = as_stored(original);
+    for (double minute : {400.0, 415.0, 430.0, 452.5, 500.0}) {
+        const Image a = indirect_at(read, minute), b = indirect_at(half, minute);
+        double worst = 0;
+        for (std::size_t i = 0; i < a.pixels.size(); ++i)
+            worst = std::max(worst, std::abs(double(a.pixels[i]) - double(b.pixels[i])));
+        // 3 terms x 0.025, plus half's rounding of the original's values (at
+        // most 2^-11 relative of a term of at most 22).
+        EXPECT_LE(worst, 3 * 0.5 * kMaxChange + 22.0 / 2048.0) << "minute " << minute;
+        EXPECT_GT(worst, 0.0) << "minute " << minute;  // it did quantise
+    }
+    // And the noisy component, now a few distinct values, costs far fewer bytes.
+    const fs::path half_path = dir / "half.pack.exr";
+    write_pack(half_path, original);
+    EXPECT_LT(double(fs::file_size(path)), 0.8 * double(fs::file_size(half_path)))
+        << fs::file_size(path) << " bytes quantised, " << fs::file_size(half_path) << " as half";
+}
+
+TEST(QuantizedBasis, AStepFinerThanTheIntegersGiveLeavesTheComponentAsItWas) {
+    const Pack original = noisy_basis_pack();
+    // Component 0's |c| reaches 22: a change of 22 / 4096 asks for a step of
+    // 1 / 4096 of its unit peak, finer than n / 2048 can hold. Component 2's
+    // |c| is at most 0.6: step 0.009, quantised.
+    const BasisQuantization q = quantized_basis(original, 22.0 / 4096.0);
+    EXPECT_EQ(q.pack.basis[0].pixels, original.basis[0].pixels);
+    EXPECT_NE(q.pack.basis[2].pixels, original.basis[2].pixels);
+    EXPECT_EQ(q.quantized_components, 2);
+    // No change asked: nothing changes.
+    const BasisQuantization none = quantized_basis(original, 0.0);
+    EXPECT_EQ(none.quantized_components, 0);
+    EXPECT_EQ(none.pack.coefficients, original.coefficients);
+}
+
+TEST_F(PackFile, TheHeaderIsWrittenOnceNotOncePerPart) {
+    // With K parts the K x T coefficients are the header's bulk; repeated in
+    // every part's header they were a fifth of the demo day's pack.
+    Pack pack = noisy_basis_pack();
+    // Every sun sample a keyframe (11), and 10 components.
+    pack.keyframe_minutes.clear();
+    pack.variance.clear();
+    for (const PackSunSample& s : pack.sun) {
+        pack.keyframe_minutes.push_back(s.minute);
+        pack.variance.push_back(100.0f / float(pack.keyframe_minutes.size()));
+    }
+    const std::size_t T = pack.keyframe_minutes.size();
+    pack.coefficients.assign(3 * T, 0.25f);
+    for (int k = 3; k < 10; ++k) {
+        pack.basis.push_back(pack.basis[2]);
+        pack.coefficients.insert(pack.coefficients.end(), T, 0.1f);
+    }
+    const fs::path once = dir / "once.pack.exr", every = dir / "every.pack.exr";
+    write_pack(once, pack);
+    // The same parts and attributes, the header on every part (as before).
+    ExrPartsFile file = read_exr_parts(once);
+    for (const char* own : {"name", "type", "chunkCount", "version"}) file.attributes.erase(own);
+    write_exr_parts(every, file.parts, file.attributes, ExrPixelType::Half);
+    const Pack read = read_pack(once);
+    EXPECT_EQ(read.coefficients, pack.coefficients);
+    EXPECT_EQ(read.components(), 10);
+    // 10 more copies (9 basis parts after the first, and the sky) of the sun
+    // table (352 bytes), the minutes, variance and 110 coefficients: > 10 x 700 bytes.
+    EXPECT_GT(fs::file_size(every), fs::file_size(once) + 10 * 700)
+        << fs::file_size(every) << " against " << fs::file_size(once);
+}
 
 TEST_F(PackFile, RoundTripEqualsTheHalfRoundedPack) {
     const Pack original = sample_pack();

@@ -195,6 +195,17 @@ std::string check_exr(const fs::path& path, int expected_width, int expected_hei
 
 void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
                      const ExrAttributes& attributes, ExrPixelType type) {
+    ExrPartsLayout layout;
+    layout.type = type;
+    write_exr_parts(path, parts, attributes, layout);
+}
+
+void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
+                     const ExrAttributes& attributes, const ExrPartsLayout& layout) {
+    const ExrPixelType type = layout.type;
+    if (layout.zip_level != -1 && (layout.zip_level < 1 || layout.zip_level > 9))
+        throw Error(path.string() + ": ZIP level " + std::to_string(layout.zip_level) +
+                    " is not in 1..9");
     if (parts.empty()) throw Error(path.string() + ": a multi-part EXR needs at least one part");
     for (const ExrPart& part : parts) check_writable(path, part.image);
     write_atomically(path, [&](const fs::path& temp) {
@@ -208,8 +219,10 @@ void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
                 // of other sizes (a pack's probe parts) differ only in their
                 // dataWindow, which is what readers size images by.
                 if (!headers.empty()) header.displayWindow() = headers.front().displayWindow();
-                // Attributes go on every part: OpenEXR requires shared attributes to agree.
-                for (const auto& [name, value] : attributes) {
+                if (layout.zip_level != -1) header.zipCompressionLevel() = layout.zip_level;
+                const bool with_attributes =
+                    headers.empty() || !layout.attributes_on_first_part_only;
+                for (const auto& [name, value] : with_attributes ? attributes : ExrAttributes{}) {
                     if (const int* i = std::get_if<int>(&value))
                         header.insert(name, Imf::IntAttribute(*i));
                     else if (const std::string* s = std::get_if<std::string>(&value))

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "sunlapse/atlas_import.h"
+#include "sunlapse/basis_quantization.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/import_denoise.h"
@@ -105,6 +106,16 @@ class Importer {
     std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early);
     bool passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K, Pack* out);
     void verify(const Pack& stored, const std::vector<int>& keys);
+    struct Quantized {
+        BasisQuantization quantization;  // quantized_components 0: none passed
+        double change_exposed = 0;
+    };
+    // The coarsest quantised basis (basis_quantization.h) of `pack` with which
+    // every usable frame still passes, judged as stored.
+    Quantized coarsest_passing_quantization(const Pack& pack);
+    // coarsest_passing_quantization() into the report; `pack` itself when no
+    // quantisation passes.
+    Pack quantized_pack(const Pack& pack);
 
     fs::path dir_;
     const ImportOptions& options_;
@@ -159,7 +170,10 @@ Pack Importer::base_pack() const {
         pack.sun.push_back(s);
     }
     // A free camera's minutes lie anywhere between frames (docs/atlas.md).
-    if (pack.mode == "atlas") pack.sun = exact_sun_table(m, pack.sun);
+    if (pack.mode == "atlas") {
+        pack.sun = exact_sun_table(m, pack.sun);
+        pack.sky_environment = atlas_sky_environment(dir_);
+    }
     return pack;
 }
 
@@ -287,6 +301,65 @@ void Importer::verify(const Pack& stored, const std::vector<int>& keys) {
         report_.worst_failure_map = std::move(map);
     }
     end();
+}
+
+// The ladder of largest changes per component that the quantised basis is
+// tried with, in exposed units (the day's exposure x linear light, before the
+// tone curve, tonemap.h; 1 = the tone curve's knee region): quarter-octave
+// steps from 1/16, far beyond anything that passed on the demo day (1/512),
+// down to 1/4096, where the steps are finer than half's own rounding of the
+// largest components' terms and quantising stops mattering.
+constexpr double kCoarsestBasisChange = 1.0 / 16.0;
+constexpr int kBasisChangeSteps = 33;
+
+double basis_change_at(int step) {
+    return kCoarsestBasisChange * std::pow(2.0, -0.25 * step);
+}
+
+Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
+    // Down the ladder from the coarsest, to the first step that passes. Not a
+    // bisection: near the limit, passing is not monotone in the step (the
+    // roundings are a new pattern at every step, and the frames that decide
+    // fail by a pixel or two: on the demo day 1/512 passed where 1/609 failed
+    // frame 65 by 7 pixels against 6). The steps that fail, fail early (each
+    // trial judges the frame that failed last first).
+    for (int step = 0; step < kBasisChangeSteps; ++step) {
+        const double change = basis_change_at(step);
+        BasisQuantization candidate = quantized_basis(pack, change / double(judge_->exposure()));
+        const auto failed = failing(as_stored(candidate.pack), /*stop_early=*/true);
+        QuantizationTrial trial{pack.components(), change, failed.empty(), -1, 0};
+        if (!failed.empty()) {
+            trial.first_failing_frame = failed.front().first;
+            trial.failing_pixels = failed.front().second;
+        }
+        report_.quantization_trials.push_back(trial);
+        note("quantized basis, K = " + std::to_string(pack.components()) + ", change " +
+             std::to_string(change) + " (exposed units): " +
+             (failed.empty() ? std::string("every frame passes")
+                             : "frame " + std::to_string(trial.first_failing_frame) + " fails (" +
+                                   std::to_string(trial.failing_pixels) + " pixels)"));
+        advance(1);
+        if (failed.empty()) return {std::move(candidate), change};
+    }
+    return {{pack, 0}, 0};
+}
+
+Pack Importer::quantized_pack(const Pack& pack) {
+    begin("quantize", kBasisChangeSteps);
+    // At the loop's K only. More components do not buy a coarser step: each
+    // adds its own rounding to every frame (measured on the demo day: K 91
+    // passes at 1/1448 against K 73's 1/512, and stores 3.74 MB against 1.99;
+    // docs/import.md).
+    Quantized best = coarsest_passing_quantization(pack);
+    end();
+    if (best.quantization.quantized_components == 0) {
+        note("quantized basis: no step passes; the basis is stored as half");
+        return pack;
+    }
+    report_.basis_change_exposed = best.change_exposed;
+    report_.basis_change_linear = best.change_exposed / double(judge_->exposure());
+    report_.quantized_components = best.quantization.quantized_components;
+    return std::move(best.quantization.pack);
 }
 
 ImportResult Importer::run() {
@@ -495,6 +568,9 @@ ImportResult Importer::run() {
             end();
         }
     }
+    if (options_.basis_storage == BasisStorage::Quantized &&
+        options_.quality == QualityMode::Invisible && report_.all_pass && pack.components() > 0)
+        pack = quantized_pack(pack);
     if (probe_day && !keys.empty())
         pack.probes = compress_probes(*probe_day, keys, options_.streaming);
     report_.components = pack.components();

@@ -71,6 +71,17 @@ json report_json(const ImportReport& r) {
     j["sizes"] = {{"raw_float_bytes", r.raw_bytes},
                   {"pack_bytes", r.pack_bytes},
                   {"ratio", r.raw_bytes ? double(r.pack_bytes) / double(r.raw_bytes) : 0.0}};
+    json trials = json::array();
+    for (const QuantizationTrial& q : r.quantization_trials)
+        trials.push_back({{"components", q.components},
+                          {"change_exposed", q.change_exposed},
+                          {"passed", q.passed},
+                          {"first_failing_frame", q.first_failing_frame},
+                          {"failing_pixels", q.failing_pixels}});
+    j["basis_storage"] = {{"quantized_components", r.quantized_components},
+                          {"change_exposed", r.basis_change_exposed},
+                          {"change_linear", r.basis_change_linear},
+                          {"trials", trials}};
     j["noise"] = {{"applied", r.noise.applied},
                   {"per_frame_noise_band", r.noise_band},
                   {"denoised", r.denoised},

@@ -30,6 +30,7 @@ Pack as_stored(const Pack& pack) {
     for (Image& b : out.basis) b = stored_as_half(b);
     if (out.mean) out.mean = stored_as_half(*out.mean);
     out.sky = stored_as_half(out.sky);
+    if (out.sky_environment) out.sky_environment = stored_as_half(*out.sky_environment);
     if (out.probes) {
         for (Image& b : out.probes->basis) b = stored_as_half(b);
         out.probes->sky = stored_as_half(out.probes->sky);
@@ -87,12 +88,20 @@ void write_pack(const std::filesystem::path& path, const Pack& pack) {
         parts.push_back({basis_part_name(k), stored.basis[k]});
     if (stored.mean) parts.push_back({"mean", *stored.mean});
     parts.push_back({"sky", stored.sky});
+    if (stored.sky_environment) parts.push_back({"sky_environment", *stored.sky_environment});
     if (stored.probes) {
         for (int k = 0; k < stored.probes->components(); ++k)
             parts.push_back({probe_basis_part_name(k), stored.probes->basis[std::size_t(k)]});
         parts.push_back({kProbeSkyPartName, stored.probes->sky});
     }
-    write_exr_parts(path, parts, a, ExrPixelType::Half);
+    // The header once (read_pack() reads the first part's): repeated on every
+    // part it was a fifth of the demo day's pack. ZIP at zlib's level 9: ~10 %
+    // smaller than OpenEXR's default on quantised bases, lossless either way.
+    ExrPartsLayout layout;
+    layout.type = ExrPixelType::Half;
+    layout.attributes_on_first_part_only = true;
+    layout.zip_level = 9;
+    write_exr_parts(path, parts, a, layout);
 }
 
 }  // namespace sunlapse

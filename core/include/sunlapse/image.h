@@ -74,6 +74,24 @@ struct ExrPart {
 void write_exr_parts(const std::filesystem::path& path, const std::vector<ExrPart>& parts,
                      const ExrAttributes& attributes, ExrPixelType type = ExrPixelType::Half);
 
+// How write_exr_parts() lays the file out. The defaults are the 4-argument
+// overload's: attributes on every part, ZIP at OpenEXR's default level.
+struct ExrPartsLayout {
+    ExrPixelType type = ExrPixelType::Half;
+    // The attributes in the first part's header only. OpenEXR requires only its
+    // own shared attributes (displayWindow, pixelAspectRatio, ...) to agree
+    // across parts; read_exr_parts() takes the attributes from the first part,
+    // so a reader sees the same either way, and a pack's K x T coefficients are
+    // not repeated K + 1 times.
+    bool attributes_on_first_part_only = false;
+    // zlib level of the ZIP compression, 1..9 (lossless at every level; 9 is
+    // smallest and slowest); -1: OpenEXR's default.
+    int zip_level = -1;
+};
+
+void write_exr_parts(const std::filesystem::path& path, const std::vector<ExrPart>& parts,
+                     const ExrAttributes& attributes, const ExrPartsLayout& layout);
+
 struct ExrPartsFile {
     std::vector<ExrPart> parts;
     ExrAttributes attributes;  // from the first part's header

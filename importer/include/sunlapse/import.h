@@ -56,6 +56,7 @@ enum class DenoiseMode { Auto, On, Off };
 // images: None). Coefficients are always the projections of the unweighted
 // frames, so the pack format is the same.
 enum class BasisWeighting { None, InverseNorm, InverseNoise };
+enum class BasisStorage { Half, Quantized };
 
 struct ImportOptions {
     KeyframeMode keyframes = KeyframeMode::Adaptive;
@@ -77,6 +78,13 @@ struct ImportOptions {
     // grows (docs/import.md "The demo day"); false: K grows first, keyframes
     // are added only at K = T (the loop before 2026-12-12).
     bool failing_frames_become_keyframes = true;
+    // How the basis images are stored (`--basis-storage`, docs/pack.md
+    // "Quantised basis"): Half = each value rounded to half only; Quantized =
+    // after the closed loop, the coarsest per-component step of
+    // basis_quantization.h (a ladder in import.cpp) with which every frame
+    // still passes, judged from the pack as stored, at the loop's K; Half
+    // when none passes or the loop is off (--quality none: nothing to judge by).
+    BasisStorage basis_storage = BasisStorage::Quantized;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
@@ -120,6 +128,15 @@ struct ClosedLoopStep {
     long failing_pixels = 0;       // of that frame
 };
 
+// One step of the quantised basis's search (ImportOptions::basis_storage).
+struct QuantizationTrial {
+    int components = 0;            // K of the pack quantised
+    double change_exposed = 0;     // the largest change per component term, exposed units
+    bool passed = false;           // every usable frame passes from the pack as stored
+    int first_failing_frame = -1;  // else the frame that failed first
+    long failing_pixels = 0;       // of that frame
+};
+
 struct StageTiming {
     std::string stage;
     double seconds = 0;
@@ -143,6 +160,14 @@ struct ImportReport {
     std::vector<std::string> notes;
     std::uint64_t raw_bytes = 0;   // the usable frames' indirect light as float RGB
     std::uint64_t pack_bytes = 0;  // filled in once the pack is written
+    // Quantised basis (ImportOptions::basis_storage): the largest change of a
+    // component's term, in exposed units (x the day's exposure, tonemap.h) and in the
+    // pack's linear units, and how many components were quantised; all 0 when
+    // the basis is stored as half only.
+    double basis_change_exposed = 0;
+    double basis_change_linear = 0;
+    int quantized_components = 0;
+    std::vector<QuantizationTrial> quantization_trials;  // in the order tried
     // The worst frame (most failing pixels, then lowest PSNR) as the viewer sees it.
     int worst_frame = -1;
     Image worst_reference, worst_reconstruction, worst_failure_map;
