@@ -4,6 +4,7 @@
 //           width, height, components (K), keyframe_count (T), has_mean,
 //           keyframe_minutes[T], coefficients[K*T], variance[T],
 //           sun_minutes[N], sun_direction[3N], sun_irradiance[3N], sun_sky_scale[N]
+//   sky_environment (optional, atlas packs, docs/atlas.md): RGB N x 6N cubemap strip
 //   probes  (optional, docs/probes.md) parts "probe_basis_<k>", "probe_sky" (9 x P);
 //           header probe_components (Kp), probe_sh_order, probe_origin[3],
 //           probe_spacing[3], probe_counts[3], probe_coefficients[Kp*T]
@@ -110,8 +111,8 @@ void validate_probes(const PackProbes& probes, std::size_t T, const std::string&
                         std::to_string(kProbeShOrder));
     const std::size_t K = probes.basis.size();
     if (K > T)
-        fail(where, std::to_string(K) + " probe components but only " + std::to_string(T) +
-                        " keyframes");
+        fail(where,
+             std::to_string(K) + " probe components but only " + std::to_string(T) + " keyframes");
     if (probes.coefficients.size() != K * T)
         fail(where, "probe_coefficients has " + std::to_string(probes.coefficients.size()) +
                         " values, expected Kp x T = " + std::to_string(K) + " x " +
@@ -185,6 +186,18 @@ void validate_pack(const Pack& pack, const std::string& where) {
         check_image(pack.basis[k], pack, where, basis_part_name(int(k)));
     if (pack.mean) check_image(*pack.mean, pack, where, "mean");
     check_image(pack.sky, pack, where, "sky");
+    if (const auto& environment = pack.sky_environment) {
+        Pack strip;  // check_image's size reference: N x 6N
+        strip.width = environment->width;
+        strip.height = 6 * environment->width;
+        if (pack.mode != "atlas")
+            fail(where, "part 'sky_environment' in a " + pack.mode + " pack (atlas packs only)");
+        if (environment->width <= 0 || environment->height != strip.height)
+            fail(where, "part 'sky_environment' is " + std::to_string(environment->width) + "x" +
+                            std::to_string(environment->height) +
+                            ", not a cubemap strip of six square faces (N x 6N)");
+        check_image(*environment, strip, where, "sky_environment");
+    }
     if (pack.probes) validate_probes(*pack.probes, T, where);
 }
 
@@ -276,6 +289,8 @@ Pack read_pack(const fs::path& path) {
         } else if (part.name == "sky" && !have_sky) {
             have_sky = true;
             pack.sky = std::move(part.image);
+        } else if (part.name == "sky_environment" && !pack.sky_environment) {
+            pack.sky_environment = std::move(part.image);
         } else if (const int kp = probe_basis_index_from_part_name(part.name);
                    has_probes && kp >= 0 && kp < int(have_probe_basis.size()) &&
                    !have_probe_basis[std::size_t(kp)]) {

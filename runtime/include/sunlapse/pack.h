@@ -68,6 +68,11 @@ struct Pack {
     std::vector<Image> basis;           // K RGB images
     std::optional<Image> mean;          // present when the PCA was mean-centred
     Image sky;                          // sky-only image at scale 1
+    // Atlas packs, optional (docs/atlas.md "The sky in atlas views"): the
+    // sky-only background at scale 1, what a view sees where it meets no
+    // surface, as a cubemap strip (N x 6N, sunlapse/cubemap.h's faces); the
+    // runtime draws it x s(t). Absent: no background (black).
+    std::optional<Image> sky_environment;
     std::vector<PackSunSample> sun;     // every source frame's sun, by minute
     std::optional<PackProbes> probes;   // absent: added objects take the screen-space light
 
