@@ -1,7 +1,7 @@
 // sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
 //     [--components K | --variance V] [--quality invisible|none]
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
-//     [--grow keyframes|components] [--basis-storage quantized|half]
+//     [--grow keyframes|components] [--basis-storage diffused|quantized|half]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
@@ -34,7 +34,7 @@ struct ImportVerbOptions {
     DenoiseOptions denoise_options = ImportOptions{}.denoise_options;
     std::string weighting = "noise";
     std::string grow = "keyframes";
-    std::string basis_storage = "quantized";
+    std::string basis_storage = "diffused";
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -57,8 +57,9 @@ void run(const ImportVerbOptions& o) {
     options.denoise_options = o.denoise_options;
     options.fix_nonfinite = o.fix_nonfinite;
     options.failing_frames_become_keyframes = o.grow == "keyframes";
-    options.basis_storage =
-        o.basis_storage == "half" ? BasisStorage::Half : BasisStorage::Quantized;
+    options.basis_storage = o.basis_storage == "half"        ? BasisStorage::Half
+                            : o.basis_storage == "quantized" ? BasisStorage::Quantized
+                                                             : BasisStorage::Diffused;
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -148,10 +149,11 @@ const Registration registration(30, [](CLI::App& app) {
                      "becomes one before K grows) or components (K grows first)")
         ->check(CLI::IsMember({"keyframes", "components"}));
     verb->add_option("--basis-storage", o->basis_storage,
-                     "Basis images: quantized (default: the coarsest per-component step with "
-                     "which every frame still passes, judged as stored) or half (each value "
-                     "rounded to half only); see docs/pack.md")
-        ->check(CLI::IsMember({"quantized", "half"}));
+                     "Basis images: diffused (default: the coarsest per-component step with "
+                     "which every frame still passes, judged as stored, rounding errors "
+                     "diffused), quantized (the same, rounded to the nearest step) or half "
+                     "(each value rounded to half only); see docs/pack.md")
+        ->check(CLI::IsMember({"diffused", "quantized", "half"}));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -175,6 +175,64 @@ TEST(QuantizedBasis, AStepFinerThanTheIntegersGiveLeavesTheComponentAsItWas) {
     EXPECT_EQ(none.pack.coefficients, original.coefficients);
 }
 
+// The mean over the 5 x 5 around every interior pixel (the span of the
+// judge's 5-tap blur) of component k's term change, c_k(t) B_k after minus
+// before, at keyframe t; returned as the mean of its magnitude over the image
+// (one channel: R).
+double local_mean_change(const Pack& before, const Pack& after, int k, int t) {
+    const int T = before.keyframes(), w = before.width, h = before.height;
+    const float c0 = before.coefficients[std::size_t(k * T + t)];
+    const float c1 = after.coefficients[std::size_t(k * T + t)];
+    const Image& b0 = before.basis[std::size_t(k)];
+    const Image& b1 = after.basis[std::size_t(k)];
+    double sum = 0;
+    for (int y = 2; y + 2 < h; ++y)
+        for (int x = 2; x + 2 < w; ++x) {
+            double local = 0;
+            for (int dy = -2; dy <= 2; ++dy)
+                for (int dx = -2; dx <= 2; ++dx)
+                    local += double(c1) * b1.at(x + dx, y + dy, 0) -
+                             double(c0) * b0.at(x + dx, y + dy, 0);
+            sum += std::abs(local / 25.0);
+        }
+    return sum / double((w - 4) * (h - 4));
+}
+
+TEST(QuantizedBasis, DiffusedRoundingKeepsLocalMeansWhereNearestDoesNot) {
+    const Pack original = noisy_basis_pack();
+    // A coarse change (4, against terms of up to 22): steps of 0.18 of the
+    // smooth component 0's unit peak, where rounding to the nearest leaves
+    // bands whose local means are off by up to half a step.
+    constexpr double kCoarseChange = 4.0;
+    const BasisQuantization nearest = quantized_basis(original, kCoarseChange);
+    const BasisQuantization diffused =
+        quantized_basis(original, kCoarseChange, BasisRounding::Diffused);
+    EXPECT_EQ(diffused.quantized_components, 3);
+    for (int k = 0; k < 3; ++k) {
+        for (float v : diffused.pack.basis[std::size_t(k)].pixels) {
+            ASSERT_EQ(v * 2048.0f, std::round(v * 2048.0f)) << "k " << k;
+            ASSERT_LE(std::abs(v), 1.0f);
+        }
+        // The coefficients are the same either way: only the rounding differs.
+        for (int t = 0; t < original.keyframes(); ++t)
+            EXPECT_EQ(diffused.pack.coefficients[std::size_t(k * 4 + t)],
+                      nearest.pack.coefficients[std::size_t(k * 4 + t)]);
+    }
+    // Component 0 at keyframe 1 (|c| = 22, the largest): the 5 x 5 means of
+    // the change, what the judge's blur sees, are smaller diffused: inside
+    // the window the carried errors cancel, only those across its edge stay.
+    // Measured 0.50 of nearest's here (20 edge pixels against 25 inside at
+    // this window); 0.7 leaves room for other patterns, and rounding without
+    // carrying (nearest itself) gives 1.
+    const double n = local_mean_change(original, nearest.pack, 0, 1);
+    const double d = local_mean_change(original, diffused.pack, 0, 1);
+    EXPECT_LT(d, 0.7 * n) << "diffused " << d << ", nearest " << n;
+    EXPECT_GT(n, 0.05) << "the change is too fine to tell the roundings apart";
+    const fs::path path = test::scratch_dir() / "diffused.pack.exr";
+    write_pack(path, diffused.pack);
+    EXPECT_EQ(read_pack(path).basis[0].pixels, diffused.pack.basis[0].pixels);
+}
+
 TEST_F(PackFile, TheHeaderIsWrittenOnceNotOncePerPart) {
     // With K parts the K x T coefficients are the header's bulk; repeated in
     // every part's header they were a fifth of the demo day's pack.

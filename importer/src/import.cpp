@@ -325,7 +325,10 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
     // trial judges the frame that failed last first).
     for (int step = 0; step < kBasisChangeSteps; ++step) {
         const double change = basis_change_at(step);
-        BasisQuantization candidate = quantized_basis(pack, change / double(judge_->exposure()));
+        BasisQuantization candidate = quantized_basis(
+            pack, change / double(judge_->exposure()),
+            options_.basis_storage == BasisStorage::Diffused ? BasisRounding::Diffused
+                                                             : BasisRounding::Nearest);
         const auto failed = failing(as_stored(candidate.pack), /*stop_early=*/true);
         QuantizationTrial trial{pack.components(), change, failed.empty(), -1, 0};
         if (!failed.empty()) {
@@ -568,7 +571,7 @@ ImportResult Importer::run() {
             end();
         }
     }
-    if (options_.basis_storage == BasisStorage::Quantized &&
+    if (options_.basis_storage != BasisStorage::Half &&
         options_.quality == QualityMode::Invisible && report_.all_pass && pack.components() > 0)
         pack = quantized_pack(pack);
     if (probe_day && !keys.empty())

@@ -36,6 +36,14 @@ struct BasisQuantization {
 // c_k(t) step_k n. A component whose step would be finer than its peak / 2048
 // (the integers' finest), or whose coefficients are all 0, stays as it was
 // (half's own rounding). max_change <= 0: the pack unchanged.
-BasisQuantization quantized_basis(const Pack& pack, double max_change);
+//
+// Diffused: each value's rounding error is carried on to its unvisited
+// neighbours (Floyd-Steinberg, per channel), so the error of a component's
+// term averages out over a few pixels: what the eye and the judge's blur
+// see is local means. A term's change per value is then up to ~max_change,
+// not max_change / 2; the closed loop judges it as it is stored either way.
+enum class BasisRounding { Nearest, Diffused };
+BasisQuantization quantized_basis(const Pack& pack, double max_change,
+                                  BasisRounding rounding = BasisRounding::Nearest);
 
 }  // namespace sunlapse

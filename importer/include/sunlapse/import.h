@@ -56,7 +56,7 @@ enum class DenoiseMode { Auto, On, Off };
 // images: None). Coefficients are always the projections of the unweighted
 // frames, so the pack format is the same.
 enum class BasisWeighting { None, InverseNorm, InverseNoise };
-enum class BasisStorage { Half, Quantized };
+enum class BasisStorage { Half, Quantized, Diffused };
 
 struct ImportOptions {
     KeyframeMode keyframes = KeyframeMode::Adaptive;
@@ -82,9 +82,12 @@ struct ImportOptions {
     // "Quantised basis"): Half = each value rounded to half only; Quantized =
     // after the closed loop, the coarsest per-component step of
     // basis_quantization.h (a ladder in import.cpp) with which every frame
-    // still passes, judged from the pack as stored, at the loop's K; Half
-    // when none passes or the loop is off (--quality none: nothing to judge by).
-    BasisStorage basis_storage = BasisStorage::Quantized;
+    // still passes, judged from the pack as stored, at the loop's K, each
+    // value rounded to the nearest step; Diffused = the same with the
+    // rounding errors diffused (BasisRounding::Diffused: on the demo day a
+    // 2.4x coarser step passes, 1.57 % of raw against 1.92 %). Half when no
+    // step passes or the loop is off (--quality none: nothing to judge by).
+    BasisStorage basis_storage = BasisStorage::Diffused;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
