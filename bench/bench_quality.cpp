@@ -21,6 +21,11 @@
 // denoises it (denoise_frame, default options), guided by the features
 // given: what the pack's indirect light would be without PCA and keyframes,
 // to split the composite's error by cause (docs/runtime.md).
+//
+//     bench_quality --edge-mask FEATURE.exr RADIUS OUT.exr
+//
+// writes a mask of the pixels near the feature's edges (edge_mask below).
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -86,9 +91,44 @@ int denoise_one(int argc, char** argv) {
     return 0;
 }
 
+// --edge-mask FEATURE.exr RADIUS OUT.exr: 1 within RADIUS pixels of a place
+// where the feature changes by more than 0.5 between neighbours (a normal
+// turning by 30 degrees or more), 0 elsewhere; OUT_not.exr the complement.
+// With --mask= it splits the failing pixels into geometric edges and the rest.
+int edge_mask(char** argv) {
+    const sunlapse::Image f = sunlapse::read_image(argv[2]);
+    const int r = std::stoi(argv[3]);
+    sunlapse::Image edge(f.width, f.height, 3, 0.0f), rest(f.width, f.height, 3, 1.0f);
+    const auto differs = [&](int x, int y, int u, int v) {
+        double d2 = 0;
+        for (int c = 0; c < f.channels; ++c) {
+            const double d = double(f.at(x, y, c)) - double(f.at(u, v, c));
+            d2 += d * d;
+        }
+        return d2 > 0.25;
+    };
+    for (int y = 0; y < f.height; ++y)
+        for (int x = 0; x < f.width; ++x) {
+            if (!((x + 1 < f.width && differs(x, y, x + 1, y)) ||
+                  (y + 1 < f.height && differs(x, y, x, y + 1))))
+                continue;
+            for (int v = std::max(0, y - r); v <= std::min(f.height - 1, y + 1 + r); ++v)
+                for (int u = std::max(0, x - r); u <= std::min(f.width - 1, x + 1 + r); ++u)
+                    for (int c = 0; c < 3; ++c) {
+                        edge.at(u, v, c) = 1.0f;
+                        rest.at(u, v, c) = 0.0f;
+                    }
+        }
+    const std::string out = argv[4];
+    sunlapse::write_exr(out, edge);
+    sunlapse::write_exr(out.substr(0, out.size() - 4) + "_not.exr", rest);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 5 && std::string(argv[1]) == "--edge-mask") return edge_mask(argv);
     if (argc > 1 && std::string(argv[1]) == "--denoise") {
         try {
             return denoise_one(argc, argv);

@@ -57,9 +57,13 @@
 # --features-only`, ~2 s, frames untouched) and names its packs ..._feat: the
 # importer's denoiser is then guided by them (docs/import.md "Denoising").
 # Bakes made now have them anyway; FEATURES=0 (default) leaves a bake as it is.
+# BASIS_STORAGE (quantized|half; default: the importer's) is passed to
+# `sunlapse import --basis-storage`; packs imported with it get _BASIS_STORAGE.
 #
-# The best configuration measured (docs/runtime.md), one command:
-#   HQ_SAMPLES_13=4096 BAKE_SAMPLES=128 SKY_SAMPLES=512 DENOISE=on scripts/measure_quality.sh
+# The best configuration measured (docs/runtime.md "Guided denoising"), one
+# command (bakes what is missing; with the bakes in scratch/quality, ~1 minute):
+#   HOURS="9 13 17" HQ_SAMPLES_13=4096 BAKE_SAMPLES=128 SKY_SAMPLES=512 DENOISE=on FEATURES=1 \
+#       BASIS_STORAGE=half REUSE_BAKES=1 BAKE_NOISE=0 HQ_NOISE_HOURS= scripts/measure_quality.sh
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 work=${1:-$root/scratch/quality/demo}
@@ -184,6 +188,10 @@ for hour in $hours; do
     if [ -n "$denoise" ]; then
         name=${bake_name}_dn$denoise${name#"$bake_name"}
         import_args=(--denoise "$denoise")
+    fi
+    if [ -n "${BASIS_STORAGE:-}" ]; then
+        name=${name}_$BASIS_STORAGE
+        import_args+=(--basis-storage "$BASIS_STORAGE")
     fi
     [ -f "$name.pack.exr" ] ||
         nice -n 5 "$sunlapse" import "$bake_name" -o "$name.pack.exr" "${import_args[@]}" >> "$name.log" 2>&1
