@@ -125,8 +125,8 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--denoise", o->denoise,
                      "Denoise every sunlit frame first from its noise image (dual-buffer "
                      "non-local means; docs/import.md \"Denoising\"): auto (default: when every "
-                     "sunlit frame has one, except atlas bakes and --reference baked), on (an "
-                     "error names the first frame without one) or off")
+                     "sunlit frame has one, except with --reference baked; atlases chart by "
+                     "chart), on (an error names the first frame without one) or off")
         ->check(CLI::IsMember({"auto", "on", "off"}));
     verb->add_option("--denoise-search", o->denoise_options.search_radius,
                      "Denoiser: search radius, pixels (default 7)")

@@ -11,6 +11,7 @@
 #include "mini_gltf.h"
 #include "sunlapse/atlas_import.h"
 #include "sunlapse/error.h"
+#include "sunlapse/import_denoise.h"
 #include "test_support.h"
 
 namespace sunlapse {
@@ -21,11 +22,11 @@ struct TexelRect {
     int x0, y0, x1, y1;
 };
 
-// Chebyshev distance (3 x 3 dilation steps) from texel (x, y) to a rectangle.
+// Manhattan distance (4-neighbour dilation steps) from texel (x, y) to a rectangle.
 int steps_to(const TexelRect& r, int x, int y) {
     const int dx = std::max({r.x0 - x, 0, x - r.x1});
     const int dy = std::max({r.y0 - y, 0, y - r.y1});
-    return std::max(dx, dy);
+    return dx + dy;
 }
 
 // What the contract says each texel's chart is, for charts that are
@@ -133,6 +134,68 @@ TEST(AtlasCharts, IslandsAreFoundByTheirUvsNotByMeshesAndRingsThatMeetAreNobodys
     expect_ids(got, {{2, 3, 9, 18}, c}, margin);
     const std::uint32_t middle = got.ids[std::size_t(8) * width + 13];
     EXPECT_EQ(middle, 0u) << "texel (13, 8) is 4 steps from both charts";
+}
+
+TEST(AtlasCharts, TheImportersDenoisingNeverMixesCharts) {
+    // An atlas bake of the mini scene (floor and wall charts), one frame of
+    // noisy light, denoised by the importer's stage (denoise_bake_frames ->
+    // bake_denoise_guide -> atlas_denoise_guide). Changing the wall's light
+    // must leave every floor texel bit for bit, and texels outside every
+    // chart come back as baked.
+    const auto dir = test::scratch_dir();
+    test::write_atlas_gltf(dir / "scene_atlas.gltf", test::atlas_test_quads(), "Camera",
+                           {0, 1.5f, 4}, {0, 0.5f, 0});
+    const int w = 64, h = 48;
+    Bake bake;
+    bake.dir = dir;
+    bake.manifest.mode = "atlas";
+    bake.manifest.atlas_scene = "scene_atlas.gltf";
+    bake.manifest.width = w;
+    bake.manifest.height = h;
+    const AtlasCharts charts = atlas_chart_ids(load_gltf(dir / "scene_atlas.gltf"), w, h);
+    const std::uint32_t floor = charts.ids[std::size_t(20) * w + 15];
+    ASSERT_NE(floor, 0u);
+    const auto frame = [&](float wall_light) {
+        Image light(w, h, 3), noise(w, h, 3);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const std::uint32_t id = charts.ids[std::size_t(y) * w + std::size_t(x)];
+                    // A deterministic +-0.25 pattern as the two half renders' difference.
+                    const float n = 0.25f * float(((x * 7 + y * 13 + c * 5) % 11) - 5) / 5.0f;
+                    const float base =
+                        id == 0 ? 0.3f : (id == floor ? 1.0f + 0.02f * x : wall_light);
+                    light.at(x, y, c) = base + n;
+                    noise.at(x, y, c) = n;
+                }
+        Bake b = bake;
+        b.indirect = {light};
+        b.noise = {noise};
+        return b;
+    };
+    Bake a = frame(5.0f), b = frame(9.0f);
+    const Image as_baked = a.indirect[0];
+    denoise_bake_frames(a, {0}, DenoiseOptions{}, {});
+    denoise_bake_frames(b, {0}, DenoiseOptions{}, {});
+    long floor_texels = 0, floor_changed = 0, mixed = 0, outside_changed = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::uint32_t id = charts.ids[std::size_t(y) * w + std::size_t(x)];
+            for (int c = 0; c < 3; ++c) {
+                const float da = a.indirect[0].at(x, y, c), db = b.indirect[0].at(x, y, c);
+                if (id == floor) {
+                    floor_texels += c == 0;
+                    mixed += da != db;
+                    floor_changed += da != as_baked.at(x, y, c);
+                } else if (id == 0) {
+                    outside_changed += da != as_baked.at(x, y, c);
+                }
+            }
+        }
+    EXPECT_EQ(mixed, 0) << "floor texels that saw the wall's light";
+    EXPECT_EQ(outside_changed, 0) << "texels outside every chart are returned as baked";
+    // Not vacuous: the floor itself was filtered.
+    EXPECT_GT(floor_changed, floor_texels);
 }
 
 TEST(AtlasCharts, AMeshWithoutLightmapUvsIsNamed) {

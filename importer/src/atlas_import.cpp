@@ -9,6 +9,7 @@
 #include <numeric>
 #include <set>
 #include <unordered_map>
+#include <utility>
 
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
@@ -117,6 +118,7 @@ struct Islands {
 
 // A texel label while the margin's rings grow: a chart id, or two charts' light mixed.
 constexpr std::uint32_t kMixedCharts = std::numeric_limits<std::uint32_t>::max();
+constexpr std::pair<int, int> kFourNeighbours[4] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
 
 }  // namespace
 
@@ -198,8 +200,10 @@ AtlasCharts atlas_chart_ids(const GltfScene& scene, int width, int height, int m
     }
 
     // The margin: each pass fills the unfilled texels next to filled ones
-    // (3 x 3) with their mean, so a ring texel holds the light of the charts
-    // nearest to it, mixed when two are as near.
+    // (their 4 neighbours: measured on the demo hall's bake, Blender 3.4's
+    // EXTEND fills texels up to a Manhattan distance of `margin_texels` and
+    // leaves the diagonal corners black) with their mean, so a ring texel
+    // holds the light of the charts nearest to it, mixed when two are as near.
     std::vector<std::size_t> frontier;
     for (std::size_t i = 0; i < texels; ++i)
         if (label[i] != 0) frontier.push_back(i);
@@ -209,19 +213,18 @@ AtlasCharts atlas_chart_ids(const GltfScene& scene, int width, int height, int m
         std::vector<std::size_t> next;
         for (std::size_t i : frontier) {
             const int x = int(i % std::size_t(width)), y = int(i / std::size_t(width));
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const int nx = x + dx, ny = y + dy;
-                    if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
-                    const std::size_t n = std::size_t(ny) * std::size_t(width) + std::size_t(nx);
-                    if (filled[n]) continue;
-                    if (label[n] == 0) {
-                        label[n] = label[i];
-                        next.push_back(n);
-                    } else if (label[n] != label[i]) {
-                        label[n] = kMixedCharts;
-                    }
+            for (const auto& [dx, dy] : kFourNeighbours) {
+                const int nx = x + dx, ny = y + dy;
+                if (nx < 0 || ny < 0 || nx >= width || ny >= height) continue;
+                const std::size_t n = std::size_t(ny) * std::size_t(width) + std::size_t(nx);
+                if (filled[n]) continue;
+                if (label[n] == 0) {
+                    label[n] = label[i];
+                    next.push_back(n);
+                } else if (label[n] != label[i]) {
+                    label[n] = kMixedCharts;
                 }
+            }
         }
         for (std::size_t n : next) filled[n] = true;
         frontier = std::move(next);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sunlapse/atlas_import.h"
 #include "sunlapse/error.h"
 #include "sunlapse/image.h"
 #include "sunlapse/pdiff_parts.h"
@@ -102,20 +103,13 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
             d.reason = "off (--reference baked judges the frames as baked)";
             return d;
         }
-        // An atlas packs unrelated surface charts side by side (docs/atlas.md):
-        // texels next to each other in the image are not neighbours in the
-        // scene, so an image filter could mix light across charts. Not
-        // measured yet; `--denoise on` filters it as an image anyway.
-        if (m.mode == "atlas") {
-            d.reason =
-                "off for atlas bakes (neighbouring texels may be other charts); "
-                "--denoise on filters them as images";
-            return d;
-        }
     }
     d.apply = true;
     d.reason = "every usable frame (" + std::to_string(usable_frames.size()) +
                ") denoised, dual-buffer non-local means (" + options_text(d.options) + ")";
+    // An atlas packs unrelated surface charts side by side: bake_denoise_guide()
+    // keeps candidates and patches inside each chart (docs/atlas.md "Denoising").
+    if (m.mode == "atlas") d.reason += ", within each atlas chart (TEXCOORD_1 islands)";
     if (m.mode == "screen" && !m.features_normal.empty())
         d.reason += ", guided by the bake's screen features (" + m.features_normal + " sigma " +
                     std::to_string(kFeatureNormalSigma) + ", " + m.features_albedo + " sigma " +
@@ -125,6 +119,8 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
 
 DenoiseGuide bake_denoise_guide(const Bake& bake) {
     const Manifest& m = bake.manifest;
+    // An atlas is denoised within each chart (docs/atlas.md "Denoising").
+    if (m.mode == "atlas") return atlas_denoise_guide(bake.dir, m);
     DenoiseGuide guide;
     if (m.mode != "screen" || m.features_normal.empty()) return guide;
     for (const auto& [file, sigma] : {std::pair{m.features_normal, kFeatureNormalSigma},

@@ -59,8 +59,9 @@ std::optional<Image> atlas_sky_environment(const std::filesystem::path& bake_dir
 // It belongs to a chart when its centre lies in one of the chart's
 // triangles (edges included), as Cycles' bake rasterises, or when it is in
 // the ring the bake's EXTEND margin fills around the chart: up to
-// `margin_texels` steps of 3 x 3 dilation away, nearer to this chart than
-// to any other. Texels whose centre lies in two charts, ring texels as near
+// `margin_texels` steps of 4-neighbour dilation away (a Manhattan distance;
+// Blender 3.4 leaves the ring's diagonal corners black, measured),
+// nearer to this chart than to any other. Texels whose centre lies in two charts, ring texels as near
 // to two charts (the margin averages both), and all others are 0. Ids are
 // 1..charts in the order of the charts' first triangle.
 // blender_atlas.py's CHART_PADDING_TEXELS: the bake margin (EXTEND) around every chart.

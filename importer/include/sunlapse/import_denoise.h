@@ -20,9 +20,10 @@ struct DenoiseDecision {
 };
 
 // Auto: on when every usable frame has a noise image, the frames are judged
-// beyond their noise (--reference denoised) and the bake is not an atlas.
+// beyond their noise (--reference denoised).
 // On: throws Error naming the first usable frame without a noise image.
-// Cubemap strips are denoised face by face (tile_height = the face size).
+// Cubemap strips are denoised face by face (tile_height = the face size),
+// atlases chart by chart (bake_denoise_guide(): regions = atlas_chart_ids()).
 DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_frames,
                                DenoiseMode mode, ReferenceMode reference,
                                const DenoiseOptions& options = {});
@@ -43,8 +44,9 @@ constexpr double kFeatureAlbedoSigma = 0.1;
 
 // The guide a bake's manifest gives the denoiser: its screen features
 // (manifest "features": normal and albedo images) with the sigmas above, in
-// screen mode; an empty guide for a bake without them. Throws Error naming
-// the file when a feature image is missing, unreadable or of another size.
+// screen mode; in atlas mode the charts as regions (atlas_denoise_guide());
+// an empty guide for a bake without them. Throws Error naming the file when
+// a feature image is missing, unreadable or of another size.
 DenoiseGuide bake_denoise_guide(const Bake& bake);
 
 // denoise_for_judging() of every frame in `frames`, guided by
