@@ -43,6 +43,7 @@ inline constexpr int kAlbedoUnit = 3;
 inline constexpr int kLinearImageUnit = 4;
 inline constexpr int kShadowDepthUnit = 5;
 inline constexpr int kIndirectPackedUnit = 6;
+inline constexpr int kSkyEnvironmentUnit = 7;  // atlas packs' background (atlas_background.frag)
 // The renderer's own passes for the cubemap and atlas lookups (not the host
 // include): where on screen a pixel's view ray goes (docs/runtime-modes.md).
 inline constexpr int kViewRayLocation = 0;  // uniform mat3 in cubemap_light.frag

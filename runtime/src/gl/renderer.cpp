@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 
+#include "gl/atlas_background.h"
 #include "gl/gl_program.h"
 #include "gl/pixel_filter.h"
 #include "gl/probe_light.h"
@@ -85,6 +86,7 @@ struct Renderer::Impl {
     // resolved into `color` by the pixel filter (gl/pixel_filter.h).
     gl::GlName ss_color, ss_depth, ss_fbo;
     std::unique_ptr<gl::PixelFilter> pixel_filter;
+    std::unique_ptr<gl::AtlasBackground> background;  // atlas packs with a sky_environment
     mutable gl::GlName display_color, display_fbo;
     mutable int display_w = 0, display_h = 0;
     gl::GlName timer;
@@ -321,6 +323,7 @@ struct Renderer::Impl {
             glDepthMask(GL_FALSE);
             glUseProgram(atlas_light_program.get());
             draw_geometry(true);
+            if (background) background->draw(view_ray());  // where no surface was drawn
             glDepthMask(GL_TRUE);
             glDepthFunc(GL_LESS);
         } else {
@@ -398,6 +401,8 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     if (m.indirect.lookup() == IndirectLookup::Atlas)
         m.atlas_light_program =
             gl::make_program(gl::build_program("atlas_light.vert", "atlas_light.frag"));
+    if (m.indirect.lookup() == IndirectLookup::Atlas && pack.sky_environment)
+        m.background = std::make_unique<gl::AtlasBackground>(*pack.sky_environment);
     m.empty_vao = gl::make_vertex_array();
     m.frame_ubo = gl::make_buffer();
     glNamedBufferStorage(m.frame_ubo.get(), sizeof(SceneFrameUniforms), nullptr,
@@ -616,7 +621,9 @@ std::size_t Renderer::texture_bytes() const {
         ss > 1 ? ss * ss * std::size_t(m.width) * std::size_t(m.height) * (8 + 4) +
                      m.pixel_filter->texture_bytes()
                : 0;
-    return supersampled + m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes;
+    const std::size_t background = m.background ? m.background->texture_bytes() : 0;
+    return supersampled + m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes +
+           background;
 }
 
 const IndirectLight& Renderer::indirect() const {
