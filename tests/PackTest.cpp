@@ -106,15 +106,25 @@ Pack noisy_basis_pack() {
     return pack;
 }
 
-// The change basis_quantization.h allows per component term, in the pack's units.
+// The rms change basis_quantization.h allows per component term, in the pack's units.
 constexpr double kMaxChange = 0.05;
 
-TEST(QuantizedBasis, EveryTermMovesByAtMostHalfTheChangeAndTheFileHoldsItExactly) {
+// rms over the keyframes of component k's coefficients.
+double coefficient_rms(const Pack& pack, int k) {
+    const int T = pack.keyframes();
+    double sum = 0;
+    for (int t = 0; t < T; ++t)
+        sum += std::pow(double(pack.coefficients[std::size_t(k * T + t)]), 2);
+    return std::sqrt(sum / T);
+}
+
+TEST(QuantizedBasis, EveryTermMovesWithinItsBoundAndTheFileHoldsItExactly) {
     const Pack original = noisy_basis_pack();
     const BasisQuantization q = quantized_basis(original, kMaxChange);
     EXPECT_EQ(q.quantized_components, 3);
     const int T = original.keyframes();
     for (int k = 0; k < 3; ++k) {
+        const double rms = coefficient_rms(original, k);
         const Image& b = q.pack.basis[std::size_t(k)];
         for (std::size_t i = 0; i < b.pixels.size(); ++i) {
             const float v = b.pixels[i];
@@ -122,13 +132,19 @@ TEST(QuantizedBasis, EveryTermMovesByAtMostHalfTheChangeAndTheFileHoldsItExactly
             ASSERT_EQ(v * 2048.0f, std::round(v * 2048.0f)) << "k " << k << " value " << i;
             ASSERT_LE(std::abs(v), 1.0f);
             ASSERT_EQ(half_rounded(v), v);
+            double squares = 0;
             for (int t = 0; t < T; ++t) {
-                const double was = double(original.coefficients[std::size_t(k * T + t)]) *
-                                   double(original.basis[std::size_t(k)].pixels[i]);
+                const float c = original.coefficients[std::size_t(k * T + t)];
+                const double was = double(c) * double(original.basis[std::size_t(k)].pixels[i]);
                 const double now = double(q.pack.coefficients[std::size_t(k * T + t)]) * double(v);
-                // Half the change, plus float32 rounding of the product (~1e-6 of 22).
-                ASSERT_LE(std::abs(now - was), 0.5 * kMaxChange + 1e-5) << "k " << k << " t " << t;
+                // Half the change x |c| / rms, plus float32 rounding of the
+                // product (~1e-6 of 22).
+                ASSERT_LE(std::abs(now - was), 0.5 * kMaxChange * std::abs(c) / rms + 1e-5)
+                    << "k " << k << " t " << t;
+                squares += (now - was) * (now - was);
             }
+            // And over the day's keyframes, at most half the change in rms.
+            ASSERT_LE(std::sqrt(squares / T), 0.5 * kMaxChange + 1e-5) << "k " << k;
         }
     }
     // Written and read back: exactly the quantised pack (nothing more is lost)...
@@ -139,18 +155,26 @@ TEST(QuantizedBasis, EveryTermMovesByAtMostHalfTheChangeAndTheFileHoldsItExactly
     for (int k = 0; k < 3; ++k)
         EXPECT_EQ(read.basis[std::size_t(k)].pixels, q.pack.basis[std::size_t(k)].pixels);
     EXPECT_EQ(read.coefficients, q.pack.coefficients);
-    // ...so every minute, keyframe or between, is within K x change / 2 of the
-    // half-stored original (the terms' bounds add; weights between keyframes are
-    // convex combinations of theirs).
+    // ...so every minute, keyframe or between, is within sum_k change / 2 x
+    // max_t |c_k(t)| / rms_k of the half-stored original (the terms' bounds
+    // add; weights between keyframes are convex combinations of theirs).
+    double bound = 0;
+    for (int k = 0; k < 3; ++k) {
+        double c_max = 0;
+        for (int t = 0; t < T; ++t)
+            c_max =
+                std::max(c_max, std::abs(double(original.coefficients[std::size_t(k * T + t)])));
+        bound += 0.5 * kMaxChange * c_max / coefficient_rms(original, k);
+    }
     const Pack half = as_stored(original);
     for (double minute : {400.0, 415.0, 430.0, 452.5, 500.0}) {
         const Image a = indirect_at(read, minute), b = indirect_at(half, minute);
         double worst = 0;
         for (std::size_t i = 0; i < a.pixels.size(); ++i)
             worst = std::max(worst, std::abs(double(a.pixels[i]) - double(b.pixels[i])));
-        // 3 terms x 0.025, plus half's rounding of the original's values (at
+        // The terms' bounds, plus half's rounding of the original's values (at
         // most 2^-11 relative of a term of at most 22).
-        EXPECT_LE(worst, 3 * 0.5 * kMaxChange + 22.0 / 2048.0) << "minute " << minute;
+        EXPECT_LE(worst, bound + 22.0 / 2048.0) << "minute " << minute;
         EXPECT_GT(worst, 0.0) << "minute " << minute;  // it did quantise
     }
     // And the noisy component, now a few distinct values, costs far fewer bytes.
@@ -162,9 +186,9 @@ TEST(QuantizedBasis, EveryTermMovesByAtMostHalfTheChangeAndTheFileHoldsItExactly
 
 TEST(QuantizedBasis, AStepFinerThanTheIntegersGiveLeavesTheComponentAsItWas) {
     const Pack original = noisy_basis_pack();
-    // Component 0's |c| reaches 22: a change of 22 / 4096 asks for a step of
-    // 1 / 4096 of its unit peak, finer than n / 2048 can hold. Component 2's
-    // |c| is at most 0.6: step 0.009, quantised.
+    // Component 0's coefficients have an rms of 20.6: a change of 22 / 4096
+    // asks for a step of 1 / 3840 of its unit peak, finer than n / 2048 can
+    // hold. Component 2's rms is 0.38: step 0.014, quantised.
     const BasisQuantization q = quantized_basis(original, 22.0 / 4096.0);
     EXPECT_EQ(q.pack.basis[0].pixels, original.basis[0].pixels);
     EXPECT_NE(q.pack.basis[2].pixels, original.basis[2].pixels);
@@ -200,7 +224,7 @@ double local_mean_change(const Pack& before, const Pack& after, int k, int t) {
 
 TEST(QuantizedBasis, DiffusedRoundingKeepsLocalMeansWhereNearestDoesNot) {
     const Pack original = noisy_basis_pack();
-    // A coarse change (4, against terms of up to 22): steps of 0.18 of the
+    // A coarse change (4, against terms of up to 22): steps of 0.19 of the
     // smooth component 0's unit peak, where rounding to the nearest leaves
     // bands whose local means are off by up to half a step.
     constexpr double kCoarseChange = 4.0;

@@ -38,19 +38,20 @@ void diffuse_to_steps(Image& b, double step) {
 
 }  // namespace
 
-BasisQuantization quantized_basis(const Pack& pack, double max_change, BasisRounding rounding) {
+BasisQuantization quantized_basis(const Pack& pack, double change, BasisRounding rounding) {
     BasisQuantization out{pack, 0};
-    if (!(max_change > 0)) return out;
+    if (!(change > 0)) return out;
     const int T = pack.keyframes();
     for (int k = 0; k < pack.components(); ++k) {
         float* c = out.pack.coefficients.data() + std::size_t(k) * std::size_t(T);
-        double c_max = 0;
-        for (int t = 0; t < T; ++t) c_max = std::max(c_max, std::abs(double(c[t])));
+        double c_squares = 0;
+        for (int t = 0; t < T; ++t) c_squares += double(c[t]) * double(c[t]);
+        const double c_rms = std::sqrt(c_squares / double(T));
         Image& b = out.pack.basis[std::size_t(k)];
         double peak = 0;
         for (float v : b.pixels) peak = std::max(peak, std::abs(double(v)));
-        if (c_max == 0 || peak == 0) continue;
-        const double step = max_change / c_max;
+        if (c_rms == 0 || peak == 0) continue;
+        const double step = change / c_rms;
         if (peak / step > kHalfExactIntegers) continue;
         if (rounding == BasisRounding::Diffused)
             diffuse_to_steps(b, step);
