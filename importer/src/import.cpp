@@ -320,8 +320,9 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
     // Down the ladder from the coarsest, to the first step that passes. Not a
     // bisection: near the limit, passing is not monotone in the step (the
     // roundings are a new pattern at every step, and the frames that decide
-    // fail by a pixel or two: on the demo day 1/512 passed where 1/609 failed
-    // frame 65 by 7 pixels against 6). The steps that fail, fail early (each
+    // fail by a pixel or two: on the demo day, nearest rounding to equal
+    // largest changes, 1/512 passed where 1/609 failed frame 65 by 7 pixels
+    // against 6). The steps that fail, fail early (each
     // trial judges the frame that failed last first).
     for (int step = 0; step < kBasisChangeSteps; ++step) {
         const double change = basis_change_at(step);
@@ -350,9 +351,9 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
 Pack Importer::quantized_pack(const Pack& pack) {
     begin("quantize", kBasisChangeSteps);
     // At the loop's K only. More components do not buy a coarser step: each
-    // adds its own rounding to every frame (measured on the demo day: K 91
-    // passes at 1/1448 against K 73's 1/512, and stores 3.74 MB against 1.99;
-    // docs/import.md).
+    // adds its own rounding to every frame (measured on the demo day, nearest
+    // rounding to equal largest changes: K 91 passes at 1/1448 against K 73's
+    // 1/512, and stores 3.74 MB against 1.99; docs/import.md).
     Quantized best = coarsest_passing_quantization(pack);
     end();
     if (best.quantization.quantized_components == 0) {

@@ -85,7 +85,8 @@ struct ImportOptions {
     // still passes, judged from the pack as stored, at the loop's K, each
     // value rounded to the nearest step; Diffused = the same with the
     // rounding errors diffused (BasisRounding::Diffused: on the demo day a
-    // 2.4x coarser step passes, 1.57 % of raw against 1.92 %). Half when no
+    // 2.4x coarser step passes, 1.57 % of raw against 1.92 %, both with equal
+    // largest changes; 1.44 % with today's equal rms changes). Half when no
     // step passes or the loop is off (--quality none: nothing to judge by).
     BasisStorage basis_storage = BasisStorage::Diffused;
     bool fix_nonfinite = false;
