@@ -25,7 +25,9 @@ farm work unchanged):
    irradiance E), pass DIRECT into DIR/direct/NNNN.exr and DIRECT+INDIRECT
    into DIR/gi/NNNN.exr (each the mean of two half-sample bakes, whose
    half difference is DIR/noise/NNNN.exr, as for camera renders); once, with --sky, the sky alone (sun off, the
-   uniform sky at scale 1, DIRECT+INDIRECT) into DIR/sky.exr. Texel (x, y)
+   uniform sky at scale 1, DIRECT+INDIRECT) into DIR/sky.exr, and after the
+   process's frames the sky-only background as a cubemap,
+   DIR/sky_environment.exr (blender_sky_environment.py). Texel (x, y)
    holds TEXCOORD_1 (u, v) = ((x + 0.5) / W, (y + 0.5) / H), row 0 at the
    top. Each chart is dilated CHART_PADDING_TEXELS beyond its edges (bake
    margin, EXTEND). Night frames are black without a bake. The sky bakes at
@@ -54,6 +56,7 @@ from bpy_extras import bmesh_utils
 
 import blender_exr
 import blender_sky
+import blender_sky_environment
 
 DEFAULT_ATLAS_SCENE = "scene_atlas.glb"
 # Texels of dilated margin around every chart (so 2x this between two charts):
@@ -514,3 +517,10 @@ def main(render_module, args, startup_seconds):
     if probes:
         probes.bake_frames(frames, sun, world_background, render.aim_sun)
     bake_frames(baker, sun, world_background, frames, out_dir, args.seed)
+    if args.sky:
+        # The sky-only background (blender_sky_environment.py: what a free
+        # camera sees where no surface is), last: a bake right after that
+        # camera render, with the meshes hidden from it, baked nothing
+        # (Blender 3.4, persistent data; measured: an all-black sky.exr).
+        blender_sky_environment.render_environment(scene, sun, world_background,
+                                                   settings["sky_irradiance"], out_dir)

@@ -311,6 +311,37 @@ TEST_F(AtlasBake, ThePackIsDrawnWithTheAtlasScene) {
     std::cout << imported.output << "\n";
 }
 
+TEST_F(AtlasBake, TheSkyEnvironmentIsTheWorldsRadianceAndGoesIntoThePack) {
+    // blender_sky_environment.py's faces see the world alone, and the bake's
+    // world is uniform: every texel is its radiance sky_irradiance / pi
+    // (a furnace: the pixel filter of a constant is the constant).
+    const Manifest m = read_manifest(bake_dir() / "manifest.json");
+    const Image environment = read_image(bake_dir() / "sky_environment.exr");
+    ASSERT_GT(environment.width, 0);
+    EXPECT_EQ(environment.height, 6 * environment.width);
+    double worst = 0;
+    for (int y = 0; y < environment.height; ++y)
+        for (int x = 0; x < environment.width; ++x)
+            for (int c = 0; c < 3; ++c) {
+                const double want = m.sky_irradiance[c] / M_PI;
+                worst = std::max(worst, std::abs(environment.at(x, y, c) / want - 1));
+            }
+    // Float rounding of Cycles' film (samples of one value averaged): 1e-5.
+    EXPECT_LT(worst, 1e-5) << "the environment is not the uniform world";
+    // Its camera render, with the meshes hidden, leaves the bakes alone (a
+    // sky bake right after it was all black): sky.exr holds light.
+    const Image sky = read_image(bake_dir() / "sky.exr");
+    EXPECT_GT(*std::max_element(sky.pixels.begin(), sky.pixels.end()), 0.0f);
+    // The importer carries it into the pack, as half floats.
+    const fs::path pack_path = *dir_ / "environment.pack.exr";
+    ASSERT_EQ(run_cli("import " + quoted(bake_dir()) + " -o " + quoted(pack_path)).exit_code, 0);
+    const Pack pack = read_pack(pack_path);
+    ASSERT_TRUE(pack.sky_environment.has_value());
+    Image stored = quality::rgb_of(environment);
+    round_to_half(stored);
+    EXPECT_EQ(pack.sky_environment->pixels, stored.pixels);
+}
+
 TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
     // The flagship's promise: any camera, any minute. 11:00 lies between the
     // keyframes 10:00 and 12:00 (or farther), and this eye, south-east of
@@ -451,17 +482,32 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
         // Two Cycles renders differ by twice the reference's noise variance;
         // 3 dB below that lets the runtime's own error (the bake's 16-sample
         // atlas noise, 8 cm texels, shadow-map edges) be as large as the
-        // reference's noise, no more. Measured: 41.8 dB as rendered, 41.9
-        // anti-aliased, against 41.6 (40.1 and 40.2 while the pack's sun was
-        // interpolated between frames).
+        // reference's noise, no more. Measured: 42.9 dB as rendered and
+        // anti-aliased, against 41.6 (41.8 before the atlas was denoised
+        // chart by chart; 40.1 while the pack's sun was interpolated between
+        // frames).
         EXPECT_GE(figures->psnr_db, noise.psnr_db - 3.0);
         // The 2 % of failing surface pixels, counted beyond those the
-        // reference's own noise makes fail (measured: 1.7 % against 1.6 %,
-        // 3.4 % with the interpolated sun; the failures are speckles in the
-        // shadow and on the wall, noise, with none along the box's or the
-        // wall's chart edges).
+        // reference's own noise makes fail (measured: 1.0 % against 1.6 %;
+        // 1.7 % before the chart-by-chart denoising, 3.4 % with the
+        // interpolated sun, 6.9 % with the quantised basis that atlas packs
+        // no longer get; the failures are speckles in the shadow and on the
+        // wall, noise, with none along the box's or the wall's chart edges).
         EXPECT_LE(figures->failing_percent(), noise.failing_percent() + 2.0);
     }
+    // The whole frame, the sky past the court included: the runtime draws
+    // the bake's sky environment x s(t) where it sees no surface, as Cycles
+    // shows its world there; the same goal and bound as over the surfaces.
+    // Measured 44.7 dB, 0.70 % failing against Cycles' 43.4 dB, 1.08 %.
+    const Image whole(128, 128, 3, 1.0f);
+    const auto frame =
+        test::compare_surfaces(quality::read_rgb(*dir_ / "runtime.exr"), cycles0, exposure, whole);
+    const auto frame_noise = test::compare_surfaces(cycles1, cycles0, exposure, whole);
+    std::cout << "atlas view 11:00, whole frame: runtime " << frame.psnr_db << " dB, "
+              << frame.failing_percent() << " % failing; Cycles seed 1 vs 0 " << frame_noise.psnr_db
+              << " dB, " << frame_noise.failing_percent() << " %\n";
+    EXPECT_GE(frame.psnr_db, 28.0);
+    EXPECT_LE(frame.failing_percent(), frame_noise.failing_percent() + 2.0);
 }
 
 TEST(AtlasBakeOwnUvs, ASceneWithItsOwnLightmapUvsKeepsThem) {

@@ -572,7 +572,11 @@ ImportResult Importer::run() {
             end();
         }
     }
-    if (options_.basis_storage != BasisStorage::Half &&
+    // Atlas packs keep half floats (docs/atlas.md "Basis storage"): the loop
+    // judges the atlas texel by texel, a view magnifies a texel to a degree
+    // and more, and there the quantised basis's steps showed (the demo view:
+    // 72.8 % failing pixels against 1.4 % with half floats).
+    if (options_.basis_storage != BasisStorage::Half && pack.mode != "atlas" &&
         options_.quality == QualityMode::Invisible && report_.all_pass && pack.components() > 0)
         pack = quantized_pack(pack);
     if (probe_day && !keys.empty())
