@@ -178,7 +178,10 @@ int main(int argc, char** argv) try {
     if (denoise) {
         denoise_as_the_importer_does(uniform, DenoiseOptions{});
         if (adaptive) denoise_as_the_importer_does(*adaptive, DenoiseOptions{});
-        std::printf("judged as `sunlapse import` judges denoised bakes (--denoise auto)\n");
+        // bake_denoise_guide(): the screen features when the manifest names them.
+        std::printf("judged as `sunlapse import` judges denoised bakes (--denoise auto), %s\n",
+                    um.features_normal.empty() ? "unguided (the bake has no screen features)"
+                                               : "guided by the bake's screen features");
     }
     const Bake& rendered_source = adaptive ? *adaptive : uniform;
 

@@ -3,7 +3,8 @@
 // middle frame's noise band, as the importer judges (composite_judge.h), so a
 // noisy but smooth day passes where the same day without noise images fails,
 // while a real change of the light still fails; and with the importer's
-// numbers exactly (same exposure rule, same failing pixels).
+// numbers exactly (same exposure rule, same failing pixels, the same guided
+// denoising when the bake has screen features).
 #include <gtest/gtest.h>
 
 #include "sunlapse/adaptive_bake.h"
@@ -50,9 +51,10 @@ struct WrittenBake {
     Manifest manifest;
 };
 
-WrittenBake write_day(const test::SyntheticDay& day) {
+// In `dir`, or in a fresh scratch folder (test::scratch_dir() empties it).
+WrittenBake write_day(const test::SyntheticDay& day, const fs::path& dir = {}) {
     WrittenBake out;
-    out.dir = test::scratch_dir() / "bake";
+    out.dir = dir.empty() ? test::scratch_dir() / "bake" : dir;
     out.manifest = test::write_synthetic_bake(out.dir, day);
     return out;
 }
@@ -118,6 +120,94 @@ TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
             EXPECT_GT(got.pixels_failed, 100);
         }
     }
+}
+
+// What `sunlapse import --denoise auto` fails for the middle frame of [0, 8]
+// interpolated from its ends: its frames denoised by denoise_bake_frames()
+// (guided by the bake's features when it has them), its judge.
+long importer_failing_pixels(const WrittenBake& bake, const DenoiseOptions& denoise) {
+    Bake read = read_bake(bake.dir);
+    std::vector<int> all(kFrames);
+    for (int t = 0; t < kFrames; ++t) all[t] = t;
+    denoise_bake_frames(read, all, denoise, {});
+    const CompositeJudge importer(read, read.indirect, std::vector<bool>(kFrames, true),
+                                  options_for(bake.manifest), &read.noise);
+    const Image interpolated =
+        interpolated_indirect(read.indirect[0], read.indirect[kFrames - 1], 0.5);
+    return importer.judge(kMiddle, interpolated).pixels_failed;
+}
+
+// The smooth noisy day seen as a wall meeting the floor at x = 24, as the
+// bake's screen features say (normals 90 degrees apart, two albedos, as
+// blender_render.py --features writes them; docs/manifest.md "features"):
+// the wall's light is `wall_gain` x the floor's, and only the floor's
+// changes at the middle frame (x `floor_middle_scale`), as a sun patch moving
+// on the floor beside a window reveal.
+WrittenBake write_day_with_a_feature_edge(float wall_gain, float floor_middle_scale,
+                                          bool with_features, const fs::path& dir) {
+    test::SyntheticDay day = smooth_noisy_day(/*write_noise=*/true);
+    const auto flat = day.indirect;
+    day.indirect = [=](int f) {
+        Image image = flat(f);
+        for (int y = 0; y < image.height; ++y)
+            for (int x = 0; x < image.width; ++x)
+                for (int c = 0; c < 3; ++c)
+                    image.at(x, y, c) *= x < 24 ? wall_gain : f == kMiddle ? floor_middle_scale : 1;
+        return image;
+    };
+    WrittenBake bake = write_day(day, dir);
+    if (!with_features) return bake;
+    Image normal(day.width, day.height, 3, 0.0f), albedo(day.width, day.height, 3, 0.5f);
+    for (int y = 0; y < day.height; ++y)
+        for (int x = 0; x < day.width; ++x) {
+            normal.at(x, y, x < 24 ? 1 : 2) = 1.0f;
+            if (x >= 24)
+                for (int c = 0; c < 3; ++c) albedo.at(x, y, c) = 0.8f;
+        }
+    write_exr(bake.dir / "features_normal.exr", normal);
+    write_exr(bake.dir / "features_albedo.exr", albedo);
+    bake.manifest.features_normal = "features_normal.exr";
+    bake.manifest.features_albedo = "features_albedo.exr";
+    write_manifest(bake.dir / "manifest.json", bake.manifest);
+    return bake;
+}
+
+TEST(AdaptiveJudge, DenoisedTheJudgeIsGuidedByTheBakesFeatures) {
+    // Two bakes of one day whose only difference is the features: the guided
+    // importer and the unguided one fail different pixels (measured: 94
+    // against 86 and 155 against 147, so this can tell a guided judge from an
+    // unguided one), and the adaptive judge fails exactly the guided
+    // importer's, so the bake keeps the frames the import's judge asks for.
+    const DenoiseOptions denoise;
+    const fs::path scratch = test::scratch_dir();
+    for (const float floor_middle_scale : {0.94f, 0.9f}) {
+        SCOPED_TRACE("floor at the middle frame x " + std::to_string(floor_middle_scale));
+        const WrittenBake plain =
+            write_day_with_a_feature_edge(1.1f, floor_middle_scale, false, scratch / "plain");
+        const WrittenBake featured =
+            write_day_with_a_feature_edge(1.1f, floor_middle_scale, true, scratch / "featured");
+        const long unguided = importer_failing_pixels(plain, denoise);
+        const long guided = importer_failing_pixels(featured, denoise);
+        EXPECT_NE(guided, unguided);
+        MiddleFrameJudge judge(featured.dir, featured.manifest, options_for(featured.manifest),
+                               denoise);
+        EXPECT_EQ(judge.judge(0, kMiddle, kFrames - 1).pixels_failed, guided);
+        MiddleFrameJudge without(plain.dir, plain.manifest, options_for(plain.manifest), denoise);
+        EXPECT_EQ(without.judge(0, kMiddle, kFrames - 1).pixels_failed, unguided);
+    }
+}
+
+TEST(AdaptiveJudge, ABadFeatureImageIsNamedWhenTheJudgeDenoises) {
+    const WrittenBake bake =
+        write_day_with_a_feature_edge(1.1f, 1.0f, true, test::scratch_dir() / "bake");
+    write_exr(bake.dir / "features_albedo.exr", Image(16, 12, 3, 0.0f));
+    MiddleFrameJudge judge(bake.dir, bake.manifest, options_for(bake.manifest), DenoiseOptions{});
+    const std::string message = test::error_of([&] { judge.judge(0, kMiddle, kFrames - 1); });
+    EXPECT_NE(message.find("features_albedo.exr: the feature image is 16x12"), std::string::npos)
+        << message;
+    // Not denoising, the judge has no use for the features and reads none.
+    MiddleFrameJudge plain(bake.dir, bake.manifest, options_for(bake.manifest));
+    EXPECT_NO_THROW(plain.judge(0, kMiddle, kFrames - 1));
 }
 
 TEST(AdaptiveJudge, JudgesAsTheImporterDoes) {

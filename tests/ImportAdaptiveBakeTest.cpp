@@ -7,6 +7,7 @@
 // as the importer judges, so the steps themselves are too coarse). The
 // bisection's savings are tested with a fake renderer in KeyframesTest
 // (AdaptiveBake.*), its judge without a renderer in AdaptiveJudgeTest; the
+// judge denoises guided by the features the sky batch renders; the
 // demo day at 5-minute steps is measured in docs/import.md.
 #include <gtest/gtest.h>
 
@@ -43,6 +44,12 @@ TEST(AdaptiveBake, RendersFewerFramesAndImports) {
     std::cout << "bake --adaptive rendered " << rendered << " of 9 frames\n";
     EXPECT_FALSE(manifest["frames"][0]["gi"].get<std::string>().empty());
     EXPECT_FALSE(manifest["frames"][8]["gi"].get<std::string>().empty());
+    // The screen features come with the sky, in the first batch, so the judge
+    // of the middle frames denoises guided by them, as the import will.
+    EXPECT_EQ(manifest["features"]["normal"], "features_normal.exr");
+    EXPECT_NE(baked.output.find("judging with denoise on"), std::string::npos) << baked.output;
+    EXPECT_NE(baked.output.find("guided by the bake's screen features"), std::string::npos)
+        << baked.output;
 
     const fs::path pack = dir / "hall.pack.exr";
     const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack));

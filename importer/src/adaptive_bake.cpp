@@ -43,7 +43,14 @@ const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
     if (!entry.noise.empty()) {
         Image noise = read_image(dir_ / entry.noise);
         if (denoise_) {
-            DenoisedFrame d = denoise_for_judging(f.indirect, noise, *denoise_);
+            // Guided as the import will be (its screen features or atlas
+            // charts): unguided, the filter blurs the indirect light across
+            // the window reveals and the judge fails skipped frames there for
+            // the denoiser's blur (docs/import.md "On-demand adaptive bake").
+            // Read at the first denoised frame: the features come with the
+            // sky, which the bake renders with its first frames.
+            if (!guide_) guide_ = bake_denoise_guide(dir_, *manifest_);
+            DenoisedFrame d = denoise_for_judging(f.indirect, noise, *denoise_, nullptr, *guide_);
             f.indirect = std::move(d.indirect);
             noise = std::move(d.noise);
         }

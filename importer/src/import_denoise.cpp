@@ -118,14 +118,17 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
 }
 
 DenoiseGuide bake_denoise_guide(const Bake& bake) {
-    const Manifest& m = bake.manifest;
+    return bake_denoise_guide(bake.dir, bake.manifest);
+}
+
+DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest& m) {
     // An atlas is denoised within each chart (docs/atlas.md "Denoising").
-    if (m.mode == "atlas") return atlas_denoise_guide(bake.dir, m);
+    if (m.mode == "atlas") return atlas_denoise_guide(dir, m);
     DenoiseGuide guide;
     if (m.mode != "screen" || m.features_normal.empty()) return guide;
     for (const auto& [file, sigma] : {std::pair{m.features_normal, kFeatureNormalSigma},
                                       std::pair{m.features_albedo, kFeatureAlbedoSigma}}) {
-        const std::filesystem::path path = bake.dir / file;
+        const std::filesystem::path path = dir / file;
         Image image = read_image(path);
         if (image.width != m.width || image.height != m.height)
             throw Error(path.string() + ": the feature image is " + std::to_string(image.width) +

@@ -38,8 +38,9 @@ class MiddleFrameJudge {
   public:
     // With `denoise`, each frame that has a noise image is judged as `sunlapse
     // import` judges it when it denoises (import.cpp): denoise_frame()'s
-    // indirect light, and the noise band of its noise image through
-    // band_equivalent_noise().
+    // indirect light, guided by bake_denoise_guide() (the manifest's screen
+    // features or atlas charts, read when the first frame is denoised), and
+    // the noise band of its noise image through band_equivalent_noise().
     MiddleFrameJudge(std::filesystem::path bake_dir, const Manifest& manifest,
                      const JudgeOptions& options,
                      const std::optional<DenoiseOptions>& denoise = std::nullopt);
@@ -74,6 +75,7 @@ class MiddleFrameJudge {
     const Manifest* manifest_;
     JudgeOptions options_;
     std::optional<DenoiseOptions> denoise_;
+    std::optional<DenoiseGuide> guide_;  // read at the first denoised frame
     std::optional<Image> sky_;
     std::optional<float> exposure_;
     bool exposure_fixed_ = false;

@@ -3,6 +3,7 @@
 // indirect light and noise image by denoise_frame()'s.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -48,6 +49,9 @@ constexpr double kFeatureAlbedoSigma = 0.1;
 // an empty guide for a bake without them. Throws Error naming the file when
 // a feature image is missing, unreadable or of another size.
 DenoiseGuide bake_denoise_guide(const Bake& bake);
+// The same from the bake's folder and manifest alone, for a judge that reads
+// frames as they are rendered (bake --adaptive, adaptive_bake.h).
+DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest& manifest);
 
 // denoise_for_judging() of every frame in `frames`, guided by
 // bake_denoise_guide(bake), replacing bake.indirect[t]
