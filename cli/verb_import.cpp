@@ -1,7 +1,7 @@
 // sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
 //     [--components K | --variance V] [--quality invisible|none]
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
-//     [--grow keyframes|components] [--basis-storage diffused|quantized|half]
+//     [--grow keyframes|components] [--basis-storage half|quantized|diffused]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
@@ -34,7 +34,7 @@ struct ImportVerbOptions {
     DenoiseOptions denoise_options = ImportOptions{}.denoise_options;
     std::string weighting = "noise";
     std::string grow = "keyframes";
-    std::string basis_storage = "diffused";
+    std::string basis_storage = "half";
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -149,10 +149,10 @@ const Registration registration(30, [](CLI::App& app) {
                      "becomes one before K grows) or components (K grows first)")
         ->check(CLI::IsMember({"keyframes", "components"}));
     verb->add_option("--basis-storage", o->basis_storage,
-                     "Basis images: diffused (default: the coarsest per-component step with "
-                     "which every frame still passes, judged as stored, rounding errors "
-                     "diffused), quantized (the same, rounded to the nearest step) or half "
-                     "(each value rounded to half only); see docs/pack.md")
+                     "Basis images: half (default: each value rounded to half only), "
+                     "quantized (the coarsest per-component step invisible against the float "
+                     "pack's own frames, rounded to the nearest step) or diffused (the same, "
+                     "rounding errors diffused); see docs/pack.md")
         ->check(CLI::IsMember({"diffused", "quantized", "half"}));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");

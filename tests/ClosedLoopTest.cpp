@@ -6,8 +6,12 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "sunlapse/bake_reader.h"
+#include "sunlapse/basis_quantization.h"
+#include "sunlapse/composite_judge.h"
 #include "sunlapse/import.h"
 #include "sunlapse/pack_writer.h"
+#include "sunlapse/reconstruct.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
@@ -150,10 +154,14 @@ TEST(ClosedLoop, TheSameNoiseImagesIgnoredTheLoopChasesNoise) {
 // The quantised basis (docs/pack.md "Quantised basis"): judged as stored, the
 // coarsest step with which every frame passes, on the noisy day as a Blender
 // bake makes it.
-// The defaults' import of that day, shared by the two tests below.
+// That day's import with the diffused basis (the defaults otherwise: the
+// default storage is half), shared by the two tests below.
 const ImportResult& quantized_noisy_day() {
-    static const ImportResult result =
-        run(noisy_day_with_noise_images(), ImportOptions{}, "quantized");
+    static const ImportResult result = [] {
+        ImportOptions options;
+        options.basis_storage = BasisStorage::Diffused;
+        return run(noisy_day_with_noise_images(), options, "quantized");
+    }();
     return result;
 }
 
@@ -206,6 +214,92 @@ TEST(ClosedLoop, AQuantizationThatWouldFailAFrameIsTightened) {
         return t.passed && t.change_exposed == r.report.basis_change_exposed;
     }));
     EXPECT_TRUE(r.report.all_pass);
+}
+
+// The storage judge (docs/pack.md "Quantised basis"): the quantised pack is
+// judged against the float pack's own reconstruction, with no noise band.
+// On this day the band forgives a rounding the float pack shows: the test
+// re-judges the coarsest refused step as the old rule did (each frame against
+// its reference within its noise band) and finds it passing every frame,
+// while against the float pack a frame fails; and the step kept is invisible
+// from the float pack at every frame. With the old rule (the band) the
+// import took that coarser step and the last loop below failed.
+TEST(ClosedLoop, AQuantizationHiddenInTheNoiseBandButVisibleAgainstTheFloatPackIsRefused) {
+    // Not denoised, so that the judge below can read the frames as baked.
+    ImportOptions options_q;
+    options_q.denoise = DenoiseMode::Off;
+    options_q.basis_storage = BasisStorage::Diffused;
+    const auto dir = test::scratch_dir() / "day";
+    test::write_synthetic_bake(dir, noisy_day_with_noise_images());
+    const ImportResult q = import_bake(dir, options_q);
+    ASSERT_FALSE(q.report.denoised);
+    ASSERT_GT(q.report.quantized_components, 0);
+    ImportOptions half_options = options_q;
+    half_options.basis_storage = BasisStorage::Half;
+    const ImportResult h = import_bake(dir, half_options);
+    ASSERT_EQ(q.pack.keyframe_minutes, h.pack.keyframe_minutes);
+    const Pack float_pack = as_stored(h.pack);
+
+    // The loop's judge, rebuilt as import.cpp builds it.
+    const Bake bake = read_bake(dir);
+    std::vector<bool> usable;
+    for (std::size_t t = 0; t < bake.manifest.frames.size(); ++t)
+        usable.push_back(bake.rendered[t] && bake.manifest.frames[t].sun_up());
+    JudgeOptions options;
+    options.metric.fov_degrees = default_fov_degrees(bake.manifest.width);
+    options.max_failing_pixels = q.report.max_failing_pixels;
+    const CompositeJudge judge(bake, bake.indirect, usable, options, &bake.noise);
+    ASSERT_EQ(judge.exposure(), q.report.exposure);
+
+    // The step the old rule took: the coarsest of the ladder (tried coarsest
+    // first) that passes every frame within its band.
+    auto worst_failing = [&](const Pack& stored, bool against_float_pack) {
+        long worst = 0;
+        for (int t = 0; t < int(usable.size()); ++t) {
+            if (!usable[t]) continue;
+            const double minute = bake.manifest.frames[t].minute;
+            const Image candidate = indirect_at(stored, minute);
+            const PdiffResult r =
+                against_float_pack
+                    ? judge.judge_against(t, indirect_at(float_pack, minute), candidate)
+                    : judge.judge(t, candidate);
+            worst = std::max(worst, r.pixels_failed);
+        }
+        return worst;
+    };
+    double old_rule = 0;
+    long against_float = 0;
+    for (const QuantizationTrial& t : q.report.quantization_trials) {
+        if (t.passed) break;
+        ASSERT_FALSE(t.failed_against_frames)
+            << "the float pack judge passed a step the band failed";
+        const Pack coarser =
+            as_stored(quantized_basis(h.pack, t.change_exposed / double(judge.exposure()),
+                                      BasisRounding::Diffused)
+                          .pack);
+        if (worst_failing(coarser, false) > q.report.max_failing_pixels) continue;
+        old_rule = t.change_exposed;
+        against_float = worst_failing(coarser, true);
+        break;
+    }
+    // The band forgives a coarser step (the old rule would have stored it)...
+    ASSERT_GT(old_rule, q.report.basis_change_exposed) << "no refused step passes within the band";
+    // ...the float pack shows it.
+    EXPECT_GT(against_float, q.report.max_failing_pixels) << "change " << old_rule;
+
+    const Pack kept = as_stored(q.pack);
+    for (int t = 0; t < int(usable.size()); ++t) {
+        if (!usable[t]) continue;
+        const double minute = bake.manifest.frames[t].minute;
+        EXPECT_LE(judge.judge_against(t, indirect_at(float_pack, minute), indirect_at(kept, minute))
+                      .pixels_failed,
+                  q.report.max_failing_pixels)
+            << "frame " << t << ": the stored pack is visible against the float pack";
+    }
+    std::printf(
+        "storage judge: kept change %.4g; the old rule's %.4g fails %ld pixels against "
+        "the float pack\n",
+        q.report.basis_change_exposed, old_rule, against_float);
 }
 
 }  // namespace

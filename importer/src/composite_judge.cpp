@@ -160,6 +160,13 @@ PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failu
     return judge_frame(frame_with_band(t), candidate, exposure_, options_, want_failure_map);
 }
 
+PdiffResult CompositeJudge::judge_against(int t, const Image& reference, const Image& candidate,
+                                          bool want_failure_map) const {
+    JudgedFrame f = frame(t);
+    f.reference = &reference;
+    return judge_frame(f, candidate, exposure_, options_, want_failure_map);
+}
+
 double CompositeJudge::psnr_db(const Image& a, const Image& b) {
     double sum = 0;
     for (std::size_t i = 0; i < a.pixels.size(); ++i) {

@@ -102,8 +102,13 @@ class Importer {
                                       const std::vector<int>& keys) const;
     Pack build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const;
     // The usable frames that fail from `stored`; judges last failures first and,
-    // with stop_early, returns at the first failure.
-    std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early);
+    // with stop_early, returns at the first failure. Against each frame's
+    // reference within its noise band, or, given `reference`, against
+    // `reference`'s own reconstruction of the frame with no band
+    // (CompositeJudge::judge_against; reconstructed frame by frame, so the
+    // memory is one frame's, not the day's).
+    std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early,
+                                              const Pack* reference = nullptr);
     bool passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K, Pack* out);
     void verify(const Pack& stored, const std::vector<int>& keys);
     struct Quantized {
@@ -111,7 +116,8 @@ class Importer {
         double change_exposed = 0;
     };
     // The coarsest quantised basis (basis_quantization.h) of `pack` with which
-    // every usable frame still passes, judged as stored.
+    // every usable frame still passes, judged as stored against `pack`'s own
+    // reconstruction as stored (the float pack the loop verified), no band.
     Quantized coarsest_passing_quantization(const Pack& pack);
     // coarsest_passing_quantization() into the report; `pack` itself when no
     // quantisation passes.
@@ -223,7 +229,8 @@ Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spect
     return pack;
 }
 
-std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool stop_early) {
+std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool stop_early,
+                                                    const Pack* reference) {
     std::vector<int> order = last_failures_;
     for (int t = 0; t < int(usable_.size()); ++t)
         if (usable_[t] &&
@@ -232,7 +239,9 @@ std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool sto
     std::vector<std::pair<int, long>> failed;
     for (int t : order) {
         const Image candidate = indirect_at(stored, minute(t));
-        const PdiffResult result = judge_->judge(t, candidate);
+        const PdiffResult result =
+            reference ? judge_->judge_against(t, indirect_at(*reference, minute(t)), candidate)
+                      : judge_->judge(t, candidate);
         if (judge_->passes(result)) continue;
         failed.emplace_back(t, result.pixels_failed);
         if (stop_early) break;
@@ -324,14 +333,33 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
     // largest changes, 1/512 passed where 1/609 failed frame 65 by 7 pixels
     // against 6). The steps that fail, fail early (each
     // trial judges the frame that failed last first).
+    //
+    // Judged against the float pack, not the frames: storage must be
+    // invisible from what it stores. The closed loop verified the float pack
+    // against the frames within their noise bands, which exist so that the
+    // loop does not chase Monte Carlo noise; judged there too, the rounding
+    // hid in the band (the runtime against clean Cycles: 1.4-8 % failing
+    // pixels, 19-30 % diffused, where half gave < 1 %, docs/pack.md). The
+    // rounding is not noise, so nothing is forgiven: same exposure, viewing
+    // conditions and --max-failing, reference = the float pack's frame. A
+    // step must also still pass the loop's own judge (the frames within their
+    // bands): both errors together reach verify(), and each passing alone
+    // does not make their sum pass (ClosedLoopTest's spectral-reference day).
+    const Pack reference = as_stored(pack);
     for (int step = 0; step < kBasisChangeSteps; ++step) {
         const double change = basis_change_at(step);
         BasisQuantization candidate = quantized_basis(
             pack, change / double(judge_->exposure()),
             options_.basis_storage == BasisStorage::Diffused ? BasisRounding::Diffused
                                                              : BasisRounding::Nearest);
-        const auto failed = failing(as_stored(candidate.pack), /*stop_early=*/true);
-        QuantizationTrial trial{pack.components(), change, failed.empty(), -1, 0};
+        const Pack stored = as_stored(candidate.pack);
+        auto failed = failing(stored, /*stop_early=*/true, &reference);
+        QuantizationTrial trial{pack.components(), change, false, -1, 0};
+        if (failed.empty()) {
+            failed = failing(stored, /*stop_early=*/true);
+            trial.failed_against_frames = !failed.empty();
+        }
+        trial.passed = failed.empty();
         if (!failed.empty()) {
             trial.first_failing_frame = failed.front().first;
             trial.failing_pixels = failed.front().second;
@@ -339,9 +367,11 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
         report_.quantization_trials.push_back(trial);
         note("quantized basis, K = " + std::to_string(pack.components()) + ", change " +
              std::to_string(change) + " (exposed units): " +
-             (failed.empty() ? std::string("every frame passes")
-                             : "frame " + std::to_string(trial.first_failing_frame) + " fails (" +
-                                   std::to_string(trial.failing_pixels) + " pixels)"));
+             (failed.empty()
+                  ? std::string("every frame passes")
+                  : "frame " + std::to_string(trial.first_failing_frame) + " fails (" +
+                        std::to_string(trial.failing_pixels) + " pixels against " +
+                        (trial.failed_against_frames ? "its reference)" : "the float pack)")));
         advance(1);
         if (failed.empty()) return {std::move(candidate), change};
     }

@@ -111,6 +111,14 @@ class CompositeJudge {
     // frame's noise band (above) is judged.
     PdiffResult judge(int t, const Image& candidate, bool want_failure_map = false) const;
 
+    // Frame t's candidate judged against `reference` in place of the frame's
+    // own reference indirect light, with NO noise band: the same direct light,
+    // sky, exposure, metric and max_failing_pixels. For an error that is not
+    // Monte Carlo noise, so there is nothing to forgive (import.cpp: the
+    // quantised pack against the float pack's own reconstruction).
+    PdiffResult judge_against(int t, const Image& reference, const Image& candidate,
+                              bool want_failure_map = false) const;
+
     // Whether frame t has a noise image (and so a noise band).
     bool has_noise(int t) const;
     // What judge() shows the metric for frame t: the candidate itself, or

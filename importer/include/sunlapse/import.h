@@ -79,16 +79,19 @@ struct ImportOptions {
     // are added only at K = T (the loop before 2026-12-12).
     bool failing_frames_become_keyframes = true;
     // How the basis images are stored (`--basis-storage`, docs/pack.md
-    // "Quantised basis"): Half = each value rounded to half only; Quantized =
-    // after the closed loop, the coarsest per-component step of
-    // basis_quantization.h (a ladder in import.cpp) with which every frame
-    // still passes, judged from the pack as stored, at the loop's K, each
-    // value rounded to the nearest step; Diffused = the same with the
-    // rounding errors diffused (BasisRounding::Diffused: on the demo day a
-    // 2.4x coarser step passes, 1.57 % of raw against 1.92 %, both with equal
-    // largest changes; 1.44 % with today's equal rms changes). Half when no
-    // step passes or the loop is off (--quality none: nothing to judge by).
-    BasisStorage basis_storage = BasisStorage::Diffused;
+    // "Quantised basis"): Half (default) = each value rounded to half only;
+    // Quantized = after the closed loop, the coarsest per-component step of
+    // basis_quantization.h (a ladder in import.cpp) with which every frame's
+    // reconstruction from the pack as stored is invisible against the float
+    // pack's own (no noise band) and still passes against its reference,
+    // at the loop's K, each value rounded to the nearest step; Diffused = the
+    // same with the rounding errors diffused (BasisRounding::Diffused). Half
+    // is the default because, invisible from the float pack frame by frame,
+    // the rounding still adds to the float pack's own error against Cycles:
+    // 5.3 / 1.1 / 3.3 % failing pixels at 9:02 / 13:02 / 17:02 (Quantized)
+    // where half gives < 1 % (docs/pack.md). Half when no step passes or the
+    // loop is off (--quality none: nothing to judge by).
+    BasisStorage basis_storage = BasisStorage::Half;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
@@ -136,9 +139,14 @@ struct ClosedLoopStep {
 struct QuantizationTrial {
     int components = 0;            // K of the pack quantised
     double change_exposed = 0;     // the largest change per component term, exposed units
-    bool passed = false;           // every usable frame passes from the pack as stored
+    bool passed = false;           // every usable frame passes from the pack as stored,
+                                   // against the float pack and against its reference
     int first_failing_frame = -1;  // else the frame that failed first
     long failing_pixels = 0;       // of that frame
+    // The frame failed against its own reference within its noise band (the
+    // loop's judge); false: against the float pack's reconstruction of it, no
+    // band (the storage judge, judged first; docs/pack.md "Quantised basis").
+    bool failed_against_frames = false;
 };
 
 struct StageTiming {
