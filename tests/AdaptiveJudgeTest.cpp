@@ -157,17 +157,7 @@ WrittenBake write_day_with_a_feature_edge(float wall_gain, float floor_middle_sc
     };
     WrittenBake bake = write_day(day, dir);
     if (!with_features) return bake;
-    Image normal(day.width, day.height, 3, 0.0f), albedo(day.width, day.height, 3, 0.5f);
-    for (int y = 0; y < day.height; ++y)
-        for (int x = 0; x < day.width; ++x) {
-            normal.at(x, y, x < 24 ? 1 : 2) = 1.0f;
-            if (x >= 24)
-                for (int c = 0; c < 3; ++c) albedo.at(x, y, c) = 0.8f;
-        }
-    write_exr(bake.dir / "features_normal.exr", normal);
-    write_exr(bake.dir / "features_albedo.exr", albedo);
-    bake.manifest.features_normal = "features_normal.exr";
-    bake.manifest.features_albedo = "features_albedo.exr";
+    test::add_wall_floor_features(bake.dir, bake.manifest);
     write_manifest(bake.dir / "manifest.json", bake.manifest);
     return bake;
 }

@@ -109,17 +109,7 @@ TEST(ImportDenoise, OnWithoutNoiseImagesNamesTheFirstFrame) {
 fs::path bake_with_features(const fs::path& scratch, const std::string& name) {
     const fs::path dir = bake_in(scratch, name, true);
     Manifest m = read_manifest(dir / "manifest.json");
-    Image normal(m.width, m.height, 3, 0.0f), albedo(m.width, m.height, 3, 0.5f);
-    for (int y = 0; y < m.height; ++y)
-        for (int x = 0; x < m.width; ++x) {
-            normal.at(x, y, x < 24 ? 1 : 2) = 1.0f;
-            if (x >= 24)
-                for (int c = 0; c < 3; ++c) albedo.at(x, y, c) = 0.8f;
-        }
-    write_exr(dir / "features_normal.exr", normal);
-    write_exr(dir / "features_albedo.exr", albedo);
-    m.features_normal = "features_normal.exr";
-    m.features_albedo = "features_albedo.exr";
+    test::add_wall_floor_features(dir, m);
     write_manifest(dir / "manifest.json", m);
     return dir;
 }

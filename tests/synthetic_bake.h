@@ -179,4 +179,23 @@ inline SyntheticDay rank2_noisy_day(int frames, int step_minutes, float swing_pe
     return day;
 }
 
+// Screen features as blender_render.py --features writes them
+// (docs/manifest.md "features"), into `dir` and named in `manifest`: a wall
+// (x < 24) meeting the floor, their normals 90 degrees apart, albedos 0.5
+// and 0.8. The caller writes the manifest.
+inline void add_wall_floor_features(const std::filesystem::path& dir, Manifest& manifest) {
+    Image normal(manifest.width, manifest.height, 3, 0.0f);
+    Image albedo(manifest.width, manifest.height, 3, 0.5f);
+    for (int y = 0; y < manifest.height; ++y)
+        for (int x = 0; x < manifest.width; ++x) {
+            normal.at(x, y, x < 24 ? 1 : 2) = 1.0f;
+            if (x >= 24)
+                for (int c = 0; c < 3; ++c) albedo.at(x, y, c) = 0.8f;
+        }
+    write_exr(dir / "features_normal.exr", normal);
+    write_exr(dir / "features_albedo.exr", albedo);
+    manifest.features_normal = "features_normal.exr";
+    manifest.features_albedo = "features_albedo.exr";
+}
+
 }  // namespace sunlapse::test
