@@ -26,9 +26,11 @@
 # 6 % dark at 11:15 though each frame itself matched Cycles).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-work=${1:-$root/scratch/atlas/demo}
-sunlapse=${SUNLAPSE:-$root/build-bake/bin/sunlapse}
-bench=${BENCH:-$root/build-bake/bin/bench_atlas_view}
+work=$(realpath -m "${1:-$root/scratch/atlas/demo}")
+# Absolute, so that relative overrides still name the tools once the script
+# works inside WORKDIR.
+sunlapse=$(realpath -m "${SUNLAPSE:-$root/build-bake/bin/sunlapse}")
+bench=$(realpath -m "${BENCH:-$root/build-bake/bin/bench_atlas_view}")
 threads=${THREADS:-2}
 ref_samples=${REF_SAMPLES:-2048}
 samples=${SAMPLES:-64}
@@ -43,9 +45,9 @@ basis_storage=${BASIS_STORAGE:-half}
 eye=2.8,1.7,4.5
 target=-1.5,1.0,-2.5
 yfov=60
+refs=$(realpath -m "${REFS:-$work}")
 mkdir -p "$work"
 cd "$work"
-refs=${REFS:-$work}
 
 spec() {  # NAME FIRST LAST STEP
     cat > "$1.json" <<JSON
