@@ -10,6 +10,7 @@
 #include "sunlapse/basis_quantization.h"
 #include "sunlapse/composite_judge.h"
 #include "sunlapse/import.h"
+#include "sunlapse/import_report.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/reconstruct.h"
 #include "synthetic_bake.h"
@@ -269,6 +270,11 @@ TEST(ClosedLoop, AQuantizationHiddenInTheNoiseBandButVisibleAgainstTheFloatPackI
     };
     double old_rule = 0;
     long against_float = 0;
+    const nlohmann::json trials = report_json(q.report)["basis_storage"]["trials"];
+    ASSERT_EQ(trials.size(), q.report.quantization_trials.size());
+    for (std::size_t i = 0; i < trials.size(); ++i)  // report.json says which judge refused
+        EXPECT_EQ(trials[i]["failed_against_frames"].get<bool>(),
+                  q.report.quantization_trials[i].failed_against_frames);
     for (const QuantizationTrial& t : q.report.quantization_trials) {
         if (t.passed) break;
         ASSERT_FALSE(t.failed_against_frames)

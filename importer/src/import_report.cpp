@@ -77,7 +77,8 @@ json report_json(const ImportReport& r) {
                           {"change_exposed", q.change_exposed},
                           {"passed", q.passed},
                           {"first_failing_frame", q.first_failing_frame},
-                          {"failing_pixels", q.failing_pixels}});
+                          {"failing_pixels", q.failing_pixels},
+                          {"failed_against_frames", q.failed_against_frames}});
     j["basis_storage"] = {{"quantized_components", r.quantized_components},
                           {"change_exposed", r.basis_change_exposed},
                           {"change_linear", r.basis_change_linear},
