@@ -9,6 +9,9 @@
 //   texture unit    SUNLAPSE_LAYERS_UNIT       sampler2DArray, RGBA16F: the paper's
 //                   path only, one full indirect image per keyframe
 //   texture unit    SUNLAPSE_SKY_UNIT          sampler2D, RGBA16F: the sky-only image at scale 1
+//   texture unit    SUNLAPSE_SKY_ENVIRONMENT_UNIT  sampler2D, RGBA32F: atlas packs' sky-only
+//                   background at scale 1 as a cubemap strip (N x 6N); a black 1 x 6
+//                   strip for packs without one
 // Override the numbers by #defining them before this file.
 //
 // Packing: for a pixel, layer l's channel c is slot j = 3 l + c; slot j is in
@@ -26,7 +29,9 @@
 //   sunlapse_indirect_direction(d); the camera may turn, not move.
 // - atlas: a lightmap over TEXCOORD_1 holding light per unit albedo:
 //   sunlapse_indirect_atlas(uv1) and sunlapse_sky_atlas(uv1), which the
-//   caller multiplies by the fragment's albedo; any camera.
+//   caller multiplies by the fragment's albedo; any camera. Where no surface
+//   is drawn, sunlapse_sky_environment(d) is the sky the bake saw along the
+//   world view direction d (the pack's sky_environment x s(t); 0 without one).
 // Radiance units are the bake's (W/(m^2 sr) per channel); add the result to
 // your direct light.
 #ifndef SUNLAPSE_INDIRECT_GLSL
@@ -43,6 +48,9 @@
 #endif
 #ifndef SUNLAPSE_PACKED_UNIT
 #define SUNLAPSE_PACKED_UNIT 6
+#endif
+#ifndef SUNLAPSE_SKY_ENVIRONMENT_UNIT
+#define SUNLAPSE_SKY_ENVIRONMENT_UNIT 7
 #endif
 
 #define SUNLAPSE_LOOKUP_SCREEN_PCA 0
@@ -65,6 +73,7 @@ layout(std140, binding = SUNLAPSE_INDIRECT_BINDING) uniform SunlapseIndirect {
 layout(binding = SUNLAPSE_LAYERS_UNIT) uniform sampler2DArray sunlapse_layers;
 layout(binding = SUNLAPSE_PACKED_UNIT) uniform usampler2DArray sunlapse_packed;
 layout(binding = SUNLAPSE_SKY_UNIT) uniform sampler2D sunlapse_sky_image;
+layout(binding = SUNLAPSE_SKY_ENVIRONMENT_UNIT) uniform sampler2D sunlapse_sky_environment_image;
 
 // Images are stored top row first; GL's screen has y up.
 vec2 sunlapse_image_uv(vec2 screen_uv) { return vec2(screen_uv.x, 1.0 - screen_uv.y); }
@@ -132,18 +141,20 @@ vec3 sunlapse_packed_bilinear(vec2 pos, ivec2 lo, ivec2 hi) {
     return mix(top, bottom, f.y);
 }
 
-// The sky by hand too (texelFetch), so that it clamps at a face's edge and
-// weighs the texels in full float precision, as the CPU reference does.
-vec3 sunlapse_sky_bilinear(vec2 pos, ivec2 lo, ivec2 hi) {
+// The sky images by hand too (texelFetch), so that they clamp at a face's
+// edge and weigh the texels in full float precision, as the CPU reference does.
+vec3 sunlapse_image_bilinear(sampler2D image, vec2 pos, ivec2 lo, ivec2 hi) {
     vec2 p = pos - 0.5;
     ivec2 i0 = ivec2(floor(p));
     vec2 f = p - vec2(i0);
     ivec2 a = clamp(i0, lo, hi), b = clamp(i0 + 1, lo, hi);
-    vec3 top = mix(texelFetch(sunlapse_sky_image, a, 0).rgb,
-                   texelFetch(sunlapse_sky_image, ivec2(b.x, a.y), 0).rgb, f.x);
-    vec3 bottom = mix(texelFetch(sunlapse_sky_image, ivec2(a.x, b.y), 0).rgb,
-                      texelFetch(sunlapse_sky_image, b, 0).rgb, f.x);
+    vec3 top = mix(texelFetch(image, a, 0).rgb, texelFetch(image, ivec2(b.x, a.y), 0).rgb, f.x);
+    vec3 bottom = mix(texelFetch(image, ivec2(a.x, b.y), 0).rgb, texelFetch(image, b, 0).rgb, f.x);
     return mix(top, bottom, f.y);
+}
+
+vec3 sunlapse_sky_bilinear(vec2 pos, ivec2 lo, ivec2 hi) {
+    return sunlapse_image_bilinear(sunlapse_sky_image, pos, lo, hi);
 }
 
 // Face i looks along F_i with up U_i, right R_i = cross(F_i, U_i) (glTF axes):
@@ -185,6 +196,16 @@ vec3 sunlapse_sky_direction(vec3 d) {
     int top = int(p.z) * n;
     return sunlapse_sky_scale *
            sunlapse_sky_bilinear(p.xy, ivec2(0, top), ivec2(n - 1, top + n - 1));
+}
+
+// s(t) x the sky-only background along world direction d, for the pixels
+// where no surface is drawn (atlas packs with a sky_environment; 0 without).
+vec3 sunlapse_sky_environment(vec3 d) {
+    int n = textureSize(sunlapse_sky_environment_image, 0).x;
+    vec3 p = sunlapse_cube_position(d, n);
+    int top = int(p.z) * n;
+    return sunlapse_sky_scale * sunlapse_image_bilinear(sunlapse_sky_environment_image, p.xy,
+                                                        ivec2(0, top), ivec2(n - 1, top + n - 1));
 }
 
 // max(0, mean + sum_k c_k(t) B_k) at TEXCOORD_1 uv1, per unit albedo (atlas

@@ -129,6 +129,40 @@ TEST(LookupModesTest, AtlasCompositeIsAlbedoTimesLightAndNothingUncovered) {
                     "mode is atlas"));
 }
 
+TEST(LookupModesTest, AtlasBackgroundIsTheSkyEnvironmentTimesTheSkyScaleWhereNothingIsCovered) {
+    Pack pack = pack_of("atlas", 4, 4);
+    const int n = 2;
+    Image strip(n, kCubeFaces * n, 3, 0.0f);
+    for (int y = 0; y < strip.height; ++y)
+        for (int x = 0; x < n; ++x)
+            for (int c = 0; c < 3; ++c) strip.at(x, y, c) = float(1 + y * n + x) + 0.1f * float(c);
+    pack.sky_environment = strip;
+    FrameInputs in;
+    in.sky_scale = 0.5f;
+    in.terms = kLayerSky | kLayerIndirect;
+    std::vector<AtlasFragment> f(3);
+    // Texel (1, 0) of face 4 (+Z): its centre's direction, unnormalised (the
+    // compositor normalises), so the bilinear lookup is that texel alone.
+    f[0].view_direction = glm::vec3(3.0 * cube_face_direction(4, 1, 0, n));
+    f[1] = f[0];
+    f[1].covered = true;  // a surface there: its own light, not the background
+    f[2] = f[0];
+    const Image direct(3, 1, 3, 0.0f);
+    const Image out = composite_atlas(pack, direct, in, f);
+    const float texel = strip.at(1, 4 * n + 0, 1);
+    EXPECT_FLOAT_EQ(out.at(0, 0, 1), 0.5f * texel);
+    EXPECT_FLOAT_EQ(out.at(1, 0, 1), 2.0f);  // albedo 1 x (s 2 + 1), as above
+    // Without the sky term, or without an environment, nothing where nothing is covered.
+    in.terms = kLayerIndirect;
+    EXPECT_FLOAT_EQ(composite_atlas(pack, direct, in, f).at(2, 0, 1), 0.0f);
+    in.terms = kLayerSky;
+    pack.sky_environment = Image(2, 2 * kCubeFaces + 1, 3);
+    EXPECT_TRUE(has(error_of([&] { composite_atlas(pack, direct, in, f); }),
+                    "the sky environment is 2x13x3, not an RGB cubemap strip"));
+    pack.sky_environment.reset();
+    EXPECT_FLOAT_EQ(composite_atlas(pack, direct, in, f).at(2, 0, 1), 0.0f);
+}
+
 GltfCamera named_camera() {
     GltfCamera c;
     c.name = "Camera";

@@ -271,6 +271,7 @@ struct Hit {
 };
 Hit trace(const std::vector<test::AtlasQuad>& quads, glm::vec3 eye, glm::vec3 ray) {
     Hit best;
+    best.fragment.view_direction = ray;  // the background's lookup where nothing is hit
     float nearest = 1e30f;
     for (std::size_t i = 0; i < quads.size(); ++i) {
         const test::AtlasQuad& q = quads[i];
@@ -301,12 +302,20 @@ TEST_F(RendererModesGLTest, AtlasLightIsAlbedoTimesTheAtlasFromAnyEye) {
     const int aw = 32, ah = 16, K = 2;
     const std::vector<float> c = {0.7f, -0.2f, 0.3f, 0.6f};
     // Smooth but not affine in uv (so texel positions matter), distinct per layer.
-    const Pack pack = make_pack("atlas", aw, ah, K, c, [&](int layer, int x, int y) {
+    Pack pack = make_pack("atlas", aw, ah, K, c, [&](int layer, int x, int y) {
         const float u = (float(x) + 0.5f) / float(aw), v = (float(y) + 0.5f) / float(ah);
         const float l = float(layer);
         return glm::vec3(0.2f + l * 0.5f + std::sin(6.0f * u + l), 0.5f + 0.8f * v * v * (1.0f + l),
                          0.4f + 0.3f * std::cos(9.0f * u * v + l));
     });
+    // A sky environment with a distinct value per texel: where no surface
+    // is, the background (s(t) x its lookup along the view ray) is compared too.
+    Image strip(4, kCubeFaces * 4, 3);
+    for (int y = 0; y < strip.height; ++y)
+        for (int x = 0; x < strip.width; ++x)
+            for (int ch = 0; ch < 3; ++ch)
+                strip.at(x, y, ch) = 0.3f + 0.21f * float((x * 5 + y * 3 + ch) % 13);
+    pack.sky_environment = strip;
     Renderer renderer(pack, scene, *camera);
     const int w = 80, h = 60;
     renderer.set_output_size(w, h);
@@ -353,10 +362,11 @@ TEST_F(RendererModesGLTest, AtlasLightIsAlbedoTimesTheAtlasFromAnyEye) {
         // the atlas, a few 1e-5 of the light's values near 3); the light per
         // texel changes by ~0.2, so one texel (or half a texel: texel centres
         // at +0.5) of error would be ~0.05, and a missing albedo ~1.
-        std::printf("eye %g,%g,%g: |GPU - CPU| max %.2g over %d interior pixels\n",
+        std::printf("eye %g,%g,%g: |GPU - CPU| max %.2g over %d interior pixels (%d background)\n",
                     double(view.eye_m.x), double(view.eye_m.y), double(view.eye_m.z), double(worst),
-                    compared);
+                    compared, seen[0]);
         EXPECT_LT(worst, 2e-3f) << "eye " << view.eye_m.x;
+        EXPECT_GT(seen[0], 100) << "the background is in view";
         EXPECT_GT(seen[1], 200) << "the floor is in view";
         EXPECT_GT(seen[2], 200) << "the wall is in view";
         EXPECT_GT(compared, w * h / 2);

@@ -1,8 +1,10 @@
 #include "sunlapse/compositor.h"
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <string>
 
+#include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
 #include "sunlapse/reconstruct.h"
 
@@ -73,17 +75,26 @@ Image composite_cubemap(const Pack& pack, const Image& direct, const FrameInputs
 Image composite_atlas(const Pack& pack, const Image& direct, const FrameInputs& inputs,
                       const std::vector<AtlasFragment>& fragments) {
     if (pack.mode != "atlas") throw Error("composite_atlas: the pack's mode is " + pack.mode);
-    return composite_by_lookup(pack, direct, inputs, fragments.size(),
-                               [&](std::size_t p, const Image& raw) {
-                                   const AtlasFragment& f = fragments[p];
-                                   glm::vec3 light(0.0f);
-                                   if (!f.covered) return light;
-                                   if (inputs.terms & kLayerSky)
-                                       light += inputs.sky_scale * atlas_sample(pack.sky, f.uv1);
-                                   if (inputs.terms & kLayerIndirect)
-                                       light += glm::max(atlas_sample(raw, f.uv1), glm::vec3(0.0f));
-                                   return f.albedo * light;
-                               });
+    if (const auto& strip = pack.sky_environment;
+        strip && (strip->width <= 0 || strip->height != kCubeFaces * strip->width ||
+                  strip->channels < 3))
+        throw Error("composite_atlas: the sky environment is " + size_text(*strip) +
+                    ", not an RGB cubemap strip (N x 6N)");
+    return composite_by_lookup(
+        pack, direct, inputs, fragments.size(), [&](std::size_t p, const Image& raw) {
+            const AtlasFragment& f = fragments[p];
+            glm::vec3 light(0.0f);
+            if (!f.covered) {
+                if ((inputs.terms & kLayerSky) && pack.sky_environment)
+                    light = inputs.sky_scale *
+                            cubemap_sample(*pack.sky_environment, glm::normalize(f.view_direction));
+                return light;
+            }
+            if (inputs.terms & kLayerSky) light += inputs.sky_scale * atlas_sample(pack.sky, f.uv1);
+            if (inputs.terms & kLayerIndirect)
+                light += glm::max(atlas_sample(raw, f.uv1), glm::vec3(0.0f));
+            return f.albedo * light;
+        });
 }
 
 Image composite(const Pack& pack, const Image& direct, const FrameInputs& inputs) {

@@ -34,13 +34,17 @@ Image composite(const Pack& pack, const Image& direct, const FrameInputs& inputs
 Image composite_cubemap(const Pack& pack, const Image& direct, const FrameInputs& inputs,
                         const std::vector<glm::vec3>& view_directions);
 
-// Atlas: the visible surface's TEXCOORD_1 and albedo per pixel (covered =
-// false where no surface is seen: no sky or indirect there); L_sky = albedo
-// s(t) Sky(uv1), L_indirect = albedo max(0, mean + sum c_k B_k(uv1)).
+// Atlas: the visible surface's TEXCOORD_1 and albedo per pixel; L_sky =
+// albedo s(t) Sky(uv1), L_indirect = albedo max(0, mean + sum c_k B_k(uv1)).
+// Where no surface is seen (covered = false) there is no indirect light, and
+// the sky term is the background: s(t) cubemap_sample(sky_environment,
+// view_direction) when the pack has a sky_environment (docs/atlas.md "The sky
+// in atlas views"; what the GL renderer's background pass draws), else none.
 struct AtlasFragment {
     bool covered = false;
     glm::vec2 uv1{0.0f};
     glm::vec3 albedo{1.0f};
+    glm::vec3 view_direction{0.0f, 0.0f, -1.0f};  // world, from the eye; read where not covered
 };
 Image composite_atlas(const Pack& pack, const Image& direct, const FrameInputs& inputs,
                       const std::vector<AtlasFragment>& fragments);

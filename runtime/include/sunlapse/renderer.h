@@ -68,7 +68,7 @@ class IndirectLight {
     // Per frame: only the uniform buffer changes.
     void set_minute(double minute);  // weights_at + sun_at of the pack
     void set_inputs(const FrameInputs& inputs);
-    // Binds the uniform buffer and the two textures where the include expects them.
+    // Binds the uniform buffer and the textures where the include expects them.
     void bind() const;
 
     // Nearest-texel lookups (the default) are exact, and cheapest, when the
@@ -76,7 +76,8 @@ class IndirectLight {
     void set_linear_filtering(bool linear);
 
     IndirectLookup lookup() const;
-    // Bytes of texture memory the uploaded images take (array + sky).
+    // Bytes of texture memory the uploaded images take (array + sky + an atlas
+    // pack's sky environment).
     std::size_t texture_bytes() const;
     const SunlapseIndirectUniforms& uniforms() const;
 

@@ -4,31 +4,27 @@
 // Cycles shows its world there. Private to sunlapse_gl.
 #pragma once
 
-#include <cstddef>
 #include <glm/mat3x3.hpp>
 
 #include "gl/gl_program.h"
-#include "sunlapse/image.h"
 
 namespace sunlapse::gl {
 
 class AtlasBackground {
   public:
-    // Uploads the strip (RGB, N x 6N) and builds the pass's program.
-    explicit AtlasBackground(const Image& strip);
+    // Builds the pass's program. The strip itself is IndirectLight's (the host
+    // include's sunlapse_sky_environment() reads it), bound with it.
+    AtlasBackground();
 
     // Draws into the bound framebuffer, at its current viewport, where the
     // depth buffer still holds 1.0 (the caller's depth test must be LEQUAL,
     // and its blending adds the pass). view_ray: the world ray through NDC
-    // (x, y) as view_ray * (x, y, 1). s(t) and the terms come from the bound
-    // SunlapseIndirect and SceneFrame blocks.
+    // (x, y) as view_ray * (x, y, 1). s(t), the strip and the terms come from
+    // the bound IndirectLight and SceneFrame block.
     void draw(const glm::mat3& view_ray) const;
 
-    std::size_t texture_bytes() const { return bytes_; }
-
   private:
-    GlName texture_, program_, vao_;
-    std::size_t bytes_ = 0;
+    GlName program_, vao_;
 };
 
 }  // namespace sunlapse::gl

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "gl/gl_program.h"
+#include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
 #include "sunlapse/lookup_modes.h"
 #include "sunlapse/reconstruct.h"
@@ -19,7 +20,7 @@ struct IndirectLight::Impl {
     int packed_layers = 0;  // ScreenPca: ceil(3 basis_layers / 8)
     bool has_mean = false;
     bool bilinear = false;
-    gl::GlName layers, packed, sky, buffer, sampler;
+    gl::GlName layers, packed, sky, sky_environment, buffer, sampler;
     std::size_t bytes = 0;
     SunlapseIndirectUniforms uniforms;
 };
@@ -146,14 +147,26 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     glTextureStorage2D(m.sky.get(), 1, kTexelFormat, pack.width, pack.height);
     glTextureSubImage2D(m.sky.get(), 0, 0, 0, pack.width, pack.height, GL_RGBA, GL_FLOAT,
                         rgba_of(pack.sky).data());
+    // Atlas packs' background (the include's sunlapse_sky_environment()): 32-bit
+    // floats so that the lookup is the CPU's (the pack stores halves). Without
+    // one, a black 1 x 6 strip, so that the function is defined (0) for any pack.
+    {
+        const Image none(1, kCubeFaces, 3, 0.0f);
+        const Image& strip = pack.sky_environment ? *pack.sky_environment : none;
+        m.sky_environment = gl::make_texture(GL_TEXTURE_2D);
+        glTextureStorage2D(m.sky_environment.get(), 1, GL_RGBA32F, strip.width, strip.height);
+        glTextureSubImage2D(m.sky_environment.get(), 0, 0, 0, strip.width, strip.height, GL_RGBA,
+                            GL_FLOAT, rgba_of(strip).data());
+        if (pack.sky_environment) m.bytes += strip.pixel_count() * 16;
+    }
     m.sampler = gl::make_sampler();
     set_linear_filtering(false);
     glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glSamplerParameteri(m.sampler.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     const std::size_t pixels = std::size_t(pack.width) * std::size_t(pack.height);
-    m.bytes = pixels * kBytesPerTexel +  // the sky
-              (pca ? pixels * 16 * std::size_t(m.packed_layers)
-                   : pixels * kBytesPerTexel * std::size_t(m.basis_layers));
+    m.bytes += pixels * kBytesPerTexel +  // the sky
+               (pca ? pixels * 16 * std::size_t(m.packed_layers)
+                    : pixels * kBytesPerTexel * std::size_t(m.basis_layers));
 
     m.buffer = gl::make_buffer();
     glNamedBufferStorage(m.buffer.get(), sizeof(SunlapseIndirectUniforms), nullptr,
@@ -213,6 +226,8 @@ void IndirectLight::bind() const {
     glBindSampler(kIndirectPackedUnit, 0);
     glBindTextureUnit(kSkyUnit, impl_->sky.get());
     glBindSampler(kSkyUnit, impl_->sampler.get());
+    glBindTextureUnit(kSkyEnvironmentUnit, impl_->sky_environment.get());
+    glBindSampler(kSkyEnvironmentUnit, 0);  // texelFetch only
 }
 
 void IndirectLight::set_linear_filtering(bool linear) {

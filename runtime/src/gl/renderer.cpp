@@ -402,7 +402,7 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
         m.atlas_light_program =
             gl::make_program(gl::build_program("atlas_light.vert", "atlas_light.frag"));
     if (m.indirect.lookup() == IndirectLookup::Atlas && pack.sky_environment)
-        m.background = std::make_unique<gl::AtlasBackground>(*pack.sky_environment);
+        m.background = std::make_unique<gl::AtlasBackground>();
     m.empty_vao = gl::make_vertex_array();
     m.frame_ubo = gl::make_buffer();
     glNamedBufferStorage(m.frame_ubo.get(), sizeof(SceneFrameUniforms), nullptr,
@@ -621,9 +621,7 @@ std::size_t Renderer::texture_bytes() const {
         ss > 1 ? ss * ss * std::size_t(m.width) * std::size_t(m.height) * (8 + 4) +
                      m.pixel_filter->texture_bytes()
                : 0;
-    const std::size_t background = m.background ? m.background->texture_bytes() : 0;
-    return supersampled + m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes +
-           background;
+    return supersampled + m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes;
 }
 
 const IndirectLight& Renderer::indirect() const {
