@@ -3,14 +3,21 @@
 // (blender_render.py frame_seeds), so a frame both rendered is the same.
 //
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
-//         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--maps=DIR]
+//         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]
+//         [--maps=DIR]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
-// seconds and without a renderer. With --adaptive: the real adaptive bake.
-// Either way it prints the frames rendered against the uniform bake's sunlit
-// frames, the render seconds of both (the manifests' render_seconds: each
-// renderer process's wall time per frame), and for every sunlit frame the
+// seconds and without a renderer (--bake-max-failing and --middle-margin are
+// then `bake --adaptive`'s --max-failing and --middle-margin). With
+// --adaptive: the real adaptive bake. Either way it prints the frames
+// rendered against both of the uniform bake's counts (all its frames: it
+// renders the night too; and its sunlit frames, the fair count against a
+// uniform bake that skipped the night), the render seconds (the manifests'
+// render_seconds: each renderer process's wall time per frame) of both and
+// the uniform bake's seconds on the frames the adaptive bake rendered (the
+// same machine load, which two bakes made hours apart do not share), and for
+// every sunlit frame the
 // adaptive bake skipped, its linear interpolation from the adaptive bake's
 // rendered neighbours judged against the uniform bake's frame by the
 // importer's judge (CompositeJudge, beyond the uniform frame's noise band,
@@ -47,16 +54,19 @@ double render_seconds(const Manifest& m) {
 // every level), or a number (fixed).
 AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& uniform,
                                    const std::string& exposure, const MaxFailing& max_failing,
+                                   std::optional<long> middle_margin,
                                    const std::optional<DenoiseOptions>& denoise) {
     Manifest growing = uniform;
     for (ManifestFrame& f : growing.frames) f.direct = f.gi = f.noise = "";
-    MiddleFrameJudge judge(uniform_dir, growing, adaptive_judge_options(uniform, max_failing),
-                           denoise);
+    const JudgeOptions options = middle_frame_judge_options(uniform, max_failing, middle_margin);
+    MiddleFrameJudge judge(uniform_dir, growing, options, denoise);
     if (exposure != "first" && exposure != "running") judge.set_exposure(std::stof(exposure));
     std::vector<bool> sun_up;
     for (const ManifestFrame& f : uniform.frames) sun_up.push_back(f.sun_up());
     AdaptiveBakeSummary summary;
     summary.frame_count = int(uniform.frames.size());
+    summary.allowance_pixels = adaptive_judge_options(uniform, max_failing).max_failing_pixels;
+    summary.middle_allowance_pixels = options.max_failing_pixels;
     const auto render = [&](const std::vector<int>& frames) {
         for (int t : frames) growing.frames[t] = uniform.frames[t];
         if (exposure == "running") judge.update_exposure();
@@ -110,7 +120,8 @@ void write_failure_maps(const fs::path& dir, int t, const CompositeJudge& judge,
 }  // namespace
 
 int main(int argc, char** argv) try {
-    std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text;
+    std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
+                                             middle_margin;
     bool print_intervals = false, denoise = false;
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--intervals") {
@@ -120,6 +131,7 @@ int main(int argc, char** argv) try {
         } else if (!bench::parse_flag(argv[i], "--uniform", uniform_text) &&
                    !bench::parse_flag(argv[i], "--exposure", exposure) &&
                    !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
+                   !bench::parse_flag(argv[i], "--middle-margin", middle_margin) &&
                    !bench::parse_flag(argv[i], "--maps", maps_text) &&
                    !bench::parse_flag(argv[i], "--adaptive", adaptive_text)) {
             std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
@@ -143,12 +155,16 @@ int main(int argc, char** argv) try {
         const AdaptiveBakeSummary predicted = predicted_bake(
             uniform_dir, um, exposure,
             bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing),
+            middle_margin.empty() ? std::nullopt
+                                  : std::optional<long>(parse_middle_margin(middle_margin)),
             denoise ? std::optional<DenoiseOptions>(DenoiseOptions{}) : std::nullopt);
         for (int t : predicted.rendered) adaptive_rendered[t] = true;
         std::printf(
             "predicted adaptive bake (from the uniform frames): %zu intervals judged, "
-            "exposure %.4g\n",
-            predicted.intervals.size(), predicted.exposure);
+            "exposure %.4g, middle frames pass with <= %ld failing pixels (the import allows "
+            "%ld)\n",
+            predicted.intervals.size(), predicted.exposure, predicted.middle_allowance_pixels,
+            predicted.allowance_pixels);
         if (print_intervals)
             for (const JudgedInterval& i : predicted.intervals)
                 std::printf("  interval %d-%d (minutes %d-%d), middle %d: %ld pixels fail%s\n",
@@ -192,8 +208,30 @@ int main(int argc, char** argv) try {
         sunlit += usable[t];
         rendered_sunlit += usable[t] && adaptive_rendered[t];
     }
-    std::printf("frames rendered: %d of %d sunlit (%.1f %%; goal <= 50 %%)\n", rendered_sunlit,
-                sunlit, 100.0 * rendered_sunlit / std::max(1, sunlit));
+    int uniform_frames = 0;
+    double uniform_seconds_on_rendered = 0;
+    for (int t = 0; t < n; ++t) {
+        uniform_frames += uniform.rendered[t];
+        if (adaptive_rendered[t]) uniform_seconds_on_rendered += um.frames[t].render_seconds;
+    }
+    // The goal's "against the uniform bake" is all the frames that bake
+    // rendered (the night too); the sunlit count is the fair one against a
+    // uniform bake that skipped the night (docs/import.md).
+    std::printf(
+        "frames rendered: %d of the uniform bake's %d (%.1f %%; goal <= 50 %%), %d of its %d "
+        "sunlit (%.1f %%)\n",
+        rendered_sunlit, uniform_frames, 100.0 * rendered_sunlit / std::max(1, uniform_frames),
+        rendered_sunlit, sunlit, 100.0 * rendered_sunlit / std::max(1, sunlit));
+    std::printf("render seconds at the uniform bake's cost per frame: %.0f of %.0f (%.1f %%)%s\n",
+                uniform_seconds_on_rendered, render_seconds(um),
+                100.0 * uniform_seconds_on_rendered / std::max(1e-9, render_seconds(um)),
+                adaptive ? "" : " (predicted)");
+    if (adaptive)
+        std::printf(
+            "render seconds as measured: %.0f adaptive, %.0f uniform (%.1f %%; the two "
+            "bakes' machine loads differ)\n",
+            render_seconds(adaptive->manifest), render_seconds(um),
+            100.0 * render_seconds(adaptive->manifest) / std::max(1e-9, render_seconds(um)));
 
     const JudgeOptions options = adaptive_judge_options(um, MaxFailing{});
     const CompositeJudge judge(uniform, uniform.indirect, usable, options, &uniform.noise);

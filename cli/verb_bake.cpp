@@ -2,9 +2,12 @@
 //     [--threads N] [--frames A:B] [--force] [--emit-jobs FILE]
 //     [--farm slurm [--partition P] [--max-parallel N] [--sbatch-arg=ARG]...
 //      [--no-wait] [--status]]   (sunlapse/farm.h, docs/farm.md)
+//     [--adaptive [--max-failing N|P%] [--middle-margin N] [--denoise auto|on|off]]
+//       (sunlapse/adaptive_bake.h, docs/import.md "On-demand adaptive bake")
 // Plans the day (as `plan` does), then renders every frame's direct and GI
 // images and the sky once, resumably; see sunlapse/bake.h and docs/bake.md.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +37,8 @@ struct BakeVerbOptions {
     bool no_wait = false;
     bool status = false;
     bool adaptive = false;         // render only what the keyframe bisection asks (adaptive_bake.h)
-    std::string max_failing;       // --adaptive's judge; empty: the importer's default
+    std::string max_failing;       // --adaptive: the import's allowance; empty: its default
+    std::string middle_margin;     // --adaptive: the middle frame's room; empty: the default
     std::string denoise = "auto";  // --adaptive's judge, as import --denoise
 };
 
@@ -75,11 +79,13 @@ void run(const BakeVerbOptions& o) {
     options.terminal = stderr_is_terminal();
     if (!o.farm.empty()) return run_on_farm(o, options);
     if (o.adaptive) {
-        run_adaptive_bake(options,
-                          o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing),
-                          o.denoise == "on"    ? DenoiseMode::On
-                          : o.denoise == "off" ? DenoiseMode::Off
-                                               : DenoiseMode::Auto);
+        run_adaptive_bake(
+            options, o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing),
+            o.denoise == "on"    ? DenoiseMode::On
+            : o.denoise == "off" ? DenoiseMode::Off
+                                 : DenoiseMode::Auto,
+            o.middle_margin.empty() ? std::nullopt
+                                    : std::optional<long>(parse_middle_margin(o.middle_margin)));
         return;
     }
     run_bake(options);
@@ -128,7 +134,12 @@ const Registration registration(20, [](CLI::App& app) {
         "--adaptive", o->adaptive,
         "Render only the frames the keyframe bisection asks for (see docs/import.md)");
     verb->add_option("--max-failing", o->max_failing,
-                     "--adaptive's judge: failing pixels allowed, N or P% (default: import's)")
+                     "--adaptive: the failing pixels the import will allow, N or P% (default: "
+                     "import's); middle frames are judged with --middle-margin fewer")
+        ->needs(adaptive);
+    verb->add_option("--middle-margin", o->middle_margin,
+                     "--adaptive: pixels fewer than --max-failing that a middle frame may fail, "
+                     "as it stands for the frames not rendered (default: a sixth, rounded up)")
         ->needs(adaptive);
     verb->add_option("--denoise", o->denoise,
                      "--adaptive's judge judges denoised frames: auto|on|off, as import's")

@@ -1,5 +1,6 @@
 // How `bake --adaptive` judges an interval by its middle frame
-// (adaptive_bake.h MiddleFrameJudge), on synthetic bake folders: beyond the
+// (adaptive_bake.h MiddleFrameJudge, and its margin below the import's
+// allowance: AdaptiveBakeMargin), on synthetic bake folders: beyond the
 // middle frame's noise band, as the importer judges (composite_judge.h), so a
 // noisy but smooth day passes where the same day without noise images fails,
 // while a real change of the light still fails; and with the importer's
@@ -7,10 +8,14 @@
 // denoising when the bake has screen features).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include "bake_fixture.h"
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/composite_judge.h"
 #include "sunlapse/import_denoise.h"
+#include "sunlapse/keyframes.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
@@ -254,6 +259,114 @@ TEST(AdaptiveJudge, AFrameWithoutImagesIsRefusedNamingIt) {
     const std::string message = test::error_of([&] { judge.judge(0, kMiddle, kFrames - 1); });
     EXPECT_NE(message.find("frame 4"), std::string::npos) << message;
     EXPECT_NE(message.find("names no image"), std::string::npos) << message;
+}
+
+MaxFailing pixels(long n) {
+    MaxFailing m;
+    m.is_fraction = false;
+    m.value = double(n);
+    return m;
+}
+
+TEST(AdaptiveBakeMargin, TheDefaultIsASixthOfTheAllowanceRoundedUp) {
+    // The demo day's size: 0.02 % of 200 x 150 is 6 pixels, and the middle
+    // frame gets 5 (docs/import.md "On-demand adaptive bake").
+    Manifest demo;
+    demo.width = 200;
+    demo.height = 150;
+    EXPECT_EQ(adaptive_judge_options(demo, MaxFailing{}).max_failing_pixels, 6);
+    EXPECT_EQ(middle_frame_judge_options(demo, MaxFailing{}, std::nullopt).max_failing_pixels, 5);
+    // 800 x 600 allows 96, a sixth of which is 16.
+    EXPECT_EQ(default_middle_margin_pixels(96), 16);
+    // Rounded up: any allowance keeps a pixel of room; none needs none.
+    EXPECT_EQ(default_middle_margin_pixels(1), 1);
+    EXPECT_EQ(default_middle_margin_pixels(7), 2);
+    EXPECT_EQ(default_middle_margin_pixels(0), 0);
+    // An explicit margin replaces the default; 0 is the judge without one.
+    EXPECT_EQ(middle_frame_allowance_pixels(6, 0), 6);
+    EXPECT_EQ(middle_frame_allowance_pixels(6, 6), 0);
+    const std::string message =
+        test::error_of([&] { middle_frame_judge_options(demo, MaxFailing{}, 7); });
+    EXPECT_NE(message.find("--middle-margin: 7 pixels is more than the 6 pixels --max-failing "
+                           "allows at 200 x 150"),
+              std::string::npos)
+        << message;
+}
+
+// The bisection `bake --adaptive` runs (keyframes.h adaptive_bake()) with
+// every frame already on disk, judged by the middle frame's judge as
+// run_adaptive_bake() sets it up: the frames it would render.
+std::vector<int> bisected(const WrittenBake& bake, const MaxFailing& allowance, long margin,
+                          std::vector<JudgedInterval>* judged) {
+    MiddleFrameJudge judge(bake.dir, bake.manifest,
+                           middle_frame_judge_options(bake.manifest, allowance, margin));
+    return adaptive_bake(
+        std::vector<bool>(kFrames, true), [](const std::vector<int>&) {},
+        [&](int a, int mid, int b) {
+            const PdiffResult r = judge.judge(a, mid, b);
+            judged->push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
+            return judge.passes(r);
+        });
+}
+
+TEST(AdaptiveBakeMargin, AMiddleFrameFailingByExactlyTheMarginIsSplit) {
+    // A middle frame 10 % dimmer than the light around it fails a few
+    // pixels beyond its noise band: however many, N, an import allowing N
+    // would accept the interval, and a bake with a 1-pixel margin must not.
+    const WrittenBake bake = write_day(smooth_noisy_day(/*write_noise=*/true, 0.9f));
+    MiddleFrameJudge measure(bake.dir, bake.manifest, options_for(bake.manifest));
+    const long n = measure.judge(0, kMiddle, kFrames - 1).pixels_failed;
+    ASSERT_GT(n, 0) << "the day must make the middle frame fail some pixels";
+
+    std::vector<JudgedInterval> without_margin, with_margin, with_room;
+    // The import's allowance, no margin: the ends and the middle, accepted.
+    EXPECT_EQ(bisected(bake, pixels(n), 0, &without_margin), (std::vector<int>{0, kMiddle, 8}));
+    ASSERT_EQ(without_margin.size(), 1u);
+    EXPECT_TRUE(without_margin[0].passed);
+    // One pixel of margin: the middle frame now fails by exactly the margin
+    // (n against n - 1) and the interval is split, so the quarter frames are
+    // rendered and judged too.
+    const std::vector<int> split = bisected(bake, pixels(n), 1, &with_margin);
+    ASSERT_FALSE(with_margin.empty());
+    EXPECT_EQ(with_margin[0].pixels_failed, n);
+    EXPECT_FALSE(with_margin[0].passed);
+    EXPECT_NE(std::find(split.begin(), split.end(), 2), split.end());
+    EXPECT_NE(std::find(split.begin(), split.end(), 6), split.end());
+    // An import allowing one more pixel gives the margin's room back.
+    EXPECT_EQ(bisected(bake, pixels(n + 1), 1, &with_room), (std::vector<int>{0, kMiddle, 8}));
+}
+
+TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path bake = dir / "bake";
+    for (const std::string bad : {"lots", "-1", "2.5"}) {
+        SCOPED_TRACE("--middle-margin " + bad);
+        const test::RunResult r =
+            test::run_cli("bake " + (dir / "day.json").string() + " -o " + bake.string() +
+                          " --adaptive --middle-margin " + bad);
+        EXPECT_NE(r.exit_code, 0);
+        EXPECT_NE(r.output.find("--middle-margin: '" + bad + "' is not a whole number of pixels"),
+                  std::string::npos)
+            << r.output;
+        EXPECT_FALSE(fs::exists(bake));
+    }
+    // More than the allowance: at 64 x 48 the import's 0.02 % is no pixel at
+    // all, so no margin is possible; refused from the spec, before the bake
+    // folder exists.
+    const fs::path spec = test::write_tiny_spec(dir, test::TinySpec{});
+    const test::RunResult r = test::run_cli("bake " + spec.string() + " -o " + bake.string() +
+                                            " --adaptive --middle-margin 1");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("--middle-margin: 1 pixels is more than the 0 pixels --max-failing "
+                            "allows at 64 x 48"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(bake));
+    // The margin, like the allowance, is --adaptive's only.
+    const test::RunResult alone =
+        test::run_cli("bake " + spec.string() + " -o " + bake.string() + " --middle-margin 1");
+    EXPECT_NE(alone.exit_code, 0);
+    EXPECT_NE(alone.output.find("--adaptive"), std::string::npos) << alone.output;
 }
 
 TEST(AdaptiveBakeCli, ABadMaxFailingIsRefusedBeforeAnythingIsRendered) {

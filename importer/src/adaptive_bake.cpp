@@ -7,6 +7,7 @@
 #include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/progress.h"
+#include "sunlapse/spec.h"
 
 namespace sunlapse {
 
@@ -19,6 +20,47 @@ JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& 
     options.metric.fov_degrees = default_fov_degrees(manifest.width);
     options.max_failing_pixels =
         max_failing.pixels_for(long(manifest.width) * long(manifest.height));
+    return options;
+}
+
+long default_middle_margin_pixels(long allowance_pixels) {
+    // Rounded up, so that any allowance above zero keeps at least one pixel
+    // of room (integers: 6 / 6 is exactly 1, not 1.0000001 rounded up to 2).
+    return (allowance_pixels + kMiddleMarginDivisor - 1) / kMiddleMarginDivisor;
+}
+
+long parse_middle_margin(const std::string& text) {
+    std::size_t used = 0;
+    long value = -1;
+    try {
+        value = std::stol(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (text.empty() || used != text.size() || value < 0)
+        throw Error("--middle-margin: '" + text + "' is not a whole number of pixels (0 or more)");
+    return value;
+}
+
+long middle_frame_allowance_pixels(long allowance_pixels, std::optional<long> margin_pixels,
+                                   const std::string& where) {
+    const long margin =
+        margin_pixels ? *margin_pixels : default_middle_margin_pixels(allowance_pixels);
+    if (margin < 0)
+        throw Error("--middle-margin: " + std::to_string(margin) + " pixels is negative");
+    if (margin > allowance_pixels)
+        throw Error("--middle-margin: " + std::to_string(margin) + " pixels is more than the " +
+                    std::to_string(allowance_pixels) + " pixels --max-failing allows" +
+                    (where.empty() ? "" : " at " + where));
+    return allowance_pixels - margin;
+}
+
+JudgeOptions middle_frame_judge_options(const Manifest& manifest, const MaxFailing& max_failing,
+                                        std::optional<long> margin_pixels) {
+    JudgeOptions options = adaptive_judge_options(manifest, max_failing);
+    options.max_failing_pixels = middle_frame_allowance_pixels(
+        options.max_failing_pixels, margin_pixels,
+        std::to_string(manifest.width) + " x " + std::to_string(manifest.height));
     return options;
 }
 
@@ -108,9 +150,21 @@ PdiffResult MiddleFrameJudge::judge(int first, int middle, int last) {
 }
 
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFailing& max_failing,
-                                      DenoiseMode denoise) {
+                                      DenoiseMode denoise,
+                                      std::optional<long> middle_margin_pixels) {
+    // A margin the allowance cannot hold is refused from the spec's image
+    // size, before the folder is touched.
+    {
+        const BakeSpec spec = read_bake_spec(options.spec_path);
+        Manifest size;
+        size.width = spec.width;
+        size.height = spec.height;
+        middle_frame_judge_options(size, max_failing, middle_margin_pixels);
+    }
     BakeJob job = prepare_bake(options, /*with_programs=*/true);
     const Manifest& plan = job.manifest;
+    const JudgeOptions judge_options =
+        middle_frame_judge_options(plan, max_failing, middle_margin_pixels);
     const int n = int(plan.frames.size());
     std::vector<bool> sun_up(std::size_t(n), false);
     for (int i = 0; i < n; ++i) sun_up[i] = plan.frames[i].sun_up();
@@ -138,6 +192,12 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     // renders fewer frames and leaves fewer skipped frames visibly different).
     std::optional<MiddleFrameJudge> judge;
     AdaptiveBakeSummary summary;
+    summary.allowance_pixels = adaptive_judge_options(plan, max_failing).max_failing_pixels;
+    summary.middle_allowance_pixels = judge_options.max_failing_pixels;
+    std::cerr << "sunlapse bake --adaptive: a middle frame passes with at most "
+              << summary.middle_allowance_pixels << " failing pixels (the import allows "
+              << summary.allowance_pixels << ", less a margin of "
+              << summary.allowance_pixels - summary.middle_allowance_pixels << ")\n";
     const auto render_and_update = [&](const std::vector<int>& wanted) {
         render(wanted);
         if (!judge) {
@@ -156,7 +216,7 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
             summary.denoised = d.apply;
             std::cerr << "sunlapse bake --adaptive: judging with denoise "
                       << (d.apply ? "on" : "off") << " (as import would: " << d.reason << ")\n";
-            judge.emplace(job.bake_dir, job.manifest, adaptive_judge_options(plan, max_failing),
+            judge.emplace(job.bake_dir, job.manifest, judge_options,
                           d.apply ? std::optional<DenoiseOptions>(d.options) : std::nullopt);
         }
         judge->update_exposure();

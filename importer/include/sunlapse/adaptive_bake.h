@@ -6,9 +6,10 @@
 // judge_frame(): tone-mapped composites, one exposure, Yee's metric at the
 // importer's default viewing conditions, and beyond the middle frame's noise
 // band when it has a noise image, as the importer judges a bake whose frames
-// all have one). The exposure is the importer's rule (day_exposure()) over the
-// frames rendered when the first middle frames (near solar noon) are in, and
-// fixed from then on, so that every interval is judged alike. Night frames are
+// all have one), with a margin of pixels below the import's allowance (the
+// middle frame stands for the frames not rendered around it). The exposure is
+// the importer's rule (day_exposure()) over the frames rendered so far,
+// updated after every level (it can only go down). Night frames are
 // not rendered (no sun, no light with the sky off). Frames not rendered keep
 // empty file names in the manifest, which `sunlapse import` reads as "not
 // rendered": interpolated, not judged.
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "sunlapse/bake.h"
@@ -29,6 +31,33 @@ namespace sunlapse {
 // The importer's judge options for a bake of this size: its default viewing
 // conditions (default_fov_degrees) and max_failing in pixels.
 JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& max_failing);
+
+// The middle frame's room to spare (`bake --adaptive --middle-margin N`). An
+// accepted interval's middle frame stands for the frames around it that are
+// never rendered, and those fail the import's judge by a few pixels more or
+// less than it does (edge clusters, a light patch moving): so the middle
+// frame must pass with `margin` pixels fewer than the import allows, and the
+// skipped frames then meet the import's allowance. Default: a sixth of the
+// allowance, rounded up. Why a sixth: on the demo day (200 x 150, 6 pixels
+// allowed) no margin left 2 of 97 skipped frames visibly different (8 and 37
+// pixels) and one pixel none of 90, for 7 more frames rendered
+// (docs/import.md "On-demand adaptive bake", measured with bench_adaptive);
+// as a fraction of the allowance, since such clusters grow with the image's
+// area as the allowance does. Not measured at other image sizes.
+constexpr long kMiddleMarginDivisor = 6;
+long default_middle_margin_pixels(long allowance_pixels);
+// "N": a whole number of pixels, 0 or more; anything else is an Error naming
+// --middle-margin.
+long parse_middle_margin(const std::string& text);
+// The pixels the middle frame may fail: allowance - margin (margin unset: the
+// default above). An Error naming --middle-margin when the margin is more
+// than the allowance (`where`: the image size, for the message).
+long middle_frame_allowance_pixels(long allowance_pixels, std::optional<long> margin_pixels,
+                                   const std::string& where = {});
+// The judge of `bake --adaptive`: the import's (adaptive_judge_options) with
+// max_failing_pixels = middle_frame_allowance_pixels().
+JudgeOptions middle_frame_judge_options(const Manifest& manifest, const MaxFailing& max_failing,
+                                        std::optional<long> margin_pixels);
 
 // How the adaptive bake judges an interval [first, last] by its middle frame.
 // Frames are read from bake_dir as `manifest` names them (direct, gi and the
@@ -96,14 +125,21 @@ struct AdaptiveBakeSummary {
     std::vector<JudgedInterval> intervals;  // in the order judged
     float exposure = 1.0f;                  // the judge's
     bool denoised = false;                  // the judge judged denoised frames
+    long allowance_pixels = 0;              // the import's max_failing, in pixels
+    long middle_allowance_pixels = 0;       // the middle frames': allowance - margin
 };
 
 // `denoise`: as `sunlapse import --denoise` (Auto: on when the frames have
 // noise images, import_denoise.h decide_denoise()), decided on the first
 // frames rendered; the middle frames are then judged as MiddleFrameJudge does
 // with DenoiseOptions.
+// `max_failing` is the import's allowance, the one the skipped frames are to
+// meet (default: the import's default); the middle frames are judged with
+// `middle_margin_pixels` fewer (unset: default_middle_margin_pixels()). Both
+// are checked against the spec's image size before anything is rendered.
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options,
                                       const MaxFailing& max_failing = {},
-                                      DenoiseMode denoise = DenoiseMode::Auto);
+                                      DenoiseMode denoise = DenoiseMode::Auto,
+                                      std::optional<long> middle_margin_pixels = std::nullopt);
 
 }  // namespace sunlapse
