@@ -2,6 +2,7 @@
 //     [--components K | --variance V] [--quality invisible|none]
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
 //     [--grow keyframes|components] [--basis-storage half|quantized|diffused]
+//     [--basis-sparsity tiles|none] [--basis-tile N] [--sparsity-judge frames|float-pack]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
@@ -35,6 +36,10 @@ struct ImportVerbOptions {
     std::string weighting = "noise";
     std::string grow = "keyframes";
     std::string basis_storage = "half";
+    std::string basis_sparsity = "tiles";
+    int basis_tile_px = ImportOptions{}.basis_tile_px;
+    std::string sparsity_judge = "frames";
+    double sparsity_start_energy = ImportOptions{}.sparsity_start_energy;
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -60,6 +65,12 @@ void run(const ImportVerbOptions& o) {
     options.basis_storage = o.basis_storage == "half"        ? BasisStorage::Half
                             : o.basis_storage == "quantized" ? BasisStorage::Quantized
                                                              : BasisStorage::Diffused;
+    options.basis_sparsity =
+        o.basis_sparsity == "none" ? BasisSparsity::None : BasisSparsity::Tiles;
+    options.basis_tile_px = o.basis_tile_px;
+    options.sparsity_judge = o.sparsity_judge == "float-pack" ? SparsityJudge::FramesAndFloatPack
+                                                              : SparsityJudge::Frames;
+    options.sparsity_start_energy = o.sparsity_start_energy;
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -154,6 +165,24 @@ const Registration registration(30, [](CLI::App& app) {
                      "pack's own frames, rounded to the nearest step) or diffused (the same, "
                      "rounding errors diffused); see docs/pack.md")
         ->check(CLI::IsMember({"diffused", "quantized", "half"}));
+    verb->add_option("--basis-sparsity", o->basis_sparsity,
+                     "Basis images per tile: tiles (default: in each tile only the components "
+                     "its frames need keep their values, the rest stored as 0, grown until "
+                     "every frame passes) or none; see docs/import.md \"Tile-sparse basis\"")
+        ->check(CLI::IsMember({"tiles", "none"}));
+    // Validated by import_bake() (one line naming the option), not by CLI11,
+    // so the library refuses it alike.
+    verb->add_option("--basis-tile", o->basis_tile_px,
+                     "Tile-sparse basis: tile size, pixels (default 16, OpenEXR's ZIP block)");
+    verb->add_option("--sparsity-judge", o->sparsity_judge,
+                     "Tile-sparse basis judged against: frames (default: each frame within "
+                     "its noise band, as the closed loop) or float-pack (also the float pack's "
+                     "own reconstruction, no band)")
+        ->check(CLI::IsMember({"frames", "float-pack"}));
+    verb->add_option("--sparsity-start", o->sparsity_start_energy,
+                     "Tile-sparse basis: each tile starts with its strongest components "
+                     "holding this fraction of its energy (default 0: one component)")
+        ->check(CLI::Range(0.0, 1.0));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -59,6 +59,11 @@
 # Bakes made now have them anyway; FEATURES=0 (default) leaves a bake as it is.
 # BASIS_STORAGE (quantized|half; default: the importer's) is passed to
 # `sunlapse import --basis-storage`; packs imported with it get _BASIS_STORAGE.
+# BASIS_SPARSITY (tiles|none; default: the importer's, tiles since 2026-12-12
+# 22:00, and packs named as before, so an older pack of that name is reused)
+# is passed to `sunlapse import --basis-sparsity`, SPARSITY_JUDGE
+# (frames|float-pack) to --sparsity-judge and BASIS_TILE (pixels) to
+# --basis-tile; packs imported with them get _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE].
 #
 # The best configuration measured (docs/runtime.md "Guided denoising"), one
 # command (bakes what is missing; with the bakes in scratch/quality, ~1 minute):
@@ -192,6 +197,18 @@ for hour in $hours; do
     if [ -n "${BASIS_STORAGE:-}" ]; then
         name=${name}_$BASIS_STORAGE
         import_args+=(--basis-storage "$BASIS_STORAGE")
+    fi
+    if [ -n "${BASIS_SPARSITY:-}" ]; then
+        name=${name}_sp$BASIS_SPARSITY
+        import_args+=(--basis-sparsity "$BASIS_SPARSITY")
+        if [ -n "${SPARSITY_JUDGE:-}" ]; then
+            name=${name}_j$SPARSITY_JUDGE
+            import_args+=(--sparsity-judge "$SPARSITY_JUDGE")
+        fi
+        if [ -n "${BASIS_TILE:-}" ]; then
+            name=${name}_t$BASIS_TILE
+            import_args+=(--basis-tile "$BASIS_TILE")
+        fi
     fi
     [ -f "$name.pack.exr" ] ||
         nice -n 5 "$sunlapse" import "$bake_name" -o "$name.pack.exr" "${import_args[@]}" >> "$name.log" 2>&1

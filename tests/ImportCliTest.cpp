@@ -176,6 +176,20 @@ TEST_F(ImportCli, BadMaxFailing) {
     expect_refused("--max-failing: 'lots'", "--max-failing lots");
 }
 
+TEST_F(ImportCli, BadBasisTile) {
+    expect_refused("--basis-tile: must be at least 1 pixel, got 0", "--basis-tile 0");
+    expect_refused("--basis-tile: must be at least 1 pixel, got -16", "--basis-tile -16");
+    // Not a number, or not a mode: CLI11's own usage line, naming the option.
+    for (const char* extra : {"--basis-tile sixteen", "--basis-sparsity dense"}) {
+        const test::RunResult r =
+            test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        const std::string option = std::string(extra).substr(0, std::string(extra).find(' '));
+        EXPECT_NE(r.output.find(option), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(pack));
+    }
+}
+
 TEST_F(ImportCli, NotABakeFolder) {
     const test::RunResult r =
         test::run_cli("import '" + (dir / "nothing").string() + "' -o '" + pack.string() + "'");

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <set>
 
 #include "sunlapse/atlas_import.h"
 #include "sunlapse/basis_quantization.h"
+#include "sunlapse/basis_sparsity.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/import_denoise.h"
@@ -107,6 +109,8 @@ class Importer {
     // `reference`'s own reconstruction of the frame with no band
     // (CompositeJudge::judge_against; reconstructed frame by frame, so the
     // memory is one frame's, not the day's).
+    // The usable frames, the last judgement's failures first.
+    std::vector<int> judging_order() const;
     std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early,
                                               const Pack* reference = nullptr);
     bool passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K, Pack* out);
@@ -122,6 +126,9 @@ class Importer {
     // coarsest_passing_quantization() into the report; `pack` itself when no
     // quantisation passes.
     Pack quantized_pack(const Pack& pack);
+    // The tile-sparse basis of `pack` (basis_sparsity.h) with which every
+    // usable frame passes as stored (options_.sparsity_judge), into the report.
+    Pack sparse_pack(const Pack& pack);
 
     fs::path dir_;
     const ImportOptions& options_;
@@ -229,15 +236,19 @@ Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spect
     return pack;
 }
 
-std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool stop_early,
-                                                    const Pack* reference) {
+std::vector<int> Importer::judging_order() const {
     std::vector<int> order = last_failures_;
     for (int t = 0; t < int(usable_.size()); ++t)
         if (usable_[t] &&
             std::find(last_failures_.begin(), last_failures_.end(), t) == last_failures_.end())
             order.push_back(t);
+    return order;
+}
+
+std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool stop_early,
+                                                    const Pack* reference) {
     std::vector<std::pair<int, long>> failed;
-    for (int t : order) {
+    for (int t : judging_order()) {
         const Image candidate = indirect_at(stored, minute(t));
         const PdiffResult result =
             reference ? judge_->judge_against(t, indirect_at(*reference, minute(t)), candidate)
@@ -394,6 +405,94 @@ Pack Importer::quantized_pack(const Pack& pack) {
     report_.basis_change_linear = best.change_exposed / double(judge_->exposure());
     report_.quantized_components = best.quantization.quantized_components;
     return std::move(best.quantization.pack);
+}
+
+// How far the judge carries a tile's error into its neighbours: the noise
+// band's residual blur (pdiff's 5-tap kernel, 2 pixels) reaches 2 pixels.
+constexpr int kFailureReachPx = 2;
+
+Pack Importer::sparse_pack(const Pack& pack) {
+    const int K = pack.components();
+    const BasisTiles tiles(pack.width, pack.height, options_.basis_tile_px);
+    const std::vector<double> energies = tile_energies(pack, tiles);
+    const std::vector<int> order = components_by_energy(energies, K);
+    std::vector<int> kept =
+        components_for_energy(energies, order, K, options_.sparsity_start_energy);
+    const bool strict = options_.sparsity_judge == SparsityJudge::FramesAndFloatPack;
+    const Pack reference = strict ? as_stored(pack) : Pack{};
+    // Rounds from one component to K grow geometrically (grown_components).
+    int rounds = 1;
+    for (int k = 1; k < K; k = grown_components(k, K)) ++rounds;
+    const int usable = int(std::count(usable_.begin(), usable_.end(), true));
+    begin("sparsify", rounds * usable);
+    for (;;) {
+        Pack candidate = sparse_basis(pack, tiles, order, kept);
+        const Pack stored = as_stored(candidate);
+        // Every failing frame's map, not only the first: a round grows the
+        // tiles under all of them.
+        const std::vector<int> frames = judging_order();
+        last_failures_.clear();
+        std::vector<std::uint8_t> marked(std::size_t(tiles.count()), 0);
+        SparsityIteration round;
+        for (int t : frames) {
+            const Image reconstruction = indirect_at(stored, minute(t));
+            PdiffResult result = judge_->judge(t, reconstruction, /*want_failure_map=*/true);
+            bool failed = !judge_->passes(result);
+            if (failed) mark_failing_tiles(tiles, result.failure_map, kFailureReachPx, marked);
+            long pixels = failed ? result.pixels_failed : 0;
+            if (strict) {
+                result = judge_->judge_against(t, indirect_at(reference, minute(t)), reconstruction,
+                                               /*want_failure_map=*/true);
+                if (!judge_->passes(result)) {
+                    failed = true;
+                    pixels = std::max(pixels, result.pixels_failed);
+                    mark_failing_tiles(tiles, result.failure_map, kFailureReachPx, marked);
+                }
+            }
+            if (failed) {
+                last_failures_.push_back(t);
+                ++round.frames_failing;
+                round.failing_pixels += pixels;
+            }
+            advance(1);
+        }
+        round.mean_kept = mean_kept(tiles, kept);
+        round.nonzero_fraction = nonzero_fraction(tiles, kept, K);
+        if (round.frames_failing > 0) {
+            for (int j = 0; j < tiles.count(); ++j)
+                if (marked[j] && kept[j] < K) {
+                    kept[j] = grown_components(kept[j], K);
+                    ++round.tiles_grown;
+                }
+            // Failing only where every tile is already whole (an error carried
+            // further than kFailureReachPx): every tile grows, so the rounds
+            // end at the float pack, which passes.
+            if (round.tiles_grown == 0)
+                for (int& k : kept)
+                    if (k < K) {
+                        k = grown_components(k, K);
+                        ++round.tiles_grown;
+                    }
+        }
+        report_.sparsity_iterations.push_back(round);
+        char line[160];
+        std::snprintf(line, sizeof line,
+                      "sparse basis, round %d: mean K_j %.2f of %d (%.1f %% of the values kept): ",
+                      int(report_.sparsity_iterations.size()), round.mean_kept, K,
+                      100.0 * round.nonzero_fraction);
+        note(line + (round.frames_failing == 0
+                         ? std::string("every frame passes")
+                         : std::to_string(round.frames_failing) + " frames fail; " +
+                               std::to_string(round.tiles_grown) + " tiles grow"));
+        if (round.frames_failing == 0) {
+            end();
+            report_.basis_tile_px = tiles.tile_px;
+            report_.sparsity_mean_kept = round.mean_kept;
+            report_.sparsity_nonzero_fraction = round.nonzero_fraction;
+            report_.sparsity_kept = kept_image(tiles, kept, K);
+            return candidate;
+        }
+    }
 }
 
 ImportResult Importer::run() {
@@ -602,6 +701,16 @@ ImportResult Importer::run() {
             end();
         }
     }
+    const bool judged = options_.quality == QualityMode::Invisible && report_.all_pass;
+    if (options_.basis_sparsity == BasisSparsity::None)
+        report_.sparsity_reason = "--basis-sparsity none";
+    else if (!judged)
+        report_.sparsity_reason = "not every frame was judged passing (--quality none, or failing)";
+    else if (pack.components() <= 1)
+        report_.sparsity_reason = "one component or none: nothing to leave out";
+    else
+        pack = sparse_pack(pack);
+    if (!report_.sparsity_reason.empty()) note("sparse basis: off, " + report_.sparsity_reason);
     // Atlas packs keep half floats (docs/atlas.md "Basis storage"): the loop
     // judges the atlas texel by texel, a view magnifies a texel to a degree
     // and more, and there the quantised basis's steps showed (the demo view:
@@ -627,6 +736,9 @@ ImportResult import_bake(const fs::path& bake_dir, const ImportOptions& options,
                          const ImportProgress& progress) {
     if (options.components && *options.components < 1)
         throw Error("--components: must be at least 1, got " + std::to_string(*options.components));
+    if (options.basis_tile_px < 1)
+        throw Error("--basis-tile: must be at least 1 pixel, got " +
+                    std::to_string(options.basis_tile_px));
     if (!(options.variance > 0 && options.variance <= 1))
         throw Error("--variance: must be in (0, 1], got " + std::to_string(options.variance));
     Importer importer(bake_dir, options, progress);

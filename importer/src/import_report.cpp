@@ -83,6 +83,19 @@ json report_json(const ImportReport& r) {
                           {"change_exposed", r.basis_change_exposed},
                           {"change_linear", r.basis_change_linear},
                           {"trials", trials}};
+    json rounds = json::array();
+    for (const SparsityIteration& i : r.sparsity_iterations)
+        rounds.push_back({{"frames_failing", i.frames_failing},
+                          {"failing_pixels", i.failing_pixels},
+                          {"mean_kept", i.mean_kept},
+                          {"nonzero_fraction", i.nonzero_fraction},
+                          {"tiles_grown", i.tiles_grown}});
+    j["basis_sparsity"] = {{"applied", r.basis_tile_px > 0},
+                           {"tile_px", r.basis_tile_px},
+                           {"reason_off", r.sparsity_reason},
+                           {"mean_kept", r.sparsity_mean_kept},
+                           {"nonzero_fraction", r.sparsity_nonzero_fraction},
+                           {"iterations", rounds}};
     j["noise"] = {{"applied", r.noise.applied},
                   {"per_frame_noise_band", r.noise_band},
                   {"denoised", r.denoised},
@@ -198,6 +211,20 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
                      "failing pixels in red.</p>\n<img src=\"worst_frame.png\" alt=\"worst frame\" "
                      "style=\"image-rendering: pixelated; width: 100%; max-width: 1200px\">\n";
     }
+    std::string sparsity_html =
+        "<p>Not applied: " + (r.sparsity_reason.empty() ? "-" : r.sparsity_reason) + ".</p>\n";
+    if (r.basis_tile_px > 0 && r.sparsity_kept.width > 0) {
+        write_png(dir / "basis_tiles.png", r.sparsity_kept);
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "<p>Tiles of %d pixels; mean K_j %.2f of K = %d (%.1f %% of the basis "
+                      "values kept) after %d rounds. Each tile's K_j, white = K:</p>\n",
+                      r.basis_tile_px, r.sparsity_mean_kept, r.components,
+                      100.0 * r.sparsity_nonzero_fraction, int(r.sparsity_iterations.size()));
+        sparsity_html = std::string(text) +
+                        "<img src=\"basis_tiles.png\" alt=\"components per tile\" "
+                        "style=\"image-rendering: pixelated; width: 400px\">\n";
+    }
     std::string html =
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>sunlapse import "
         "report</title>\n"
@@ -215,8 +242,8 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
         "<h2>Keyframes per hour</h2>\n<img src=\"keyframes_per_hour.svg\" alt=\"keyframes per "
         "hour\">\n"
         "<h2>Error over the day</h2>\n<img src=\"error.svg\" alt=\"error per frame\">\n"
-        "<h2>Worst frame</h2>\n" +
-        worst_html +
+        "<h2>Components per tile (tile-sparse basis)</h2>\n" +
+        sparsity_html + "<h2>Worst frame</h2>\n" + worst_html +
         "<p>All numbers: <a href=\"report.json\">report.json</a></p>\n</body></html>\n";
     write_text_file(dir / "index.html", html);
 }

@@ -57,6 +57,17 @@ enum class DenoiseMode { Auto, On, Off };
 // frames, so the pack format is the same.
 enum class BasisWeighting { None, InverseNorm, InverseNoise };
 enum class BasisStorage { Half, Quantized, Diffused };
+// `--basis-sparsity` (basis_sparsity.h, docs/import.md "Tile-sparse basis"):
+// Tiles = after the closed loop, in each basis tile only the components the
+// frames need there keep their values, the others are stored as exactly 0;
+// None = the loop's pack as it is.
+enum class BasisSparsity { Tiles, None };
+// What the tile-sparse pack must pass, frame by frame from the pack as
+// stored: Frames = each frame within its noise band (the loop's own judge);
+// FramesAndFloatPack = that and also the float pack's own reconstruction of
+// the frame with no band (CompositeJudge::judge_against, as the quantised
+// basis is judged).
+enum class SparsityJudge { Frames, FramesAndFloatPack };
 
 struct ImportOptions {
     KeyframeMode keyframes = KeyframeMode::Adaptive;
@@ -92,6 +103,15 @@ struct ImportOptions {
     // where half gives < 1 % (docs/pack.md). Half when no step passes or the
     // loop is off (--quality none: nothing to judge by).
     BasisStorage basis_storage = BasisStorage::Half;
+    // Tile-sparse basis (BasisSparsity), applied with --quality invisible when
+    // every frame passed, to screen and cubemap packs, before the quantised
+    // basis (which then judges against the sparse pack).
+    BasisSparsity basis_sparsity = BasisSparsity::Tiles;
+    int basis_tile_px = 16;  // `--basis-tile`: 16 = OpenEXR's ZIP block height
+    SparsityJudge sparsity_judge = SparsityJudge::Frames;
+    // Each tile starts with the fewest of its strongest components holding
+    // this fraction of its energy (basis_sparsity.h); 0: one component.
+    double sparsity_start_energy = 0;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
@@ -149,6 +169,15 @@ struct QuantizationTrial {
     bool failed_against_frames = false;
 };
 
+// One round of the tile-sparse basis's growth (ImportOptions::basis_sparsity).
+struct SparsityIteration {
+    int frames_failing = 0;       // usable frames failing from the sparse pack as stored
+    long failing_pixels = 0;      // their failing pixels, summed
+    double mean_kept = 0;         // mean K_j over the image (pixel-weighted)
+    double nonzero_fraction = 0;  // basis values kept, of K x pixels
+    int tiles_grown = 0;          // tiles whose K_j grew after this round
+};
+
 struct StageTiming {
     std::string stage;
     double seconds = 0;
@@ -180,6 +209,15 @@ struct ImportReport {
     double basis_change_linear = 0;
     int quantized_components = 0;
     std::vector<QuantizationTrial> quantization_trials;  // in the order tried
+    // Tile-sparse basis: the tile size (0: not applied, sparsity_reason says
+    // why), the final mean K_j and nonzero fraction, every round, and K_j per
+    // tile as an image of the pack's size (grey = K_j / K).
+    int basis_tile_px = 0;
+    std::string sparsity_reason;
+    double sparsity_mean_kept = 0;
+    double sparsity_nonzero_fraction = 1;
+    std::vector<SparsityIteration> sparsity_iterations;
+    Image sparsity_kept;
     // The worst frame (most failing pixels, then lowest PSNR) as the viewer sees it.
     int worst_frame = -1;
     Image worst_reference, worst_reconstruction, worst_failure_map;

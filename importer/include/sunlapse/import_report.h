@@ -6,6 +6,7 @@
 //   keyframes_per_hour.svg keyframes in each hour of the day (paper Fig. 6)
 //   error.svg              failing pixels and PSNR of every frame over the day
 //   worst_frame.png        reference | reconstruction | failure map (red), the worst frame
+//   basis_tiles.png        the tile-sparse basis's K_j per tile (grey K_j / K), when applied
 //   index.html             all of the above on one page
 #pragma once
 

@@ -1,0 +1,287 @@
+// The tile-sparse basis (basis_sparsity.h): the tile energies and the
+// zeroing as pure functions, and the importer's "sparsify" stage on a day
+// whose change is confined to one corner.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "sunlapse/basis_sparsity.h"
+#include "sunlapse/import.h"
+#include "sunlapse/pack_writer.h"
+#include "sunlapse/reconstruct.h"
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 32 x 32 (four 16 x 16 tiles), K 3, T 2; component k has the value
+// values[k][j] throughout tile j and coefficients coefficients[k].
+Pack tile_pack(const float values[3][4], const float coefficients[3][2]) {
+    Pack pack;
+    pack.width = 32;
+    pack.height = 32;
+    pack.keyframe_minutes = {600, 660};
+    for (int k = 0; k < 3; ++k) {
+        Image b(32, 32, 3, 0.0f);
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x)
+                for (int c = 0; c < 3; ++c) b.at(x, y, c) = values[k][(y / 16) * 2 + x / 16];
+        pack.basis.push_back(b);
+        for (int t = 0; t < 2; ++t) pack.coefficients.push_back(coefficients[k][t]);
+    }
+    return pack;
+}
+
+TEST(BasisSparsity, TileEnergyIsCoefficientEnergyTimesTileEnergy) {
+    const float values[3][4] = {{1, 1, 1, 1}, {0.5f, 0, 0.1f, 0}, {0.1f, 0.9f, 0, 0}};
+    const float coefficients[3][2] = {{1, 1}, {2, -2}, {1, 0}};
+    const Pack pack = tile_pack(values, coefficients);
+    const BasisTiles tiles(32, 32, 16);
+    ASSERT_EQ(tiles.count(), 4);
+    const std::vector<double> e = tile_energies(pack, tiles);
+    ASSERT_EQ(e.size(), 12u);
+    // E_jk = (sum_t c_k(t)^2) x (256 pixels x 3 channels x value^2).
+    for (int j = 0; j < 4; ++j)
+        for (int k = 0; k < 3; ++k) {
+            const double c2 = double(coefficients[k][0]) * coefficients[k][0] +
+                              double(coefficients[k][1]) * coefficients[k][1];
+            const double v = values[k][j];
+            EXPECT_NEAR(e[std::size_t(j) * 3 + k], c2 * 256 * 3 * v * v, 1e-9 * c2 * 768)
+                << "tile " << j << " component " << k;
+        }
+    const std::vector<int> order = components_by_energy(e, 3);
+    // Tile 0: k0 (2 x 1) and k1 (8 x 0.25) tie, so the lower k first; then k2 (0.01).
+    EXPECT_EQ((std::vector<int>(order.begin(), order.begin() + 3)), (std::vector<int>{0, 1, 2}));
+    // Tile 1: k0 (2) > k2 (0.81) > k1 (0).
+    EXPECT_EQ((std::vector<int>(order.begin() + 3, order.begin() + 6)),
+              (std::vector<int>{0, 2, 1}));
+    // Tile 2: k0 (2) > k1 (0.08) > k2 (0).
+    EXPECT_EQ((std::vector<int>(order.begin() + 6, order.begin() + 9)),
+              (std::vector<int>{0, 1, 2}));
+    // Energy fractions: tile 1 holds 2 / 2.81 = 71 % in k0, all of it with k2.
+    const std::vector<int> for_70 = components_for_energy(e, order, 3, 0.70);
+    const std::vector<int> for_80 = components_for_energy(e, order, 3, 0.80);
+    EXPECT_EQ(for_70[1], 1);
+    EXPECT_EQ(for_80[1], 2);
+    EXPECT_EQ(for_80[3], 1);  // tile 3 is component 0 alone
+    EXPECT_EQ(components_for_energy(e, order, 3, 0.0), (std::vector<int>{1, 1, 1, 1}));
+}
+
+TEST(BasisSparsity, AZeroedComponentIsExactlyZeroInItsTileAndUntouchedElsewhere) {
+    const float values[3][4] = {{1, 1, 1, 1}, {0.5f, 0.3f, 0.1f, 0.2f}, {0.1f, 0.9f, 0.4f, 0.7f}};
+    const float coefficients[3][2] = {{1, 1}, {2, -2}, {1, 0.5f}};
+    const Pack pack = tile_pack(values, coefficients);
+    const BasisTiles tiles(32, 32, 16);
+    const std::vector<int> order = components_by_energy(tile_energies(pack, tiles), 3);
+    const std::vector<int> kept{3, 1, 2, 3};  // tile 1 keeps one, tile 2 two
+    const Pack sparse = sparse_basis(pack, tiles, order, kept);
+    ASSERT_EQ(sparse.components(), 3);
+    EXPECT_EQ(sparse.coefficients, pack.coefficients);
+    for (int k = 0; k < 3; ++k)
+        for (int y = 0; y < 32; ++y)
+            for (int x = 0; x < 32; ++x) {
+                const int j = tiles.tile_of(x, y);
+                const auto first = order.begin() + j * 3;
+                const bool kept_here =
+                    std::find(first, first + kept[std::size_t(j)], k) != first + kept[j];
+                for (int c = 0; c < 3; ++c) {
+                    if (kept_here)
+                        EXPECT_EQ(sparse.basis[k].at(x, y, c), pack.basis[k].at(x, y, c));
+                    else
+                        EXPECT_EQ(sparse.basis[k].at(x, y, c), 0.0f);
+                }
+            }
+    // Tile 1 keeps its strongest (k 0: 2 x 1 against k 2's 1.25 x 0.81); tile 2
+    // loses its weakest, k 1 (8 x 0.01 against k 2's 1.25 x 0.16).
+    EXPECT_EQ(sparse.basis[0].at(20, 4, 0), 1.0f);
+    EXPECT_EQ(sparse.basis[2].at(20, 4, 0), 0.0f);
+    EXPECT_EQ(sparse.basis[1].at(4, 20, 0), 0.0f);
+    EXPECT_EQ(sparse.basis[2].at(4, 20, 0), pack.basis[2].at(4, 20, 0));
+}
+
+TEST(BasisSparsity, GrowthIsGeometricAndCappedAtK) {
+    EXPECT_EQ(grown_components(1, 73), 2);
+    EXPECT_EQ(grown_components(2, 73), 3);
+    EXPECT_EQ(grown_components(3, 73), 5);
+    EXPECT_EQ(grown_components(12, 73), 18);
+    EXPECT_EQ(grown_components(62, 73), 73);
+    EXPECT_EQ(grown_components(73, 73), 73);
+}
+
+TEST(BasisSparsity, FailingPixelsMarkTheirTilesAndThoseWithinReach) {
+    const BasisTiles tiles(40, 20, 16);  // 3 x 2 tiles, the last column and row partial
+    EXPECT_EQ(tiles.columns, 3);
+    EXPECT_EQ(tiles.rows, 2);
+    EXPECT_EQ(tiles.pixels_in(0), 256);
+    EXPECT_EQ(tiles.pixels_in(5), 8 * 4);
+    std::vector<std::uint8_t> map(40 * 20, 0);
+    map[std::size_t(5) * 40 + 17] = 1;  // tile 1, 1 pixel from tile 0's edge
+    std::vector<std::uint8_t> marked;
+    mark_failing_tiles(tiles, map, 0, marked);
+    EXPECT_EQ(marked, (std::vector<std::uint8_t>{0, 1, 0, 0, 0, 0}));
+    marked.clear();
+    mark_failing_tiles(tiles, map, 2, marked);
+    EXPECT_EQ(marked, (std::vector<std::uint8_t>{1, 1, 0, 0, 0, 0}));
+    EXPECT_DOUBLE_EQ(mean_kept(tiles, {2, 2, 2, 2, 2, 2}), 2.0);
+    EXPECT_DOUBLE_EQ(nonzero_fraction(tiles, {4, 4, 4, 4, 4, 4}, 8), 0.5);
+}
+
+// A lit room of rank 2 (a slow rise and a swing) over the whole 64 x 48
+// image, and a bright blob moving along the top-left corner: only the tiles
+// the blob crosses (x < 36, y < 16: the top row's first three 16-pixel
+// tiles) need the components that follow it.
+constexpr int kBlobRegionX = 36, kBlobRegionY = 16;
+
+test::SyntheticDay corner_blob_day() {
+    test::SyntheticDay day;
+    day.width = 64;
+    day.height = 48;
+    day.minutes = test::minutes_from(540, 15, 11);
+    const auto room = test::low_rank_indirect(
+        day.width, day.height,
+        {[](int f) { return 0.25f + 0.01f * f; }, [](int f) { return 0.1f * std::sin(0.5f * f); }});
+    day.indirect = [room](int f) {
+        Image image = room(f);
+        const float cx = 6.0f + 2.0f * float(f), cy = 6.0f, radius = 6.0f;
+        for (int y = 0; y < image.height; ++y)
+            for (int x = 0; x < image.width; ++x) {
+                const float d2 =
+                    (x + 0.5f - cx) * (x + 0.5f - cx) + (y + 0.5f - cy) * (y + 0.5f - cy);
+                // Cut off at the radius, so the blob's tiles are exactly known.
+                if (d2 >= radius * radius) continue;
+                const float value = 1.5f * std::exp(-d2 / 8.0f);
+                for (int c = 0; c < 3; ++c) image.at(x, y, c) += value;
+            }
+        return image;
+    };
+    return day;
+}
+
+struct CornerImports {
+    ImportResult sparse, dense;
+    std::uintmax_t sparse_bytes = 0, dense_bytes = 0;
+};
+
+const CornerImports& corner_imports() {
+    static const CornerImports imports = [] {
+        CornerImports out;
+        const fs::path dir = test::scratch_dir() / "corner_blob";
+        test::write_synthetic_bake(dir / "bake", corner_blob_day());
+        ImportOptions options;
+        options.keyframes = KeyframeMode::All;
+        options.basis_sparsity = BasisSparsity::Tiles;
+        out.sparse = import_bake(dir / "bake", options);
+        options.basis_sparsity = BasisSparsity::None;
+        out.dense = import_bake(dir / "bake", options);
+        write_pack(dir / "sparse.pack.exr", out.sparse.pack);
+        write_pack(dir / "dense.pack.exr", out.dense.pack);
+        out.sparse_bytes = fs::file_size(dir / "sparse.pack.exr");
+        out.dense_bytes = fs::file_size(dir / "dense.pack.exr");
+        return out;
+    }();
+    return imports;
+}
+
+std::vector<int> kept_per_tile(const ImportReport& report, const BasisTiles& tiles) {
+    std::vector<int> kept;
+    for (int j = 0; j < tiles.count(); ++j) {
+        const int x = (j % tiles.columns) * tiles.tile_px, y = (j / tiles.columns) * tiles.tile_px;
+        kept.push_back(int(std::lround(report.sparsity_kept.at(x, y, 0) * report.components)));
+    }
+    return kept;
+}
+
+TEST(BasisSparsity, AChangeInOneCornerKeepsEveryComponentOnlyThere) {
+    const CornerImports& imports = corner_imports();
+    const ImportReport& r = imports.sparse.report;
+    ASSERT_TRUE(r.all_pass);
+    ASSERT_EQ(r.basis_tile_px, 16);
+    const int K = r.components;
+    ASSERT_GE(K, 4) << "the blob should need many components";
+    EXPECT_EQ(K, imports.dense.report.components);
+    const BasisTiles tiles(64, 48, 16);
+    const std::vector<int> kept = kept_per_tile(r, tiles);
+    int whole = 0;
+    for (int j = 0; j < tiles.count(); ++j) {
+        const int x = (j % tiles.columns) * 16, y = (j / tiles.columns) * 16;
+        const bool blob_tile = x < kBlobRegionX && y < kBlobRegionY;
+        if (kept[j] == K) ++whole;
+        if (!blob_tile) {
+            // The room is of rank 2, but the global components mix its two
+            // time curves with the blob's, so a blob-free tile may need a
+            // few more than 2 of them; never as many as the blob's tiles.
+            EXPECT_LE(2 * kept[j], K) << "tile " << j;
+        }
+    }
+    EXPECT_GE(whole, 1) << "the blob's tiles keep every component";
+    EXPECT_LT(r.sparsity_nonzero_fraction, 0.5);
+    // Every frame passes from the sparse pack, and it is smaller on disk.
+    for (const FrameReport& f : r.frames)
+        if (f.usable) {
+            EXPECT_LE(f.failing_pixels, r.max_failing_pixels) << "frame " << f.index;
+        }
+    EXPECT_LT(imports.sparse_bytes, imports.dense_bytes);
+    std::printf("corner day: K %d, mean K_j %.2f, %ju bytes sparse against %ju\n", K,
+                r.sparsity_mean_kept, imports.sparse_bytes, imports.dense_bytes);
+}
+
+TEST(BasisSparsity, WholeTilesReconstructExactlyAsTheFloatPackAcrossTileBorders) {
+    const CornerImports& imports = corner_imports();
+    const Pack sparse = as_stored(imports.sparse.pack);
+    const Pack dense = as_stored(imports.dense.pack);
+    ASSERT_EQ(sparse.coefficients, dense.coefficients);
+    const BasisTiles tiles(64, 48, 16);
+    const std::vector<int> kept = kept_per_tile(imports.sparse.report, tiles);
+    const int K = imports.sparse.report.components;
+    int whole_pixels = 0, differing_elsewhere = 0;
+    for (const FrameReport& f : imports.sparse.report.frames) {
+        const Image a = indirect_at(sparse, f.minute), b = indirect_at(dense, f.minute);
+        for (int y = 0; y < 48; ++y)
+            for (int x = 0; x < 64; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    if (kept[tiles.tile_of(x, y)] == K) {
+                        // Bit for bit, up to the tile's border pixels: a tile's
+                        // values depend on that tile's basis values alone.
+                        ASSERT_EQ(a.at(x, y, c), b.at(x, y, c))
+                            << "frame " << f.index << " at " << x << ", " << y;
+                        ++whole_pixels;
+                    } else if (a.at(x, y, c) != b.at(x, y, c)) {
+                        ++differing_elsewhere;
+                    }
+                }
+    }
+    EXPECT_GT(whole_pixels, 0);
+    // Not vacuous: where components were left out the reconstruction differs.
+    EXPECT_GT(differing_elsewhere, 0);
+}
+
+TEST(BasisSparsity, TilesThatFailWhenSparsifiedTooFarGrow) {
+    const ImportReport& r = corner_imports().sparse.report;
+    ASSERT_GE(r.sparsity_iterations.size(), 2u);
+    // One component per tile (the start) fails the blob's frames...
+    const SparsityIteration& first = r.sparsity_iterations.front();
+    EXPECT_DOUBLE_EQ(first.mean_kept, 1.0);
+    EXPECT_GT(first.frames_failing, 0);
+    EXPECT_GT(first.tiles_grown, 0);
+    // ...the tiles grow round by round until none fails, and the final pack
+    // (verify(), every frame judged again) passes.
+    for (std::size_t i = 1; i < r.sparsity_iterations.size(); ++i)
+        EXPECT_GT(r.sparsity_iterations[i].mean_kept, r.sparsity_iterations[i - 1].mean_kept);
+    EXPECT_EQ(r.sparsity_iterations.back().frames_failing, 0);
+    EXPECT_TRUE(r.all_pass);
+    EXPECT_GT(r.sparsity_mean_kept, 1.0);
+}
+
+TEST(BasisSparsity, OffItIsTheLoopsPackAndTheReportSaysWhy) {
+    const ImportResult& dense = corner_imports().dense;
+    EXPECT_EQ(dense.report.basis_tile_px, 0);
+    EXPECT_EQ(dense.report.sparsity_reason, "--basis-sparsity none");
+    EXPECT_TRUE(dense.report.sparsity_iterations.empty());
+}
+
+}  // namespace
+}  // namespace sunlapse
