@@ -38,7 +38,7 @@ struct ImportVerbOptions {
     std::string basis_storage = "half";
     std::string basis_sparsity = "tiles";
     int basis_tile_px = ImportOptions{}.basis_tile_px;
-    std::string sparsity_judge = "frames";
+    std::string sparsity_judge = "float-pack";
     double sparsity_start_energy = ImportOptions{}.sparsity_start_energy;
     bool fix_nonfinite = false;
     std::string report_dir;
@@ -175,9 +175,9 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--basis-tile", o->basis_tile_px,
                      "Tile-sparse basis: tile size, pixels (default 16, OpenEXR's ZIP block)");
     verb->add_option("--sparsity-judge", o->sparsity_judge,
-                     "Tile-sparse basis judged against: frames (default: each frame within "
-                     "its noise band, as the closed loop) or float-pack (also the float pack's "
-                     "own reconstruction, no band)")
+                     "Tile-sparse basis judged against: float-pack (default: each frame within "
+                     "its noise band, as the closed loop, and the float pack's own "
+                     "reconstruction of it, no band) or frames (the first alone)")
         ->check(CLI::IsMember({"frames", "float-pack"}));
     verb->add_option("--sparsity-start", o->sparsity_start_energy,
                      "Tile-sparse basis: each tile starts with its strongest components "

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sunlapse/bake_reader.h"
 #include "sunlapse/basis_sparsity.h"
+#include "sunlapse/composite_judge.h"
 #include "sunlapse/import.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/reconstruct.h"
@@ -281,6 +283,69 @@ TEST(BasisSparsity, OffItIsTheLoopsPackAndTheReportSaysWhy) {
     EXPECT_EQ(dense.report.basis_tile_px, 0);
     EXPECT_EQ(dense.report.sparsity_reason, "--basis-sparsity none");
     EXPECT_TRUE(dense.report.sparsity_iterations.empty());
+}
+
+// The corner day with render noise and its noise images: the loop's judge
+// forgives what lies within each frame's noise band.
+TEST(BasisSparsity, JudgedAlsoAgainstTheFloatPackNoFrameDiffersFromIt) {
+    test::SyntheticDay day = corner_blob_day();
+    day.noise_sigma = 0.02f;
+    day.write_noise = true;
+    const fs::path dir = test::scratch_dir() / "noisy_corner";
+    test::write_synthetic_bake(dir, day);
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.denoise = DenoiseMode::Off;  // so the judge below reads the frames as baked
+    options.basis_sparsity = BasisSparsity::None;
+    const ImportResult dense = import_bake(dir, options);
+    options.basis_sparsity = BasisSparsity::Tiles;
+    options.sparsity_judge = SparsityJudge::Frames;
+    const ImportResult banded = import_bake(dir, options);
+    options.sparsity_judge = SparsityJudge::FramesAndFloatPack;
+    const ImportResult strict = import_bake(dir, options);
+    ASSERT_TRUE(dense.report.noise_band);
+    ASSERT_TRUE(strict.report.all_pass);
+    ASSERT_GT(strict.report.basis_tile_px, 0);
+    ASSERT_EQ(strict.pack.coefficients, dense.pack.coefficients);
+
+    // The loop's judge, rebuilt as import.cpp builds it.
+    const Bake bake = read_bake(dir);
+    std::vector<bool> usable;
+    for (std::size_t t = 0; t < bake.manifest.frames.size(); ++t)
+        usable.push_back(bake.rendered[t] && bake.manifest.frames[t].sun_up());
+    JudgeOptions judge_options;
+    judge_options.metric.fov_degrees = default_fov_degrees(bake.manifest.width);
+    judge_options.max_failing_pixels = strict.report.max_failing_pixels;
+    const CompositeJudge judge(bake, bake.indirect, usable, judge_options, &bake.noise);
+    ASSERT_EQ(judge.exposure(), strict.report.exposure);
+    const Pack float_pack = as_stored(dense.pack);
+    auto worst_against_float_pack = [&](const Pack& pack) {
+        const Pack stored = as_stored(pack);
+        long worst = 0;
+        for (int t = 0; t < int(usable.size()); ++t) {
+            if (!usable[t]) continue;
+            const double minute = bake.manifest.frames[t].minute;
+            worst = std::max(
+                worst,
+                judge.judge_against(t, indirect_at(float_pack, minute), indirect_at(stored, minute))
+                    .pixels_failed);
+        }
+        return worst;
+    };
+    const long strict_worst = worst_against_float_pack(strict.pack);
+    const long banded_worst = worst_against_float_pack(banded.pack);
+    EXPECT_LE(strict_worst, strict.report.max_failing_pixels);
+    // Not vacuous: within the frames' bands alone, leaving components out
+    // shows against the float pack (on top of the float pack's own error, that
+    // is what failed against clean Cycles, docs/import.md "Tile-sparse basis").
+    EXPECT_GT(banded_worst, strict.report.max_failing_pixels);
+    // The strict rule keeps at least what the band alone needs.
+    EXPECT_GE(strict.report.sparsity_mean_kept, banded.report.sparsity_mean_kept);
+    std::printf(
+        "noisy corner day: mean K_j %.2f (band) / %.2f (and the float pack) of %d; "
+        "worst frame against the float pack %ld / %ld pixels (%ld allowed)\n",
+        banded.report.sparsity_mean_kept, strict.report.sparsity_mean_kept,
+        strict.report.components, banded_worst, strict_worst, strict.report.max_failing_pixels);
 }
 
 }  // namespace

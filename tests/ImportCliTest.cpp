@@ -211,6 +211,14 @@ TEST_F(ImportCli, ReportHasEveryPart) {
     EXPECT_EQ(j.at("sizes").at("pack_bytes").get<std::uint64_t>(), fs::file_size(pack));
     EXPECT_GT(j.at("sizes").at("raw_float_bytes").get<std::uint64_t>(), 0u);
     EXPECT_TRUE(j.at("timings_seconds").contains("closed loop"));
+    // The tile-sparse basis: its rounds, and the map of K_j when applied.
+    const nlohmann::json& sparsity = j.at("basis_sparsity");
+    if (sparsity.at("applied").get<bool>()) {
+        EXPECT_FALSE(sparsity.at("iterations").empty());
+        EXPECT_TRUE(fs::exists(report / "basis_tiles.png"));
+    } else {
+        EXPECT_FALSE(sparsity.at("reason_off").get<std::string>().empty());
+    }
     EXPECT_FALSE(j.at("per_component").empty());
 }
 

@@ -108,7 +108,12 @@ struct ImportOptions {
     // basis (which then judges against the sparse pack).
     BasisSparsity basis_sparsity = BasisSparsity::Tiles;
     int basis_tile_px = 16;  // `--basis-tile`: 16 = OpenEXR's ZIP block height
-    SparsityJudge sparsity_judge = SparsityJudge::Frames;
+    // FramesAndFloatPack by measurement (docs/import.md "Tile-sparse basis"):
+    // judged within the frames' bands alone, the runtime against clean Cycles
+    // failed 1.19 % of the pixels at 9:02 where the float pack fails 0.99 %;
+    // also against the float pack, 0.96 / 0.79 / 0.82 % at 9:02 / 13:02 / 17:02
+    // (the float pack: 0.99 / 0.79 / 0.78 %).
+    SparsityJudge sparsity_judge = SparsityJudge::FramesAndFloatPack;
     // Each tile starts with the fewest of its strongest components holding
     // this fraction of its energy (basis_sparsity.h); 0: one component.
     double sparsity_start_energy = 0;
