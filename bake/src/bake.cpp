@@ -87,17 +87,23 @@ std::string RenderCommand::shell_line() const {
            shell_quote(log_path.string()) + " 2>&1";
 }
 
+// Blender in the background running one of our scripts; its own arguments
+// follow the "--".
+static std::vector<std::string> blender_running(const BakeJob& job, const char* script) {
+    return {job.blender_program,
+            "-b",
+            "--factory-startup",
+            "-noaudio",
+            "-P",
+            (job.scripts_dir / script).string(),
+            "--"};
+}
+
 RenderCommand render_command(const BakeJob& job, const RenderBatch& batch,
                              int threads_per_process) {
     RenderCommand command;
     if (job.renderer == Renderer::blender) {
-        command.argv = {job.blender_program,
-                        "-b",
-                        "--factory-startup",
-                        "-noaudio",
-                        "-P",
-                        (job.scripts_dir / "blender_render.py").string(),
-                        "--"};
+        command.argv = blender_running(job, "blender_render.py");
     } else {
         command.argv = {job.python_program, (job.scripts_dir / "povray_render.py").string()};
     }
@@ -201,13 +207,12 @@ bool renderer_writes_noise(const BakeJob& job) {
 
 // With a probe grid in the manifest (docs/probes.md) a frame or the sky is
 // done only once its probe tile strips are valid too.
-static std::string probe_strip_problem(const BakeJob& job,
-                                       const std::vector<std::string>& strips) {
+static std::string probe_strip_problem(const BakeJob& job, const std::vector<std::string>& strips) {
     if (!job.manifest.probes) return {};
     for (const std::string& relative : strips) {
-        const std::string problem = check_exr(job.bake_dir / relative,
-                                              job.manifest.probes->strip_width(),
-                                              job.manifest.probes->strip_height());
+        const std::string problem =
+            check_exr(job.bake_dir / relative, job.manifest.probes->strip_width(),
+                      job.manifest.probes->strip_height());
         if (!problem.empty()) return relative + ": " + problem;
     }
     return {};
@@ -255,6 +260,52 @@ std::string sky_problem(const BakeJob& job) {
         check_exr(job.bake_dir / kSkyImagePath, job.manifest.width, job.manifest.height);
     if (!problem.empty()) return std::string(kSkyImagePath) + ": " + problem;
     return probe_strip_problem(job, {kProbeSkyPath});
+}
+
+bool renderer_writes_sky_environment(const BakeJob& job) {
+    return job.renderer == Renderer::blender && job.manifest.mode == "atlas";
+}
+
+std::string sky_environment_problem(const BakeJob& job) {
+    if (!renderer_writes_sky_environment(job)) return {};
+    const fs::path path = job.bake_dir / kSkyEnvironmentPath;
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return std::string(kSkyEnvironmentPath) + ": missing";
+    try {
+        // 64 x 384 texels (the script's FACE_SIZE): reading it is cheap, and
+        // its face size is the script's to choose, so only the shape is checked.
+        const Image image = read_image(path);
+        if (image.channels < 3 || image.width <= 0 || image.height != 6 * image.width)
+            return std::string(kSkyEnvironmentPath) + ": " + std::to_string(image.width) + "x" +
+                   std::to_string(image.height) + ", not a cubemap strip of six square faces";
+    } catch (const std::exception& e) {
+        return std::string(kSkyEnvironmentPath) + ": unreadable (" + e.what() + ")";
+    }
+    return {};
+}
+
+SkyWork sky_work(const BakeJob& job) {
+    SkyWork work;
+    work.sky = !sky_problem(job).empty();
+    // The sky's process renders the environment after the sky (blender_atlas.py).
+    work.environment_alone = !work.sky && !sky_environment_problem(job).empty();
+    return work;
+}
+
+RenderCommand sky_environment_command(const BakeJob& job, int threads) {
+    RenderCommand command;
+    command.argv = blender_running(job, "blender_sky_environment.py");
+    for (const std::string& argument :
+         {std::string("--manifest"), (job.bake_dir / "manifest.json").string(),
+          std::string("--out"), job.bake_dir.string()})
+        command.argv.push_back(argument);
+    if (threads > 0) {
+        command.argv.push_back("--threads");
+        command.argv.push_back(std::to_string(threads));
+    }
+    command.working_dir = job.bake_dir;
+    command.log_path = job.bake_dir / "logs" / "sky-environment.log";
+    return command;
 }
 
 std::optional<DoneFrame> parse_done_line(const std::string& line) {
@@ -591,6 +642,15 @@ void forget_frames_without_atlas_scene(BakeJob& job) {
     save_manifest(job);
 }
 
+// The script's own one-line reason ("<marker>..." in the log), else the log's tail.
+std::string failure_reason(const fs::path& log_path, const std::string& marker) {
+    std::string reason;
+    for (const std::string& line : log_tail(log_path, 40))
+        if (const auto at = line.find(marker); at != std::string::npos)
+            reason = line.substr(at + marker.size());
+    return reason.empty() ? log_tail_text(log_path) : reason;
+}
+
 // Atlas mode: one Blender process makes the atlas scene (lightmap UVs)
 // before any frame, so parallel processes all bake the same UVs and a bad
 // atlas (charts that do not fit) stops the bake with one line before any
@@ -609,19 +669,30 @@ void prepare_atlas_scene(const BakeJob& job) {
     ChildProcess process(command.argv, command.log_path, command.working_dir);
     process.wait();
     if (process.succeeded() && fs::is_regular_file(scene, ec)) return;
-    // The script's own one-line reason, when it gave one.
-    const std::string marker = "blender_render: error: ";
-    std::string reason;
-    for (const std::string& line : log_tail(command.log_path, 40))
-        if (const auto at = line.find(marker); at != std::string::npos)
-            reason = line.substr(at + marker.size());
     throw Error("the atlas scene " + scene.string() + " failed: " + renderer_name(job.renderer) +
                 " " + process.describe_exit() + ": " +
-                (reason.empty() ? log_tail_text(command.log_path) : reason) + "; log " +
+                failure_reason(command.log_path, "blender_render: error: ") + "; log " +
                 command.log_path.string());
 }
 
 }  // namespace
+
+void render_sky_environment(const BakeJob& job) {
+    const RenderCommand command = sky_environment_command(job, threads_per_process(job.threads, 1));
+    append_log_header(command.log_path, command);
+    std::cerr << "bake: rendering the sky environment "
+              << (job.bake_dir / kSkyEnvironmentPath).string()
+              << " (the sky was rendered before it existed)\n";
+    ChildProcess process(command.argv, command.log_path, command.working_dir);
+    process.wait();
+    const std::string problem = sky_environment_problem(job);
+    if (process.succeeded() && problem.empty()) return;
+    throw Error(std::string("the sky environment failed: ") + renderer_name(job.renderer) + " " +
+                process.describe_exit() + ": " +
+                failure_reason(command.log_path, "blender_sky_environment: error: ") +
+                (problem.empty() ? "" : " (" + problem + ")") + "; log " +
+                command.log_path.string());
+}
 
 BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
     const BakeSpec spec = read_bake_spec(options.spec_path);
@@ -705,6 +776,10 @@ BakeSummary run_bake(const BakeOptions& options) {
                                           : parse_frame_range(options.frames, frame_count);
     std::vector<int> todo = frames_to_render(job, selected);
     const bool sky = job.manifest.sky.empty();
+    // An atlas bake whose sky predates its environment gets it here, also
+    // under --frames (as the sky does); --emit-jobs leaves it to this
+    // verify run, one process of seconds.
+    const bool environment_alone = !sky && sky_work(job).environment_alone;
 
     BakeSummary summary;
     summary.bake_dir = job.bake_dir;
@@ -730,7 +805,7 @@ BakeSummary run_bake(const BakeOptions& options) {
         return summary;
     }
 
-    if (!todo.empty() || sky) {
+    if (!todo.empty() || sky || environment_alone) {
         if (job.renderer == Renderer::blender) {
             job.blender_program = find_program("blender").string();
         } else {
@@ -742,9 +817,12 @@ BakeSummary run_bake(const BakeOptions& options) {
         const int per_process = threads_per_process(job.threads, job.jobs);
         std::cerr << "bake: " << job.bake_dir.string() << ": " << summary.frames_skipped << " of "
                   << summary.frames_selected << " frames already done; rendering " << todo.size()
-                  << (sky ? " and the sky" : "") << " with " << job.manifest.renderer_version
-                  << " (" << job.jobs << " process" << (job.jobs == 1 ? "" : "es") << " at once, "
-                  << per_process << " thread" << (per_process == 1 ? "" : "s") << " each)\n";
+                  << (sky                 ? " and the sky"
+                      : environment_alone ? " and the sky environment"
+                                          : "")
+                  << " with " << job.manifest.renderer_version << " (" << job.jobs << " process"
+                  << (job.jobs == 1 ? "" : "es") << " at once, " << per_process << " thread"
+                  << (per_process == 1 ? "" : "s") << " each)\n";
         prepare_atlas_scene(job);
         install_interrupt_handlers();
         Progress progress("bake", int(todo.size()), options.terminal);
@@ -755,6 +833,7 @@ BakeSummary run_bake(const BakeOptions& options) {
             throw;
         }
         progress.finish();
+        if (environment_alone) render_sky_environment(job);
         summary.frames_rendered = int(todo.size());
         summary.sky_rendered = sky;
     }

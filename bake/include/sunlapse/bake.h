@@ -124,6 +124,37 @@ inline constexpr const char* kFeaturesAlbedoPath = "features_albedo.exr";
 std::string frame_problem(const BakeJob& job, int frame_index);
 std::string sky_problem(const BakeJob& job);
 
+// Atlas bakes (Blender): the sky-only background a free camera sees where no
+// surface is, a cubemap strip of six N x N faces (N x 6N;
+// bake_scripts/blender_sky_environment.py; the importer reads it as the
+// pack's optional `sky_environment`, atlas_import.h). The process that
+// renders the sky writes it; a bake whose sky was rendered before it existed
+// (or whose sky process stopped before it) gets it from one process of its
+// own on the next `sunlapse bake` (sky_work()).
+inline constexpr const char* kSkyEnvironmentPath = "sky_environment.exr";
+bool renderer_writes_sky_environment(const BakeJob& job);
+// Why DIR/sky_environment.exr is not there as the bake needs it ("missing",
+// "unreadable (...)", "64x100, not a cubemap strip of six square faces"), or
+// "" when it is valid or the bake has none (renderer_writes_sky_environment).
+std::string sky_environment_problem(const BakeJob& job);
+
+// What a bake renders besides its frames, from what is missing on disk.
+struct SkyWork {
+    bool sky = false;  // sky.exr (and with it an atlas bake's environment)
+    // The environment alone, in a process of its own: the sky is valid but
+    // the environment is not.
+    bool environment_alone = false;
+};
+SkyWork sky_work(const BakeJob& job);
+
+// `blender -b --factory-startup -noaudio -P blender_sky_environment.py --
+// --manifest M --out DIR [--threads N]`, logged to DIR/logs/sky-environment.log.
+RenderCommand sky_environment_command(const BakeJob& job, int threads);
+// Runs that command (job.blender_program) and waits; an Error with the
+// script's one-line reason (or the log's tail) when it fails or leaves no
+// valid environment.
+void render_sky_environment(const BakeJob& job);
+
 // Renders the given frames (all of them, valid or not) and, when `sky`, the
 // sky image: job.jobs processes at once, batches from plan_batches. Each
 // frame that becomes valid is written into job.manifest and DIR/manifest.json
