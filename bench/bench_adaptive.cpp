@@ -4,7 +4,7 @@
 //
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
 //         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]
-//         [--maps=DIR]
+//         [--maps=DIR] [--pack=PACK]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
@@ -22,6 +22,10 @@
 // rendered neighbours judged against the uniform bake's frame by the
 // importer's judge (CompositeJudge, beyond the uniform frame's noise band,
 // the importer's exposure over the uniform day, the default max_failing).
+// --pack: also every sunlit frame as a viewer of the adaptive bake's pack
+// sees it (reconstruct.h indirect_at(): PCA, interpolated coefficients, the
+// stored basis) judged against the uniform bake's frame the same way, the
+// skipped frames and the rendered ones counted apart.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +39,8 @@
 #include "sunlapse/error.h"
 #include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
+#include "sunlapse/pack.h"
+#include "sunlapse/reconstruct.h"
 
 namespace fs = std::filesystem;
 using namespace sunlapse;
@@ -121,7 +127,7 @@ void write_failure_maps(const fs::path& dir, int t, const CompositeJudge& judge,
 
 int main(int argc, char** argv) try {
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
-                                             middle_margin;
+                                             middle_margin, pack_text;
     bool print_intervals = false, denoise = false;
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--intervals") {
@@ -132,6 +138,7 @@ int main(int argc, char** argv) try {
                    !bench::parse_flag(argv[i], "--exposure", exposure) &&
                    !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
                    !bench::parse_flag(argv[i], "--middle-margin", middle_margin) &&
+                   !bench::parse_flag(argv[i], "--pack", pack_text) &&
                    !bench::parse_flag(argv[i], "--maps", maps_text) &&
                    !bench::parse_flag(argv[i], "--adaptive", adaptive_text)) {
             std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
@@ -269,6 +276,38 @@ int main(int argc, char** argv) try {
         "in all; worst frame %d with %ld pixels (exposure %.4g)\n",
         skipped, judge.max_failing_pixels(), failing, total_pixels, worst_frame, worst_pixels,
         judge.exposure());
+
+    if (!pack_text.empty()) {
+        // What the viewer finally sees: the pack's reconstruction, whose
+        // closed loop judged only the frames the adaptive bake rendered.
+        const Pack pack = read_pack(pack_text);
+        if (int(pack.sun.size()) != n)
+            throw Error("bench_adaptive: " + pack_text + " has " + std::to_string(pack.sun.size()) +
+                        " frames, the uniform bake " + std::to_string(n));
+        int counted[2] = {0, 0}, failed[2] = {0, 0};  // [0]: skipped, [1]: rendered
+        long worst[2] = {0, 0};
+        int worst_at[2] = {-1, -1};
+        for (int t = 0; t < n; ++t) {
+            if (!usable[t]) continue;
+            const int rendered = adaptive_rendered[t] ? 1 : 0;
+            const PdiffResult r = judge.judge(t, indirect_at(pack, um.frames[t].minute));
+            ++counted[rendered];
+            if (!judge.passes(r)) {
+                ++failed[rendered];
+                std::printf("  pack, %s frame %d (minute %d): %ld pixels fail\n",
+                            rendered ? "rendered" : "skipped", t, um.frames[t].minute,
+                            r.pixels_failed);
+            }
+            if (r.pixels_failed > worst[rendered])
+                worst[rendered] = r.pixels_failed, worst_at[rendered] = t;
+        }
+        std::printf(
+            "the pack %s against the uniform frames: skipped frames failing %d of %d (worst "
+            "frame %d, %ld pixels), rendered frames failing %d of %d (worst frame %d, %ld "
+            "pixels)\n",
+            pack_text.c_str(), failed[0], counted[0], worst_at[0], worst[0], failed[1], counted[1],
+            worst_at[1], worst[1]);
+    }
     return 0;
 } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_adaptive: %s\n", e.what());
