@@ -2,7 +2,8 @@
 //     [--components K | --variance V] [--quality invisible|none]
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
 //     [--grow keyframes|components] [--basis-storage half|quantized|diffused]
-//     [--basis-sparsity tiles|none] [--basis-tile N] [--sparsity-judge frames|float-pack]
+//     [--basis-sparsity tiles|none] [--basis-tile N] [--sparsity-judge float-pack|frames]
+//     [--sparsity-start F] [--sparsity-trim N]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
@@ -40,6 +41,7 @@ struct ImportVerbOptions {
     int basis_tile_px = ImportOptions{}.basis_tile_px;
     std::string sparsity_judge = "float-pack";
     double sparsity_start_energy = ImportOptions{}.sparsity_start_energy;
+    int sparsity_trim_rounds = ImportOptions{}.sparsity_trim_rounds;
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -71,6 +73,7 @@ void run(const ImportVerbOptions& o) {
     options.sparsity_judge = o.sparsity_judge == "float-pack" ? SparsityJudge::FramesAndFloatPack
                                                               : SparsityJudge::Frames;
     options.sparsity_start_energy = o.sparsity_start_energy;
+    options.sparsity_trim_rounds = o.sparsity_trim_rounds;
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -183,6 +186,10 @@ const Registration registration(30, [](CLI::App& app) {
                      "Tile-sparse basis: each tile starts with its strongest components "
                      "holding this fraction of its energy (default 0: one component)")
         ->check(CLI::Range(0.0, 1.0));
+    verb->add_option("--sparsity-trim", o->sparsity_trim_rounds,
+                     "Tile-sparse basis: rounds bisecting each tile's components back below "
+                     "what the growth reached (default 3; 0: none)")
+        ->check(CLI::Range(0, 16));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -269,11 +269,26 @@ TEST(BasisSparsity, TilesThatFailWhenSparsifiedTooFarGrow) {
     EXPECT_DOUBLE_EQ(first.mean_kept, 1.0);
     EXPECT_GT(first.frames_failing, 0);
     EXPECT_GT(first.tiles_grown, 0);
-    // ...the tiles grow round by round until none fails, and the final pack
-    // (verify(), every frame judged again) passes.
-    for (std::size_t i = 1; i < r.sparsity_iterations.size(); ++i)
-        EXPECT_GT(r.sparsity_iterations[i].mean_kept, r.sparsity_iterations[i - 1].mean_kept);
-    EXPECT_EQ(r.sparsity_iterations.back().frames_failing, 0);
+    // ...the tiles grow round by round until none fails...
+    std::size_t first_pass = 0;
+    while (first_pass < r.sparsity_iterations.size() &&
+           r.sparsity_iterations[first_pass].frames_failing > 0) {
+        EXPECT_FALSE(r.sparsity_iterations[first_pass].trim);
+        if (first_pass > 0) {
+            EXPECT_GT(r.sparsity_iterations[first_pass].mean_kept,
+                      r.sparsity_iterations[first_pass - 1].mean_kept);
+        }
+        ++first_pass;
+    }
+    ASSERT_LT(first_pass, r.sparsity_iterations.size()) << "no round passed";
+    // ...the trim rounds only lower K_j, the last round judges the final K_j
+    // together and passes, and so does the final pack (verify(), every frame
+    // judged again).
+    EXPECT_LE(r.sparsity_mean_kept, r.sparsity_iterations[first_pass].mean_kept);
+    auto last_judged = r.sparsity_iterations.rbegin();
+    while (last_judged->trim) ++last_judged;
+    EXPECT_EQ(last_judged->frames_failing, 0);
+    EXPECT_DOUBLE_EQ(last_judged->mean_kept, r.sparsity_mean_kept);
     EXPECT_TRUE(r.all_pass);
     EXPECT_GT(r.sparsity_mean_kept, 1.0);
 }

@@ -421,19 +421,21 @@ Pack Importer::sparse_pack(const Pack& pack) {
     const bool strict = options_.sparsity_judge == SparsityJudge::FramesAndFloatPack;
     const Pack reference = strict ? as_stored(pack) : Pack{};
     // Rounds from one component to K grow geometrically (grown_components).
-    int rounds = 1;
+    int rounds = 1 + std::max(0, options_.sparsity_trim_rounds) + 1;
     for (int k = 1; k < K; k = grown_components(k, K)) ++rounds;
     const int usable = int(std::count(usable_.begin(), usable_.end(), true));
     begin("sparsify", rounds * usable);
-    for (;;) {
-        Pack candidate = sparse_basis(pack, tiles, order, kept);
+
+    // One round: every usable frame judged from the pack with `trial` as
+    // stored; the tiles within reach of a failing pixel marked. Every failing
+    // frame's map, not only the first: a round acts on all of them.
+    auto judge_round = [&](const std::vector<int>& trial, std::vector<std::uint8_t>& marked,
+                           SparsityIteration& round, Pack* out) {
+        Pack candidate = sparse_basis(pack, tiles, order, trial);
         const Pack stored = as_stored(candidate);
-        // Every failing frame's map, not only the first: a round grows the
-        // tiles under all of them.
         const std::vector<int> frames = judging_order();
         last_failures_.clear();
-        std::vector<std::uint8_t> marked(std::size_t(tiles.count()), 0);
-        SparsityIteration round;
+        marked.assign(std::size_t(tiles.count()), 0);
         for (int t : frames) {
             const Image reconstruction = indirect_at(stored, minute(t));
             PdiffResult result = judge_->judge(t, reconstruction, /*want_failure_map=*/true);
@@ -456,43 +458,94 @@ Pack Importer::sparse_pack(const Pack& pack) {
             }
             advance(1);
         }
-        round.mean_kept = mean_kept(tiles, kept);
-        round.nonzero_fraction = nonzero_fraction(tiles, kept, K);
-        if (round.frames_failing > 0) {
+        round.mean_kept = mean_kept(tiles, trial);
+        round.nonzero_fraction = nonzero_fraction(tiles, trial, K);
+        if (out) *out = std::move(candidate);
+    };
+    auto record = [&](const SparsityIteration& round, const std::string& outcome) {
+        report_.sparsity_iterations.push_back(round);
+        char line[160];
+        std::snprintf(
+            line, sizeof line,
+            "sparse basis, round %d%s: mean K_j %.2f of %d (%.1f %% of the values kept): ",
+            int(report_.sparsity_iterations.size()), round.trim ? " (trim)" : "", round.mean_kept,
+            K, 100.0 * round.nonzero_fraction);
+        note(line + outcome);
+    };
+    // below[j]: a K_j with which tile j was last found within reach of a
+    // failing pixel (0: none), what the trim rounds bisect up from.
+    std::vector<int> below(kept.size(), 0);
+    // Grow until every frame passes; ends at K everywhere at the latest,
+    // which is the float pack the loop verified.
+    auto grow_until_passing = [&]() {
+        for (;;) {
+            std::vector<std::uint8_t> marked;
+            SparsityIteration round;
+            Pack candidate;
+            judge_round(kept, marked, round, &candidate);
+            if (round.frames_failing == 0) {
+                record(round, "every frame passes");
+                return candidate;
+            }
             for (int j = 0; j < tiles.count(); ++j)
                 if (marked[j] && kept[j] < K) {
+                    below[j] = kept[j];
                     kept[j] = grown_components(kept[j], K);
                     ++round.tiles_grown;
                 }
             // Failing only where every tile is already whole (an error carried
-            // further than kFailureReachPx): every tile grows, so the rounds
-            // end at the float pack, which passes.
+            // further than kFailureReachPx): every tile grows.
             if (round.tiles_grown == 0)
-                for (int& k : kept)
-                    if (k < K) {
-                        k = grown_components(k, K);
+                for (std::size_t j = 0; j < kept.size(); ++j)
+                    if (kept[j] < K) {
+                        below[j] = kept[j];
+                        kept[j] = grown_components(kept[j], K);
                         ++round.tiles_grown;
                     }
+            record(round, std::to_string(round.frames_failing) + " frames fail; " +
+                              std::to_string(round.tiles_grown) + " tiles grow");
         }
-        report_.sparsity_iterations.push_back(round);
-        char line[160];
-        std::snprintf(line, sizeof line,
-                      "sparse basis, round %d: mean K_j %.2f of %d (%.1f %% of the values kept): ",
-                      int(report_.sparsity_iterations.size()), round.mean_kept, K,
-                      100.0 * round.nonzero_fraction);
-        note(line + (round.frames_failing == 0
-                         ? std::string("every frame passes")
-                         : std::to_string(round.frames_failing) + " frames fail; " +
-                               std::to_string(round.tiles_grown) + " tiles grow"));
-        if (round.frames_failing == 0) {
-            end();
-            report_.basis_tile_px = tiles.tile_px;
-            report_.sparsity_mean_kept = round.mean_kept;
-            report_.sparsity_nonzero_fraction = round.nonzero_fraction;
-            report_.sparsity_kept = kept_image(tiles, kept, K);
-            return candidate;
+    };
+    Pack sparse = grow_until_passing();
+    // The geometric growth overshoots (a tile may need anything between its
+    // last failing K_j and the 1.5x it grew to): bisect each tile's K_j
+    // between the two, all tiles at once, a whole judged day per round.
+    bool trimmed = false;
+    for (int r = 0; r < options_.sparsity_trim_rounds; ++r) {
+        std::vector<int> trial = kept;
+        int tried = 0;
+        for (std::size_t j = 0; j < kept.size(); ++j)
+            if (kept[j] - below[j] > 1) {
+                trial[j] = (below[j] + kept[j]) / 2;
+                ++tried;
+            }
+        if (tried == 0) break;
+        std::vector<std::uint8_t> marked;
+        SparsityIteration round;
+        round.trim = true;
+        judge_round(trial, marked, round, nullptr);
+        int kept_lower = 0;
+        for (std::size_t j = 0; j < kept.size(); ++j) {
+            if (trial[j] == kept[j]) continue;
+            if (marked[j]) {
+                below[j] = trial[j];
+            } else {
+                kept[j] = trial[j];
+                ++kept_lower;
+            }
         }
+        trimmed = trimmed || kept_lower > 0;
+        record(round, std::to_string(tried) + " tiles tried lower, " + std::to_string(kept_lower) +
+                          " kept lower");
     }
+    // The trimmed tiles together, judged again (and grown where they fail).
+    if (trimmed) sparse = grow_until_passing();
+    end();
+    report_.basis_tile_px = tiles.tile_px;
+    report_.sparsity_mean_kept = mean_kept(tiles, kept);
+    report_.sparsity_nonzero_fraction = nonzero_fraction(tiles, kept, K);
+    report_.sparsity_kept = kept_image(tiles, kept, K);
+    return sparse;
 }
 
 ImportResult Importer::run() {
@@ -708,6 +761,12 @@ ImportResult Importer::run() {
         report_.sparsity_reason = "not every frame was judged passing (--quality none, or failing)";
     else if (pack.components() <= 1)
         report_.sparsity_reason = "one component or none: nothing to leave out";
+    // Atlas packs keep every component (docs/atlas.md "Basis storage"): the
+    // loop judges the atlas texel by texel, a view magnifies a texel to a
+    // degree and more, and there the left-out components showed (the demo
+    // view against Cycles: 3.7 % failing pixels against 1.5 % without).
+    else if (pack.mode == "atlas")
+        report_.sparsity_reason = "an atlas pack (a view magnifies its texels)";
     else
         pack = sparse_pack(pack);
     if (!report_.sparsity_reason.empty()) note("sparse basis: off, " + report_.sparsity_reason);

@@ -89,7 +89,8 @@ json report_json(const ImportReport& r) {
                           {"failing_pixels", i.failing_pixels},
                           {"mean_kept", i.mean_kept},
                           {"nonzero_fraction", i.nonzero_fraction},
-                          {"tiles_grown", i.tiles_grown}});
+                          {"tiles_grown", i.tiles_grown},
+                          {"trim", i.trim}});
     j["basis_sparsity"] = {{"applied", r.basis_tile_px > 0},
                            {"tile_px", r.basis_tile_px},
                            {"reason_off", r.sparsity_reason},

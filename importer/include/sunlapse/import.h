@@ -117,6 +117,9 @@ struct ImportOptions {
     // Each tile starts with the fewest of its strongest components holding
     // this fraction of its energy (basis_sparsity.h); 0: one component.
     double sparsity_start_energy = 0;
+    // Rounds bisecting each tile's K_j back below what the 1.5x growth
+    // reached (then judged together again); 0: none.
+    int sparsity_trim_rounds = 3;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
@@ -181,6 +184,9 @@ struct SparsityIteration {
     double mean_kept = 0;         // mean K_j over the image (pixel-weighted)
     double nonzero_fraction = 0;  // basis values kept, of K x pixels
     int tiles_grown = 0;          // tiles whose K_j grew after this round
+    // A trim round: tiles tried with fewer components than passed (between
+    // their last failing K_j and it); the frames judged are the trial's.
+    bool trim = false;
 };
 
 struct StageTiming {
