@@ -3,7 +3,7 @@
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
 //     [--grow keyframes|components] [--basis-storage half|quantized|diffused]
 //     [--basis-sparsity tiles|none] [--basis-tile N] [--sparsity-judge float-pack|frames]
-//     [--sparsity-start F] [--sparsity-trim N]
+//     [--sparsity-start F] [--sparsity-trim N] [--sparsity-margin M]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
@@ -42,6 +42,7 @@ struct ImportVerbOptions {
     std::string sparsity_judge = "float-pack";
     double sparsity_start_energy = ImportOptions{}.sparsity_start_energy;
     int sparsity_trim_rounds = ImportOptions{}.sparsity_trim_rounds;
+    double sparsity_margin = ImportOptions{}.sparsity_margin;
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -74,6 +75,7 @@ void run(const ImportVerbOptions& o) {
                                                               : SparsityJudge::Frames;
     options.sparsity_start_energy = o.sparsity_start_energy;
     options.sparsity_trim_rounds = o.sparsity_trim_rounds;
+    options.sparsity_margin = o.sparsity_margin;
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -188,8 +190,12 @@ const Registration registration(30, [](CLI::App& app) {
         ->check(CLI::Range(0.0, 1.0));
     verb->add_option("--sparsity-trim", o->sparsity_trim_rounds,
                      "Tile-sparse basis: rounds bisecting each tile's components back below "
-                     "what the growth reached (default 3; 0: none)")
+                     "what the growth reached (default 0: none)")
         ->check(CLI::Range(0, 16));
+    verb->add_option("--sparsity-margin", o->sparsity_margin,
+                     "Tile-sparse basis, judged against the float pack: the change judged at "
+                     "this many times its size (default 1)")
+        ->check(CLI::Range(1.0, 100.0));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

@@ -63,7 +63,8 @@
 # 22:00, and packs named as before, so an older pack of that name is reused)
 # is passed to `sunlapse import --basis-sparsity`, SPARSITY_JUDGE
 # (frames|float-pack) to --sparsity-judge and BASIS_TILE (pixels) to
-# --basis-tile; packs imported with them get _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE].
+# --basis-tile, SPARSITY_MARGIN to --sparsity-margin; packs imported with them
+# get _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE][_mSPARSITY_MARGIN].
 #
 # The best configuration measured (docs/runtime.md "Guided denoising"), one
 # command (bakes what is missing; with the bakes in scratch/quality, ~1 minute):
@@ -208,6 +209,10 @@ for hour in $hours; do
         if [ -n "${BASIS_TILE:-}" ]; then
             name=${name}_t$BASIS_TILE
             import_args+=(--basis-tile "$BASIS_TILE")
+        fi
+        if [ -n "${SPARSITY_MARGIN:-}" ]; then
+            name=${name}_m$SPARSITY_MARGIN
+            import_args+=(--sparsity-margin "$SPARSITY_MARGIN")
         fi
     fi
     [ -f "$name.pack.exr" ] ||

@@ -293,6 +293,33 @@ TEST(BasisSparsity, TilesThatFailWhenSparsifiedTooFarGrow) {
     EXPECT_GT(r.sparsity_mean_kept, 1.0);
 }
 
+TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
+    test::SyntheticDay day = corner_blob_day();
+    day.noise_sigma = 0.02f;
+    day.write_noise = true;
+    const fs::path dir = test::scratch_dir() / "bake";
+    test::write_synthetic_bake(dir, day);
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.basis_sparsity = BasisSparsity::Tiles;
+    options.sparsity_judge = SparsityJudge::Frames;
+    options.basis_tile_px = 4;
+    const ImportResult plain = import_bake(dir, options);
+    options.sparsity_trim_rounds = 3;
+    const ImportResult trimmed = import_bake(dir, options);
+    ASSERT_TRUE(trimmed.report.all_pass);
+    int trims = 0;
+    for (const SparsityIteration& i : trimmed.report.sparsity_iterations) trims += i.trim;
+    EXPECT_GE(trims, 1);
+    EXPECT_LT(trimmed.report.sparsity_mean_kept, plain.report.sparsity_mean_kept)
+        << "the 1.5x growth overshoots somewhere on this day";
+    for (const FrameReport& f : trimmed.report.frames) {
+        if (f.usable) {
+            EXPECT_LE(f.failing_pixels, trimmed.report.max_failing_pixels) << "frame " << f.index;
+        }
+    }
+}
+
 TEST(BasisSparsity, OffItIsTheLoopsPackAndTheReportSaysWhy) {
     const ImportResult& dense = corner_imports().dense;
     EXPECT_EQ(dense.report.basis_tile_px, 0);
@@ -354,8 +381,13 @@ TEST(BasisSparsity, JudgedAlsoAgainstTheFloatPackNoFrameDiffersFromIt) {
     // shows against the float pack (on top of the float pack's own error, that
     // is what failed against clean Cycles, docs/import.md "Tile-sparse basis").
     EXPECT_GT(banded_worst, strict.report.max_failing_pixels);
-    // The strict rule keeps at least what the band alone needs.
+    // The strict rule keeps at least what the band alone needs...
     EXPECT_GE(strict.report.sparsity_mean_kept, banded.report.sparsity_mean_kept);
+    // ...and with a margin (the change judged at 3x its size) more still.
+    options.sparsity_margin = 3;
+    const ImportResult margin = import_bake(dir, options);
+    ASSERT_TRUE(margin.report.all_pass);
+    EXPECT_GT(margin.report.sparsity_mean_kept, strict.report.sparsity_mean_kept);
     std::printf(
         "noisy corner day: mean K_j %.2f (band) / %.2f (and the float pack) of %d; "
         "worst frame against the float pack %ld / %ld pixels (%ld allowed)\n",

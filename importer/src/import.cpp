@@ -443,8 +443,18 @@ Pack Importer::sparse_pack(const Pack& pack) {
             if (failed) mark_failing_tiles(tiles, result.failure_map, kFailureReachPx, marked);
             long pixels = failed ? result.pixels_failed : 0;
             if (strict) {
-                result = judge_->judge_against(t, indirect_at(reference, minute(t)), reconstruction,
-                                               /*want_failure_map=*/true);
+                const Image float_frame = indirect_at(reference, minute(t));
+                // With a margin m, the float pack's frame plus m times the
+                // change is judged: the change must stay invisible at m times
+                // its size, so that it stays so added to the float pack's own
+                // error (against clean Cycles, docs/import.md "Tile-sparse basis").
+                Image judged = reconstruction;
+                if (options_.sparsity_margin != 1.0)
+                    for (std::size_t i = 0; i < judged.pixels.size(); ++i)
+                        judged.pixels[i] = float_frame.pixels[i] +
+                                           float(options_.sparsity_margin) *
+                                               (reconstruction.pixels[i] - float_frame.pixels[i]);
+                result = judge_->judge_against(t, float_frame, judged, /*want_failure_map=*/true);
                 if (!judge_->passes(result)) {
                     failed = true;
                     pixels = std::max(pixels, result.pixels_failed);

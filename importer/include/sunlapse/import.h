@@ -118,8 +118,15 @@ struct ImportOptions {
     // this fraction of its energy (basis_sparsity.h); 0: one component.
     double sparsity_start_energy = 0;
     // Rounds bisecting each tile's K_j back below what the 1.5x growth
-    // reached (then judged together again); 0: none.
-    int sparsity_trim_rounds = 3;
+    // reached (then judged together again); 0: none. 0 by measurement: the
+    // trimmed packs sit closer to the judge's threshold, and against clean
+    // Cycles the demo hour at 9:02 then fails 1.00 % (tile 16) to 1.25 %
+    // (tile 2) of the pixels where the untrimmed tile-16 pack fails 0.96 %.
+    int sparsity_trim_rounds = 0;
+    // FramesAndFloatPack: the change from the float pack is judged at this
+    // many times its size (float frame + m x (sparse frame - float frame));
+    // 1: as it is.
+    double sparsity_margin = 1.0;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
