@@ -293,12 +293,18 @@ TEST(BasisSparsity, TilesThatFailWhenSparsifiedTooFarGrow) {
     EXPECT_GT(r.sparsity_mean_kept, 1.0);
 }
 
-TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
+// The corner day with render noise and its noise images (the loop's judge
+// forgives what lies within each frame's noise band), written to `dir`.
+void write_noisy_corner_bake(const fs::path& dir) {
     test::SyntheticDay day = corner_blob_day();
     day.noise_sigma = 0.02f;
     day.write_noise = true;
-    const fs::path dir = test::scratch_dir() / "bake";
     test::write_synthetic_bake(dir, day);
+}
+
+TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
+    const fs::path dir = test::scratch_dir() / "bake";
+    write_noisy_corner_bake(dir);
     ImportOptions options;
     options.keyframes = KeyframeMode::All;
     options.basis_sparsity = BasisSparsity::Tiles;
@@ -327,14 +333,9 @@ TEST(BasisSparsity, OffItIsTheLoopsPackAndTheReportSaysWhy) {
     EXPECT_TRUE(dense.report.sparsity_iterations.empty());
 }
 
-// The corner day with render noise and its noise images: the loop's judge
-// forgives what lies within each frame's noise band.
 TEST(BasisSparsity, JudgedAlsoAgainstTheFloatPackNoFrameDiffersFromIt) {
-    test::SyntheticDay day = corner_blob_day();
-    day.noise_sigma = 0.02f;
-    day.write_noise = true;
     const fs::path dir = test::scratch_dir() / "noisy_corner";
-    test::write_synthetic_bake(dir, day);
+    write_noisy_corner_bake(dir);
     ImportOptions options;
     options.keyframes = KeyframeMode::All;
     options.denoise = DenoiseMode::Off;  // so the judge below reads the frames as baked
