@@ -326,6 +326,30 @@ TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
     }
 }
 
+TEST(BasisSparsity, TheQuantisedBasisComposesWithTheSparseOneAndKeepsItsZeros) {
+    const fs::path dir = test::scratch_dir() / "bake";
+    write_noisy_corner_bake(dir);
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.basis_sparsity = BasisSparsity::Tiles;
+    options.sparsity_judge = SparsityJudge::Frames;
+    const ImportResult sparse = import_bake(dir, options);
+    options.basis_storage = BasisStorage::Quantized;
+    const ImportResult both = import_bake(dir, options);
+    ASSERT_TRUE(both.report.all_pass);
+    ASSERT_GT(both.report.basis_tile_px, 0);
+    ASSERT_GT(both.report.quantized_components, 0) << "no quantisation step passed";
+    ASSERT_EQ(both.pack.components(), sparse.pack.components());
+    long zeros = 0;
+    for (int k = 0; k < sparse.pack.components(); ++k)
+        for (std::size_t i = 0; i < sparse.pack.basis[k].pixels.size(); ++i)
+            if (sparse.pack.basis[k].pixels[i] == 0.0f) {
+                ++zeros;
+                ASSERT_EQ(both.pack.basis[k].pixels[i], 0.0f) << "component " << k;
+            }
+    EXPECT_GT(zeros, 0);
+}
+
 TEST(BasisSparsity, OffItIsTheLoopsPackAndTheReportSaysWhy) {
     const ImportResult& dense = corner_imports().dense;
     EXPECT_EQ(dense.report.basis_tile_px, 0);

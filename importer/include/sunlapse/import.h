@@ -11,6 +11,11 @@
 //   closed loop reconstruct EVERY usable frame from the pack as stored (half
 //               basis, interpolated coefficients), judge it; grow K, then
 //               keyframes, until all pass; then the smallest K that passes
+//   sparsify    tile-sparse basis (basis_sparsity.h): per tile, only the
+//               components the frames need there keep their values, grown
+//               until every frame passes as stored (screen and cubemap packs)
+//   quantize    with --basis-storage quantized|diffused: the coarsest step
+//               invisible against the (sparse) float pack
 //   verify      per-frame failing pixels and PSNR for the report
 // docs/import.md describes each stage and its measured choices.
 #pragma once
