@@ -1,7 +1,8 @@
 // `sunlapse import --report DIR`: what the import did, for a person.
 //   report.json            per source frame: keyframe, failing pixels, PSNR,
 //                          noise rms; per K: variance captured; sizes raw /
-//                          pack / ratio; per-stage timings; the closed loop's steps
+//                          pack / ratio; per-stage timings; the closed loop's steps;
+//                          the tile-sparse basis's rounds (basis_sparsity)
 //   variance.svg           eigenvalue spectrum on a log scale (paper Fig. 5)
 //   keyframes_per_hour.svg keyframes in each hour of the day (paper Fig. 6)
 //   error.svg              failing pixels and PSNR of every frame over the day
