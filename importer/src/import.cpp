@@ -514,6 +514,10 @@ Pack Importer::sparse_pack(const Pack& pack) {
                     }
             record(round, std::to_string(round.frames_failing) + " frames fail; " +
                               std::to_string(round.tiles_grown) + " tiles grow");
+            // Every tile whole: this is the float pack, which the loop (and, as
+            // its own reference, the float-pack judge) passed; not reached
+            // unless the judges disagree with the loop's, and then not forever.
+            if (round.tiles_grown == 0) return candidate;
         }
     };
     Pack sparse = grow_until_passing();
