@@ -186,7 +186,7 @@ const Registration registration(30, [](CLI::App& app) {
         ->check(CLI::IsMember({"frames", "float-pack"}));
     verb->add_option("--sparsity-start", o->sparsity_start_energy,
                      "Tile-sparse basis: each tile starts with its strongest components "
-                     "holding this fraction of its energy (default 0: one component)")
+                     "holding this fraction of its energy (default 0.99; 0: one component)")
         ->check(CLI::Range(0.0, 1.0));
     verb->add_option("--sparsity-trim", o->sparsity_trim_rounds,
                      "Tile-sparse basis: rounds bisecting each tile's components back below "

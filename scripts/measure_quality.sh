@@ -63,8 +63,9 @@
 # 22:00, and packs named as before, so an older pack of that name is reused)
 # is passed to `sunlapse import --basis-sparsity`, SPARSITY_JUDGE
 # (frames|float-pack) to --sparsity-judge and BASIS_TILE (pixels) to
-# --basis-tile, SPARSITY_MARGIN to --sparsity-margin; packs imported with them
-# get _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE][_mSPARSITY_MARGIN].
+# --basis-tile, SPARSITY_MARGIN to --sparsity-margin, SPARSITY_START to
+# --sparsity-start; packs imported with them get
+# _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE][_mSPARSITY_MARGIN][_sSPARSITY_START].
 #
 # The best configuration measured (docs/runtime.md "Guided denoising"), one
 # command (bakes what is missing; with the bakes in scratch/quality, ~1 minute):
@@ -213,6 +214,10 @@ for hour in $hours; do
         if [ -n "${SPARSITY_MARGIN:-}" ]; then
             name=${name}_m$SPARSITY_MARGIN
             import_args+=(--sparsity-margin "$SPARSITY_MARGIN")
+        fi
+        if [ -n "${SPARSITY_START:-}" ]; then
+            name=${name}_s$SPARSITY_START
+            import_args+=(--sparsity-start "$SPARSITY_START")
         fi
     fi
     [ -f "$name.pack.exr" ] ||

@@ -176,6 +176,9 @@ const CornerImports& corner_imports() {
         ImportOptions options;
         options.keyframes = KeyframeMode::All;
         options.basis_sparsity = BasisSparsity::Tiles;
+        // From one component per tile, so that the growth has rounds to show
+        // (the default start: TheDefaultStartBeginsAtEachTilesEnergyShare).
+        options.sparsity_start_energy = 0;
         out.sparse = import_bake(dir / "bake", options);
         options.basis_sparsity = BasisSparsity::None;
         out.dense = import_bake(dir / "bake", options);
@@ -259,6 +262,32 @@ TEST(BasisSparsity, WholeTilesReconstructExactlyAsTheFloatPackAcrossTileBorders)
     EXPECT_GT(whole_pixels, 0);
     // Not vacuous: where components were left out the reconstruction differs.
     EXPECT_GT(differing_elsewhere, 0);
+}
+
+// The default start (ImportOptions::sparsity_start_energy, 0.99): each tile
+// begins with the fewest of its strongest components holding that share of
+// its energy, so the first round already keeps more than one where the blob
+// passes, fewer rounds follow than from one component, and every frame passes.
+TEST(BasisSparsity, TheDefaultStartBeginsAtEachTilesEnergyShare) {
+    const fs::path dir = test::scratch_dir();
+    test::write_synthetic_bake(dir / "bake", corner_blob_day());
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.basis_sparsity = BasisSparsity::Tiles;
+    ASSERT_DOUBLE_EQ(options.sparsity_start_energy, 0.99);
+    const ImportResult result = import_bake(dir / "bake", options);
+    const ImportReport& r = result.report;
+    ASSERT_TRUE(r.all_pass);
+    ASSERT_FALSE(r.sparsity_iterations.empty());
+    const BasisTiles tiles(result.pack.width, result.pack.height, options.basis_tile_px);
+    const std::vector<double> energies = tile_energies(result.pack, tiles);
+    const int K = result.pack.components();
+    const std::vector<int> start =
+        components_for_energy(energies, components_by_energy(energies, K), K, 0.99);
+    EXPECT_DOUBLE_EQ(r.sparsity_iterations.front().mean_kept, mean_kept(tiles, start));
+    EXPECT_GT(r.sparsity_iterations.front().mean_kept, 1.0);
+    EXPECT_LE(r.sparsity_iterations.size(),
+              corner_imports().sparse.report.sparsity_iterations.size());
 }
 
 TEST(BasisSparsity, TilesThatFailWhenSparsifiedTooFarGrow) {

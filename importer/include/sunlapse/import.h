@@ -120,8 +120,13 @@ struct ImportOptions {
     // (the float pack: 0.99 / 0.79 / 0.78 %).
     SparsityJudge sparsity_judge = SparsityJudge::FramesAndFloatPack;
     // Each tile starts with the fewest of its strongest components holding
-    // this fraction of its energy (basis_sparsity.h); 0: one component.
-    double sparsity_start_energy = 0;
+    // this fraction of its energy (basis_sparsity.h); 0: one component. 0.99
+    // by measurement on the demo day (docs/import.md "Tile-sparse basis"):
+    // 7.63 % of raw in 6 rounds, against 7.98 % in 11 from one component
+    // (0.9 / 0.95 / 0.98: 7.73 / 7.69 / 7.79 %; 0.999: 9.58 %, the start
+    // itself above what the judge needs); against clean Cycles 0.98 / 0.74 /
+    // 0.79 % at 9:02 / 13:02 / 17:02.
+    double sparsity_start_energy = 0.99;
     // Rounds bisecting each tile's K_j back below what the 1.5x growth
     // reached (then judged together again); 0: none. 0 by measurement: the
     // trimmed packs sit closer to the judge's threshold, and against clean
