@@ -168,14 +168,21 @@ struct CornerImports {
     std::uintmax_t sparse_bytes = 0, dense_bytes = 0;
 };
 
+// Every frame a keyframe (the tile-sparse stage is what these tests look
+// at, not the bisection), with the tile-sparse basis on.
+ImportOptions sparse_import_options() {
+    ImportOptions options;
+    options.keyframes = KeyframeMode::All;
+    options.basis_sparsity = BasisSparsity::Tiles;
+    return options;
+}
+
 const CornerImports& corner_imports() {
     static const CornerImports imports = [] {
         CornerImports out;
         const fs::path dir = test::scratch_dir() / "corner_blob";
         test::write_synthetic_bake(dir / "bake", corner_blob_day());
-        ImportOptions options;
-        options.keyframes = KeyframeMode::All;
-        options.basis_sparsity = BasisSparsity::Tiles;
+        ImportOptions options = sparse_import_options();
         // From one component per tile, so that the growth has rounds to show
         // (the default start: TheDefaultStartBeginsAtEachTilesEnergyShare).
         options.sparsity_start_energy = 0;
@@ -271,9 +278,7 @@ TEST(BasisSparsity, WholeTilesReconstructExactlyAsTheFloatPackAcrossTileBorders)
 TEST(BasisSparsity, TheDefaultStartBeginsAtEachTilesEnergyShare) {
     const fs::path dir = test::scratch_dir();
     test::write_synthetic_bake(dir / "bake", corner_blob_day());
-    ImportOptions options;
-    options.keyframes = KeyframeMode::All;
-    options.basis_sparsity = BasisSparsity::Tiles;
+    ImportOptions options = sparse_import_options();
     ASSERT_DOUBLE_EQ(options.sparsity_start_energy, 0.99);
     const ImportResult result = import_bake(dir / "bake", options);
     const ImportReport& r = result.report;
@@ -334,9 +339,7 @@ void write_noisy_corner_bake(const fs::path& dir) {
 TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
     const fs::path dir = test::scratch_dir() / "bake";
     write_noisy_corner_bake(dir);
-    ImportOptions options;
-    options.keyframes = KeyframeMode::All;
-    options.basis_sparsity = BasisSparsity::Tiles;
+    ImportOptions options = sparse_import_options();
     options.sparsity_judge = SparsityJudge::Frames;
     options.basis_tile_px = 4;
     const ImportResult plain = import_bake(dir, options);
@@ -358,9 +361,7 @@ TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
 TEST(BasisSparsity, TheQuantisedBasisComposesWithTheSparseOneAndKeepsItsZeros) {
     const fs::path dir = test::scratch_dir() / "bake";
     write_noisy_corner_bake(dir);
-    ImportOptions options;
-    options.keyframes = KeyframeMode::All;
-    options.basis_sparsity = BasisSparsity::Tiles;
+    ImportOptions options = sparse_import_options();
     options.sparsity_judge = SparsityJudge::Frames;
     const ImportResult sparse = import_bake(dir, options);
     options.basis_storage = BasisStorage::Quantized;
