@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "loop_judge.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/basis_sparsity.h"
 #include "sunlapse/composite_judge.h"
@@ -406,14 +407,10 @@ TEST(BasisSparsity, JudgedAlsoAgainstTheFloatPackNoFrameDiffersFromIt) {
     ASSERT_EQ(strict.pack.coefficients, dense.pack.coefficients);
 
     // The loop's judge, rebuilt as import.cpp builds it.
-    const Bake bake = read_bake(dir);
-    std::vector<bool> usable;
-    for (std::size_t t = 0; t < bake.manifest.frames.size(); ++t)
-        usable.push_back(bake.rendered[t] && bake.manifest.frames[t].sun_up());
-    JudgeOptions judge_options;
-    judge_options.metric.fov_degrees = default_fov_degrees(bake.manifest.width);
-    judge_options.max_failing_pixels = strict.report.max_failing_pixels;
-    const CompositeJudge judge(bake, bake.indirect, usable, judge_options, &bake.noise);
+    const test::LoopJudge loop(dir, strict.report.max_failing_pixels);
+    const Bake& bake = loop.bake;
+    const std::vector<bool>& usable = loop.usable;
+    const CompositeJudge& judge = loop.judge;
     ASSERT_EQ(judge.exposure(), strict.report.exposure);
     const Pack float_pack = as_stored(dense.pack);
     auto worst_against_float_pack = [&](const Pack& pack) {

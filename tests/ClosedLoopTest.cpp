@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "loop_judge.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/basis_quantization.h"
 #include "sunlapse/composite_judge.h"
@@ -242,14 +243,10 @@ TEST(ClosedLoop, AQuantizationHiddenInTheNoiseBandButVisibleAgainstTheFloatPackI
     const Pack float_pack = as_stored(h.pack);
 
     // The loop's judge, rebuilt as import.cpp builds it.
-    const Bake bake = read_bake(dir);
-    std::vector<bool> usable;
-    for (std::size_t t = 0; t < bake.manifest.frames.size(); ++t)
-        usable.push_back(bake.rendered[t] && bake.manifest.frames[t].sun_up());
-    JudgeOptions options;
-    options.metric.fov_degrees = default_fov_degrees(bake.manifest.width);
-    options.max_failing_pixels = q.report.max_failing_pixels;
-    const CompositeJudge judge(bake, bake.indirect, usable, options, &bake.noise);
+    const test::LoopJudge loop(dir, q.report.max_failing_pixels);
+    const Bake& bake = loop.bake;
+    const std::vector<bool>& usable = loop.usable;
+    const CompositeJudge& judge = loop.judge;
     ASSERT_EQ(judge.exposure(), q.report.exposure);
 
     // The step the old rule took: the coarsest of the ladder (tried coarsest
