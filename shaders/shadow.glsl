@@ -16,6 +16,31 @@ float shadow_pcf(vec2 uv, float depth, float step_texels, int r) {
     return lit / (n * n);
 }
 
+// d(shadow depth)/d(shadow uv) along the receiver's plane (normal n, world
+// space), clamped where the plane is nearly parallel to the sun.
+vec2 receiver_depth_slope(vec3 n) {
+    vec3 ns = transpose(inverse(mat3(light_view_projection))) * n;
+    return clamp(-ns.xy / max(abs(ns.z), 1e-4) * sign(ns.z), vec2(-4.0), vec2(4.0));
+}
+
+// A distant disc light's visibility: the bilinear compares of a disc of
+// diameter_texels (the penumbra), on a 7 x 7 grid masked to the disc (37
+// taps), each against the receiver's plane there.
+float shadow_pcf_disc(vec2 uv, float depth, vec2 slope_uv, float diameter_texels) {
+    const int r = 3;
+    float step_uv = diameter_texels / float(2 * r + 1) / shadow_size_texels;
+    float lit = 0.0;
+    float n = 0.0;
+    for (int y = -r; y <= r; ++y)
+        for (int x = -r; x <= r; ++x) {
+            if (x * x + y * y > r * r + r) continue;  // inside radius r + 1/2
+            vec2 offset = vec2(x, y) * step_uv;
+            lit += texture(shadow_compare, vec3(uv + offset, depth + dot(slope_uv, offset)));
+            n += 1.0;
+        }
+    return lit / n;
+}
+
 // world: the shaded point, n: its normal, ndl: cos of the sun's incidence.
 float sun_visibility(vec3 world, vec3 n, float ndl) {
     // Normal offset (in shadow texels) keeps a surface from shadowing itself,
@@ -32,7 +57,11 @@ float sun_visibility(vec3 world, vec3 n, float ndl) {
 
     // PCSS for a distant disc light: the penumbra is (receiver - blocker)
     // distance times the sun's angular diameter. Search for blockers over the
-    // widest penumbra the depth range allows, capped at 16 texels.
+    // widest penumbra the depth range allows, capped at 16 texels. Every tap,
+    // of the search and of the filter, compares against the receiver's plane
+    // at the tap (receiver plane depth bias), not its depth at the centre: a
+    // sloped receiver then neither shadows itself nor counts as its own blocker.
+    vec2 slope_uv = receiver_depth_slope(n);
     float texel = 1.0 / shadow_size_texels;
     float max_penumbra_texels =
         2.0 * sun_tan_half_angle * shadow_depth_range_m * s.z / shadow_texel_world_m;
@@ -41,8 +70,9 @@ float sun_visibility(vec3 world, vec3 n, float ndl) {
     float blockers = 0.0;
     for (int y = -3; y <= 3; ++y)
         for (int x = -3; x <= 3; ++x) {
-            float d = texture(shadow_depth, s.xy + vec2(x, y) * search * texel).r;
-            if (d < depth) {
+            vec2 offset = vec2(x, y) * search * texel;
+            float d = texture(shadow_depth, s.xy + offset).r;
+            if (d < depth + dot(slope_uv, offset)) {
                 blocker_sum += d;
                 blockers += 1.0;
             }
@@ -50,8 +80,7 @@ float sun_visibility(vec3 world, vec3 n, float ndl) {
     if (blockers == 0.0) return 1.0;
     float blocker = blocker_sum / blockers;
     float penumbra_m = 2.0 * sun_tan_half_angle * (depth - blocker) * shadow_depth_range_m;
-    // The kernel spans the penumbra; at least one texel step so that the
-    // shadow map's own staircase is always filtered.
-    float step_texels = max(penumbra_m / shadow_texel_world_m / float(2 * r), 1.0 / float(r));
-    return shadow_pcf(s.xy, depth, step_texels, r);
+    // The disc spans the penumbra; at least two texels, so that the shadow
+    // map's own staircase is always filtered.
+    return shadow_pcf_disc(s.xy, depth, slope_uv, max(penumbra_m / shadow_texel_world_m, 2.0));
 }

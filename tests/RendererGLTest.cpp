@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 #include <memory>
@@ -259,6 +260,89 @@ TEST_F(RendererGLTest, DirectLightOfAPlaneIsLambert) {
     // Float shading of a constant: ~1e-6; any self-shadowing (acne) or a
     // missing 1/pi would be far beyond 1e-3.
     EXPECT_LT(max_rel, 1e-3);
+}
+
+// A plane under a low sun is a receiver sloped steeply in the sun's depth.
+// PCSS compares each of its taps against the receiver's plane at the tap
+// (receiver plane depth bias); a wrong slope there would shadow the plane
+// with itself. Nothing occludes it, so every pixel must be Lambert.
+TEST_F(RendererGLTest, APlaneUnderALowSunDoesNotShadowItself) {
+    const int w = 40, h = 30;
+    Pack pack = random_pack(w, h, 1, 3);
+    for (float degrees : {20.0f, 8.0f}) {
+        Renderer renderer(pack, floor_scene({0.8f, 0.8f, 0.8f, 1.0f}), top_camera(0.6f));
+        FrameInputs in;
+        in.weights = {0.0f};
+        in.terms = kLayerDirect;
+        const float elevation = glm::radians(degrees);
+        in.sun_direction = {std::cos(elevation), std::sin(elevation), 0.0f};
+        in.sun_irradiance = {1000, 1000, 1000};
+        renderer.render(in);
+        const Image img = renderer.read_linear();
+        const float expected = 1000.0f / kPi * 0.8f * std::sin(elevation);
+        float darkest = expected;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) darkest = std::min(darkest, img.at(x, y, 0));
+        // Float shading of a constant, ~1e-6; one tap of 37 in shadow is 2.7e-2.
+        EXPECT_GT(darkest, (1.0f - 1e-3f) * expected) << degrees << " degrees";
+    }
+}
+
+// The fraction of the sun's disc (angular radius rho) below elevation alpha,
+// for a disc centred at elevation e: the straight edge's visibility.
+double disc_fraction_below(double alpha, double e, double rho) {
+    const double d = std::clamp((alpha - e) / rho, -1.0, 1.0);
+    return (d * std::sqrt(1.0 - d * d) + std::asin(d) + 0.5 * kPi) / kPi;
+}
+
+// A plate's straight edge 4 m above the floor, the sun at 45 degrees across
+// it: the penumbra on the floor is the sun disc's own profile, ~7 cm wide.
+// Under that sun the floor is sloped in the sun's depth, one texel of depth
+// per texel across, and the penumbra's filter is ~5 texels wide: compared
+// against the centre's depth, the floor's own taps towards the sun count as
+// occluders, unless each tap compares against the receiver's plane there.
+TEST_F(RendererGLTest, PenumbraOfAStraightEdgeIsTheSunDiscsProfile) {
+    const int w = 96, h = 24;
+    Pack pack = random_pack(w, h, 1, 6);
+    GltfScene scene = floor_scene({0.8f, 0.8f, 0.8f, 1.0f});
+    const float height = 4.0f;
+    scene.meshes.push_back(box({-8.0f, height, -8.0f}, {0.0f, height + 0.1f, 8.0f}, 0));
+    const float elevation = glm::radians(45.0f);
+    const float edge_x = -height / std::tan(elevation);  // the shadow edge on the floor
+    GltfCamera cam;  // 1 m above the shadow edge, looking down, 4 mm a pixel
+    cam.name = "Camera";
+    cam.yfov_radians = 2.0f * std::atan(0.5f * 0.004f * float(h));
+    cam.world = glm::translate(glm::mat4(1.0f), glm::vec3(edge_x, 1.0f, 0.0f)) *
+                glm::rotate(glm::mat4(1.0f), -kPi / 2, glm::vec3(1, 0, 0));
+    RendererSettings settings;  // PCSS, the default
+    Renderer renderer(pack, scene, cam, settings);
+    FrameInputs in;
+    in.weights = {0.0f};
+    in.terms = kLayerDirect;
+    in.sun_direction = {std::cos(elevation), std::sin(elevation), 0.0f};
+    in.sun_irradiance = {1000, 1000, 1000};
+    renderer.render(in);
+    const Image img = renderer.read_linear();
+    const double lit = 1000.0 / kPi * 0.8 * std::sin(elevation);
+    const double rho = glm::radians(0.5 * settings.sun_angular_diameter_deg);
+    double worst = 0;
+    int in_penumbra = 0;
+    for (int x = 0; x < w; ++x) {
+        // The pixel centre's floor position along x (the camera looks down,
+        // image x = world x).
+        const double world_x = edge_x + (double(x) + 0.5 - 0.5 * w) * 0.004;
+        const double alpha = std::atan2(double(height), 0.0 - world_x);  // the edge seen from there
+        const double expected = disc_fraction_below(alpha, elevation, rho);
+        const double got = img.at(x, h / 2, 0) / lit;
+        if (expected > 0.05 && expected < 0.95) ++in_penumbra;
+        worst = std::max(worst, std::abs(got - expected));
+    }
+    // The penumbra covers ~17 pixels; the check means nothing without it.
+    EXPECT_GT(in_penumbra, 10);
+    // Measured 0.027 of the sun: the shadow map's texel (~1 cm here) against
+    // a ~7 cm penumbra, 37 bilinear taps. The square kernel compared at the
+    // centre's depth was 0.11 off; 0.05 lies between with room for drivers.
+    EXPECT_LT(worst, 0.05);
 }
 
 // Base colour textures are sRGB-encoded; the renderer decodes them.

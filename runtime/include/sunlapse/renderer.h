@@ -38,7 +38,7 @@ enum class ShadowFilter : int {
 struct RendererSettings {
     int shadow_map_size = 2048;  // texels per side
     ShadowFilter shadow_filter = ShadowFilter::Pcss;
-    int pcf_radius_texels = 2;               // r of the (2r+1)^2 kernel
+    int pcf_radius_texels = 2;               // r of Pcf's (2r+1)^2 kernel (Pcss: a 37-tap disc)
     float shadow_bias_texels = 0.5f;         // normal offset, texels (1.5 shifted low-sun patches)
     float sun_angular_diameter_deg = 0.53f;  // the renderers' sun disc
     float specular_strength = 0.0f;          // Blinn-Phong, off: the bake is Lambert
