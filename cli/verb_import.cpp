@@ -39,7 +39,7 @@ struct ImportVerbOptions {
     std::string basis_storage = "half";
     std::string basis_sparsity = "tiles";
     int basis_tile_px = ImportOptions{}.basis_tile_px;
-    std::string sparsity_judge = "float-pack";
+    std::string sparsity_judge = "frames";
     double sparsity_start_energy = ImportOptions{}.sparsity_start_energy;
     int sparsity_trim_rounds = ImportOptions{}.sparsity_trim_rounds;
     double sparsity_margin = ImportOptions{}.sparsity_margin;
@@ -178,11 +178,11 @@ const Registration registration(30, [](CLI::App& app) {
     // Validated by import_bake() (one line naming the option), not by CLI11,
     // so the library refuses it alike.
     verb->add_option("--basis-tile", o->basis_tile_px,
-                     "Tile-sparse basis: tile size, pixels (default 16, OpenEXR's ZIP block)");
+                     "Tile-sparse basis: tile size, pixels (default 8)");
     verb->add_option("--sparsity-judge", o->sparsity_judge,
-                     "Tile-sparse basis judged against: float-pack (default: each frame within "
-                     "its noise band, as the closed loop, and the float pack's own "
-                     "reconstruction of it, no band) or frames (the first alone)")
+                     "Tile-sparse basis judged against: frames (default: each frame within "
+                     "its noise band, as the closed loop) or float-pack (that and the float "
+                     "pack's own reconstruction of it, no band)")
         ->check(CLI::IsMember({"frames", "float-pack"}));
     verb->add_option("--sparsity-start", o->sparsity_start_energy,
                      "Tile-sparse basis: each tile starts with its strongest components "

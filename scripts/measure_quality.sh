@@ -60,7 +60,9 @@
 # BASIS_STORAGE (quantized|half; default: the importer's) is passed to
 # `sunlapse import --basis-storage`; packs imported with it get _BASIS_STORAGE.
 # BASIS_SPARSITY (tiles|none; default: the importer's, tiles since 2026-12-12
-# 22:00, and packs named as before, so an older pack of that name is reused)
+# 22:00, and packs named as before, so an older pack of that name is reused:
+# delete it to measure the importer's default of now, which changed again on
+# 2026-12-13 to judge frames, tile 8)
 # is passed to `sunlapse import --basis-sparsity`, SPARSITY_JUDGE
 # (frames|float-pack) to --sparsity-judge and BASIS_TILE (pixels) to
 # --basis-tile, SPARSITY_MARGIN to --sparsity-margin, SPARSITY_START to

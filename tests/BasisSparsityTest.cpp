@@ -175,6 +175,9 @@ ImportOptions sparse_import_options() {
     ImportOptions options;
     options.keyframes = KeyframeMode::All;
     options.basis_sparsity = BasisSparsity::Tiles;
+    // The corner day's blob region and the assertions on it are laid out
+    // in 16-pixel tiles (the default is 8).
+    options.basis_tile_px = 16;
     return options;
 }
 
@@ -285,9 +288,13 @@ TEST(BasisSparsity, TheDefaultStartBeginsAtEachTilesEnergyShare) {
     const ImportReport& r = result.report;
     ASSERT_TRUE(r.all_pass);
     ASSERT_FALSE(r.sparsity_iterations.empty());
-    const BasisTiles tiles(result.pack.width, result.pack.height, options.basis_tile_px);
-    const std::vector<double> energies = tile_energies(result.pack, tiles);
-    const int K = result.pack.components();
+    // The start is taken from the loop's float pack, before any zeros.
+    options.basis_sparsity = BasisSparsity::None;
+    const Pack float_pack = import_bake(dir / "bake", options).pack;
+    ASSERT_EQ(float_pack.coefficients, result.pack.coefficients);
+    const BasisTiles tiles(float_pack.width, float_pack.height, options.basis_tile_px);
+    const std::vector<double> energies = tile_energies(float_pack, tiles);
+    const int K = float_pack.components();
     const std::vector<int> start =
         components_for_energy(energies, components_by_energy(energies, K), K, 0.99);
     EXPECT_DOUBLE_EQ(r.sparsity_iterations.front().mean_kept, mean_kept(tiles, start));

@@ -216,6 +216,7 @@ TEST_F(ImportCli, ReportHasEveryPart) {
     if (sparsity.at("applied").get<bool>()) {
         EXPECT_FALSE(sparsity.at("iterations").empty());
         EXPECT_TRUE(fs::exists(report / "basis_tiles.png"));
+        EXPECT_EQ(sparsity.at("judge"), "frames");  // the default --sparsity-judge
     } else {
         EXPECT_FALSE(sparsity.at("reason_off").get<std::string>().empty());
     }

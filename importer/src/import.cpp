@@ -419,6 +419,7 @@ Pack Importer::sparse_pack(const Pack& pack) {
     std::vector<int> kept =
         components_for_energy(energies, order, K, options_.sparsity_start_energy);
     const bool strict = options_.sparsity_judge == SparsityJudge::FramesAndFloatPack;
+    report_.sparsity_judge = strict ? "float-pack" : "frames";
     const Pack reference = strict ? as_stored(pack) : Pack{};
     // Rounds from one component to K grow geometrically (grown_components).
     int rounds = 1 + std::max(0, options_.sparsity_trim_rounds) + 1;

@@ -94,6 +94,7 @@ json report_json(const ImportReport& r) {
     j["basis_sparsity"] = {{"applied", r.basis_tile_px > 0},
                            {"tile_px", r.basis_tile_px},
                            {"reason_off", r.sparsity_reason},
+                           {"judge", r.sparsity_judge},
                            {"mean_kept", r.sparsity_mean_kept},
                            {"nonzero_fraction", r.sparsity_nonzero_fraction},
                            {"iterations", rounds}};
@@ -219,9 +220,12 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
         char text[200];
         std::snprintf(text, sizeof text,
                       "<p>Tiles of %d pixels; mean K_j %.2f of K = %d (%.1f %% of the basis "
-                      "values kept) after %d rounds. Each tile's K_j, white = K:</p>\n",
+                      "values kept) after %d rounds, judged against the %s. Each tile's K_j, "
+                      "white = K:</p>\n",
                       r.basis_tile_px, r.sparsity_mean_kept, r.components,
-                      100.0 * r.sparsity_nonzero_fraction, int(r.sparsity_iterations.size()));
+                      100.0 * r.sparsity_nonzero_fraction, int(r.sparsity_iterations.size()),
+                      r.sparsity_judge == "frames" ? "frames within their noise bands"
+                                                   : "frames and the float pack");
         sparsity_html = std::string(text) +
                         "<img src=\"basis_tiles.png\" alt=\"components per tile\" "
                         "style=\"image-rendering: pixelated; width: 400px\">\n";

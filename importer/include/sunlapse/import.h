@@ -112,13 +112,13 @@ struct ImportOptions {
     // every frame passed, to screen and cubemap packs, before the quantised
     // basis (which then judges against the sparse pack).
     BasisSparsity basis_sparsity = BasisSparsity::Tiles;
-    int basis_tile_px = 16;  // `--basis-tile`: 16 = OpenEXR's ZIP block height
-    // FramesAndFloatPack by measurement (docs/import.md "Tile-sparse basis"):
-    // judged within the frames' bands alone, the runtime against clean Cycles
-    // failed 1.19 % of the pixels at 9:02 where the float pack fails 0.99 %;
-    // also against the float pack, 0.96 / 0.79 / 0.82 % at 9:02 / 13:02 / 17:02
-    // (the float pack: 0.99 / 0.79 / 0.78 %).
-    SparsityJudge sparsity_judge = SparsityJudge::FramesAndFloatPack;
+    int basis_tile_px = 8;  // `--basis-tile`, by measurement (sparsity_judge below)
+    // Frames, tile 8, by measurement against clean Cycles since the disc PCSS
+    // (docs/import.md "Tile-sparse basis, since the disc PCSS"): 0.77 / 0.71 /
+    // 0.86 % failing at 9:02 / 13:02 / 17:02 (the float pack 0.60 / 0.79 /
+    // 0.69 %), the demo day 3.53 % of raw against 7.63 % with the float-pack
+    // judge at tile 16, which the earlier shadows' 0.99 % at 9:02 needed.
+    SparsityJudge sparsity_judge = SparsityJudge::Frames;
     // Each tile starts with the fewest of its strongest components holding
     // this fraction of its energy (basis_sparsity.h); 0: one component. 0.99
     // by measurement on the demo day (docs/import.md "Tile-sparse basis"):
@@ -242,6 +242,7 @@ struct ImportReport {
     // tile as an image of the pack's size (grey = K_j / K).
     int basis_tile_px = 0;
     std::string sparsity_reason;
+    std::string sparsity_judge;  // "frames" or "float-pack" (--sparsity-judge) when applied
     double sparsity_mean_kept = 0;
     double sparsity_nonzero_fraction = 1;
     std::vector<SparsityIteration> sparsity_iterations;
