@@ -104,8 +104,11 @@ struct ImportOptions {
     // same with the rounding errors diffused (BasisRounding::Diffused). Half
     // is the default because, invisible from the float pack frame by frame,
     // the rounding still adds to the float pack's own error against Cycles:
-    // 5.3 / 1.1 / 3.3 % failing pixels at 9:02 / 13:02 / 17:02 (Quantized)
-    // where half gives < 1 % (docs/pack.md). Half when no step passes or the
+    // on the sparse default, 0.92 / 0.77 / 0.99 % failing pixels at 9:02 /
+    // 13:02 / 17:02 (Quantized; 1.38 % of raw on the demo day) against 0.77 /
+    // 0.71 / 0.86 % (docs/import.md "Tile-sparse basis since the disc PCSS");
+    // without sparsity and with the square PCSS, 5.3 / 1.1 / 3.3 % against
+    // 0.99 / 0.79 / 0.78 % (docs/pack.md). Half when no step passes or the
     // loop is off (--quality none: nothing to judge by).
     BasisStorage basis_storage = BasisStorage::Half;
     // Tile-sparse basis (BasisSparsity), applied with --quality invisible when
