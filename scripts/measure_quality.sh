@@ -65,9 +65,10 @@
 # 2026-12-13 to judge frames, tile 8)
 # is passed to `sunlapse import --basis-sparsity`, SPARSITY_JUDGE
 # (frames|float-pack) to --sparsity-judge and BASIS_TILE (pixels) to
-# --basis-tile, SPARSITY_MARGIN to --sparsity-margin, SPARSITY_START to
-# --sparsity-start; packs imported with them get
-# _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE][_mSPARSITY_MARGIN][_sSPARSITY_START].
+# --basis-tile, SPARSITY_TRIM to --sparsity-trim, SPARSITY_MARGIN to
+# --sparsity-margin, SPARSITY_START to --sparsity-start; packs imported with
+# them get _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE][_trimSPARSITY_TRIM]
+# [_mSPARSITY_MARGIN][_sSPARSITY_START].
 #
 # The best configuration measured (docs/runtime.md "Guided denoising"), one
 # command (bakes what is missing; with the bakes in scratch/quality, ~1 minute):
@@ -205,22 +206,15 @@ for hour in $hours; do
     if [ -n "${BASIS_SPARSITY:-}" ]; then
         name=${name}_sp$BASIS_SPARSITY
         import_args+=(--basis-sparsity "$BASIS_SPARSITY")
-        if [ -n "${SPARSITY_JUDGE:-}" ]; then
-            name=${name}_j$SPARSITY_JUDGE
-            import_args+=(--sparsity-judge "$SPARSITY_JUDGE")
-        fi
-        if [ -n "${BASIS_TILE:-}" ]; then
-            name=${name}_t$BASIS_TILE
-            import_args+=(--basis-tile "$BASIS_TILE")
-        fi
-        if [ -n "${SPARSITY_MARGIN:-}" ]; then
-            name=${name}_m$SPARSITY_MARGIN
-            import_args+=(--sparsity-margin "$SPARSITY_MARGIN")
-        fi
-        if [ -n "${SPARSITY_START:-}" ]; then
-            name=${name}_s$SPARSITY_START
-            import_args+=(--sparsity-start "$SPARSITY_START")
-        fi
+        # VARIABLE name-suffix option, in the order the pack's name spells them.
+        for knob in "SPARSITY_JUDGE j --sparsity-judge" "BASIS_TILE t --basis-tile" \
+            "SPARSITY_TRIM trim --sparsity-trim" "SPARSITY_MARGIN m --sparsity-margin" \
+            "SPARSITY_START s --sparsity-start"; do
+            read -r variable suffix option <<< "$knob"
+            [ -n "${!variable:-}" ] || continue
+            name=${name}_$suffix${!variable}
+            import_args+=("$option" "${!variable}")
+        done
     fi
     [ -f "$name.pack.exr" ] ||
         nice -n 5 "$sunlapse" import "$bake_name" -o "$name.pack.exr" "${import_args[@]}" >> "$name.log" 2>&1
