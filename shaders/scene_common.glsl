@@ -13,6 +13,7 @@ const float PI = 3.14159265358979;
 layout(std140, binding = 0) uniform SceneFrame {
     mat4 view_projection;
     mat4 light_view_projection;
+    mat4 light_normal_matrix;  // inverse transpose of light_view_projection's 3 x 3
     vec4 sun_direction;     // xyz toward the sun
     vec4 sun_irradiance;    // rgb W/m^2 facing the sun
     vec4 camera_position;

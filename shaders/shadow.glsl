@@ -19,7 +19,7 @@ float shadow_pcf(vec2 uv, float depth, float step_texels, int r) {
 // d(shadow depth)/d(shadow uv) along the receiver's plane (normal n, world
 // space), clamped where the plane is nearly parallel to the sun.
 vec2 receiver_depth_slope(vec3 n) {
-    vec3 ns = transpose(inverse(mat3(light_view_projection))) * n;
+    vec3 ns = mat3(light_normal_matrix) * n;
     return clamp(-ns.xy / max(abs(ns.z), 1e-4) * sign(ns.z), vec2(-4.0), vec2(4.0));
 }
 

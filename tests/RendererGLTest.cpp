@@ -190,6 +190,7 @@ TEST_F(RendererGLTest, UniformBlocksMatchTheCppStructs) {
     EXPECT_EQ(block_size("SunlapseIndirect"), sizeof(SunlapseIndirectUniforms));
     EXPECT_EQ(offset_of("light_view_projection"),
               offsetof(SceneFrameUniforms, light_view_projection));
+    EXPECT_EQ(offset_of("light_normal_matrix"), offsetof(SceneFrameUniforms, light_normal_matrix));
     EXPECT_EQ(offset_of("sun_irradiance"), offsetof(SceneFrameUniforms, sun_irradiance));
     EXPECT_EQ(offset_of("viewport"), offsetof(SceneFrameUniforms, viewport));
     EXPECT_EQ(offset_of("shadow_size_texels"), offsetof(SceneFrameUniforms, shadow_size_texels));

@@ -72,6 +72,7 @@ TEST(UniformsTest, SceneFrameIsStd140) {
     std::size_t size = 0;
     const auto o = std140_offsets({{Glsl::Mat4},
                                    {Glsl::Mat4},
+                                   {Glsl::Mat4},
                                    {Glsl::Vec4},
                                    {Glsl::Vec4},
                                    {Glsl::Vec4},
@@ -92,6 +93,7 @@ TEST(UniformsTest, SceneFrameIsStd140) {
     using U = SceneFrameUniforms;
     const std::vector<std::size_t> cpp = {offsetof(U, view_projection),
                                           offsetof(U, light_view_projection),
+                                          offsetof(U, light_normal_matrix),
                                           offsetof(U, sun_direction),
                                           offsetof(U, sun_irradiance),
                                           offsetof(U, camera_position),

@@ -85,10 +85,13 @@ struct SunlapseIndirectUniforms {
 struct SceneFrameUniforms {
     glm::mat4 view_projection{1.0f};        // world -> clip of the scene's camera
     glm::mat4 light_view_projection{1.0f};  // world -> clip of the sun's shadow map
-    glm::vec4 sun_direction{0, 1, 0, 0};    // xyz: unit vector toward the sun, world
-    glm::vec4 sun_irradiance{0};            // rgb: W/m^2 on a surface facing the sun
-    glm::vec4 camera_position{0};           // xyz, world
-    glm::vec4 viewport{1, 1, 1, 1};         // width, height, 1/width, 1/height in pixels
+    // World normals -> the shadow map's clip space: the inverse transpose of
+    // light_view_projection's 3 x 3, once per frame (the PCSS receiver plane).
+    glm::mat4 light_normal_matrix{1.0f};
+    glm::vec4 sun_direction{0, 1, 0, 0};  // xyz: unit vector toward the sun, world
+    glm::vec4 sun_irradiance{0};          // rgb: W/m^2 on a surface facing the sun
+    glm::vec4 camera_position{0};         // xyz, world
+    glm::vec4 viewport{1, 1, 1, 1};       // width, height, 1/width, 1/height in pixels
     // Shadow map: its size in texels, the world size of one texel, the depth
     // range in metres of the orthographic volume, tan of the sun's angular radius.
     float shadow_size_texels = 0;
@@ -134,12 +137,13 @@ static_assert(offsetof(SunlapseIndirectUniforms, sky_scale) == 1552);
 static_assert(sizeof(SunlapseIndirectUniforms) == 1568);
 static_assert(sizeof(SunlapseIndirectUniforms) % 16 == 0);
 static_assert(offsetof(SceneFrameUniforms, light_view_projection) == 64);
-static_assert(offsetof(SceneFrameUniforms, sun_direction) == 128);
-static_assert(offsetof(SceneFrameUniforms, viewport) == 176);
-static_assert(offsetof(SceneFrameUniforms, shadow_size_texels) == 192);
-static_assert(offsetof(SceneFrameUniforms, shadow_filter) == 208);
-static_assert(offsetof(SceneFrameUniforms, exposure) == 224);
-static_assert(sizeof(SceneFrameUniforms) == 240);
+static_assert(offsetof(SceneFrameUniforms, light_normal_matrix) == 128);
+static_assert(offsetof(SceneFrameUniforms, sun_direction) == 192);
+static_assert(offsetof(SceneFrameUniforms, viewport) == 240);
+static_assert(offsetof(SceneFrameUniforms, shadow_size_texels) == 256);
+static_assert(offsetof(SceneFrameUniforms, shadow_filter) == 272);
+static_assert(offsetof(SceneFrameUniforms, exposure) == 288);
+static_assert(sizeof(SceneFrameUniforms) == 304);
 static_assert(offsetof(DrawUniforms, has_albedo_texture) == 16);
 static_assert(sizeof(DrawUniforms) == 32);
 static_assert(offsetof(SunlapseProbeUniforms, counts) == 32);

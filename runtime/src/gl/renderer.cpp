@@ -279,6 +279,8 @@ struct Renderer::Impl {
         const glm::mat4 proj =
             glm::ortho(mid.x - half, mid.x + half, mid.y - half, mid.y + half, near_m, far_m);
         u.light_view_projection = proj * view;
+        u.light_normal_matrix =
+            glm::mat4(glm::transpose(glm::inverse(glm::mat3(u.light_view_projection))));
         u.shadow_size_texels = float(settings.shadow_map_size);
         u.shadow_texel_world_m = 2.0f * half / float(settings.shadow_map_size);
         u.shadow_depth_range_m = far_m - near_m;
