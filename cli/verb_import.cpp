@@ -1,7 +1,8 @@
 // sunlapse import BAKEDIR -o PACK.exr [--keyframes adaptive|all]
 //     [--components K | --variance V] [--quality invisible|none]
 //     [--max-failing N|F%] [--reference denoised|baked] [--weighting noise|norm|none]
-//     [--grow keyframes|components] [--basis-storage half|quantized|diffused]
+//     [--grow keyframes|components] [--boost-failing N [--boost-after M]]
+//     [--basis-storage half|quantized|diffused] [--sky-storage half|quantized]
 //     [--basis-sparsity tiles|none] [--basis-tile N] [--sparsity-judge float-pack|frames]
 //     [--sparsity-start F] [--sparsity-trim N] [--sparsity-margin M]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
@@ -36,6 +37,9 @@ struct ImportVerbOptions {
     DenoiseOptions denoise_options = ImportOptions{}.denoise_options;
     std::string weighting = "noise";
     std::string grow = "keyframes";
+    int failing_keyframe_doublings = ImportOptions{}.failing_keyframe_doublings;
+    int boost_after_components = ImportOptions{}.boost_after_components;
+    std::string sky_storage = "half";
     std::string basis_storage = "half";
     std::string basis_sparsity = "tiles";
     int basis_tile_px = ImportOptions{}.basis_tile_px;
@@ -65,6 +69,9 @@ void run(const ImportVerbOptions& o) {
     options.denoise_options = o.denoise_options;
     options.fix_nonfinite = o.fix_nonfinite;
     options.failing_frames_become_keyframes = o.grow == "keyframes";
+    options.failing_keyframe_doublings = o.failing_keyframe_doublings;
+    options.boost_after_components = o.boost_after_components;
+    options.quantized_sky = o.sky_storage == "quantized";
     options.basis_storage = o.basis_storage == "half"        ? BasisStorage::Half
                             : o.basis_storage == "quantized" ? BasisStorage::Quantized
                                                              : BasisStorage::Diffused;
@@ -164,12 +171,25 @@ const Registration registration(30, [](CLI::App& app) {
                      "Closed loop, for a failing frame between keyframes: keyframes (default: it "
                      "becomes one before K grows) or components (K grows first)")
         ->check(CLI::IsMember({"keyframes", "components"}));
+    verb->add_option("--boost-failing", o->failing_keyframe_doublings,
+                     "Closed loop, for a keyframe that keeps failing: how many times its weight in "
+                     "the PCA may double (default 0: never, K grows); see docs/import.md")
+        ->check(CLI::Range(0, 16));
+    verb->add_option("--boost-after", o->boost_after_components,
+                     "With --boost-failing: the components K grows by for a keyframe that keeps "
+                     "failing before its weight doubles (default 3)")
+        ->check(CLI::NonNegativeNumber);
     verb->add_option("--basis-storage", o->basis_storage,
                      "Basis images: half (default: each value rounded to half only), "
                      "quantized (the coarsest per-component step invisible against the float "
                      "pack's own frames, rounded to the nearest step) or diffused (the same, "
                      "rounding errors diffused); see docs/pack.md")
         ->check(CLI::IsMember({"diffused", "quantized", "half"}));
+    verb->add_option("--sky-storage", o->sky_storage,
+                     "Sky image: half (default) or quantized (with a quantized or diffused "
+                     "basis: the coarsest power-of-two step with which every frame lit with the "
+                     "sky as stored still passes); see docs/pack.md")
+        ->check(CLI::IsMember({"quantized", "half"}));
     verb->add_option("--basis-sparsity", o->basis_sparsity,
                      "Basis images per tile: tiles (default: in each tile only the components "
                      "its frames need keep their values, the rest stored as 0, grown until "

@@ -68,7 +68,9 @@
 # --basis-tile, SPARSITY_TRIM to --sparsity-trim, SPARSITY_MARGIN to
 # --sparsity-margin, SPARSITY_START to --sparsity-start; packs imported with
 # them get _spBASIS_SPARSITY[_jSPARSITY_JUDGE][_tBASIS_TILE][_trimSPARSITY_TRIM]
-# [_mSPARSITY_MARGIN][_sSPARSITY_START].
+# [_mSPARSITY_MARGIN][_sSPARSITY_START]. SKY_STORAGE, BOOST_FAILING and
+# BOOST_AFTER go to --sky-storage, --boost-failing and --boost-after (any
+# sparsity), the names then ending [_skySKY_STORAGE][_boostN][_afterM].
 #
 # The best configuration measured (docs/runtime.md "Guided denoising"), one
 # command (bakes what is missing; with the bakes in scratch/quality, ~1 minute):
@@ -90,6 +92,18 @@ sky_samples=${SKY_SAMPLES:-}
 denoise=${DENOISE:-}
 mkdir -p "$work"
 cd "$work"
+
+# "VARIABLE suffix --option" ...: each VARIABLE that is set adds _suffixVALUE
+# to the pack's name (in the order given) and `--option VALUE` to the import.
+add_knobs() {
+    local knob variable suffix option
+    for knob in "$@"; do
+        read -r variable suffix option <<< "$knob"
+        [ -n "${!variable:-}" ] || continue
+        name=${name}_$suffix${!variable}
+        import_args+=("$option" "${!variable}")
+    done
+}
 
 spec() {  # NAME FIRST LAST STEP SAMPLES [SKY_SAMPLES]
     local sky=""
@@ -206,16 +220,12 @@ for hour in $hours; do
     if [ -n "${BASIS_SPARSITY:-}" ]; then
         name=${name}_sp$BASIS_SPARSITY
         import_args+=(--basis-sparsity "$BASIS_SPARSITY")
-        # VARIABLE name-suffix option, in the order the pack's name spells them.
-        for knob in "SPARSITY_JUDGE j --sparsity-judge" "BASIS_TILE t --basis-tile" \
+        add_knobs "SPARSITY_JUDGE j --sparsity-judge" "BASIS_TILE t --basis-tile" \
             "SPARSITY_TRIM trim --sparsity-trim" "SPARSITY_MARGIN m --sparsity-margin" \
-            "SPARSITY_START s --sparsity-start"; do
-            read -r variable suffix option <<< "$knob"
-            [ -n "${!variable:-}" ] || continue
-            name=${name}_$suffix${!variable}
-            import_args+=("$option" "${!variable}")
-        done
+            "SPARSITY_START s --sparsity-start"
     fi
+    add_knobs "SKY_STORAGE sky --sky-storage" "BOOST_FAILING boost --boost-failing" \
+        "BOOST_AFTER after --boost-after"
     [ -f "$name.pack.exr" ] ||
         nice -n 5 "$sunlapse" import "$bake_name" -o "$name.pack.exr" "${import_args[@]}" >> "$name.log" 2>&1
     "$sunlapse" info "$name.pack.exr" | grep -i -E "keyframe|component" | tr '\n' ' '; echo

@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <random>
 
 #include "loop_judge.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/basis_quantization.h"
 #include "sunlapse/composite_judge.h"
+#include "sunlapse/error.h"
 #include "sunlapse/import.h"
 #include "sunlapse/import_report.h"
 #include "sunlapse/pack_writer.h"
@@ -303,6 +305,133 @@ TEST(ClosedLoop, AQuantizationHiddenInTheNoiseBandButVisibleAgainstTheFloatPackI
         "storage judge: kept change %.4g; the old rule's %.4g fails %ld pixels against "
         "the float pack\n",
         q.report.basis_change_exposed, old_rule, against_float);
+}
+
+// A frame whose light is its own: the noisy rank-2 day with, at frame 20
+// only, a dim patch of light that no other frame has (the sun patch leaving
+// a wall, docs/import.md "Boosting failing keyframes"). Its energy is below
+// the noise's share of every tail component (40 keyframes), so the plain PCA
+// finds it only with many components; doubling the keyframe's weight brings
+// it up.
+test::SyntheticDay day_with_a_frame_of_its_own() {
+    test::SyntheticDay day = noisy_day_with_noise_images();
+    const auto shared = day.indirect;
+    day.indirect = [shared, w = day.width, h = day.height](int f) {
+        Image image = shared(f);
+        if (f != 20) return image;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float dx = float(x - 34), dy = float(y - 12);
+                const float patch = 0.12f * std::exp(-(dx * dx + dy * dy) / 8.0f);
+                for (int c = 0; c < 3; ++c) image.at(x, y, c) += patch;
+            }
+        return image;
+    };
+    return day;
+}
+
+TEST(ClosedLoop, AFailingKeyframeWeighsMoreBeforeKGrows) {
+    ImportOptions options;
+    options.denoise = DenoiseMode::Off;  // the noise as baked: the tail it hides in
+    options.keyframes = KeyframeMode::All;  // 40 keyframes: a long tail of noise
+    options.failing_keyframe_doublings = 0;
+    const ImportResult plain = run(day_with_a_frame_of_its_own(), options, "own_plain");
+    options.failing_keyframe_doublings = 2;
+    options.boost_after_components = 0;  // at its first failure as a keyframe
+    const ImportResult boosted = run(day_with_a_frame_of_its_own(), options, "own_boosted");
+    ASSERT_TRUE(plain.report.all_pass);
+    ASSERT_TRUE(boosted.report.all_pass);
+    std::printf("a frame of its own: K %d plain, K %d with its weight doubled %d times\n",
+                plain.pack.components(), boosted.pack.components(),
+                boosted.report.frames[20].weight_doublings);
+    // Measured: K 15 plain, K 3 with two doublings (K 2-3 for patches of
+    // 0.10-0.15). Its weight, not K, is what the boosted loop raised: rank 2,
+    // the patch, and one for the noise the keyframes carry (as above).
+    EXPECT_EQ(plain.report.frames[20].weight_doublings, 0);
+    EXPECT_GT(boosted.report.frames[20].weight_doublings, 0);
+    EXPECT_LE(boosted.pack.components(), 4);
+    EXPECT_GE(plain.pack.components(), 2 * boosted.pack.components());
+    for (const FrameReport& f : boosted.report.frames)
+        EXPECT_LE(f.failing_pixels, boosted.report.max_failing_pixels) << "frame " << f.index;
+
+    // Patience longer than the loop needs: K grows as without the boost.
+    options.boost_after_components = 100;
+    const ImportResult patient = run(day_with_a_frame_of_its_own(), options, "own_patient");
+    EXPECT_EQ(patient.pack.components(), plain.pack.components());
+    EXPECT_EQ(patient.report.frames[20].weight_doublings, 0);
+}
+
+TEST(ClosedLoop, ABoostOutsideItsRangeIsRefusedNamingTheOption) {
+    ImportOptions options;
+    options.failing_keyframe_doublings = 17;
+    try {
+        run(rank3_day(), options, "boost_range");
+        FAIL() << "17 doublings were accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("--boost-failing"), std::string::npos) << e.what();
+    }
+}
+
+// The noisy day with a sky as a renderer leaves it: 0.3 with Monte Carlo
+// noise of 0.01 (at s(t) 0.5, 0.15 of light beside ~0.3 of indirect).
+ImportResult run_with_noisy_sky(const ImportOptions& options, const std::string& name) {
+    const auto dir = test::scratch_dir() / name;
+    test::write_synthetic_bake(dir, noisy_day_with_noise_images());
+    Image sky(48, 36, 3);
+    std::mt19937 random(5);
+    std::normal_distribution<float> noise(0.0f, 0.01f);
+    for (float& v : sky.pixels) v = 0.3f + noise(random);
+    write_exr(dir / "sky.exr", sky);
+    return import_bake(dir, options);
+}
+
+TEST(ClosedLoop, AQuantizedSkyIsTheCoarsestStepEveryFramePassesLitWith) {
+    ImportOptions options;
+    options.basis_storage = BasisStorage::Quantized;
+    const ImportResult basis_only = run_with_noisy_sky(options, "sky_half");
+    options.quantized_sky = true;
+    const ImportResult q = run_with_noisy_sky(options, "sky_quantized");
+    ASSERT_TRUE(q.report.all_pass);
+    EXPECT_EQ(basis_only.report.sky_step_linear, 0.0);
+    // The sky comes after the basis: the same basis, its own step.
+    EXPECT_EQ(q.report.basis_change_exposed, basis_only.report.basis_change_exposed);
+    const double step = q.report.sky_step_linear;
+    ASSERT_GT(step, 0.0);
+    int exponent = 0;
+    EXPECT_EQ(std::frexp(step, &exponent), 0.5) << step << " is not a power of two";
+    // Whole multiples of the step, exact in half: the file holds what was judged.
+    const Pack stored = as_stored(q.pack);
+    for (std::size_t i = 0; i < stored.sky.pixels.size(); ++i) {
+        const double n = double(stored.sky.pixels[i]) / step;
+        ASSERT_EQ(n, std::round(n)) << "sky value " << i;
+    }
+    // The ladder's coarser steps were tried and failed a frame first.
+    int refused = 0;
+    for (const std::string& line : q.report.notes)
+        if (line.rfind("quantized sky", 0) == 0 && line.find(" fails (") != std::string::npos)
+            ++refused;
+    EXPECT_GT(refused, 0);
+    // verify() judged every frame lit with the sky as stored.
+    for (const FrameReport& f : q.report.frames)
+        EXPECT_LE(f.failing_pixels, q.report.max_failing_pixels) << "frame " << f.index;
+    const auto dir = test::scratch_dir();
+    write_pack(dir / "sky_q.pack.exr", q.pack);
+    write_pack(dir / "sky_h.pack.exr", basis_only.pack);
+    EXPECT_LT(fs::file_size(dir / "sky_q.pack.exr"), fs::file_size(dir / "sky_h.pack.exr"));
+    std::printf("quantised sky: step %.4g (%.4g exposed), %ju bytes against %ju\n", step,
+                q.report.sky_change_exposed, std::uintmax_t(fs::file_size(dir / "sky_q.pack.exr")),
+                std::uintmax_t(fs::file_size(dir / "sky_h.pack.exr")));
+}
+
+TEST(ClosedLoop, AQuantizedSkyWithAHalfBasisIsRefusedNamingTheOption) {
+    ImportOptions options;
+    options.quantized_sky = true;  // basis_storage stays Half
+    try {
+        run(rank3_day(), options, "sky_half_basis");
+        FAIL() << "a quantised sky over a half basis was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("--sky-storage"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

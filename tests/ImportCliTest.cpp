@@ -190,6 +190,21 @@ TEST_F(ImportCli, BadBasisTile) {
     }
 }
 
+TEST_F(ImportCli, BadBoostAndSkyStorage) {
+    expect_refused("--sky-storage quantized: needs --basis-storage quantized or diffused",
+                   "--sky-storage quantized");
+    // Out of range or not a mode: CLI11's own usage line, naming the option.
+    for (const char* extra :
+         {"--boost-failing 17", "--boost-failing -1", "--boost-after -2", "--sky-storage png"}) {
+        const test::RunResult r =
+            test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        const std::string option = std::string(extra).substr(0, std::string(extra).find(' '));
+        EXPECT_NE(r.output.find(option), std::string::npos) << extra << ": " << r.output;
+        EXPECT_FALSE(fs::exists(pack));
+    }
+}
+
 TEST_F(ImportCli, NotABakeFolder) {
     const test::RunResult r =
         test::run_cli("import '" + (dir / "nothing").string() + "' -o '" + pack.string() + "'");

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
+
+#include "sunlapse/error.h"
 
 namespace sunlapse {
 
@@ -61,6 +64,15 @@ BasisQuantization quantized_basis(const Pack& pack, double change, BasisRounding
         for (int t = 0; t < T; ++t) c[t] = float(double(c[t]) * step * kHalfExactIntegers);
         ++out.quantized_components;
     }
+    return out;
+}
+
+Image quantized_sky(const Image& sky, double step) {
+    int exponent = 0;
+    if (!(step > 0) || std::frexp(step, &exponent) != 0.5)
+        throw Error("quantized_sky: the step must be a power of two, got " + std::to_string(step));
+    Image out = sky;
+    for (float& v : out.pixels) v = float(std::round(double(v) / step) * step);
     return out;
 }
 

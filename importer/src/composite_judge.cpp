@@ -85,10 +85,11 @@ PdiffResult judge_frame(const JudgedFrame& frame, const Image& candidate, float 
                         const JudgeOptions& options, bool want_failure_map) {
     PdiffOptions metric = options.metric;
     metric.want_failure_map = want_failure_map;
+    JudgedFrame lit = frame;
+    if (frame.candidate_sky) lit.sky = frame.candidate_sky;
     return perceptual_diff(
         display_from_linear(composite(frame, *frame.reference), exposure),
-        display_from_linear(composite(frame, judged_candidate(frame, candidate)), exposure),
-        metric);
+        display_from_linear(composite(lit, judged_candidate(frame, candidate)), exposure), metric);
 }
 
 Image interpolated_indirect(const Image& first, const Image& last, double alpha) {
@@ -156,14 +157,19 @@ Image CompositeJudge::judged_candidate(int t, const Image& candidate) const {
     return sunlapse::judged_candidate(frame_with_band(t), candidate);
 }
 
-PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failure_map) const {
-    return judge_frame(frame_with_band(t), candidate, exposure_, options_, want_failure_map);
+PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failure_map,
+                                  const Image* candidate_sky) const {
+    JudgedFrame f = frame_with_band(t);
+    f.candidate_sky = candidate_sky;
+    return judge_frame(f, candidate, exposure_, options_, want_failure_map);
 }
 
 PdiffResult CompositeJudge::judge_against(int t, const Image& reference, const Image& candidate,
-                                          bool want_failure_map) const {
+                                          bool want_failure_map,
+                                          const Image* candidate_sky) const {
     JudgedFrame f = frame(t);
     f.reference = &reference;
+    f.candidate_sky = candidate_sky;
     return judge_frame(f, candidate, exposure_, options_, want_failure_map);
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <memory>
 #include <set>
 
@@ -111,8 +112,11 @@ class Importer {
     // memory is one frame's, not the day's).
     // The usable frames, the last judgement's failures first.
     std::vector<int> judging_order() const;
+    // The candidates are lit with `stored`'s sky when `stored_sky` (its
+    // quantised sky judged), else with the bake's.
     std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early,
-                                              const Pack* reference = nullptr);
+                                              const Pack* reference = nullptr,
+                                              bool stored_sky = false);
     bool passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K, Pack* out);
     void verify(const Pack& stored, const std::vector<int>& keys);
     struct Quantized {
@@ -126,6 +130,11 @@ class Importer {
     // coarsest_passing_quantization() into the report; `pack` itself when no
     // quantisation passes.
     Pack quantized_pack(const Pack& pack);
+    // `pack` (its basis as quantized_pack() left it) with the coarsest
+    // quantised sky (quantized_sky()) with which every usable frame still
+    // passes, lit with the sky as stored, against `reference` (the float
+    // pack) with no band and against its own reference; into the report.
+    Pack with_quantized_sky(const Pack& pack, const Pack& reference);
     // The tile-sparse basis of `pack` (basis_sparsity.h) with which every
     // usable frame passes as stored (options_.sparsity_judge), into the report.
     Pack sparse_pack(const Pack& pack);
@@ -246,13 +255,15 @@ std::vector<int> Importer::judging_order() const {
 }
 
 std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool stop_early,
-                                                    const Pack* reference) {
+                                                    const Pack* reference, bool stored_sky) {
     std::vector<std::pair<int, long>> failed;
+    const Image* sky = stored_sky ? &stored.sky : nullptr;
     for (int t : judging_order()) {
         const Image candidate = indirect_at(stored, minute(t));
         const PdiffResult result =
-            reference ? judge_->judge_against(t, indirect_at(*reference, minute(t)), candidate)
-                      : judge_->judge(t, candidate);
+            reference ? judge_->judge_against(t, indirect_at(*reference, minute(t)), candidate,
+                                              /*want_failure_map=*/false, sky)
+                      : judge_->judge(t, candidate, /*want_failure_map=*/false, sky);
         if (judge_->passes(result)) continue;
         failed.emplace_back(t, result.pixels_failed);
         if (stop_early) break;
@@ -284,6 +295,9 @@ bool Importer::passes(const std::vector<int>& keys, const TemporalSpectrum& spec
 void Importer::verify(const Pack& stored, const std::vector<int>& keys) {
     begin("verify", int(std::count(usable_.begin(), usable_.end(), true)));
     const std::set<int> key_set(keys.begin(), keys.end());
+    // A quantised sky is judged as stored (with_quantized_sky()); a half one
+    // as the loop judged it, with the bake's.
+    const Image* sky = report_.sky_step_linear > 0 ? &stored.sky : nullptr;
     double worst_psnr = std::numeric_limits<double>::infinity();
     long worst_failed = -1;
     for (int t = 0; t < int(bake_.manifest.frames.size()); ++t) {
@@ -291,7 +305,7 @@ void Importer::verify(const Pack& stored, const std::vector<int>& keys) {
         f.keyframe = key_set.count(t) > 0;
         if (!usable_[t]) continue;
         const Image candidate = indirect_at(stored, minute(t));
-        const PdiffResult result = judge_->judge(t, candidate);
+        const PdiffResult result = judge_->judge(t, candidate, /*want_failure_map=*/false, sky);
         f.failing_pixels = result.pixels_failed;
         f.psnr_db =
             CompositeJudge::psnr_db(judge_->reference_display(t), judge_->display(t, candidate));
@@ -404,7 +418,61 @@ Pack Importer::quantized_pack(const Pack& pack) {
     report_.basis_change_exposed = best.change_exposed;
     report_.basis_change_linear = best.change_exposed / double(judge_->exposure());
     report_.quantized_components = best.quantization.quantized_components;
-    return std::move(best.quantization.pack);
+    if (!options_.quantized_sky) return std::move(best.quantization.pack);
+    return with_quantized_sky(best.quantization.pack, pack);
+}
+
+// The sky's ladder, in exposed units of the largest sky term (the step x the
+// day's exposure x the largest s(t) of a usable frame): octaves from 1/16
+// down to 1/4096, the basis ladder's ends; each step the power of two at or
+// below (so that multiples are exact in half).
+constexpr double kCoarsestSkyChange = 1.0 / 16.0;
+constexpr int kSkyChangeSteps = 9;
+
+Pack Importer::with_quantized_sky(const Pack& pack, const Pack& float_pack) {
+    double brightest = 0;  // the largest s(t) over the judged frames
+    for (int t = 0; t < int(usable_.size()); ++t)
+        if (usable_[t])
+            brightest = std::max(brightest, bake_.manifest.frames[std::size_t(t)].sky_scale);
+    const double scale = double(judge_->exposure()) * brightest;
+    if (!(scale > 0) || pack.sky.pixels.empty()) return pack;
+    begin("quantize sky", kSkyChangeSteps);
+    // Judged as the basis is (coarsest_passing_quantization()): against the
+    // float pack's frames with no band (the sky's rounding is not noise),
+    // then against the frames within their bands, the candidates lit with
+    // the sky as stored. The sky is judged with the quantised basis, so both
+    // roundings together are what passes.
+    const Pack reference = as_stored(float_pack);
+    for (int i = 0; i < kSkyChangeSteps; ++i) {
+        const double wanted = std::ldexp(kCoarsestSkyChange, -i) / scale;
+        const double step = std::ldexp(1.0, int(std::floor(std::log2(wanted))));
+        Pack candidate = pack;
+        candidate.sky = quantized_sky(pack.sky, step);
+        const Pack stored = as_stored(candidate);
+        auto failed = failing(stored, /*stop_early=*/true, &reference, /*stored_sky=*/true);
+        bool against_frames = false;
+        if (failed.empty()) {
+            failed = failing(stored, /*stop_early=*/true, nullptr, /*stored_sky=*/true);
+            against_frames = !failed.empty();
+        }
+        const double change = step * scale;
+        note("quantized sky, step " + std::to_string(step) + " (" + std::to_string(change) +
+             " exposed): " +
+             (failed.empty() ? std::string("every frame passes")
+                             : "frame " + std::to_string(failed.front().first) + " fails (" +
+                                   std::to_string(failed.front().second) + " pixels against " +
+                                   (against_frames ? "its reference)" : "the float pack)")));
+        advance(1);
+        if (failed.empty()) {
+            end();
+            report_.sky_step_linear = step;
+            report_.sky_change_exposed = change;
+            return candidate;
+        }
+    }
+    end();
+    note("quantized sky: no step passes; the sky is stored as half");
+    return pack;
 }
 
 // How far the judge carries a tile's error into its neighbours: the noise
@@ -697,13 +765,25 @@ ImportResult Importer::run() {
         end();
     } else {
         begin("pca", 1);
+        // Per frame, how often its column weight has doubled (closed loop below).
+        std::map<int, int> doublings;
+        // Per keyframe, the components K grew by while it failed first since
+        // its weight last doubled (options_.boost_after_components).
+        std::map<int, int> failed_since;
         auto spectrum_of = [&](const std::vector<int>& ks) {
             std::vector<const Image*> columns;
             for (int t : ks) columns.push_back(&bake_.indirect[t]);
             const TemporalSpectrum plain =
                 temporal_spectrum(bake_.indirect[ks[0]].pixels.size(), int(ks.size()),
                                   image_columns(columns), false, options_.streaming);
-            const std::vector<double> weights = basis_weights(plain, ks);
+            std::vector<double> weights = basis_weights(plain, ks);
+            if (!doublings.empty()) {
+                if (weights.empty()) weights.assign(ks.size(), 1.0);
+                for (std::size_t i = 0; i < ks.size(); ++i) {
+                    const auto it = doublings.find(ks[i]);
+                    if (it != doublings.end()) weights[i] = std::ldexp(weights[i], it->second);
+                }
+            }
             return weights.empty() ? plain : reweighted(plain, weights);
         };
         spectrum = spectrum_of(keys);
@@ -742,6 +822,24 @@ ImportResult Importer::run() {
                     !std::binary_search(keys.begin(), keys.end(), first_failing)) {
                     keys.insert(std::lower_bound(keys.begin(), keys.end(), first_failing),
                                 first_failing);
+                    spectrum = spectrum_of(keys);
+                    continue;
+                }
+                // A keyframe that keeps failing as K grows has light of its own
+                // (nothing to interpolate from): the PCA shares it out over many
+                // small components, each a whole image; weighing the frame twice
+                // as much buys it within K.
+                const auto doubled = doublings.find(first_failing);
+                if (options_.failing_keyframe_doublings > 0 && first_failing >= 0 &&
+                    std::binary_search(keys.begin(), keys.end(), first_failing) &&
+                    (doubled == doublings.end() ||
+                     doubled->second < options_.failing_keyframe_doublings) &&
+                    ++failed_since[first_failing] > options_.boost_after_components) {
+                    failed_since[first_failing] = 0;
+                    const int times = ++doublings[first_failing];
+                    report_.frames[std::size_t(first_failing)].weight_doublings = times;
+                    note("closed loop: keyframe " + std::to_string(first_failing) +
+                         " weighs " + std::to_string(1 << times) + "x in the PCA");
                     spectrum = spectrum_of(keys);
                     continue;
                 }
@@ -813,6 +911,15 @@ ImportResult import_bake(const fs::path& bake_dir, const ImportOptions& options,
     if (options.basis_tile_px < 1)
         throw Error("--basis-tile: must be at least 1 pixel, got " +
                     std::to_string(options.basis_tile_px));
+    if (options.failing_keyframe_doublings < 0 || options.failing_keyframe_doublings > 16)
+        throw Error("--boost-failing: must be 0 to 16 doublings, got " +
+                    std::to_string(options.failing_keyframe_doublings));
+    if (options.boost_after_components < 0)
+        throw Error("--boost-after: must be 0 components or more, got " +
+                    std::to_string(options.boost_after_components));
+    if (options.quantized_sky && options.basis_storage == BasisStorage::Half)
+        throw Error("--sky-storage quantized: needs --basis-storage quantized or diffused (the "
+                    "sky is judged with the quantised basis)");
     if (!(options.variance > 0 && options.variance <= 1))
         throw Error("--variance: must be in (0, 1], got " + std::to_string(options.variance));
     Importer importer(bake_dir, options, progress);

@@ -82,7 +82,9 @@ json report_json(const ImportReport& r) {
     j["basis_storage"] = {{"quantized_components", r.quantized_components},
                           {"change_exposed", r.basis_change_exposed},
                           {"change_linear", r.basis_change_linear},
-                          {"trials", trials}};
+                          {"trials", trials},
+                          {"sky_step_linear", r.sky_step_linear},
+                          {"sky_change_exposed", r.sky_change_exposed}};
     json rounds = json::array();
     for (const SparsityIteration& i : r.sparsity_iterations)
         rounds.push_back({{"frames_failing", i.frames_failing},
@@ -114,7 +116,8 @@ json report_json(const ImportReport& r) {
                           {"failing_pixels", f.failing_pixels},
                           {"psnr_db", f.usable ? finite_or_null(f.psnr_db) : json(nullptr)},
                           {"noise_rms", f.noise_rms},
-                          {"noise_rms_denoised", f.noise_rms_denoised}});
+                          {"noise_rms_denoised", f.noise_rms_denoised},
+                          {"pca_weight_doublings", f.weight_doublings}});
     j["frames"] = frames;
     json per_k = json::array();
     for (std::size_t k = 0; k < r.variance_captured.size(); ++k)

@@ -50,4 +50,13 @@ enum class BasisRounding { Nearest, Diffused };
 BasisQuantization quantized_basis(const Pack& pack, double change,
                                   BasisRounding rounding = BasisRounding::Nearest);
 
+// The pack's sky image (RGB at scale 1, times s(t) at run time) with every
+// value rounded to the nearest whole multiple of `step`, a power of two:
+// n x step is exact in half while |n| <= 2048 (the reader is unchanged;
+// larger values keep half's own, coarser rounding). The sky holds the bake's
+// Monte Carlo noise in its low bits, which ZIP cannot shrink; how coarse the
+// step may be, the importer's judge decides (import.cpp, docs/pack.md
+// "Quantised sky"). step <= 0 or not a power of two: refused (Error).
+Image quantized_sky(const Image& sky, double step);
+
 }  // namespace sunlapse

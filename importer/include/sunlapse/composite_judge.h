@@ -68,6 +68,9 @@ struct JudgedFrame {
     double sky_scale = 0;              // s(t)
     const Image* reference = nullptr;  // the frame's reference indirect light
     const Image* band = nullptr;       // noise_band() of its noise image; null: none
+    // The sky the CANDIDATE is lit with (a pack's sky as stored, judged with
+    // its indirect light); null: `sky`, the reference's.
+    const Image* candidate_sky = nullptr;
 };
 
 // direct + s(t) sky + max(0, indirect), linear RGB.
@@ -109,7 +112,9 @@ class CompositeJudge {
     // Candidate indirect light for frame t against the reference; with a
     // noise image for t, only the part of candidate - reference beyond the
     // frame's noise band (above) is judged.
-    PdiffResult judge(int t, const Image& candidate, bool want_failure_map = false) const;
+    // `candidate_sky` (null: the bake's) lights the candidate's composite only.
+    PdiffResult judge(int t, const Image& candidate, bool want_failure_map = false,
+                      const Image* candidate_sky = nullptr) const;
 
     // Frame t's candidate judged against `reference` in place of the frame's
     // own reference indirect light, with NO noise band: the same direct light,
@@ -117,7 +122,8 @@ class CompositeJudge {
     // Monte Carlo noise, so there is nothing to forgive (import.cpp: the
     // quantised pack against the float pack's own reconstruction).
     PdiffResult judge_against(int t, const Image& reference, const Image& candidate,
-                              bool want_failure_map = false) const;
+                              bool want_failure_map = false,
+                              const Image* candidate_sky = nullptr) const;
 
     // Whether frame t has a noise image (and so a noise band).
     bool has_noise(int t) const;

@@ -94,6 +94,26 @@ struct ImportOptions {
     // grows (docs/import.md "The demo day"); false: K grows first, keyframes
     // are added only at K = T (the loop before 2026-12-12).
     bool failing_frames_become_keyframes = true;
+    // Closed loop: a keyframe that still fails first after K grew by
+    // boost_after_components for it weighs twice as much in the PCA (its
+    // column weight doubles), up to failing_keyframe_doublings times
+    // (`--boost-failing N --boost-after M`, docs/import.md "Boosting failing
+    // keyframes"). PCA spends components on variance, so a frame whose light
+    // is its own (the sun patch leaving a wall) is bought with many
+    // components that the rest of the day shares out. Off by default
+    // (0 doublings): where it acts, the pack follows that frame's own
+    // residual, and the frames around it follow: the 2-hour packs against
+    // clean Cycles at 9:02 fail 1.05-1.12 % of the pixels boosted at once or
+    // after 1 component, against 0.92 % (quantised basis); after 3 it does
+    // not act there, and the demo day's quantised pack is 1.07 % of raw
+    // (1.38 % without, 0.99 % boosted at once).
+    int failing_keyframe_doublings = 0;
+    int boost_after_components = 3;
+    // With a quantised basis, the sky image quantised too (`--sky-storage
+    // quantized`, docs/pack.md "Quantised sky"): the coarsest power-of-two
+    // step with which every frame, lit with the sky as stored, still passes
+    // as the basis's step does. Off by default, as the quantised basis is.
+    bool quantized_sky = false;
     // How the basis images are stored (`--basis-storage`, docs/pack.md
     // "Quantised basis"): Half (default) = each value rounded to half only;
     // Quantized = after the closed loop, the coarsest per-component step of
@@ -173,6 +193,9 @@ struct FrameReport {
     // When denoised: the rms of the denoised frame's noise image (what the
     // judge's noise band then reads); 0 otherwise.
     double noise_rms_denoised = 0;
+    // Times the closed loop doubled this keyframe's PCA weight
+    // (ImportOptions::failing_keyframe_doublings); 0 for most frames.
+    int weight_doublings = 0;
 };
 
 struct ClosedLoopStep {
@@ -240,6 +263,10 @@ struct ImportReport {
     double basis_change_linear = 0;
     int quantized_components = 0;
     std::vector<QuantizationTrial> quantization_trials;  // in the order tried
+    // Quantised sky (with the quantised basis): the step in the pack's linear
+    // units and as the largest sky term's change in exposed units; 0: half.
+    double sky_step_linear = 0;
+    double sky_change_exposed = 0;
     // Tile-sparse basis: the tile size (0: not applied, sparsity_reason says
     // why), the final mean K_j and nonzero fraction, every round, and K_j per
     // tile as an image of the pack's size (grey = K_j / K).
