@@ -124,16 +124,17 @@ class Importer {
         double change_exposed = 0;
     };
     // The coarsest quantised basis (basis_quantization.h) of `pack` with which
-    // every usable frame still passes, judged as stored against `pack`'s own
-    // reconstruction as stored (the float pack the loop verified), no band.
-    Quantized coarsest_passing_quantization(const Pack& pack);
+    // every usable frame still passes, judged as stored against `reference`,
+    // `pack` as stored (the float pack the loop verified), with no band.
+    Quantized coarsest_passing_quantization(const Pack& pack, const Pack& reference);
     // coarsest_passing_quantization() into the report; `pack` itself when no
     // quantisation passes.
     Pack quantized_pack(const Pack& pack);
     // `pack` (its basis as quantized_pack() left it) with the coarsest
     // quantised sky (quantized_sky()) with which every usable frame still
     // passes, lit with the sky as stored, against `reference` (the float
-    // pack) with no band and against its own reference; into the report.
+    // pack as stored) with no band and against its own reference; into the
+    // report.
     Pack with_quantized_sky(const Pack& pack, const Pack& reference);
     // The tile-sparse basis of `pack` (basis_sparsity.h) with which every
     // usable frame passes as stored (options_.sparsity_judge), into the report.
@@ -350,7 +351,8 @@ double basis_change_at(int step) {
     return kCoarsestBasisChange * std::pow(2.0, -0.25 * step);
 }
 
-Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
+Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack,
+                                                             const Pack& reference) {
     // Down the ladder from the coarsest, to the first step that passes. Not a
     // bisection: near the limit, passing is not monotone in the step (the
     // roundings are a new pattern at every step, and the frames that decide
@@ -370,7 +372,6 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack) {
     // step must also still pass the loop's own judge (the frames within their
     // bands): both errors together reach verify(), and each passing alone
     // does not make their sum pass (ClosedLoopTest's spectral-reference day).
-    const Pack reference = as_stored(pack);
     for (int step = 0; step < kBasisChangeSteps; ++step) {
         const double change = basis_change_at(step);
         BasisQuantization candidate = quantized_basis(
@@ -409,7 +410,8 @@ Pack Importer::quantized_pack(const Pack& pack) {
     // adds its own rounding to every frame (measured on the demo day, nearest
     // rounding to equal largest changes: K 91 passes at 1/1448 against K 73's
     // 1/512, and stores 3.74 MB against 1.99; docs/import.md).
-    Quantized best = coarsest_passing_quantization(pack);
+    const Pack reference = as_stored(pack);
+    Quantized best = coarsest_passing_quantization(pack, reference);
     end();
     if (best.quantization.quantized_components == 0) {
         note("quantized basis: no step passes; the basis is stored as half");
@@ -419,7 +421,7 @@ Pack Importer::quantized_pack(const Pack& pack) {
     report_.basis_change_linear = best.change_exposed / double(judge_->exposure());
     report_.quantized_components = best.quantization.quantized_components;
     if (!options_.quantized_sky) return std::move(best.quantization.pack);
-    return with_quantized_sky(best.quantization.pack, pack);
+    return with_quantized_sky(best.quantization.pack, reference);
 }
 
 // The sky's ladder, in exposed units of the largest sky term (the step x the
@@ -429,7 +431,7 @@ Pack Importer::quantized_pack(const Pack& pack) {
 constexpr double kCoarsestSkyChange = 1.0 / 16.0;
 constexpr int kSkyChangeSteps = 9;
 
-Pack Importer::with_quantized_sky(const Pack& pack, const Pack& float_pack) {
+Pack Importer::with_quantized_sky(const Pack& pack, const Pack& reference) {
     double brightest = 0;  // the largest s(t) over the judged frames
     for (int t = 0; t < int(usable_.size()); ++t)
         if (usable_[t])
@@ -442,7 +444,6 @@ Pack Importer::with_quantized_sky(const Pack& pack, const Pack& float_pack) {
     // then against the frames within their bands, the candidates lit with
     // the sky as stored. The sky is judged with the quantised basis, so both
     // roundings together are what passes.
-    const Pack reference = as_stored(float_pack);
     for (int i = 0; i < kSkyChangeSteps; ++i) {
         const double wanted = std::ldexp(kCoarsestSkyChange, -i) / scale;
         const double step = std::ldexp(1.0, int(std::floor(std::log2(wanted))));
