@@ -342,10 +342,13 @@ void Importer::verify(const Pack& stored, const std::vector<int>& keys) {
 // tried with, in exposed units (the day's exposure x linear light, before the
 // tone curve, tonemap.h; 1 = the tone curve's knee region): quarter-octave
 // steps from 1/16, far beyond anything that passed on the demo day (1/512),
-// down to 1/4096, where the steps are finer than half's own rounding of the
-// largest components' terms and quantising stops mattering.
+// down to 1/16384. Below 1/4096 the steps are finer than half's own rounding
+// of the largest components' terms, but not of the small ones: the guided
+// demo day (512-sample sky, screen features) passes at no step down to
+// 1/4096 and first at 1/5793, 1.37 % of raw against 3.23 % as half
+// (docs/import.md "Boosting failing keyframes and a quantised sky").
 constexpr double kCoarsestBasisChange = 1.0 / 16.0;
-constexpr int kBasisChangeSteps = 33;
+constexpr int kBasisChangeSteps = 41;
 
 double basis_change_at(int step) {
     return kCoarsestBasisChange * std::pow(2.0, -0.25 * step);
@@ -426,8 +429,8 @@ Pack Importer::quantized_pack(const Pack& pack) {
 
 // The sky's ladder, in exposed units of the largest sky term (the step x the
 // day's exposure x the largest s(t) of a usable frame): octaves from 1/16
-// down to 1/4096, the basis ladder's ends; each step the power of two at or
-// below (so that multiples are exact in half).
+// down to 1/4096; each step the power of two at or below (so that multiples
+// are exact in half).
 constexpr double kCoarsestSkyChange = 1.0 / 16.0;
 constexpr int kSkyChangeSteps = 9;
 
