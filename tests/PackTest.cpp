@@ -222,6 +222,36 @@ double local_mean_change(const Pack& before, const Pack& after, int k, int t) {
     return sum / double((w - 4) * (h - 4));
 }
 
+TEST(QuantizedSky, ValuesBecomeWholeStepsWithinHalfAStepExactInHalf) {
+    const Pack original = noisy_basis_pack();
+    const double step = 1.0 / 64.0;
+    const Image sky = quantized_sky(original.sky, step);
+    ASSERT_EQ(sky.pixels.size(), original.sky.pixels.size());
+    int changed = 0;
+    for (std::size_t i = 0; i < sky.pixels.size(); ++i) {
+        const double n = double(sky.pixels[i]) / step;
+        ASSERT_EQ(n, std::round(n)) << "value " << i;
+        ASSERT_LE(std::abs(double(sky.pixels[i]) - double(original.sky.pixels[i])),
+                  step / 2 + 1e-12)
+            << "value " << i;
+        ASSERT_EQ(half_rounded(sky.pixels[i]), sky.pixels[i]) << "value " << i;  // |n| <= 2048
+        changed += sky.pixels[i] != original.sky.pixels[i];
+    }
+    EXPECT_GT(changed, 0);
+}
+
+TEST(QuantizedSky, AStepThatIsNotAPowerOfTwoIsRefused) {
+    const Pack original = noisy_basis_pack();
+    for (double step : {0.0, -0.25, 0.3, 3.0 / 64.0}) {
+        try {
+            quantized_sky(original.sky, step);
+            FAIL() << "step " << step << " was accepted";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("power of two"), std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(QuantizedBasis, DiffusedRoundingKeepsLocalMeansWhereNearestDoesNot) {
     const Pack original = noisy_basis_pack();
     // A coarse change (4, against terms of up to 22): steps of 0.19 of the
