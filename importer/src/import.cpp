@@ -127,6 +127,11 @@ class Importer {
     // every usable frame still passes, judged as stored against `reference`,
     // `pack` as stored (the float pack the loop verified), with no band.
     Quantized coarsest_passing_quantization(const Pack& pack, const Pack& reference);
+    // Lossy storage's two judges, in order (coarsest_passing_quantization()
+    // says why): `stored` against `reference` (the float pack as stored)
+    // with no band, then against each frame's reference within its band;
+    // the first failure of either. Its components and change are the caller's.
+    QuantizationTrial judged_storage(const Pack& stored, const Pack& reference, bool stored_sky);
     // coarsest_passing_quantization() into the report; `pack` itself when no
     // quantisation passes.
     Pack quantized_pack(const Pack& pack);
@@ -354,6 +359,30 @@ double basis_change_at(int step) {
     return kCoarsestBasisChange * std::pow(2.0, -0.25 * step);
 }
 
+QuantizationTrial Importer::judged_storage(const Pack& stored, const Pack& reference,
+                                          bool stored_sky) {
+    QuantizationTrial trial;
+    auto failed = failing(stored, /*stop_early=*/true, &reference, stored_sky);
+    if (failed.empty()) {
+        failed = failing(stored, /*stop_early=*/true, nullptr, stored_sky);
+        trial.failed_against_frames = !failed.empty();
+    }
+    trial.passed = failed.empty();
+    if (!failed.empty()) {
+        trial.first_failing_frame = failed.front().first;
+        trial.failing_pixels = failed.front().second;
+    }
+    return trial;
+}
+
+// A storage trial for the notes: "every frame passes", or which frame failed against what.
+std::string storage_outcome(const QuantizationTrial& trial) {
+    if (trial.passed) return "every frame passes";
+    return "frame " + std::to_string(trial.first_failing_frame) + " fails (" +
+           std::to_string(trial.failing_pixels) + " pixels against " +
+           (trial.failed_against_frames ? "its reference)" : "the float pack)");
+}
+
 Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack,
                                                              const Pack& reference) {
     // Down the ladder from the coarsest, to the first step that passes. Not a
@@ -381,28 +410,15 @@ Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack,
             pack, change / double(judge_->exposure()),
             options_.basis_storage == BasisStorage::Diffused ? BasisRounding::Diffused
                                                              : BasisRounding::Nearest);
-        const Pack stored = as_stored(candidate.pack);
-        auto failed = failing(stored, /*stop_early=*/true, &reference);
-        QuantizationTrial trial{pack.components(), change, false, -1, 0};
-        if (failed.empty()) {
-            failed = failing(stored, /*stop_early=*/true);
-            trial.failed_against_frames = !failed.empty();
-        }
-        trial.passed = failed.empty();
-        if (!failed.empty()) {
-            trial.first_failing_frame = failed.front().first;
-            trial.failing_pixels = failed.front().second;
-        }
+        QuantizationTrial trial =
+            judged_storage(as_stored(candidate.pack), reference, /*stored_sky=*/false);
+        trial.components = pack.components();
+        trial.change_exposed = change;
         report_.quantization_trials.push_back(trial);
         note("quantized basis, K = " + std::to_string(pack.components()) + ", change " +
-             std::to_string(change) + " (exposed units): " +
-             (failed.empty()
-                  ? std::string("every frame passes")
-                  : "frame " + std::to_string(trial.first_failing_frame) + " fails (" +
-                        std::to_string(trial.failing_pixels) + " pixels against " +
-                        (trial.failed_against_frames ? "its reference)" : "the float pack)")));
+             std::to_string(change) + " (exposed units): " + storage_outcome(trial));
         advance(1);
-        if (failed.empty()) return {std::move(candidate), change};
+        if (trial.passed) return {std::move(candidate), change};
     }
     return {{pack, 0}, 0};
 }
@@ -452,22 +468,13 @@ Pack Importer::with_quantized_sky(const Pack& pack, const Pack& reference) {
         const double step = std::ldexp(1.0, int(std::floor(std::log2(wanted))));
         Pack candidate = pack;
         candidate.sky = quantized_sky(pack.sky, step);
-        const Pack stored = as_stored(candidate);
-        auto failed = failing(stored, /*stop_early=*/true, &reference, /*stored_sky=*/true);
-        bool against_frames = false;
-        if (failed.empty()) {
-            failed = failing(stored, /*stop_early=*/true, nullptr, /*stored_sky=*/true);
-            against_frames = !failed.empty();
-        }
+        const QuantizationTrial trial =
+            judged_storage(as_stored(candidate), reference, /*stored_sky=*/true);
         const double change = step * scale;
         note("quantized sky, step " + std::to_string(step) + " (" + std::to_string(change) +
-             " exposed): " +
-             (failed.empty() ? std::string("every frame passes")
-                             : "frame " + std::to_string(failed.front().first) + " fails (" +
-                                   std::to_string(failed.front().second) + " pixels against " +
-                                   (against_frames ? "its reference)" : "the float pack)")));
+             " exposed): " + storage_outcome(trial));
         advance(1);
-        if (failed.empty()) {
+        if (trial.passed) {
             end();
             report_.sky_step_linear = step;
             report_.sky_change_exposed = change;
