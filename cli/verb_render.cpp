@@ -34,6 +34,7 @@ struct RenderOptions {
     int shadow_map_size = 2048;
     std::string shadow_filter = "pcss";
     int supersampling = kRenderSupersampling;
+    int jitter_passes = kRenderJitterPasses;
     bool paper_path = false;
 };
 
@@ -72,6 +73,7 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     job.settings.shadow_map_size = o.shadow_map_size;
     job.settings.shadow_filter = parse_filter(o.shadow_filter);
     job.settings.supersampling = o.supersampling;
+    job.settings.jitter_passes = o.jitter_passes;
     if (o.paper_path) job.settings.lookup = IndirectLookup::ScreenTwoFrame;
 
     const RenderResult r = run_render_job(
@@ -124,7 +126,11 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--supersampling", o->supersampling,
                      "Direct light samples per pixel and axis, resolved with Cycles' pixel "
                      "filter (default " +
-                         std::to_string(kRenderSupersampling) + "; 1: none)");
+                         std::to_string(kRenderSupersampling) + "; 1 with one pass: none)");
+    verb->add_option("--jitter-passes", o->jitter_passes,
+                     "Direct passes, each grid shifted by a rotated sub-sample pattern, averaged: "
+                     "1, 2, 4 or 8 (default " +
+                         std::to_string(kRenderJitterPasses) + ")");
     verb->add_flag("--paper-path", o->paper_path,
                    "Indirect light from two full keyframe images (the paper's method)");
     verb->add_option("--eye", o->eye,

@@ -34,7 +34,8 @@
 # direct, gi and sky, so it stays against the bake-made reference ("ref",
 # REF_SAMPLES, default 512; seed 1 in ref_seed1).
 # The runtime renders as `sunlapse render` does by default: the direct light
-# supersampled and resolved with Cycles' pixel filter (--supersampling 6);
+# supersampled (3 x 3 samples in 4 jittered passes) and resolved with
+# Cycles' pixel filter;
 # "_ss1": with one sample per pixel (no anti-aliasing), for comparison. PSNR
 # (dB) and Yee failing pixels (%), defined in tests/support/runtime_quality.h.
 #
@@ -231,10 +232,10 @@ for hour in $hours; do
     "$sunlapse" info "$name.pack.exr" | grep -i -E "keyframe|component" | tr '\n' ' '; echo
     for m in "$first" "$t"; do
         "$sunlapse" render "$name.pack.exr" --minute "$m" --only direct -o "${name}_direct_$m.exr" > /dev/null
-        "$sunlapse" render "$name.pack.exr" --minute "$m" --only direct --supersampling 1 -o "${name}_direct_${m}_ss1.exr" > /dev/null
+        "$sunlapse" render "$name.pack.exr" --minute "$m" --only direct --supersampling 1 --jitter-passes 1 -o "${name}_direct_${m}_ss1.exr" > /dev/null
     done
     "$sunlapse" render "$name.pack.exr" --minute "$t" -o "${name}_composite_$t.exr" > /dev/null
-    "$sunlapse" render "$name.pack.exr" --minute "$t" --supersampling 1 -o "${name}_composite_${t}_ss1.exr" > /dev/null
+    "$sunlapse" render "$name.pack.exr" --minute "$t" --supersampling 1 --jitter-passes 1 -o "${name}_composite_${t}_ss1.exr" > /dev/null
     "$sunlapse" render "$name.pack.exr" --minute "$t" --only indirect -o "${name}_indirect_$t.exr" > /dev/null
     "$sunlapse" render "$name.pack.exr" --minute "$t" --only sky -o "${name}_sky_$t.exr" > /dev/null
     s=$(sky_scale ref/manifest.json $i)

@@ -9,6 +9,11 @@
 layout(binding = 4) uniform sampler2D supersampled;  // texelFetch only
 layout(location = 0) uniform int factor;
 layout(location = 1) uniform ivec2 axis;  // (1, 0) or (0, 1)
+// The pass's geometry was drawn shifted by `shift` source samples along
+// `axis` (a jittered pass, RendererSettings::jitter_passes): sample k lies at
+// k + 0.5 - shift. The result is scaled by `weight` (1 / passes).
+layout(location = 2) uniform float shift;
+layout(location = 3) uniform float weight;
 
 layout(location = 0) out vec4 out_filtered;
 
@@ -29,15 +34,15 @@ void main() {
     // The output pixel's centre, in source samples.
     float centre = (float(along) + 0.5) * float(factor);
     float reach = 0.5 * kWidthPixels * float(factor);
-    int first = max(int(ceil(centre - reach - 0.5)), 0);
-    int last = min(int(floor(centre + reach - 0.5)), size - 1);
+    int first = max(int(ceil(centre - reach - 0.5 + shift)), 0);
+    int last = min(int(floor(centre + reach - 0.5 + shift)), size - 1);
     vec4 sum = vec4(0.0);
-    float weight = 0.0;
+    float total = 0.0;
     for (int k = first; k <= last; ++k) {
-        float w = blackman_harris((float(k) + 0.5 - centre) / float(factor));
+        float w = blackman_harris((float(k) + 0.5 - shift - centre) / float(factor));
         ivec2 source = axis.x != 0 ? ivec2(k, out_pixel.y) : ivec2(out_pixel.x, k);
         sum += w * texelFetch(supersampled, source, 0);
-        weight += w;
+        total += w;
     }
-    out_filtered = weight > 0.0 ? sum / weight : vec4(0.0);
+    out_filtered = total > 0.0 ? weight * sum / total : vec4(0.0);
 }

@@ -52,7 +52,8 @@ const test::AtlasSpec kSpec{.first_minute = kNoon,
                             .bounces = 2,
                             .probe_spacing_m = 2.0};
 const std::string kView =
-    "--eye 2.6,1.3,3.2 --target -0.2,0.6,-0.8 --yfov 50 --size 128x128 --supersampling 1";
+    "--eye 2.6,1.3,3.2 --target -0.2,0.6,-0.8 --yfov 50 --size 128x128 --supersampling 1 "
+    "--jitter-passes 1";
 
 TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
     if (!test::have_program("blender"))

@@ -12,12 +12,11 @@
 // At 64x48 and 16 samples the Cycles images are noisy, so every bound is set
 // against the noise measured here: the same reference rendered with another
 // Cycles seed. Cycles filters each pixel (Blackman-Harris, 3 px across); so
-// does `sunlapse render` (its direct light supersampled 6 x 6 and resolved
-// with that filter, --supersampling), and at 64x48, where edges are a large
-// part of the image, the test holds it to the noise bound as rendered. The
-// demo-size figures (the goal check: composite >= 30 dB and < 1 % failing,
-// direct >= 32 dB) come from scripts/measure_quality.sh and are in
-// docs/runtime.md.
+// does `sunlapse render` (its direct light supersampled, 3 x 3 samples in 4
+// jittered passes, and resolved with that filter: --supersampling,
+// --jitter-passes), and at 64x48, where edges are a large part of the image, the test holds it to
+// the noise bound as rendered. The demo-size figures (the goal check: composite >= 30 dB and < 1 %
+// failing, direct >= 32 dB) come from scripts/measure_quality.sh and are in docs/runtime.md.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -83,7 +82,8 @@ TEST_F(RuntimeQuality, DirectAndCompositeBetweenKeyframesMatchCycles) {
     ASSERT_EQ(imported.exit_code, 0) << imported.output;
 
     render("--minute 560 --only direct", dir_ / "direct_560.exr");
-    render("--minute 560 --only direct --supersampling 1", dir_ / "direct_560_ss1.exr");
+    render("--minute 560 --only direct --supersampling 1 --jitter-passes 1",
+           dir_ / "direct_560_ss1.exr");
     render("--minute 550", dir_ / "composite_550.exr");
 
     const Manifest km = read_manifest(k / "manifest.json");

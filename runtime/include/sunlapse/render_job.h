@@ -13,13 +13,16 @@
 
 namespace sunlapse {
 
-// `sunlapse render`'s direct-light supersampling (RendererSettings::
-// supersampling): 6 x 6 samples per pixel, resolved with Cycles' pixel
-// filter, is the least that brings the demo hall's direct light within the
-// 32 dB goal of Cycles at 9:02, 13:02 and 17:02 (4 x 4: 31.3 dB at 9:02;
-// docs/runtime.md, "Anti-aliasing"). Real-time users (the viewer, host
-// engines) keep RendererSettings' default of 1.
-inline constexpr int kRenderSupersampling = 6;
+// `sunlapse render`'s direct light (RendererSettings::supersampling and
+// jitter_passes): 3 x 3 samples per pixel in 4 jittered passes, resolved with
+// Cycles' pixel filter. The same 36 samples as the 6 x 6 grid it replaced,
+// in about the same time and a quarter of the memory, but in a rotated
+// pattern: against Cycles at 9:02 / 13:02 / 17:02 the demo hall's direct
+// light went from 34.9 / 47.4 / 39.8 dB to 39.3 / 49.8 / 41.9 dB
+// (docs/runtime.md, "Anti-aliasing"). Real-time users (the viewer, host
+// engines) keep RendererSettings' defaults of 1 and 1.
+inline constexpr int kRenderSupersampling = 3;
+inline constexpr int kRenderJitterPasses = 4;
 
 struct RenderJob {
     std::filesystem::path pack;
@@ -35,6 +38,7 @@ struct RenderJob {
     RendererSettings settings = [] {
         RendererSettings s;
         s.supersampling = kRenderSupersampling;
+        s.jitter_passes = kRenderJitterPasses;
         return s;
     }();
 };

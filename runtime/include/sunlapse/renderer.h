@@ -48,6 +48,15 @@ struct RendererSettings {
     // bake's (docs/runtime.md, "Anti-aliasing"); 1: one sample at the pixel
     // centre. Sky and indirect light are the pack's (already filtered) images.
     int supersampling = 1;
+    // The direct pass drawn P times (1, 2, 4 or 8), the S x S grid shifted
+    // each time by one of Direct3D's standard P-sample positions within a
+    // sample's cell, every pass resolved with the pixel filter at its own
+    // sample positions and the results averaged: S x S x P samples in a
+    // rotated pattern at the memory of S x S, for P times the direct pass's
+    // cost. A regular grid aliases a sliver thinner than 1/S pixel that runs
+    // almost along it (docs/runtime.md "Anti-aliasing"). Applies wherever the
+    // frame is supersampled or P > 1.
+    int jitter_passes = 1;
     IndirectLookup lookup = IndirectLookup::ScreenPca;
 };
 

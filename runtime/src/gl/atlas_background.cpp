@@ -7,7 +7,7 @@
 namespace sunlapse::gl {
 
 namespace {
-constexpr GLint kNdcPerPixelLocation = 1;  // atlas_background.frag
+constexpr GLint kNdcPerPixelLocation = 1, kNdcShiftLocation = 2;  // atlas_background.frag
 }  // namespace
 
 AtlasBackground::AtlasBackground() {
@@ -15,7 +15,7 @@ AtlasBackground::AtlasBackground() {
     vao_ = make_vertex_array();
 }
 
-void AtlasBackground::draw(const glm::mat3& view_ray) const {
+void AtlasBackground::draw(const glm::mat3& view_ray, glm::vec2 ndc_shift) const {
     GLint viewport[4] = {0, 0, 1, 1};
     glGetIntegerv(GL_VIEWPORT, viewport);
     glUseProgram(program_.get());
@@ -23,6 +23,7 @@ void AtlasBackground::draw(const glm::mat3& view_ray) const {
                               glm::value_ptr(view_ray));
     glProgramUniform2f(program_.get(), kNdcPerPixelLocation, 2.0f / float(viewport[2]),
                        2.0f / float(viewport[3]));
+    glProgramUniform2f(program_.get(), kNdcShiftLocation, ndc_shift.x, ndc_shift.y);
     glBindVertexArray(vao_.get());
     glDrawArrays(GL_TRIANGLES, 0, 3);
 }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <glm/mat3x3.hpp>
+#include <glm/vec2.hpp>
 
 #include "gl/gl_program.h"
 
@@ -19,9 +20,10 @@ class AtlasBackground {
     // Draws into the bound framebuffer, at its current viewport, where the
     // depth buffer still holds 1.0 (the caller's depth test must be LEQUAL,
     // and its blending adds the pass). view_ray: the world ray through NDC
-    // (x, y) as view_ray * (x, y, 1). s(t), the strip and the terms come from
-    // the bound IndirectLight and SceneFrame block.
-    void draw(const glm::mat3& view_ray) const;
+    // (x, y) as view_ray * (x, y, 1); ndc_shift: how far a jittered pass
+    // moved the geometry, in NDC (RendererSettings::jitter_passes). s(t), the
+    // strip and the terms come from the bound IndirectLight and SceneFrame block.
+    void draw(const glm::mat3& view_ray, glm::vec2 ndc_shift = glm::vec2(0.0f)) const;
 
   private:
     GlName program_, vao_;

@@ -9,7 +9,13 @@ PixelFilter::PixelFilter()
     : program_(make_program(build_program("fullscreen.vert", "pixel_filter.frag"))),
       vao_(make_vertex_array()) {}
 
-void PixelFilter::resolve(GLuint supersampled, int factor, GLuint target, int width, int height) {
+namespace {
+// pixel_filter.frag's uniforms.
+constexpr GLint kFactorLocation = 0, kAxisLocation = 1, kShiftLocation = 2, kWeightLocation = 3;
+}  // namespace
+
+void PixelFilter::resolve(GLuint supersampled, int factor, GLuint target, int width, int height,
+                          const FilterPass& pass) {
     const int between_h = factor * height;
     if (between_w_ != width || between_h_ != between_h) {
         // Half floats: direct light is at most a few hundred W/(m^2 sr) and
@@ -29,19 +35,28 @@ void PixelFilter::resolve(GLuint supersampled, int factor, GLuint target, int wi
     glUseProgram(program_.get());
     glBindVertexArray(vao_.get());
     glBindSampler(kLinearImageUnit, 0);
-    glProgramUniform1i(program_.get(), 0, factor);
+    glProgramUniform1i(program_.get(), kFactorLocation, factor);
 
     glBindFramebuffer(GL_FRAMEBUFFER, between_fbo_.get());
     glViewport(0, 0, width, between_h);
     glBindTextureUnit(kLinearImageUnit, supersampled);
-    glProgramUniform2i(program_.get(), 1, 1, 0);
+    glProgramUniform2i(program_.get(), kAxisLocation, 1, 0);
+    glProgramUniform1f(program_.get(), kShiftLocation, pass.shift.x);
+    glProgramUniform1f(program_.get(), kWeightLocation, 1.0f);
     glDrawArrays(GL_TRIANGLES, 0, 3);
 
     glBindFramebuffer(GL_FRAMEBUFFER, target);
     glViewport(0, 0, width, height);
     glBindTextureUnit(kLinearImageUnit, between_.get());
-    glProgramUniform2i(program_.get(), 1, 0, 1);
+    glProgramUniform2i(program_.get(), kAxisLocation, 0, 1);
+    glProgramUniform1f(program_.get(), kShiftLocation, pass.shift.y);
+    glProgramUniform1f(program_.get(), kWeightLocation, pass.weight);
+    if (pass.accumulate) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_ONE, GL_ONE);
+    }
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDisable(GL_BLEND);
     glEnable(GL_DEPTH_TEST);
 }
 

@@ -9,9 +9,20 @@
 // images are Cycles renders, already filtered once.
 #pragma once
 
+#include <glm/vec2.hpp>
+
 #include "gl/gl_program.h"
 
 namespace sunlapse::gl {
+
+// Where one pass's samples sit and what its resolve contributes.
+struct FilterPass {
+    // The pass's geometry was drawn shifted by this many supersampled
+    // pixels (x right, y up), so its sample k lies at k + 0.5 - shift.
+    glm::vec2 shift{0.0f};
+    float weight = 1.0f;      // the filtered image is scaled by it
+    bool accumulate = false;  // added to the target instead of replacing it
+};
 
 class PixelFilter {
   public:
@@ -20,7 +31,8 @@ class PixelFilter {
     // Filters `supersampled` (factor * width x factor * height, RGBA) into the
     // colour attachment of `target` (width x height). Leaves blending off,
     // the depth test on and `target` bound with its viewport.
-    void resolve(GLuint supersampled, int factor, GLuint target, int width, int height);
+    void resolve(GLuint supersampled, int factor, GLuint target, int width, int height,
+                 const FilterPass& pass = FilterPass{});
 
     // Bytes of the intermediate image (width x factor * height, RGBA16F).
     std::size_t texture_bytes() const;

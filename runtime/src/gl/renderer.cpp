@@ -21,6 +21,19 @@
 namespace sunlapse {
 namespace {
 
+// Where jittered pass i of `passes` shifts the geometry, in supersampled
+// pixels: Direct3D 11's standard sample positions for 2, 4 and 8 samples
+// (in 1/16 of a pixel, about the sample's centre), an N-rooks pattern whose
+// rotation resolves near-axis edges at 1 / (S * passes) of a pixel.
+glm::vec2 jitter_shift(int passes, int i) {
+    static constexpr int k2[2][2] = {{4, 4}, {-4, -4}};
+    static constexpr int k4[4][2] = {{-2, -6}, {6, -2}, {-6, 2}, {2, 6}};
+    static constexpr int k8[8][2] = {{1, -3}, {-1, 3},  {5, 1}, {-3, -5},
+                                     {-5, 5}, {-7, -1}, {3, 7}, {7, -7}};
+    const int* p = passes == 2 ? k2[i] : passes == 4 ? k4[i] : passes == 8 ? k8[i] : nullptr;
+    return p ? glm::vec2(float(p[0]), float(p[1])) / 16.0f : glm::vec2(0.0f);
+}
+
 struct Vertex {
     glm::vec3 position;
     glm::vec3 normal;
@@ -210,7 +223,7 @@ struct Renderer::Impl {
         glNamedFramebufferTexture(fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
         check_framebuffer(fbo.get(), "frame");
         const int s = settings.supersampling;
-        if (s > 1) {
+        if (filters_direct_light()) {
             // Half floats: direct light is at most a few hundred W/(m^2 sr).
             ss_color = gl::make_texture(GL_TEXTURE_2D);
             glTextureStorage2D(ss_color.get(), 1, GL_RGBA16F, s * w, s * h);
@@ -222,6 +235,12 @@ struct Renderer::Impl {
             check_framebuffer(ss_fbo.get(), "supersampled frame");
             if (!pixel_filter) pixel_filter = std::make_unique<gl::PixelFilter>();
         }
+    }
+
+    // Whether the direct pass goes through the supersampled target and the
+    // pixel filter (for frames that have direct light or an atlas pack's).
+    bool filters_direct_light() const {
+        return settings.supersampling > 1 || settings.jitter_passes > 1;
     }
 
     static void check_framebuffer(GLuint f, const std::string& what) {
@@ -315,7 +334,8 @@ struct Renderer::Impl {
     // s(t) L_sky + indirect, added to the direct light by the pack's lookup:
     // one full-screen pass for screen and cubemap packs (their light depends
     // on the pixel alone), the visible geometry again for atlas packs.
-    void draw_sky_and_indirect() {
+    // ndc_shift: the jittered pass's shift of the geometry, in NDC.
+    void draw_sky_and_indirect(glm::vec2 ndc_shift = glm::vec2(0.0f)) {
         glEnable(GL_BLEND);
         // Added only where the frame's alpha is 1: 0 marks added objects that
         // the probes lit in the direct pass (docs/probes.md).
@@ -325,7 +345,7 @@ struct Renderer::Impl {
             glDepthMask(GL_FALSE);
             glUseProgram(atlas_light_program.get());
             draw_geometry(true);
-            if (background) background->draw(view_ray());  // where no surface was drawn
+            if (background) background->draw(view_ray(), ndc_shift);  // where no surface was drawn
             glDepthMask(GL_TRUE);
             glDepthFunc(GL_LESS);
         } else {
@@ -380,6 +400,10 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     if (settings.supersampling < 1 || settings.supersampling > 8)
         throw Error("supersampling " + std::to_string(settings.supersampling) +
                     " is outside 1..8 samples per pixel and axis");
+    if (settings.jitter_passes != 1 && settings.jitter_passes != 2 && settings.jitter_passes != 4 &&
+        settings.jitter_passes != 8)
+        throw Error("jitter passes " + std::to_string(settings.jitter_passes) +
+                    " is not 1, 2, 4 or 8");
     if (settings.shadow_map_size < 16 || settings.shadow_map_size > 16384)
         throw Error("shadow map size " + std::to_string(settings.shadow_map_size) +
                     " is outside 16..16384");
@@ -524,31 +548,53 @@ void Renderer::render(const FrameInputs& inputs) {
     // looked up per surface point) to filter: the screen-space terms alone
     // are the pack's images at the output's pixels.
     const bool atlas = m.indirect.lookup() == IndirectLookup::Atlas;
-    const int ss = (inputs.terms & kLayerDirect) || atlas ? m.settings.supersampling : 1;
-    const GLuint geometry_fbo = ss > 1 ? m.ss_fbo.get() : m.fbo.get();
-    glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
-    glViewport(0, 0, ss * m.width, ss * m.height);
-    const float black[4] = {0, 0, 0, 1};  // alpha 1: the light passes add here
-    glClearNamedFramebufferfv(geometry_fbo, GL_COLOR, 0, black);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glDepthFunc(GL_LESS);
-    m.indirect.bind();
-    m.probes.bind();
-    glBindTextureUnit(kShadowMapUnit, m.shadow_texture.get());
-    glBindSampler(kShadowMapUnit, m.shadow_compare_sampler.get());
-    glBindTextureUnit(kShadowDepthUnit, m.shadow_texture.get());
-    glBindSampler(kShadowDepthUnit, m.shadow_raw_sampler.get());
-    glBindSampler(kAlbedoUnit, m.albedo_sampler.get());
-    glUseProgram(m.scene_program.get());
-    m.draw_geometry(true);
-
+    const bool filtered = ((inputs.terms & kLayerDirect) || atlas) && m.filters_direct_light();
+    const int ss = filtered ? m.settings.supersampling : 1;
+    const int passes = filtered ? m.settings.jitter_passes : 1;
     const bool light_passes = inputs.terms & (kLayerSky | kLayerIndirect);
-    // An atlas pack's light is looked up per surface point, so it is
-    // supersampled with the direct light; screen and cubemap light are
-    // images of the pack, added at the output's pixels after the resolve.
-    if (ss > 1 && atlas && light_passes) m.draw_sky_and_indirect();
-    if (ss > 1) m.pixel_filter->resolve(m.ss_color.get(), ss, m.fbo.get(), m.width, m.height);
-    if (light_passes && !(ss > 1 && atlas)) m.draw_sky_and_indirect();
+    const GLuint geometry_fbo = filtered ? m.ss_fbo.get() : m.fbo.get();
+    const glm::mat4 view_projection = u.view_projection;
+    for (int pass = 0; pass < passes; ++pass) {
+        // The pass's samples sit at k + 0.5 - shift in the supersampled
+        // target: the geometry moves by `shift` pixels of it.
+        const glm::vec2 shift = jitter_shift(passes, pass);
+        const glm::vec2 ndc_shift = 2.0f * shift / glm::vec2(ss * m.width, ss * m.height);
+        if (passes > 1) {
+            u.view_projection =
+                glm::translate(glm::mat4(1.0f), glm::vec3(ndc_shift, 0.0f)) * view_projection;
+            glNamedBufferSubData(m.frame_ubo.get(), 0, sizeof u.view_projection,
+                                 &u.view_projection);
+        }
+        glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
+        glViewport(0, 0, ss * m.width, ss * m.height);
+        const float black[4] = {0, 0, 0, 1};  // alpha 1: the light passes add here
+        glClearNamedFramebufferfv(geometry_fbo, GL_COLOR, 0, black);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        glDepthFunc(GL_LESS);
+        m.indirect.bind();
+        m.probes.bind();
+        glBindTextureUnit(kShadowMapUnit, m.shadow_texture.get());
+        glBindSampler(kShadowMapUnit, m.shadow_compare_sampler.get());
+        glBindTextureUnit(kShadowDepthUnit, m.shadow_texture.get());
+        glBindSampler(kShadowDepthUnit, m.shadow_raw_sampler.get());
+        glBindSampler(kAlbedoUnit, m.albedo_sampler.get());
+        glUseProgram(m.scene_program.get());
+        m.draw_geometry(true);
+        // An atlas pack's light is looked up per surface point, so it is
+        // supersampled with the direct light; screen and cubemap light are
+        // images of the pack, added at the output's pixels after the resolve.
+        if (filtered && atlas && light_passes) m.draw_sky_and_indirect(ndc_shift);
+        if (filtered) {
+            gl::FilterPass resolve;
+            resolve.shift = shift;
+            resolve.weight = 1.0f / float(passes);
+            resolve.accumulate = pass > 0;
+            m.pixel_filter->resolve(m.ss_color.get(), ss, m.fbo.get(), m.width, m.height, resolve);
+        }
+    }
+    if (passes > 1)
+        glNamedBufferSubData(m.frame_ubo.get(), 0, sizeof view_projection, &view_projection);
+    if (light_passes && !(filtered && atlas)) m.draw_sky_and_indirect();
     glEndQuery(GL_TIME_ELAPSED);
     m.timer_pending = true;
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -620,9 +666,10 @@ std::size_t Renderer::texture_bytes() const {
     const std::size_t frame = std::size_t(m.width) * std::size_t(m.height) * (16 + 4);
     const std::size_t ss = std::size_t(m.settings.supersampling);
     const std::size_t supersampled =
-        ss > 1 ? ss * ss * std::size_t(m.width) * std::size_t(m.height) * (8 + 4) +
-                     m.pixel_filter->texture_bytes()
-               : 0;
+        m.filters_direct_light()
+            ? ss * ss * std::size_t(m.width) * std::size_t(m.height) * (8 + 4) +
+                  m.pixel_filter->texture_bytes()
+            : 0;
     return supersampled + m.indirect.texture_bytes() + shadow + frame + m.albedo_bytes;
 }
 
