@@ -330,8 +330,9 @@ def setup_render(scene, settings, threads):
     cycles.samples = settings["samples"]
     cycles.use_adaptive_sampling = False  # `samples` means samples, every pixel
     cycles.use_denoising = False          # Debian's build has no OpenImageDenoise
-    # The seed of the sky render; render_frames gives each frame two seeds of
-    # its own (a day sharing one seed was measured no better, docs/import.md).
+    # The bake's seed (main sets --seed's); render_frames gives each frame two
+    # seeds of its own (a day sharing one seed was measured no better,
+    # docs/import.md) and render_sky the sky one (sky_seed).
     cycles.seed = 0
     cycles.use_animated_seed = False
     bounces = settings["bounces"]
@@ -456,6 +457,15 @@ def frame_seeds(frame_index, bake_seed):
     return first, first + 1
 
 
+def sky_seed(bake_seed):
+    """The Cycles seed of a bake's sky image: the first seed of a frame index
+    no day reaches (SEEDS_PER_BAKE_SEED - 1), so like no frame's, and never
+    seed 0, blender_reference.py's default: a reference rendered with the
+    sky's own noise pattern would share the bake's sky noise and flatter
+    every comparison with it (docs/runtime.md, "The sky's seed")."""
+    return frame_seeds(SEEDS_PER_BAKE_SEED - 1, bake_seed)[0]
+
+
 def half_samples(samples):
     """Samples of each of a frame's two renders: their mean has 2 x this many,
     `samples` itself when it is even."""
@@ -527,14 +537,20 @@ def render_frames(renderer, sun, world_background, frames, two_renders, bake_see
 
 
 def render_sky(renderer, sun, world_background, sky_irradiance):
-    with blender_sky.sky_only(renderer.scene, sun, world_background, sky_irradiance,
-                              renderer.settings["sky_samples"]):
-        start = time.monotonic()
-        direct_slot, gi_slot = renderer.render_slots()
-        os.remove(direct_slot)
-        os.replace(gi_slot, os.path.join(renderer.out_dir, "sky.exr"))
-        seconds = time.monotonic() - start
-        print(f"sunlapse: done sky {seconds:.2f}", flush=True)
+    # The scene holds the bake's seed here (main, render_frames restore it).
+    bake_seed = renderer.scene.cycles.seed
+    renderer.scene.cycles.seed = sky_seed(bake_seed)
+    try:
+        with blender_sky.sky_only(renderer.scene, sun, world_background, sky_irradiance,
+                                  renderer.settings["sky_samples"]):
+            start = time.monotonic()
+            direct_slot, gi_slot = renderer.render_slots()
+            os.remove(direct_slot)
+            os.replace(gi_slot, os.path.join(renderer.out_dir, "sky.exr"))
+            seconds = time.monotonic() - start
+            print(f"sunlapse: done sky {seconds:.2f}", flush=True)
+    finally:
+        renderer.scene.cycles.seed = bake_seed
 
 
 # Samples of the feature images: Normal and DiffCol are first-hit passes

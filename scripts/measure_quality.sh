@@ -30,6 +30,10 @@
 # second render with seed 1 and HQ_NOISE_SAMPLES (default 2048) samples at
 # the hours HQ_NOISE_HOURS (default 13: 13:02, the noisiest; "9 13 17" for
 # all three; empty: none). Labels *@T:hq are against it.
+# Bakes made before 2026-12-13 rendered their sky with seed 0, the clean
+# references' seed, and share part of its noise pattern: against them the
+# composite scores better than it is (docs/runtime.md "The sky's seed");
+# bakes made since give the sky its own seed (blender_render.py sky_seed()).
 # The error budget (only_*, sky512, ideal512) needs the reference split into
 # direct, gi and sky, so it stays against the bake-made reference ("ref",
 # REF_SAMPLES, default 512; seed 1 in ref_seed1).

@@ -400,4 +400,27 @@ TEST(BlenderRenderTemporaries, LeftoversOfDeadRendersAreRemovedLiveOnesKept) {
     for (const auto& p : kept) EXPECT_TRUE(fs::exists(p)) << p;
 }
 
+// The sky's Cycles seed (blender_render.sky_seed) is no frame's and never 0,
+// blender_reference.py's default: a clean reference with seed 0 would share
+// the sky's noise pattern and flatter the comparison (docs/runtime.md,
+// "The sky's seed"). Checked in Blender's own Python, for the bake seeds a
+// farm or a test uses (0-3) and every frame a day can have (1440).
+TEST(BlenderRenderSeeds, TheSkysSeedIsNoFramesAndNotTheReferencesDefault) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not installed (apt-get install blender)";
+    const std::string check =
+        "import sys; sys.path.insert(0, '" + (test::source_root() / "bake_scripts").string() +
+        "'); import blender_render as r; "
+        "frames = {s for b in range(4) for i in range(1440) for s in r.frame_seeds(i, b)}; "
+        "skies = [r.sky_seed(b) for b in range(4)]; "
+        "bad = [s for s in skies if s == 0 or s in frames]; "
+        "print('sky seeds', skies, 'clash' if bad or len(set(skies)) < 4 else 'apart')";
+    const auto r = test::run_command(
+        "blender -b --factory-startup -noaudio --python-exit-code 1 --python-expr \"" + check +
+        "\" 2>&1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("apart"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("clash"), std::string::npos) << r.output;
+}
+
 }  // namespace

@@ -234,12 +234,13 @@ TEST(Spec, OptionalAtlasAndJobsAreRead) {
 TEST(Spec, SkySamplesAreReadDefaultedHashedOnlyWhenGivenAndPlanned) {
     const BakeSpec plain = parse_bake_spec(good_spec().dump(), "/tmp", "s", false);
     EXPECT_FALSE(plain.sky_samples);
-    // An eighth of the frames' samples, between samples and 512: a tiny test
-    // day renders its sky as before, the demo day (288 frames) at 512.
+    // An eighth of the frames' samples, between samples and 2048: a tiny test
+    // day renders its sky as before, the demo day (288 frames) at 1152.
     EXPECT_EQ(default_sky_samples(16, 4), 16);
     EXPECT_EQ(default_sky_samples(32, 25), 100);
-    EXPECT_EQ(default_sky_samples(32, 288), 512);
-    EXPECT_EQ(default_sky_samples(2048, 288), 2048);  // never fewer than the frames'
+    EXPECT_EQ(default_sky_samples(32, 288), 1152);
+    EXPECT_EQ(default_sky_samples(32, 1440), 2048);   // a day of minutes: the cap
+    EXPECT_EQ(default_sky_samples(4096, 288), 4096);  // never fewer than the frames'
     json j = good_spec();
     j["render"]["sky_samples"] = 1024;
     const BakeSpec given = parse_bake_spec(j.dump(), "/tmp", "s", false);

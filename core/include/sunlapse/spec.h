@@ -40,13 +40,15 @@ struct BakeSpec {
 };
 
 // The sky image's samples when the spec does not say: samples x frames / 8,
-// at least samples and at most max(samples, 512). The sky is rendered once
+// at least samples and at most max(samples, 2048). The sky is rendered once
 // per bake but enters every frame of the composite at s(t) with ONE noise
 // pattern, so its noise is never averaged away (docs/runtime.md, "Quality
-// against Cycles": a 512-sample sky gains 2.2 dB over the demo's 32); an
-// eighth of the frames' samples keeps it a small part of the bake, so tiny
-// test days (3-8 frames) render it as before.
-constexpr int kDefaultSkySamplesCap = 512;
+// against Cycles": a 512-sample sky gains 2.2 dB over the demo's 32; "The
+// sky's seed": 1152 samples instead of 512 take the demo hours' failing
+// pixels against clean Cycles from 0.67 / 0.81 / 0.78 % to 0.54 / 0.62 /
+// 0.67 %); an eighth of the frames' samples keeps it a small part of the
+// bake, so tiny test days (3-8 frames) render it as before.
+constexpr int kDefaultSkySamplesCap = 2048;
 int default_sky_samples(int samples, int frame_count);
 
 // Reads, validates and resolves a spec file, including that the scene file
