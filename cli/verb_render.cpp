@@ -126,11 +126,13 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--supersampling", o->supersampling,
                      "Direct light samples per pixel and axis, resolved with Cycles' pixel "
                      "filter (default " +
-                         std::to_string(kRenderSupersampling) + "; 1 with one pass: none)");
+                         std::to_string(kRenderSupersampling) + "; 1 with one pass: none)")
+        ->check(CLI::Range(1, 8));
     verb->add_option("--jitter-passes", o->jitter_passes,
                      "Direct passes, each grid shifted by a rotated sub-sample pattern, averaged: "
                      "1, 2, 4 or 8 (default " +
-                         std::to_string(kRenderJitterPasses) + ")");
+                         std::to_string(kRenderJitterPasses) + ")")
+        ->check(CLI::IsMember({1, 2, 4, 8}));
     verb->add_flag("--paper-path", o->paper_path,
                    "Indirect light from two full keyframe images (the paper's method)");
     verb->add_option("--eye", o->eye,

@@ -169,6 +169,20 @@ TEST_F(RenderCliGLTest, MinuteOutsideTheDay) {
     EXPECT_TRUE(contains(neither.output, "exactly one of --minute")) << neither.output;
 }
 
+// Anti-aliasing outside what the renderer draws: CLI11's usage line, naming
+// the option, before any GL, and no output.
+TEST_F(RenderCliGLTest, SupersamplingAndJitterPassesOutsideTheirValues) {
+    for (const char* extra :
+         {"--supersampling 0", "--supersampling 9", "--jitter-passes 3", "--jitter-passes 16"}) {
+        const auto r =
+            run_cli("render " + q(pack) + " --minute 700 " + extra + " -o " + q(dir / "aa.exr"));
+        EXPECT_EQ(r.exit_code, 2) << extra << ": " << r.output;
+        const std::string option = std::string(extra).substr(0, std::string(extra).find(' '));
+        EXPECT_TRUE(contains(r.output, option)) << extra << ": " << r.output;
+        EXPECT_FALSE(fs::exists(dir / "aa.exr")) << extra;
+    }
+}
+
 TEST_F(RenderCliGLTest, BadAddSyntax) {
     const auto r = run_cli("render " + q(pack) + " --minute 700 --add " +
                            q(scene.string() + "@1,2") + " -o " + q(dir / "o.exr"));
