@@ -4,7 +4,8 @@
 // the minute interpolated), same scene, same shadow map, same process.
 //
 //   bench_runtime_gl [--size=1280x720] [--components=8,16] [--keyframes=96]
-//                    [--shadow-map=2048] [--supersampling=S] [--rounds=15] [benchmark flags]
+//                    [--shadow-map=2048] [--supersampling=S] [--jitter-passes=P] [--rounds=15]
+//                    [benchmark flags]
 //
 // Prints, after Google Benchmark's table, the ratios the issue asks about:
 // our frame time / the paper's (goal <= 1.3) and the paper's texture memory /
@@ -44,6 +45,7 @@ struct Config {
     // The direct light's samples per pixel and axis (RendererSettings); the
     // same on every path, so the ratios compare the indirect lookups alone.
     int supersampling = RendererSettings{}.supersampling;
+    int jitter_passes = RendererSettings{}.jitter_passes;
 };
 Config g_config;
 std::unique_ptr<gl::HeadlessContext> g_context;
@@ -82,6 +84,7 @@ Path& add_path(const std::string& name, int K, IndirectLookup lookup, int terms)
     RendererSettings settings;
     settings.shadow_map_size = g_config.shadow_map;
     settings.supersampling = g_config.supersampling;
+    settings.jitter_passes = g_config.jitter_passes;
     settings.lookup = lookup;
     p->pack = bench::make_pack("screen", g_config.width, g_config.height, K, g_config.keyframes);
     p->renderer = std::make_unique<Renderer>(p->pack, scene, camera, settings);
@@ -137,6 +140,8 @@ int main(int argc, char** argv) {
             g_config.shadow_map = std::stoi(v);
         } else if (parse_flag(argv[i], "--supersampling", v)) {
             g_config.supersampling = std::stoi(v);
+        } else if (parse_flag(argv[i], "--jitter-passes", v)) {
+            g_config.jitter_passes = std::stoi(v);
         } else {
             rest.push_back(argv[i]);
         }
@@ -147,10 +152,12 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "bench_runtime_gl: %s\n", e.what());
         return 1;
     }
-    std::printf("GL: %s | %s | %dx%d, keyframes T=%d, shadow map %d^2, PCSS, supersampling %dx%d\n",
-                g_context->info().gl_renderer.c_str(), g_context->info().gl_version.c_str(),
-                g_config.width, g_config.height, g_config.keyframes, g_config.shadow_map,
-                g_config.supersampling, g_config.supersampling);
+    std::printf(
+        "GL: %s | %s | %dx%d, keyframes T=%d, shadow map %d^2, PCSS, supersampling %dx%d x %d "
+        "passes\n",
+        g_context->info().gl_renderer.c_str(), g_context->info().gl_version.c_str(), g_config.width,
+        g_config.height, g_config.keyframes, g_config.shadow_map, g_config.supersampling,
+        g_config.supersampling, g_config.jitter_passes);
 
     const std::string paper = "paper_two_frame";
     add_path(paper, 1, IndirectLookup::ScreenTwoFrame, kLayerAll);
