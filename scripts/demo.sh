@@ -33,15 +33,15 @@ echo "== bake: Blender Cycles renders the day (resumable: rerun to continue)"
 echo "== import: indirect light, keyframes, PCA -> one pack"
 # The frames denoised from their two half renders, adaptive keyframes and the
 # closed loop, so every frame of the day is judged invisible from the pack as
-# stored; with the storage that takes this day under 1 % of its raw indirect
-# light: the basis and the sky quantised, a keyframe that keeps failing
-# weighed more before K grows, the basis sparse in 4-pixel tiles (K 49, 91
-# keyframes, 0.96 % of raw, ~75 s here; the runtime from packs imported so
-# fails 0.96 / 0.72 / 0.98 % of the pixels against clean Cycles at 9:02 /
-# 13:02 / 17:02; docs/import.md, "The demo day under 1 %"). The importer's
-# own defaults store the basis as half floats (3-4 % of raw).
+# stored; with the storage that makes this day's pack 3 times smaller than the
+# importer's defaults and no further from clean Cycles: the basis and the sky
+# quantised, a keyframe that keeps failing weighed more before K grows, the
+# basis sparse in 4-pixel tiles, each judged against the float pack too (K 49,
+# 91 keyframes, 1.39 % of raw against 4.30 %, ~2 min here; measured at the
+# default 200x150; docs/import.md, "The demo day's pack against the truth").
 "$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --report "$out/report" \
-    --basis-storage quantized --sky-storage quantized --boost-failing 2 --basis-tile 4
+    --basis-storage quantized --sky-storage quantized --boost-failing 2 --basis-tile 4 \
+    --sparsity-judge float-pack
 "$sunlapse" info "$out/hall.pack.exr"
 
 echo "== render: a time-lapse of the day"
