@@ -11,6 +11,7 @@
 
 #include "sunlapse/basis_quantization.h"
 #include "sunlapse/error.h"
+#include "sunlapse/pack_coding.h"
 #include "sunlapse/pack_layout.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/reconstruct.h"
@@ -53,8 +54,6 @@ Pack sample_pack() {
 void rewrite_with(const fs::path& good, const fs::path& bad, const std::string& name,
                   std::optional<ExrAttribute> value, int drop_part = -1) {
     ExrPartsFile file = read_exr_parts(good);
-    // OpenEXR's own per-part attributes come back too; the writer sets them again.
-    for (const char* own : {"name", "type", "chunkCount", "version"}) file.attributes.erase(own);
     if (value)
         file.attributes[name] = *value;
     else
@@ -308,7 +307,6 @@ TEST_F(PackFile, TheHeaderIsWrittenOnceNotOncePerPart) {
     write_pack(once, pack);
     // The same parts and attributes, the header on every part (as before).
     ExrPartsFile file = read_exr_parts(once);
-    for (const char* own : {"name", "type", "chunkCount", "version"}) file.attributes.erase(own);
     write_exr_parts(every, file.parts, file.attributes, ExrPixelType::Half);
     const Pack read = read_pack(once);
     EXPECT_EQ(read.coefficients, pack.coefficients);
@@ -395,9 +393,12 @@ TEST_F(PackFile, TruncatedIsRefused) {
 }
 
 TEST_F(PackFile, WrongVersionIsRefused) {
-    rewrite_with(good, dir / "v2.exr", "format_version", ExrAttribute(2));
-    EXPECT_NE(refusal(dir / "v2.exr").find("format_version 2"), std::string::npos)
-        << refusal(dir / "v2.exr");
+    for (int version : {kOldestPackFormatVersion - 1, kPackFormatVersion + 1}) {
+        const fs::path bad = dir / ("v" + std::to_string(version) + ".exr");
+        rewrite_with(good, bad, "format_version", ExrAttribute(version));
+        EXPECT_NE(refusal(bad).find("format_version " + std::to_string(version)), std::string::npos)
+            << refusal(bad);
+    }
 }
 
 TEST_F(PackFile, MissingAttributeIsRefused) {
@@ -570,6 +571,154 @@ TEST_F(PackFile, InconsistentProbesAreRefused) {
     // Probe parts in a pack whose header has no probes.
     EXPECT_NE(refused("probe_components", std::nullopt).find("unexpected or repeated part"),
               std::string::npos);
+}
+
+
+// --- Integer coding (format version 2, sunlapse/pack_coding.h) ---
+
+// A quantised pack as the importer writes one: every basis value a whole
+// multiple of 1/2048 within unit peak, the light warm (red 1.4 x green, blue
+// 0.55 x, plus noise of a few steps), the sky whole multiples of 1/32.
+Pack quantized_warm_pack() {
+    Pack pack = noisy_basis_pack();
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> jitter(-3, 3);
+    for (Image& b : pack.basis)
+        for (std::size_t p = 0; p < b.pixel_count(); ++p) {
+            const float g = std::round(b.pixels[3 * p + 1] * 400.0f);
+            const float rgb[3] = {std::round(1.4f * g) + float(jitter(rng)), g,
+                                  std::round(0.55f * g) + float(jitter(rng))};
+            for (int c = 0; c < 3; ++c) b.pixels[3 * p + c] = rgb[c] / 2048.0f;
+        }
+    for (float& v : pack.sky.pixels) v = std::round(std::abs(v) * 32.0f * 8.0f) / 32.0f;
+    return pack;
+}
+
+TEST_F(PackFile, AQuantisedPackIsStoredAsColourPredictedIntegersAndReadBackExactly) {
+    const Pack pack = quantized_warm_pack();
+    const fs::path coded = dir / "coded.pack.exr";
+    write_pack(coded, pack);
+    const Pack read = read_pack(coded);
+    EXPECT_EQ(read.format_version, 2);
+    for (int k = 0; k < pack.components(); ++k)
+        EXPECT_EQ(read.basis[std::size_t(k)].pixels, pack.basis[std::size_t(k)].pixels) << k;
+    EXPECT_EQ(read.sky.pixels, pack.sky.pixels);
+
+    // On disk: every part coded, its values the integers of [1024, 2048).
+    const ExrPartsFile file = read_exr_parts(coded);
+    ASSERT_EQ(file.parts.size(), 4u);
+    for (const ExrPart& part : file.parts) {
+        const auto it = file.attributes.find(integer_coding_attribute(part.name));
+        ASSERT_NE(it, file.attributes.end()) << part.name;
+        const auto& coding = std::get<std::vector<float>>(it->second);
+        ASSERT_EQ(coding.size(), 6u);
+        EXPECT_EQ(coding[0], part.name == "sky" ? 1.0f / 32.0f : 1.0f / 2048.0f) << part.name;
+        for (float v : part.image.pixels) {
+            ASSERT_GE(v, 1024.0f) << part.name;
+            ASSERT_LT(v, 2048.0f) << part.name;
+            ASSERT_EQ(v, std::floor(v)) << part.name;
+        }
+    }
+    // The ratios found are the light's (sixteenths nearest 1.4 and 0.55), for
+    // the components that carry light (the third is noise, but quantised too).
+    const auto& first = std::get<std::vector<float>>(file.attributes.at("integer_coding_basis_0"));
+    EXPECT_EQ(first[1], 1.375f);
+    EXPECT_EQ(first[2], 0.5625f);
+
+    // The same values stored as they are (the version 1 layout) take more
+    // room: the prediction leaves red and blue their few steps of noise.
+    const fs::path plain = dir / "plain.pack.exr";
+    write_exr_parts(plain,
+                    {{"basis_0", pack.basis[0]}, {"basis_1", pack.basis[1]},
+                     {"basis_2", pack.basis[2]}, {"sky", pack.sky}},
+                    [&] {
+                        ExrAttributes a = file.attributes;
+                        for (const ExrPart& part : file.parts)
+                            a.erase(integer_coding_attribute(part.name));
+                        return a;
+                    }());
+    EXPECT_EQ(read_pack(plain).basis[1].pixels, pack.basis[1].pixels);
+    EXPECT_LT(fs::file_size(coded), fs::file_size(plain))
+        << fs::file_size(coded) << " coded, " << fs::file_size(plain) << " plain";
+}
+
+TEST_F(PackFile, ValuesThatAreNotFewWholeStepsAreStoredAsTheyAre) {
+    // The sample pack's halves (steps down to 2^-24) and a quantised image
+    // whose red spans 1501 steps of 1/2048 beyond its prediction from a black
+    // green: neither is coded.
+    Pack pack = sample_pack();
+    pack.basis[1] = Image(7, 5, 3);
+    for (std::size_t p = 0; p < pack.basis[1].pixel_count(); ++p)
+        pack.basis[1].pixels[3 * p] = float(int(p % 2) * 1501 - 750) / 2048.0f;
+    const fs::path path = dir / "uncoded.pack.exr";
+    write_pack(path, pack);
+    const ExrPartsFile file = read_exr_parts(path);
+    for (const ExrPart& part : file.parts)
+        EXPECT_EQ(file.attributes.count(integer_coding_attribute(part.name)), 0u) << part.name;
+    const Pack read = read_pack(path);
+    EXPECT_EQ(read.basis[1].pixels, pack.basis[1].pixels);
+    EXPECT_EQ(read.basis[0].pixels, as_stored(pack).basis[0].pixels);
+}
+
+TEST_F(PackFile, AVersionOnePackStillReads) {
+    // The sample pack codes nothing, so its file with version 1 in the header
+    // is a version 1 pack (scanline parts are read as well as tiles).
+    const fs::path v1 = dir / "v1.pack.exr";
+    rewrite_with(good, v1, "format_version", ExrAttribute(1));
+    const Pack read = read_pack(v1);
+    EXPECT_EQ(read.format_version, 1);
+    EXPECT_EQ(read.basis[1].pixels, as_stored(sample_pack()).basis[1].pixels);
+}
+
+TEST_F(PackFile, ABadIntegerCodingIsRefusedNamingThePart) {
+    const fs::path coded = dir / "coded.pack.exr";
+    write_pack(coded, quantized_warm_pack());
+    const std::string name = "integer_coding_basis_1";
+    const auto coding = std::get<std::vector<float>>(read_exr_parts(coded).attributes.at(name));
+    auto with = [&](int i, float v) {
+        std::vector<float> c = coding;
+        c[std::size_t(i)] = v;
+        return ExrAttribute(c);
+    };
+    auto refused = [&](const std::string& what, std::optional<ExrAttribute> value,
+                       const std::string& attribute) {
+        const fs::path bad = dir / ("bad_coding_" + what + ".exr");
+        rewrite_with(coded, bad, attribute, value);
+        return refusal(bad);
+    };
+    auto expect = [](const std::string& message, const std::string& wanted) {
+        EXPECT_NE(message.find(wanted), std::string::npos) << message;
+    };
+    expect(refused("size", std::vector<float>{1.0f / 2048}, name),
+           "part 'basis_1': integer coding has 1 values, expected 6");
+    expect(refused("step", with(0, 3.0f / 2048), name),
+           "part 'basis_1': integer coding step 0.001465 is not a power of two");
+    expect(refused("ratio", with(1, 0.3f), name),
+           "integer coding colour ratio 0.300000 is not a sixteenth in [-16, 16]");
+    expect(refused("offset", with(4, 1100.5f), name),
+           "integer coding offset 1100.500000 is not an integer");
+    expect(refused("type", ExrAttribute(std::string("x")), name),
+           "header attribute 'integer_coding_basis_1' is not a float vector");
+    expect(refused("orphan", coding, "integer_coding_basis_7"),
+           "header attribute 'integer_coding_basis_7' codes a part the pack does not have");
+    // A version 1 reader would take the stored integers for light; this build
+    // refuses codings in a pack that says it is version 1.
+    expect(refused("version", ExrAttribute(1), "format_version"),
+           "' in a version 1 pack, which codes no part");
+}
+
+TEST_F(PackFile, ACodedValueOutsideItsRangeIsRefusedNamingThePixel) {
+    const fs::path coded = dir / "coded.pack.exr";
+    write_pack(coded, quantized_warm_pack());
+    ExrPartsFile file = read_exr_parts(coded);
+    file.parts[1].image.at(5, 3, 0) = 2048.0f;  // part basis_1, red
+    const fs::path bad = dir / "out_of_range.exr";
+    write_exr_parts(bad, file.parts, file.attributes);
+    const std::string message = refusal(bad);
+    EXPECT_NE(message.find("part 'basis_1': coded value 2048.000000 at pixel (5, 3) is not an "
+                           "integer in [1024, 2048)"),
+              std::string::npos)
+        << message;
 }
 
 }  // namespace

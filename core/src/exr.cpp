@@ -13,6 +13,7 @@
 #include <ImfOutputPart.h>
 #include <ImfPartType.h>
 #include <ImfStringAttribute.h>
+#include <ImfTiledOutputPart.h>
 
 #include <Imath/half.h>
 
@@ -99,6 +100,36 @@ Imf::FrameBuffer output_frame_buffer(const Image& image, ExrPixelType type,
     for (int c = 0; c < image.channels; ++c)
         fb.insert(kRgba[c], Imf::Slice(Imf::HALF, base + c * sizeof(Imath::half), xs, ys));
     return fb;
+}
+
+void insert_attributes(Imf::Header& header, const ExrAttributes& attributes) {
+    for (const auto& [name, value] : attributes) {
+        if (const int* i = std::get_if<int>(&value))
+            header.insert(name, Imf::IntAttribute(*i));
+        else if (const std::string* s = std::get_if<std::string>(&value))
+            header.insert(name, Imf::StringAttribute(*s));
+        else
+            header.insert(name, Imf::FloatVectorAttribute(std::get<std::vector<float>>(value)));
+    }
+}
+
+// The header's attributes of the three types ExrAttribute holds, less
+// OpenEXR's own: those of other types (the data window, ...) and the
+// multi-part ones the writer sets itself from the layout.
+ExrAttributes attributes_of(const Imf::Header& header) {
+    ExrAttributes result;
+    for (auto it = header.begin(); it != header.end(); ++it) {
+        const std::string name = it.name();
+        if (name == "name" || name == "type" || name == "version" || name == "chunkCount") continue;
+        const Imf::Attribute& a = it.attribute();
+        if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
+            result[it.name()] = i->value();
+        else if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))
+            result[it.name()] = s->value();
+        else if (const auto* v = dynamic_cast<const Imf::FloatVectorAttribute*>(&a))
+            result[it.name()] = v->value();
+    }
+    return result;
 }
 
 void check_writable(const fs::path& path, const Image& image) {
@@ -214,7 +245,13 @@ void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
             for (const ExrPart& part : parts) {
                 Imf::Header header = header_for(part.image, type);
                 header.setName(part.name);
-                header.setType(Imf::SCANLINEIMAGE);
+                if (layout.single_tile) {
+                    header.setType(Imf::TILEDIMAGE);
+                    header.setTileDescription(
+                        Imf::TileDescription(part.image.width, part.image.height, Imf::ONE_LEVEL));
+                } else {
+                    header.setType(Imf::SCANLINEIMAGE);
+                }
                 // OpenEXR requires every part's displayWindow to agree; parts
                 // of other sizes (a pack's probe parts) differ only in their
                 // dataWindow, which is what readers size images by.
@@ -222,22 +259,22 @@ void write_exr_parts(const fs::path& path, const std::vector<ExrPart>& parts,
                 if (layout.zip_level != -1) header.zipCompressionLevel() = layout.zip_level;
                 const bool with_attributes =
                     headers.empty() || !layout.attributes_on_first_part_only;
-                for (const auto& [name, value] : with_attributes ? attributes : ExrAttributes{}) {
-                    if (const int* i = std::get_if<int>(&value))
-                        header.insert(name, Imf::IntAttribute(*i));
-                    else if (const std::string* s = std::get_if<std::string>(&value))
-                        header.insert(name, Imf::StringAttribute(*s));
-                    else
-                        header.insert(name, Imf::FloatVectorAttribute(std::get<std::vector<float>>(value)));
-                }
+                if (with_attributes) insert_attributes(header, attributes);
                 headers.push_back(std::move(header));
             }
             Imf::MultiPartOutputFile file(temp.c_str(), headers.data(), int(headers.size()));
             for (std::size_t i = 0; i < parts.size(); ++i) {
-                Imf::OutputPart out(file, int(i));
                 std::vector<Imath::half> halves;
-                out.setFrameBuffer(output_frame_buffer(parts[i].image, type, halves));
-                out.writePixels(parts[i].image.height);
+                const Imf::FrameBuffer fb = output_frame_buffer(parts[i].image, type, halves);
+                if (layout.single_tile) {
+                    Imf::TiledOutputPart out(file, int(i));
+                    out.setFrameBuffer(fb);
+                    out.writeTile(0, 0);
+                } else {
+                    Imf::OutputPart out(file, int(i));
+                    out.setFrameBuffer(fb);
+                    out.writePixels(parts[i].image.height);
+                }
             }
         } catch (const Error&) {
             throw;
@@ -272,16 +309,7 @@ ExrPartsFile read_exr_parts(const fs::path& path, std::size_t max_pixels_per_par
             if (grey) expand_grey(part.image);
             result.parts.push_back(std::move(part));
         }
-        const Imf::Header& first = file.header(0);
-        for (auto it = first.begin(); it != first.end(); ++it) {
-            const Imf::Attribute& a = it.attribute();
-            if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
-                result.attributes[it.name()] = i->value();
-            else if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))
-                result.attributes[it.name()] = s->value();
-            else if (const auto* v = dynamic_cast<const Imf::FloatVectorAttribute*>(&a))
-                result.attributes[it.name()] = v->value();
-        }
+        result.attributes = attributes_of(file.header(0));
         return result;
     } catch (const Error&) {
         throw;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "sunlapse/pack_coding.h"
 #include "sunlapse/pack_layout.h"
 
 namespace sunlapse {
@@ -38,10 +39,11 @@ Pack as_stored(const Pack& pack) {
     return out;
 }
 
-void write_pack(const std::filesystem::path& path, const Pack& pack) {
+void write_pack(const std::filesystem::path& path, const Pack& pack,
+                const PackLayoutOptions& options) {
     validate_pack(pack, path.string());
     ExrAttributes a;
-    a["format_version"] = pack.format_version;
+    a["format_version"] = kPackFormatVersion;  // the layout written here
     a["mode"] = pack.mode;
     a["camera"] = pack.camera;
     a["scene"] = pack.scene;
@@ -94,13 +96,24 @@ void write_pack(const std::filesystem::path& path, const Pack& pack) {
             parts.push_back({probe_basis_part_name(k), stored.probes->basis[std::size_t(k)]});
         parts.push_back({kProbeSkyPartName, stored.probes->sky});
     }
+    // Quantised parts (whole multiples of one step) as their integers,
+    // colour-predicted (sunlapse/pack_coding.h): lossless, a third smaller on
+    // the demo day's quantised basis.
+    if (options.integer_coding)
+        for (ExrPart& part : parts)
+            if (std::optional<IntegerCodedImage> coded = integer_coded(part.image)) {
+                part.image = std::move(coded->stored);
+                a[integer_coding_attribute(part.name)] = std::move(coded->coding);
+            }
     // The header once (read_pack() reads the first part's): repeated on every
     // part it was a fifth of the demo day's pack. ZIP at zlib's level 9: ~10 %
-    // smaller than OpenEXR's default on quantised bases, lossless either way.
+    // smaller than OpenEXR's default on quantised bases, lossless either way;
+    // each part one tile, so one ZIP stream (3-4 % smaller than 16-row blocks).
     ExrPartsLayout layout;
     layout.type = ExrPixelType::Half;
     layout.attributes_on_first_part_only = true;
     layout.zip_level = 9;
+    layout.single_tile = options.single_tile;
     write_exr_parts(path, parts, a, layout);
 }
 

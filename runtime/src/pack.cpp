@@ -8,12 +8,14 @@
 //   probes  (optional, docs/probes.md) parts "probe_basis_<k>", "probe_sky" (9 x P);
 //           header probe_components (Kp), probe_sh_order, probe_origin[3],
 //           probe_spacing[3], probe_counts[3], probe_coefficients[Kp*T]
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <set>
 
 #include "sunlapse/error.h"
 #include "sunlapse/pack.h"
+#include "sunlapse/pack_coding.h"
 #include "sunlapse/pack_layout.h"
 
 namespace sunlapse {
@@ -63,6 +65,28 @@ const std::vector<float>& floats_attribute(const ExrAttributes& attributes,
         if (!std::isfinite(v))
             fail(where, "header attribute '" + name + "' has a non-finite value");
     return *value;
+}
+
+void check_format_version(int version, const std::string& where) {
+    if (version < kOldestPackFormatVersion || version > kPackFormatVersion)
+        fail(where, "pack format_version " + std::to_string(version) + ", this build reads versions " +
+                        std::to_string(kOldestPackFormatVersion) + " to " +
+                        std::to_string(kPackFormatVersion));
+}
+
+// A part's image as the pack means it: decoded in place where the header has
+// its integer coding (format version 2), else left as stored.
+void decode_part(ExrPart& part, const ExrAttributes& attributes, int format_version,
+                 const std::string& where) {
+    const std::string name = integer_coding_attribute(part.name);
+    const auto it = attributes.find(name);
+    if (it == attributes.end()) return;
+    if (format_version < 2)
+        fail(where, "header attribute '" + name + "' in a version " +
+                        std::to_string(format_version) + " pack, which codes no part");
+    const auto* coding = std::get_if<std::vector<float>>(&it->second);
+    if (!coding) fail(where, "header attribute '" + name + "' is not a float vector");
+    part.image = integer_decoded(part.image, *coding, where + ": part '" + part.name + "'");
 }
 
 int whole_minute(float value, const std::string& where, const std::string& name) {
@@ -130,9 +154,7 @@ void validate_probes(const PackProbes& probes, std::size_t T, const std::string&
 }  // namespace
 
 void validate_pack(const Pack& pack, const std::string& where) {
-    if (pack.format_version != kPackFormatVersion)
-        fail(where, "pack format_version " + std::to_string(pack.format_version) +
-                        ", this build reads version " + std::to_string(kPackFormatVersion));
+    check_format_version(pack.format_version, where);
     if (pack.mode != "screen" && pack.mode != "cubemap" && pack.mode != "atlas")
         fail(where, "mode '" + pack.mode + "' is not screen, cubemap or atlas");
     if (pack.width <= 0 || pack.height <= 0 ||
@@ -209,9 +231,7 @@ Pack read_pack(const fs::path& path) {
 
     Pack pack;
     pack.format_version = int_attribute(a, where, "format_version");
-    if (pack.format_version != kPackFormatVersion)
-        fail(where, "pack format_version " + std::to_string(pack.format_version) +
-                        ", this build reads version " + std::to_string(kPackFormatVersion));
+    check_format_version(pack.format_version, where);
     pack.mode = string_attribute(a, where, "mode");
     pack.camera = string_attribute(a, where, "camera");
     pack.scene = string_attribute(a, where, "scene");
@@ -280,6 +300,7 @@ Pack read_pack(const fs::path& path) {
     pack.basis.resize(std::size_t(K));
     bool have_sky = false;
     for (ExrPart& part : file.parts) {
+        decode_part(part, a, pack.format_version, where);
         const int k = basis_index_from_part_name(part.name);
         if (k >= 0 && k < K && !have_basis[k]) {
             have_basis[k] = true;
@@ -307,6 +328,12 @@ Pack read_pack(const fs::path& path) {
     }
     for (int k = 0; k < K; ++k)
         if (!have_basis[k]) fail(where, "missing part '" + basis_part_name(k) + "'");
+    for (const auto& [name, value] : a)
+        if (name.rfind(kIntegerCodingPrefix, 0) == 0 &&
+            std::none_of(file.parts.begin(), file.parts.end(), [&](const ExrPart& part) {
+                return integer_coding_attribute(part.name) == name;
+            }))
+            fail(where, "header attribute '" + name + "' codes a part the pack does not have");
     if (has_mean && !pack.mean) fail(where, "missing part 'mean' (header has_mean = 1)");
     if (!have_sky) fail(where, "missing part 'sky'");
     for (std::size_t k = 0; k < have_probe_basis.size(); ++k)

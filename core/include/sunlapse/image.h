@@ -87,6 +87,11 @@ struct ExrPartsLayout {
     // zlib level of the ZIP compression, 1..9 (lossless at every level; 9 is
     // smallest and slowest); -1: OpenEXR's default.
     int zip_level = -1;
+    // Each part as one tile of its whole image instead of scanline blocks of
+    // 16 rows: ZIP then compresses the image as one stream, not one per block
+    // (3-4 % smaller on a pack's basis). Any OpenEXR reader reads it, the
+    // scanline interface included (read_exr_parts() does).
+    bool single_tile = false;
 };
 
 void write_exr_parts(const std::filesystem::path& path, const std::vector<ExrPart>& parts,
@@ -94,7 +99,7 @@ void write_exr_parts(const std::filesystem::path& path, const std::vector<ExrPar
 
 struct ExrPartsFile {
     std::vector<ExrPart> parts;
-    ExrAttributes attributes;  // from the first part's header
+    ExrAttributes attributes;  // from the first part's header, less OpenEXR's own
 };
 
 // Reads every part. Refuses (Error) any part larger than max_pixels_per_part

@@ -21,7 +21,11 @@
 
 namespace sunlapse {
 
-inline constexpr int kPackFormatVersion = 1;
+// Version 2 (2026-12-13) adds the integer coding of quantised parts
+// (sunlapse/pack_coding.h) and one tile per part; version 1 packs, which
+// have neither, read as before.
+inline constexpr int kPackFormatVersion = 2;
+inline constexpr int kOldestPackFormatVersion = 1;
 
 // The manifest's sun at one source frame, carried into the pack so the
 // runtime needs nothing else.
