@@ -14,6 +14,8 @@
 #include "sunlapse/error.h"
 #include "sunlapse/import.h"
 #include "sunlapse/import_report.h"
+#include "sunlapse/pack_coding.h"
+#include "sunlapse/pack_layout.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/reconstruct.h"
 #include "synthetic_bake.h"
@@ -190,7 +192,17 @@ TEST(ClosedLoop, TheQuantizedPackStillPassesEveryFrameAndIsSmaller) {
     write_pack(dir / "q.pack.exr", q.pack);
     write_pack(dir / "h.pack.exr", h.pack);
     const Pack read = read_pack(dir / "q.pack.exr");
-    EXPECT_EQ(read.basis[0].pixels, as_stored(q.pack).basis[0].pixels);
+    const Pack stored = as_stored(q.pack);
+    for (int k = 0; k < q.pack.components(); ++k)
+        EXPECT_EQ(read.basis[std::size_t(k)].pixels, stored.basis[std::size_t(k)].pixels) << k;
+    // Stored as its integers (format version 2, sunlapse/pack_coding.h), the
+    // half pack as it is.
+    const ExrAttributes coded = read_exr_parts(dir / "q.pack.exr").attributes;
+    const ExrAttributes plain = read_exr_parts(dir / "h.pack.exr").attributes;
+    for (int k = 0; k < q.pack.components(); ++k) {
+        EXPECT_EQ(coded.count(integer_coding_attribute(basis_part_name(k))), 1u) << k;
+        EXPECT_EQ(plain.count(integer_coding_attribute(basis_part_name(k))), 0u) << k;
+    }
     EXPECT_LT(fs::file_size(dir / "q.pack.exr"), fs::file_size(dir / "h.pack.exr"));
     std::printf("quantised: change %.4g exposed, %ju bytes against %ju as half\n",
                 q.report.basis_change_exposed, std::uintmax_t(fs::file_size(dir / "q.pack.exr")),
