@@ -202,7 +202,8 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--sparsity-judge", o->sparsity_judge,
                      "Tile-sparse basis judged against: frames (default: each frame within "
                      "its noise band, as the closed loop) or float-pack (that and the float "
-                     "pack's own reconstruction of it, no band)")
+                     "pack's own reconstruction of it, no band: larger, and closer to the "
+                     "truth on noisy bakes; docs/import.md \"The pack's size\")")
         ->check(CLI::IsMember({"frames", "float-pack"}));
     verb->add_option("--sparsity-start", o->sparsity_start_energy,
                      "Tile-sparse basis: each tile starts with its strongest components "
