@@ -3,7 +3,8 @@
 // rows) and against xz -9e of that file, a general-purpose compressor at its
 // strongest: the same pack, written three ways in one command, with the ratio
 // and the time read_pack() takes for each. Every way must read back to the
-// same values; the program says so or fails. docs/pack.md records its figures.
+// same values, bit for bit; the program fails otherwise. docs/pack.md records
+// its figures.
 //
 //     bench_pack_coding PACK.exr... [--reads=N] [--raw-bytes=B]
 //
@@ -17,6 +18,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <string>
@@ -31,11 +33,16 @@ namespace {
 namespace fs = std::filesystem;
 using namespace sunlapse;
 
+// Bit for bit (a -0 read back as +0 would differ).
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
 bool same_values(const Pack& a, const Pack& b) {
-    if (a.components() != b.components() || a.sky.pixels != b.sky.pixels) return false;
+    if (a.components() != b.components() || !same_bits(a.sky.pixels, b.sky.pixels)) return false;
     for (int k = 0; k < a.components(); ++k)
-        if (a.basis[std::size_t(k)].pixels != b.basis[std::size_t(k)].pixels) return false;
-    return a.coefficients == b.coefficients;
+        if (!same_bits(a.basis[std::size_t(k)].pixels, b.basis[std::size_t(k)].pixels)) return false;
+    return same_bits(a.coefficients, b.coefficients);
 }
 
 // Median wall time of read_pack(path), milliseconds.
@@ -86,6 +93,9 @@ int main(int argc, char** argv) {
         fs::create_directories(dir);
         for (const fs::path& path : packs) {
             const Pack pack = read_pack(path);
+            // What every way must read back, bit for bit (a version 1 file may
+            // hold -0, which the writer stores as +0).
+            const Pack expected = as_stored(pack);
             struct Way {
                 const char* label;
                 PackLayoutOptions options;
@@ -100,7 +110,7 @@ int main(int argc, char** argv) {
             for (std::size_t w = 0; w < ways.size(); ++w) {
                 ways[w].file = dir / ("way" + std::to_string(w) + ".pack.exr");
                 write_pack(ways[w].file, pack, ways[w].options);
-                if (!same_values(read_pack(ways[w].file), pack)) {
+                if (!same_values(read_pack(ways[w].file), expected)) {
                     std::fprintf(stderr, "%s: %s does not read back to the same values\n",
                                  path.c_str(), ways[w].label);
                     return 1;

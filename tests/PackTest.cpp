@@ -576,6 +576,16 @@ TEST_F(PackFile, InconsistentProbesAreRefused) {
 
 // --- Integer coding (format version 2, sunlapse/pack_coding.h) ---
 
+// Bit for bit: a zero read back as -0 compares equal as a float but is not
+// what was written.
+::testing::AssertionResult same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+    if (a.size() != b.size()) return ::testing::AssertionFailure() << "sizes differ";
+    for (std::size_t i = 0; i < a.size(); ++i)
+        if (std::memcmp(&a[i], &b[i], sizeof(float)) != 0)
+            return ::testing::AssertionFailure() << "value " << i << ": " << a[i] << " against " << b[i];
+    return ::testing::AssertionSuccess();
+}
+
 // A quantised pack as the importer writes one: every basis value a whole
 // multiple of 1/2048 within unit peak, the light warm (red 1.4 x green, blue
 // 0.55 x, plus noise of a few steps), the sky whole multiples of 1/32.
@@ -600,11 +610,15 @@ TEST_F(PackFile, AQuantisedPackIsStoredAsColourPredictedIntegersAndReadBackExact
     write_pack(coded, pack);
     const Pack read = read_pack(coded);
     EXPECT_EQ(read.format_version, 2);
+    // As stored: the same values, and zeros as +0 (std::round leaves -0 here).
+    const Pack stored = as_stored(pack);
     for (int k = 0; k < pack.components(); ++k)
-        EXPECT_EQ(read.basis[std::size_t(k)].pixels, pack.basis[std::size_t(k)].pixels) << k;
-    EXPECT_EQ(read.sky.pixels, pack.sky.pixels);
+        EXPECT_TRUE(same_bits(read.basis[std::size_t(k)].pixels, stored.basis[std::size_t(k)].pixels))
+            << k;
+    EXPECT_TRUE(same_bits(read.sky.pixels, stored.sky.pixels));
 
-    // On disk: every part coded, its values the integers of [1024, 2048).
+    // On disk: every part coded; its channels span fewer than 1024 steps, so
+    // its values are all integers of [1024, 2048), the range ZIP follows.
     const ExrPartsFile file = read_exr_parts(coded);
     ASSERT_EQ(file.parts.size(), 4u);
     for (const ExrPart& part : file.parts) {
@@ -642,22 +656,75 @@ TEST_F(PackFile, AQuantisedPackIsStoredAsColourPredictedIntegersAndReadBackExact
         << fs::file_size(coded) << " coded, " << fs::file_size(plain) << " plain";
 }
 
+TEST(PackStorage, EveryZeroIsStoredAsPlusZero) {
+    // -0 and a value that half rounds to -0: the same to any sum, a different
+    // half to ZIP (7 % of the demo day's quantised pack as version 1).
+    Pack pack = sample_pack();
+    pack.basis[0].pixels[0] = -0.0f;
+    pack.basis[0].pixels[1] = -1e-9f;
+    const Pack stored = as_stored(pack);
+    EXPECT_EQ(stored.basis[0].pixels[0], 0.0f);
+    EXPECT_FALSE(std::signbit(stored.basis[0].pixels[0]));
+    EXPECT_FALSE(std::signbit(stored.basis[0].pixels[1]));
+}
+
+TEST_F(PackFile, AChannelWiderThan1024StepsIsCodedWithItsManyDarkValuesInTheUpperRange) {
+    // A sky as the demo's: a dark room (green 0-100 steps of 1/32) and a
+    // bright window in one corner (up to 1500 steps), red and blue warm and
+    // cool shares of it.
+    Pack pack = quantized_warm_pack();
+    Image& sky = pack.sky;
+    for (int y = 0; y < sky.height; ++y)
+        for (int x = 0; x < sky.width; ++x) {
+            const bool window = x < 6 && y < 5;
+            const float g = window ? float(1000 + 100 * x + 20 * y) : float((7 * x + 3 * y) % 100);
+            const float rgb[3] = {std::round(0.8f * g) + float((x + y) % 3), g, std::round(1.3f * g)};
+            for (int c = 0; c < 3; ++c) sky.at(x, y, c) = rgb[c] / 32.0f;
+        }
+    const fs::path path = dir / "wide.pack.exr";
+    write_pack(path, pack);
+    EXPECT_TRUE(same_bits(read_pack(path).sky.pixels, sky.pixels));
+    const ExrPartsFile file = read_exr_parts(path);
+    const auto& coding = std::get<std::vector<float>>(file.attributes.at("integer_coding_sky"));
+    // The integers negated (the dark room at the top of the range), step 1/32.
+    EXPECT_EQ(coding[0], -1.0f / 32.0f);
+    const Image& stored =
+        std::find_if(file.parts.begin(), file.parts.end(), [](const ExrPart& p) {
+            return p.name == "sky";
+        })->image;
+    std::size_t upper = 0;
+    for (std::size_t p = 0; p < stored.pixel_count(); ++p) {
+        const float g = stored.pixels[3 * p + 1];
+        ASSERT_GE(g, 0.0f);
+        ASSERT_LT(g, 2048.0f);
+        upper += g >= 1024.0f;
+    }
+    // 30 of the 768 pixels are the window; the rest (738) sit in [1024, 2048),
+    // as do the window's darkest (green < 1024 steps above the room's darkest).
+    EXPECT_GE(upper, 738u);
+    // Wider than 2048 steps: stored as it is.
+    sky.at(0, 0, 1) = 2100.0f / 32.0f;
+    write_pack(path, pack);
+    EXPECT_EQ(read_exr_parts(path).attributes.count("integer_coding_sky"), 0u);
+    EXPECT_TRUE(same_bits(read_pack(path).sky.pixels, sky.pixels));
+}
+
 TEST_F(PackFile, ValuesThatAreNotFewWholeStepsAreStoredAsTheyAre) {
     // The sample pack's halves (steps down to 2^-24) and a quantised image
-    // whose red spans 1501 steps of 1/2048 beyond its prediction from a black
-    // green: neither is coded.
+    // whose red spans 2201 steps of 1/2048 beyond its prediction from a black
+    // green (the coding takes fewer than 2048): neither is coded.
     Pack pack = sample_pack();
     pack.basis[1] = Image(7, 5, 3);
     for (std::size_t p = 0; p < pack.basis[1].pixel_count(); ++p)
-        pack.basis[1].pixels[3 * p] = float(int(p % 2) * 1501 - 750) / 2048.0f;
+        pack.basis[1].pixels[3 * p] = float(int(p % 2) * 2201 - 1100) / 2048.0f;
     const fs::path path = dir / "uncoded.pack.exr";
     write_pack(path, pack);
     const ExrPartsFile file = read_exr_parts(path);
     for (const ExrPart& part : file.parts)
         EXPECT_EQ(file.attributes.count(integer_coding_attribute(part.name)), 0u) << part.name;
     const Pack read = read_pack(path);
-    EXPECT_EQ(read.basis[1].pixels, pack.basis[1].pixels);
-    EXPECT_EQ(read.basis[0].pixels, as_stored(pack).basis[0].pixels);
+    EXPECT_TRUE(same_bits(read.basis[1].pixels, pack.basis[1].pixels));
+    EXPECT_TRUE(same_bits(read.basis[0].pixels, as_stored(pack).basis[0].pixels));
 }
 
 TEST_F(PackFile, AVersionOnePackStillReads) {
@@ -716,7 +783,7 @@ TEST_F(PackFile, ACodedValueOutsideItsRangeIsRefusedNamingThePixel) {
     write_exr_parts(bad, file.parts, file.attributes);
     const std::string message = refusal(bad);
     EXPECT_NE(message.find("part 'basis_1': coded value 2048.000000 at pixel (5, 3) is not an "
-                           "integer in [1024, 2048)"),
+                           "integer in [0, 2048)"),
               std::string::npos)
         << message;
 }

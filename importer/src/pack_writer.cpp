@@ -18,9 +18,14 @@ Image clamped_to_half_range(const Image& image) {
     return out;
 }
 
+// Half-rounded, and every zero +0: the sign of a zero changes no sum, and
+// -0 (a negative value rounded to nothing) is a different half to ZIP, 7 %
+// of the demo day's quantised pack as version 1 stored it.
 Image stored_as_half(const Image& image) {
     Image out = clamped_to_half_range(image);
     round_to_half(out);
+    for (float& v : out.pixels)
+        if (v == 0.0f) v = 0.0f;
     return out;
 }
 

@@ -12,9 +12,11 @@ namespace sunlapse {
 
 namespace {
 
-// Half floats are the integers themselves, spaced by one, in [1024, 2048).
+// Half floats are the integers themselves, spaced by one, in [1024, 2048)
+// (the range ZIP's predictor follows), and exact integers from 0 up.
 constexpr int kCodedLow = 1024;
 constexpr int kCodedSpan = 1024;
+constexpr int kCodedEnd = 2048;  // stored values in [0, 2048)
 // Colour ratios are sixteenths in [-16, 16]: exact in float, and a product
 // with any |n_G| < 2^24 is exact in int64.
 constexpr int kRatioDenominator = 16;
@@ -48,13 +50,16 @@ int lowest_bit_exponent(float v) {
     return e - 24 + zeros;
 }
 
-// Where zero goes in [0, 1024): a value of the form 128 + 256 j when the
-// channel's range fits around it, so that small integers of either sign share
-// the half's high byte; else the range's low end at 0.
-int offset_for(std::int64_t lo, std::int64_t hi) {
+// The offset of a channel whose coded integers span [lo, hi] (hi - lo <
+// 2048). Within 1024 values: zero at 1024 + 128 + 256 j where the span fits
+// around it, so that small integers of either sign share the half's high
+// byte, else the span's low end at 1024. Wider: the high end at 2047, the
+// low end below 1024.
+std::int64_t offset_for(std::int64_t lo, std::int64_t hi) {
+    if (hi - lo >= kCodedSpan) return kCodedEnd - 1 - hi;
     for (int zero = 128; zero < kCodedSpan; zero += 256)
         if (lo + zero >= 0 && hi + zero < kCodedSpan) return kCodedLow + zero;
-    return int(kCodedLow - lo);
+    return kCodedLow - lo;
 }
 
 }  // namespace
@@ -101,17 +106,32 @@ std::optional<IntegerCodedImage> integer_coded(const Image& image) {
             lo[c] = std::min(lo[c], r);
             hi[c] = std::max(hi[c], r);
         }
-    std::array<int, 3> offset{};
-    for (int c = 0; c < 3; ++c) {
-        if (hi[c] - lo[c] >= kCodedSpan) return std::nullopt;
-        offset[c] = offset_for(lo[c], hi[c]);
-    }
+    for (int c = 0; c < 3; ++c)
+        if (hi[c] - lo[c] >= kCodedEnd) return std::nullopt;
+
+    // The integers' sign: m = sign n. Negating them negates every residual
+    // (the prediction rounds symmetrically), and a channel wider than 1024
+    // values keeps its high end in [1024, 2048): the sign that puts more
+    // values there (a sky's many dark pixels rather than its few bright ones).
+    auto below_linear = [&](int sign) {
+        std::size_t count = 0;
+        for (int c = 0; c < 3; ++c) {
+            const std::int64_t l = sign > 0 ? lo[c] : -hi[c], h = sign > 0 ? hi[c] : -lo[c];
+            const std::int64_t o = offset_for(l, h);
+            for (std::size_t p = 0; p < P; ++p) count += sign * residual[3 * p + c] + o < kCodedLow;
+        }
+        return count;
+    };
+    const int sign = below_linear(-1) < below_linear(+1) ? -1 : +1;
+    std::array<std::int64_t, 3> offset{};
+    for (int c = 0; c < 3; ++c)
+        offset[c] = sign > 0 ? offset_for(lo[c], hi[c]) : offset_for(-hi[c], -lo[c]);
 
     IntegerCodedImage coded;
     coded.stored = Image(image.width, image.height, 3);
     for (std::size_t i = 0; i < residual.size(); ++i)
-        coded.stored.pixels[i] = float(residual[i] + offset[i % 3]);
-    coded.coding = {std::ldexp(1.0f, exponent),
+        coded.stored.pixels[i] = float(sign * residual[i] + offset[i % 3]);
+    coded.coding = {float(sign) * std::ldexp(1.0f, exponent),
                     float(ratio[0]) / kRatioDenominator,
                     float(ratio[2]) / kRatioDenominator,
                     float(offset[0]),
@@ -130,11 +150,11 @@ Image integer_decoded(const Image& stored, const std::vector<float>& coding,
              std::to_string(kCodingSize) + " (q, a_R, a_B, o_R, o_G, o_B)");
     for (float v : coding)
         if (!std::isfinite(v)) fail("has a non-finite value");
-    const float q = coding[0];
+    const float q = coding[0];  // +-2^e: the sign is the integers'
     int exponent = 0;
-    if (!(q > 0) || std::frexp(q, &exponent) != 0.5f || exponent - 1 < kMinStepExponent ||
+    if (q == 0 || std::frexp(std::abs(q), &exponent) != 0.5f || exponent - 1 < kMinStepExponent ||
         exponent - 1 > kMaxStepExponent)
-        fail("step " + std::to_string(q) + " is not a power of two in 2^" +
+        fail("step " + std::to_string(q) + " is not a power of two (or its negative) in 2^" +
              std::to_string(kMinStepExponent) + "..2^" + std::to_string(kMaxStepExponent));
     std::array<int, 3> ratio{};
     for (int c : {0, 2}) {
@@ -158,12 +178,12 @@ Image integer_decoded(const Image& stored, const std::vector<float>& coding,
         std::array<std::int64_t, 3> r{};
         for (int c = 0; c < 3; ++c) {
             const float s = stored.pixels[3 * p + c];
-            const bool integer = s >= kCodedLow && s < kCodedLow + kCodedSpan && s == float(int(s));
+            const bool integer = s >= 0 && s < kCodedEnd && s == float(int(s));
             if (!integer)
                 throw Error(where + ": coded value " + std::to_string(s) + " at pixel (" +
                             std::to_string(p % std::size_t(stored.width)) + ", " +
                             std::to_string(p / std::size_t(stored.width)) +
-                            ") is not an integer in [1024, 2048)");
+                            ") is not an integer in [0, 2048)");
             r[c] = std::int64_t(s) - offset[c];
         }
         const std::int64_t green = r[1];
@@ -172,7 +192,9 @@ Image integer_decoded(const Image& stored, const std::vector<float>& coding,
             if (std::llabs(n) >= kMaxInteger)
                 throw Error(where + ": coded value at pixel " + std::to_string(p) +
                             " decodes beyond 2^24 steps");
-            image.pixels[3 * p + c] = float(n) * q;  // exact: q is a power of two
+            // Exact: q is +-a power of two; a zero is +0 whatever q's sign, as
+            // the writer stores zeros.
+            image.pixels[3 * p + c] = n == 0 ? 0.0f : float(n) * q;
         }
     }
     return image;
