@@ -124,8 +124,10 @@ std::optional<IntegerCodedImage> integer_coded(const Image& image) {
     };
     const int sign = below_linear(-1) < below_linear(+1) ? -1 : +1;
     std::array<std::int64_t, 3> offset{};
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < 3; ++c) {
         offset[c] = sign > 0 ? offset_for(lo[c], hi[c]) : offset_for(-hi[c], -lo[c]);
+        if (std::llabs(offset[c]) > kMaxInteger) return std::nullopt;  // as the reader bounds it
+    }
 
     IntegerCodedImage coded;
     coded.stored = Image(image.width, image.height, 3);
