@@ -113,21 +113,23 @@ std::optional<IntegerCodedImage> integer_coded(const Image& image) {
     // (the prediction rounds symmetrically), and a channel wider than 1024
     // values keeps its high end in [1024, 2048): the sign that puts more
     // values there (a sky's many dark pixels rather than its few bright ones).
+    auto offsets_for = [&](int sign) {
+        std::array<std::int64_t, 3> offset{};
+        for (int c = 0; c < 3; ++c)
+            offset[c] = sign > 0 ? offset_for(lo[c], hi[c]) : offset_for(-hi[c], -lo[c]);
+        return offset;
+    };
     auto below_linear = [&](int sign) {
+        const std::array<std::int64_t, 3> offset = offsets_for(sign);
         std::size_t count = 0;
-        for (int c = 0; c < 3; ++c) {
-            const std::int64_t l = sign > 0 ? lo[c] : -hi[c], h = sign > 0 ? hi[c] : -lo[c];
-            const std::int64_t o = offset_for(l, h);
-            for (std::size_t p = 0; p < P; ++p) count += sign * residual[3 * p + c] + o < kCodedLow;
-        }
+        for (std::size_t i = 0; i < residual.size(); ++i)
+            count += sign * residual[i] + offset[i % 3] < kCodedLow;
         return count;
     };
     const int sign = below_linear(-1) < below_linear(+1) ? -1 : +1;
-    std::array<std::int64_t, 3> offset{};
-    for (int c = 0; c < 3; ++c) {
-        offset[c] = sign > 0 ? offset_for(lo[c], hi[c]) : offset_for(-hi[c], -lo[c]);
-        if (std::llabs(offset[c]) > kMaxInteger) return std::nullopt;  // as the reader bounds it
-    }
+    const std::array<std::int64_t, 3> offset = offsets_for(sign);
+    for (std::int64_t o : offset)
+        if (std::llabs(o) > kMaxInteger) return std::nullopt;  // as the reader bounds it
 
     IntegerCodedImage coded;
     coded.stored = Image(image.width, image.height, 3);
