@@ -764,6 +764,10 @@ TEST_F(PackFile, ABadIntegerCodingIsRefusedNamingThePart) {
            "integer coding colour ratio 0.300000 is not a sixteenth in [-16, 16]");
     expect(refused("offset", with(4, 1100.5f), name),
            "integer coding offset 1100.500000 is not an integer");
+    // An offset the reader accepts (within 2^24) that takes the integers past
+    // what float holds exactly.
+    expect(refused("far", with(4, -16777216.0f), name),
+           "part 'basis_1': coded value at pixel 0 decodes beyond 2^24 steps");
     expect(refused("type", ExrAttribute(std::string("x")), name),
            "header attribute 'integer_coding_basis_1' is not a float vector");
     expect(refused("orphan", coding, "integer_coding_basis_7"),
