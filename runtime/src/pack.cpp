@@ -1,5 +1,6 @@
 // Reading and validating packs. The layout (docs/pack.md):
-//   parts   "basis_<k>" for k = 0..K-1, "mean" (optional), "sky"; RGB half float
+//   parts   "basis_<k>" for k = 0..K-1, "mean" (optional), "sky"; RGB half float,
+//           integer-coded where the header has integer_coding_<part> (pack_coding.h)
 //   header  format_version, mode, camera, scene, scene_hash (strings/ints),
 //           width, height, components (K), keyframe_count (T), has_mean,
 //           keyframe_minutes[T], coefficients[K*T], variance[T],
