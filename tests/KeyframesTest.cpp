@@ -75,6 +75,51 @@ TEST(AdaptiveBake, RendersOnlyWhatTheBisectionAsks) {
     EXPECT_EQ(render_calls, 0);
 }
 
+TEST(Keyframes, TheFewestFramesAreALinearDaysEndsAndABentDaysKink) {
+    const auto any = [](int, int) { return true; };
+    // A linear day: its two ends, or as few as the longest gap allows.
+    EXPECT_EQ(fewest_frames(std::vector<bool>(33, true), any, 40), (std::vector<int>{0, 32}));
+    EXPECT_EQ(fewest_frames(std::vector<bool>(33, true), any, 8),
+              (std::vector<int>{0, 8, 16, 24, 32}));
+    // A kink at frame 13: no gap may cross it, so it is rendered, and only it.
+    const auto kinked = [](int a, int b) { return !(a < 13 && 13 < b); };
+    EXPECT_EQ(fewest_frames(std::vector<bool>(21, true), kinked, 40),
+              (std::vector<int>{0, 13, 20}));
+    // Each run of sunlit frames on its own; the night renders nothing.
+    std::vector<bool> usable(12, true);
+    for (int t : {0, 5, 6, 11}) usable[std::size_t(t)] = false;
+    EXPECT_EQ(fewest_frames(usable, any, 40), (std::vector<int>{1, 4, 7, 10}));
+    EXPECT_TRUE(fewest_frames(std::vector<bool>(5, false), any, 40).empty());
+}
+
+TEST(Keyframes, AMiddleVerifiedBakeRendersEachSpansMiddleToo) {
+    const auto any = [](int, int) { return true; };
+    const auto always = [](int, int, int) { return true; };
+    // A linear day: one span, judged by its middle.
+    EXPECT_EQ(fewest_middle_verified_frames(std::vector<bool>(33, true), any, always, 16),
+              (std::vector<int>{0, 16, 32}));
+    // Middles that pass only over 4 steps: every other frame.
+    const auto short_spans = [](int a, int, int b) { return b - a <= 4; };
+    EXPECT_EQ(fewest_middle_verified_frames(std::vector<bool>(17, true), any, short_spans, 16),
+              (std::vector<int>{0, 2, 4, 6, 8, 10, 12, 14, 16}));
+    // Halves may not cross a kink: it is rendered, as an end or a middle.
+    const auto kinked = [](int a, int b) { return !(a < 13 && 13 < b); };
+    const std::vector<int> bent =
+        fewest_middle_verified_frames(std::vector<bool>(21, true), kinked, always, 16);
+    EXPECT_NE(std::find(bent.begin(), bent.end(), 13), bent.end());
+    // Two spans, 13 ending one or in the middle of one (0 3 6 13 20): five frames,
+    // where gaps alone needed three.
+    EXPECT_EQ(bent.size(), 5u);
+    // An odd span may be judged at either middle: only the later passes here.
+    const auto later = [](int a, int m, int b) { return a == 0 && m == 2 && b == 3; };
+    EXPECT_EQ(fewest_middle_verified_frames(std::vector<bool>(4, true), any, later, 16),
+              (std::vector<int>{0, 2, 3}));
+    // Nothing passes: every frame.
+    EXPECT_EQ(fewest_middle_verified_frames(std::vector<bool>(5, true), any,
+                                            [](int, int, int) { return false; }, 16),
+              (std::vector<int>{0, 1, 2, 3, 4}));
+}
+
 // Through the importer, with the perceptual metric judging tone-mapped composites.
 ImportResult import_day(const test::SyntheticDay& day, KeyframeMode mode = KeyframeMode::Adaptive) {
     const auto dir = test::scratch_dir() / "bake";

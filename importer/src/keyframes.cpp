@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <limits>
 
 namespace sunlapse {
 
@@ -87,6 +88,82 @@ std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFram
     }
     std::sort(rendered.begin(), rendered.end());
     return rendered;
+}
+
+namespace {
+
+// One run's shortest chain from first to last: best[t] = fewest frames
+// rendered on [first, t] with t rendered, from[t] the frames before t that
+// the step to t added (a middle, or nothing).
+struct Chain {
+    std::vector<int> best, from, middle;
+};
+
+std::vector<int> walk_back(const Chain& c, int first, int last) {
+    std::vector<int> frames;
+    for (int t = last; t != first; t = c.from[std::size_t(t - first)]) {
+        frames.push_back(t);
+        if (c.middle[std::size_t(t - first)] >= 0) frames.push_back(c.middle[std::size_t(t - first)]);
+    }
+    frames.push_back(first);
+    std::sort(frames.begin(), frames.end());
+    return frames;
+}
+
+// `step(a, b, chain)` offers the chain's ways to reach b from an a < b.
+template <typename Step>
+std::vector<int> shortest_chains(const std::vector<bool>& usable, Step step) {
+    std::vector<int> frames;
+    for (const auto& [first, last] : usable_runs(usable)) {
+        const std::size_t n = std::size_t(last - first + 1);
+        Chain c{std::vector<int>(n, std::numeric_limits<int>::max()), std::vector<int>(n, -1),
+                std::vector<int>(n, -1)};
+        c.best[0] = 1;
+        for (int b = first + 1; b <= last; ++b) step(first, b, c);
+        const std::vector<int> run = walk_back(c, first, last);
+        frames.insert(frames.end(), run.begin(), run.end());
+    }
+    return frames;
+}
+
+void offer(Chain& c, int first, int a, int b, int added, int middle) {
+    const int cost = c.best[std::size_t(a - first)] + added;
+    if (cost < c.best[std::size_t(b - first)]) {
+        c.best[std::size_t(b - first)] = cost;
+        c.from[std::size_t(b - first)] = a;
+        c.middle[std::size_t(b - first)] = middle;
+    }
+}
+
+}  // namespace
+
+std::vector<int> fewest_frames(const std::vector<bool>& usable, const IntervalTest& all_inside_pass,
+                               int max_gap) {
+    assert(all_inside_pass && max_gap >= 1 && "fewest_frames: needs a test and a gap");
+    return shortest_chains(usable, [&](int first, int b, Chain& c) {
+        for (int a = b - 1; a >= std::max(first, b - max_gap); --a)
+            if (c.best[std::size_t(a - first)] + 1 < c.best[std::size_t(b - first)] &&
+                (b - a == 1 || all_inside_pass(a, b)))
+                offer(c, first, a, b, 1, -1);
+    });
+}
+
+std::vector<int> fewest_middle_verified_frames(const std::vector<bool>& usable,
+                                               const IntervalTest& all_inside_pass,
+                                               const MiddleTest& middle_ok, int max_gap) {
+    assert(all_inside_pass && middle_ok && max_gap >= 1 &&
+           "fewest_middle_verified_frames: needs two tests and a gap");
+    return shortest_chains(usable, [&](int first, int b, Chain& c) {
+        offer(c, first, b - 1, b, 1, -1);  // adjacent frames: nothing to judge
+        for (int a = b - 2; a >= std::max(first, b - 2 * max_gap); --a)
+            for (const int m : {a + (b - a) / 2, a + (b - a + 1) / 2}) {
+                if (c.best[std::size_t(a - first)] + 2 >= c.best[std::size_t(b - first)]) break;
+                if (m - a > max_gap || b - m > max_gap) continue;
+                if ((m - a == 1 || all_inside_pass(a, m)) && (b - m == 1 || all_inside_pass(m, b)) &&
+                    middle_ok(a, m, b))
+                    offer(c, first, a, b, 2, m);
+            }
+    });
 }
 
 }  // namespace sunlapse

@@ -44,6 +44,27 @@ using MiddleTest = std::function<bool(int first, int middle, int last)>;
 std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFrames& render,
                                const MiddleTest& middle_ok);
 
+// How far an on-demand bake could go, found with the whole day at hand
+// (bench_adaptive --bounds, docs/import.md "How far the bisection is from the
+// best"). Both are dynamic programs over each run of usable frames; gaps
+// between rendered frames are at most max_gap steps.
+//
+// fewest_frames: the fewest frames a bake could render so that every frame
+// it skips passes when interpolated from its rendered neighbours
+// (`all_inside_pass(a, b)`: every frame strictly inside [a, b] passes from a
+// and b). No bake, however it chooses, renders fewer and skips nothing
+// visible.
+std::vector<int> fewest_frames(const std::vector<bool>& usable, const IntervalTest& all_inside_pass,
+                               int max_gap);
+// fewest_middle_verified_frames: the same, for a bake that, as `adaptive_bake`
+// does, accepts nothing it has not judged: the rendered frames are a chain of
+// adjacent pairs and of spans [a, b] whose middle m (either middle when b - a
+// is odd) is rendered and passes `middle_ok(a, m, b)`, each half passing
+// `all_inside_pass`. What a bisection could reach if it knew where to split.
+std::vector<int> fewest_middle_verified_frames(const std::vector<bool>& usable,
+                                               const IntervalTest& all_inside_pass,
+                                               const MiddleTest& middle_ok, int max_gap);
+
 // The runs of consecutive usable frames, as [first, last] pairs.
 std::vector<std::pair<int, int>> usable_runs(const std::vector<bool>& usable);
 
