@@ -4,7 +4,7 @@
 //
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
 //         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]
-//         [--maps=DIR] [--pack=PACK]
+//         [--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
@@ -26,10 +26,17 @@
 // sees it (reconstruct.h indirect_at(): PCA, interpolated coefficients, the
 // stored basis) judged against the uniform bake's frame the same way, the
 // skipped frames and the rendered ones counted apart.
+// --bounds: how far any on-demand bake could go on the uniform frames, with
+// the whole day at hand (keyframes.h): the fewest frames whose gaps skip no
+// frame visibly different (the importer's judge above), and the fewest for a
+// bake that, like the bisection, judges each span by its rendered middle
+// (the bake's middle allowance, here with the importer's exposure). Gaps of
+// at most MAX_GAP steps (default 12); a minute or two.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -129,9 +136,22 @@ int main(int argc, char** argv) try {
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
                                              middle_margin, pack_text;
     bool print_intervals = false, denoise = false;
+    int bounds_gap = 0;  // 0: no --bounds
     for (int i = 1; i < argc; ++i)
         if (std::string(argv[i]) == "--intervals") {
             print_intervals = true;
+        } else if (std::string(argv[i]) == "--bounds") {
+            bounds_gap = 12;
+        } else if (std::string(argv[i]).rfind("--bounds=", 0) == 0) {
+            const std::string text = std::string(argv[i]).substr(9);
+            std::size_t used = 0;
+            try {
+                bounds_gap = std::stoi(text, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != text.size() || bounds_gap < 1)
+                throw Error("--bounds: '" + text + "' is not a largest gap of 1 step or more");
         } else if (std::string(argv[i]) == "--denoise") {
             denoise = true;
         } else if (!bench::parse_flag(argv[i], "--uniform", uniform_text) &&
@@ -276,6 +296,49 @@ int main(int argc, char** argv) try {
         "in all; worst frame %d with %ld pixels (exposure %.4g)\n",
         skipped, judge.max_failing_pixels(), failing, total_pixels, worst_frame, worst_pixels,
         judge.exposure());
+
+    if (bounds_gap > 0) {
+        std::map<std::pair<int, int>, bool> known;
+        const IntervalTest all_inside_pass = [&](int a, int b) {
+            const auto key = std::make_pair(a, b);
+            if (const auto it = known.find(key); it != known.end()) return it->second;
+            bool pass = true;
+            for (int t = a + 1; t < b && pass; ++t) {
+                const double alpha = double(um.frames[t].minute - um.frames[a].minute) /
+                                     double(um.frames[b].minute - um.frames[a].minute);
+                pass = judge.passes(judge.judge(
+                    t, interpolated_indirect(uniform.indirect[a], uniform.indirect[b], alpha)));
+            }
+            return known[key] = pass;
+        };
+        const long middle_allowance =
+            middle_frame_judge_options(
+                um, bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing),
+                middle_margin.empty() ? std::nullopt
+                                      : std::optional<long>(parse_middle_margin(middle_margin)))
+                .max_failing_pixels;
+        const MiddleTest middle_ok = [&](int a, int m, int b) {
+            const double alpha = double(um.frames[m].minute - um.frames[a].minute) /
+                                 double(um.frames[b].minute - um.frames[a].minute);
+            return judge
+                       .judge(m, interpolated_indirect(uniform.indirect[a], uniform.indirect[b],
+                                                       alpha))
+                       .pixels_failed <= middle_allowance;
+        };
+        const auto print = [&](const char* what, const std::vector<int>& frames) {
+            std::printf("%s: %zu of the %d sunlit frames (%.1f %%):", what, frames.size(), sunlit,
+                        100.0 * double(frames.size()) / std::max(1, sunlit));
+            for (int t : frames) std::printf(" %d", t);
+            std::printf("\n");
+        };
+        print("bound, fewest frames with no skipped frame visibly different",
+              fewest_frames(usable, all_inside_pass, bounds_gap));
+        char what[160];
+        std::snprintf(what, sizeof what,
+                      "bound, fewest frames judged by rendered middles (<= %ld pixels)",
+                      middle_allowance);
+        print(what, fewest_middle_verified_frames(usable, all_inside_pass, middle_ok, bounds_gap));
+    }
 
     if (!pack_text.empty()) {
         // What the viewer finally sees: the pack's reconstruction, whose
