@@ -260,6 +260,12 @@ int main(int argc, char** argv) try {
             render_seconds(adaptive->manifest), render_seconds(um),
             100.0 * render_seconds(adaptive->manifest) / std::max(1e-9, render_seconds(um)));
 
+    // Frame t's indirect light as interpolated from a and b of `source`.
+    const auto interpolated_between = [&](const Bake& source, int a, int t, int b) {
+        const double alpha = double(um.frames[t].minute - um.frames[a].minute) /
+                             double(um.frames[b].minute - um.frames[a].minute);
+        return interpolated_indirect(source.indirect[a], source.indirect[b], alpha);
+    };
     const JudgeOptions options = adaptive_judge_options(um, MaxFailing{});
     const CompositeJudge judge(uniform, uniform.indirect, usable, options, &uniform.noise);
     int skipped = 0, failing = 0;
@@ -273,10 +279,7 @@ int main(int argc, char** argv) try {
         if (a < 0 || b >= n)
             throw Error("bench_adaptive: sunlit frame " + std::to_string(t) +
                         " has no rendered frame on both sides");
-        const double alpha = double(um.frames[t].minute - um.frames[a].minute) /
-                             double(um.frames[b].minute - um.frames[a].minute);
-        const Image interpolated =
-            interpolated_indirect(rendered_source.indirect[a], rendered_source.indirect[b], alpha);
+        const Image interpolated = interpolated_between(rendered_source, a, t, b);
         const PdiffResult r = judge.judge(t, interpolated, /*want_failure_map=*/!maps_text.empty());
         ++skipped;
         if (!judge.passes(r)) {
@@ -303,12 +306,8 @@ int main(int argc, char** argv) try {
             const auto key = std::make_pair(a, b);
             if (const auto it = known.find(key); it != known.end()) return it->second;
             bool pass = true;
-            for (int t = a + 1; t < b && pass; ++t) {
-                const double alpha = double(um.frames[t].minute - um.frames[a].minute) /
-                                     double(um.frames[b].minute - um.frames[a].minute);
-                pass = judge.passes(judge.judge(
-                    t, interpolated_indirect(uniform.indirect[a], uniform.indirect[b], alpha)));
-            }
+            for (int t = a + 1; t < b && pass; ++t)
+                pass = judge.passes(judge.judge(t, interpolated_between(uniform, a, t, b)));
             return known[key] = pass;
         };
         const long middle_allowance =
@@ -318,12 +317,8 @@ int main(int argc, char** argv) try {
                                       : std::optional<long>(parse_middle_margin(middle_margin)))
                 .max_failing_pixels;
         const MiddleTest middle_ok = [&](int a, int m, int b) {
-            const double alpha = double(um.frames[m].minute - um.frames[a].minute) /
-                                 double(um.frames[b].minute - um.frames[a].minute);
-            return judge
-                       .judge(m, interpolated_indirect(uniform.indirect[a], uniform.indirect[b],
-                                                       alpha))
-                       .pixels_failed <= middle_allowance;
+            return judge.judge(m, interpolated_between(uniform, a, m, b)).pixels_failed <=
+                   middle_allowance;
         };
         const auto print = [&](const char* what, const std::vector<int>& frames) {
             std::printf("%s: %zu of the %d sunlit frames (%.1f %%):", what, frames.size(), sunlit,

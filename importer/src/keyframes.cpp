@@ -92,9 +92,10 @@ std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFram
 
 namespace {
 
-// One run's shortest chain from first to last: best[t] = fewest frames
-// rendered on [first, t] with t rendered, from[t] the frames before t that
-// the step to t added (a middle, or nothing).
+// One run's shortest chain from first to last, indexed by t - first:
+// best = the fewest frames rendered on [first, t] with t rendered, from = the
+// rendered frame the last step to t started at, middle = the middle frame
+// that step rendered (-1: none).
 struct Chain {
     std::vector<int> best, from, middle;
 };
@@ -141,6 +142,7 @@ std::vector<int> fewest_frames(const std::vector<bool>& usable, const IntervalTe
                                int max_gap) {
     assert(all_inside_pass && max_gap >= 1 && "fewest_frames: needs a test and a gap");
     return shortest_chains(usable, [&](int first, int b, Chain& c) {
+        // The cost is compared before the test, which is the expensive part.
         for (int a = b - 1; a >= std::max(first, b - max_gap); --a)
             if (c.best[std::size_t(a - first)] + 1 < c.best[std::size_t(b - first)] &&
                 (b - a == 1 || all_inside_pass(a, b)))
@@ -156,7 +158,8 @@ std::vector<int> fewest_middle_verified_frames(const std::vector<bool>& usable,
     return shortest_chains(usable, [&](int first, int b, Chain& c) {
         offer(c, first, b - 1, b, 1, -1);  // adjacent frames: nothing to judge
         for (int a = b - 2; a >= std::max(first, b - 2 * max_gap); --a)
-            for (const int m : {a + (b - a) / 2, a + (b - a + 1) / 2}) {
+            // The middle, or either of the two of an odd span.
+            for (int m = a + (b - a) / 2; m <= a + (b - a + 1) / 2; ++m) {
                 if (c.best[std::size_t(a - first)] + 2 >= c.best[std::size_t(b - first)]) break;
                 if (m - a > max_gap || b - m > max_gap) continue;
                 if ((m - a == 1 || all_inside_pass(a, m)) && (b - m == 1 || all_inside_pass(m, b)) &&
