@@ -38,11 +38,25 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
+bool same_images(const std::vector<Image>& a, const std::vector<Image>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t k = 0; k < a.size(); ++k)
+        if (!same_bits(a[k].pixels, b[k].pixels)) return false;
+    return true;
+}
+
+// Every image and coefficient a pack holds: the basis, the sky, the mean and
+// the probes (atlas packs), where the pack has them.
 bool same_values(const Pack& a, const Pack& b) {
-    if (a.components() != b.components() || !same_bits(a.sky.pixels, b.sky.pixels)) return false;
-    for (int k = 0; k < a.components(); ++k)
-        if (!same_bits(a.basis[std::size_t(k)].pixels, b.basis[std::size_t(k)].pixels)) return false;
-    return same_bits(a.coefficients, b.coefficients);
+    if (!same_images(a.basis, b.basis) || !same_bits(a.sky.pixels, b.sky.pixels) ||
+        !same_bits(a.coefficients, b.coefficients) || a.mean.has_value() != b.mean.has_value() ||
+        a.probes.has_value() != b.probes.has_value())
+        return false;
+    if (a.mean && !same_bits(a.mean->pixels, b.mean->pixels)) return false;
+    return !a.probes ||
+           (same_images(a.probes->basis, b.probes->basis) &&
+            same_bits(a.probes->sky.pixels, b.probes->sky.pixels) &&
+            same_bits(a.probes->coefficients, b.probes->coefficients));
 }
 
 // Median wall time of read_pack(path), milliseconds.

@@ -767,7 +767,7 @@ TEST_F(PackFile, ABadIntegerCodingIsRefusedNamingThePart) {
     // An offset the reader accepts (within 2^24) that takes the integers past
     // what float holds exactly.
     expect(refused("far", with(4, -16777216.0f), name),
-           "part 'basis_1': coded value at pixel 0 decodes beyond 2^24 steps");
+           "part 'basis_1': coded value at pixel (0, 0) decodes beyond 2^24 steps");
     expect(refused("type", ExrAttribute(std::string("x")), name),
            "header attribute 'integer_coding_basis_1' is not a float vector");
     expect(refused("orphan", coding, "integer_coding_basis_7"),

@@ -123,11 +123,11 @@ ExrAttributes attributes_of(const Imf::Header& header) {
         if (name == "name" || name == "type" || name == "version" || name == "chunkCount") continue;
         const Imf::Attribute& a = it.attribute();
         if (const auto* i = dynamic_cast<const Imf::IntAttribute*>(&a))
-            result[it.name()] = i->value();
+            result[name] = i->value();
         else if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&a))
-            result[it.name()] = s->value();
+            result[name] = s->value();
         else if (const auto* v = dynamic_cast<const Imf::FloatVectorAttribute*>(&a))
-            result[it.name()] = v->value();
+            result[name] = v->value();
     }
     return result;
 }

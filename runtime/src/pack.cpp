@@ -82,7 +82,7 @@ void decode_part(ExrPart& part, const ExrAttributes& attributes, int format_vers
     const std::string name = integer_coding_attribute(part.name);
     const auto it = attributes.find(name);
     if (it == attributes.end()) return;
-    if (format_version < 2)
+    if (format_version < kFirstIntegerCodedPackFormatVersion)
         fail(where, "header attribute '" + name + "' in a version " +
                         std::to_string(format_version) + " pack, which codes no part");
     const auto* coding = std::get_if<std::vector<float>>(&it->second);

@@ -62,6 +62,12 @@ std::int64_t offset_for(std::int64_t lo, std::int64_t hi) {
     return kCodedLow - lo;
 }
 
+// "pixel (x, y)" of pixel index p in an image `width` wide, as errors name it.
+std::string pixel_name(std::size_t p, int width) {
+    return "pixel (" + std::to_string(p % std::size_t(width)) + ", " +
+           std::to_string(p / std::size_t(width)) + ")";
+}
+
 }  // namespace
 
 std::optional<IntegerCodedImage> integer_coded(const Image& image) {
@@ -184,17 +190,15 @@ Image integer_decoded(const Image& stored, const std::vector<float>& coding,
             const float s = stored.pixels[3 * p + c];
             const bool integer = s >= 0 && s < kCodedEnd && s == float(int(s));
             if (!integer)
-                throw Error(where + ": coded value " + std::to_string(s) + " at pixel (" +
-                            std::to_string(p % std::size_t(stored.width)) + ", " +
-                            std::to_string(p / std::size_t(stored.width)) +
-                            ") is not an integer in [0, 2048)");
+                throw Error(where + ": coded value " + std::to_string(s) + " at " +
+                            pixel_name(p, stored.width) + " is not an integer in [0, 2048)");
             r[c] = std::int64_t(s) - offset[c];
         }
         const std::int64_t green = r[1];
         for (int c = 0; c < 3; ++c) {
             const std::int64_t n = c == 1 ? green : r[c] + predicted(ratio[c], green);
             if (std::llabs(n) >= kMaxInteger)
-                throw Error(where + ": coded value at pixel " + std::to_string(p) +
+                throw Error(where + ": coded value at " + pixel_name(p, stored.width) +
                             " decodes beyond 2^24 steps");
             // Exact: q is +-a power of two; a zero is +0 whatever q's sign, as
             // the writer stores zeros.

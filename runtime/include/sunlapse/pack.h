@@ -26,6 +26,7 @@ namespace sunlapse {
 // have neither, read as before.
 inline constexpr int kPackFormatVersion = 2;
 inline constexpr int kOldestPackFormatVersion = 1;
+inline constexpr int kFirstIntegerCodedPackFormatVersion = 2;
 
 // The manifest's sun at one source frame, carried into the pack so the
 // runtime needs nothing else.
