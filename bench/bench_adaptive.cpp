@@ -4,7 +4,7 @@
 //
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
 //         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]
-//         [--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]]
+//         [--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]] [--table=FILE]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
@@ -32,6 +32,12 @@
 // bake that, like the bisection, judges each span by its rendered middle
 // (the bake's middle allowance, here with the importer's exposure). Gaps of
 // at most MAX_GAP steps (default 12); a minute or two.
+// --table: the importer's judge on every sunlit frame t strictly inside every
+// span [a, b] of usable frames of at most kTableMaxGap steps, t linearly
+// interpolated from a and b: one line "a t b failing_pixels" each, after a
+// header of the frames (usable, minute). Any rule that places spans and
+// judges frames by interpolation can then be tried on the day in seconds
+// without a renderer (bench/adaptive_rules.py); about 8 minutes per day.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -44,15 +50,21 @@
 #include "sunlapse/adaptive_bake.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/pack.h"
+#include "sunlapse/progress.h"
 #include "sunlapse/reconstruct.h"
 
 namespace fs = std::filesystem;
 using namespace sunlapse;
 
 namespace {
+
+// --table's longest span: two hours at the demo day's 5-minute steps, twice
+// the longest span the fewest-frames bound uses there (docs/import.md).
+constexpr int kTableMaxGap = 24;
 
 double render_seconds(const Manifest& m) {
     double sum = 0;
@@ -134,7 +146,7 @@ void write_failure_maps(const fs::path& dir, int t, const CompositeJudge& judge,
 
 int main(int argc, char** argv) try {
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
-                                             middle_margin, pack_text;
+                                             middle_margin, pack_text, table_text;
     bool print_intervals = false, denoise = false;
     int bounds_gap = 0;  // 0: no --bounds
     for (int i = 1; i < argc; ++i)
@@ -159,6 +171,7 @@ int main(int argc, char** argv) try {
                    !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
                    !bench::parse_flag(argv[i], "--middle-margin", middle_margin) &&
                    !bench::parse_flag(argv[i], "--pack", pack_text) &&
+                   !bench::parse_flag(argv[i], "--table", table_text) &&
                    !bench::parse_flag(argv[i], "--maps", maps_text) &&
                    !bench::parse_flag(argv[i], "--adaptive", adaptive_text)) {
             std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
@@ -300,6 +313,34 @@ int main(int argc, char** argv) try {
         skipped, judge.max_failing_pixels(), failing, total_pixels, worst_frame, worst_pixels,
         judge.exposure());
 
+    if (!table_text.empty()) {
+        std::vector<std::pair<int, int>> spans;
+        for (int a = 0; a < n; ++a)
+            for (int b = a + 2; usable[a] && b <= std::min(n - 1, a + kTableMaxGap) && usable[b - 1] &&
+                                usable[b];
+                 ++b)
+                spans.emplace_back(a, b);
+        std::string text = "# bench_adaptive --table " + uniform_dir.string() +
+                           ": frames, then per line: first t last failing_pixels\n" +
+                           "frames " + std::to_string(n) + " allowance " +
+                           std::to_string(judge.max_failing_pixels()) + "\n";
+        for (int t = 0; t < n; ++t)
+            text += std::to_string(t) + " " + std::to_string(int(usable[t])) + " " +
+                    std::to_string(um.frames[t].minute) + "\n";
+        Progress progress("bench_adaptive --table", int(spans.size()));
+        for (const auto& [a, b] : spans) {
+            for (int t = a + 1; t < b; ++t)
+                text += std::to_string(a) + " " + std::to_string(t) + " " + std::to_string(b) +
+                        " " +
+                        std::to_string(
+                            judge.judge(t, interpolated_between(uniform, a, t, b)).pixels_failed) +
+                        "\n";
+            progress.advance();
+        }
+        progress.finish();
+        write_text_file(table_text, text);
+        std::printf("table of %zu spans written to %s\n", spans.size(), table_text.c_str());
+    }
     if (bounds_gap > 0) {
         std::map<std::pair<int, int>, bool> known;
         const IntervalTest all_inside_pass = [&](int a, int b) {
