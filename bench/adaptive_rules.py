@@ -1,0 +1,270 @@
+"""On-line rules for `bake --adaptive`, tried on a uniform day without a
+renderer (docs/import.md, "Stand-ins that see the transport, tried").
+
+    build/bin/bench_adaptive --uniform=BAKE --denoise --table=DAY.table    # once, 4-6 min
+    blender -b --factory-startup -noaudio -P bench/transport_proxy.py -- BAKE/manifest.json DAY.npz
+    /usr/bin/python3 bench/adaptive_rules.py DAY.table [--proxy DAY.npz [--proxy-scale S]
+        [--proxy-noise-sigmas N]] [--preview-table PREVIEW.table] [--middle-allowance N]
+
+--preview-table: the same table of a preview bake (the spec at a smaller
+image and fewer samples) places the spans instead.
+
+DAY.table holds the importer's judge (failing pixels) on every sunlit frame
+inside every span of at most 24 steps, interpolated from the span's ends.
+Every rule here renders frames, judges a span by one rendered frame inside it
+against the interpolation of its ends (passing at --middle-allowance pixels,
+default the bake's: the import's allowance less a sixth, rounded up) and
+splits it there when that fails; spans longer than the table's are split
+unjudged. Each line prints the frames rendered and the skipped frames that
+fail the import's allowance when interpolated from their rendered
+neighbours. The table's judge uses the importer's exposure of the whole day,
+where the bake follows its frames as they come; on the demo day the
+bisection here renders 116 frames (1 skipped failing) at 5 pixels and 119
+(none failing) at 4, which is what bench_adaptive predicts of the real bake
+at 5.
+"""
+
+import argparse
+import sys
+
+import numpy
+
+LUMINANCE = numpy.array([0.2126, 0.7152, 0.0722])
+# The real indirect light over the one-bounce proxy's, the mean over the
+# demo day's view: the bounces after the first (--proxy-scale's default).
+ONE_BOUNCE_SCALE = 2.2
+
+
+class Day:
+    def __init__(self, table_path):
+        with open(table_path) as f:
+            lines = [line for line in f if not line.startswith("#")]
+        head = lines[0].split()
+        if head[0] != "frames" or head[2] != "allowance":
+            sys.exit(f"adaptive_rules: {table_path}: not a bench_adaptive --table file")
+        n, self.allowance = int(head[1]), int(head[3])
+        self.usable = numpy.zeros(n, bool)
+        self.minute = numpy.zeros(n, int)
+        for line in lines[1:n + 1]:
+            t, usable, minute = map(int, line.split())
+            self.usable[t], self.minute[t] = bool(usable), minute
+        self.fails = {}
+        for line in lines[n + 1:]:
+            a, t, b, pixels = map(int, line.split())
+            self.fails[(a, t, b)] = pixels
+
+    def failing_pixels(self, a, t, b):
+        """Frame t from a and b; a span beyond the table fails."""
+        return self.fails.get((a, t, b), sys.maxsize)
+
+    def runs(self):
+        runs, t, n = [], 0, len(self.usable)
+        while t < n:
+            if self.usable[t]:
+                first = t
+                while t + 1 < n and self.usable[t + 1]:
+                    t += 1
+                runs.append((first, t))
+            t += 1
+        return runs
+
+    def skipped_failing(self, rendered):
+        frames = sorted(rendered)
+        skipped, failing = 0, []
+        for a, b in zip(frames, frames[1:]):
+            for t in range(a + 1, b):
+                if self.usable[t]:
+                    skipped += 1
+                    if self.failing_pixels(a, t, b) > self.allowance:
+                        failing.append((t, self.failing_pixels(a, t, b)))
+        return skipped, failing
+
+    def report(self, name, rendered):
+        sunlit = int(self.usable.sum())
+        skipped, failing = self.skipped_failing(rendered)
+        listed = ", ".join(f"{t}: {p} px" for t, p in failing[:6]) + (" ..." if len(failing) > 6 else "")
+        print(f"{name:52s} {len(rendered):4d} ({100 * len(rendered) / sunlit:5.1f} %)   "
+              f"skipped failing {len(failing)} of {skipped}" + (f" ({listed})" if failing else ""))
+
+
+def split_and_judge(day, allowance, choose=None, spans=None):
+    """The bake's loop over `spans` (default the day's sunlit runs): each open
+    span [a, b] renders the frame choose(a, b) (default its middle, the
+    bisection) and is accepted when that frame passes from a and b, else
+    split there."""
+    rendered = set()
+    for first, last in spans or day.runs():
+        rendered |= {first, last}
+        open_spans = [(first, last)]
+        while open_spans:
+            a, b = open_spans.pop()
+            if b - a <= 1:
+                continue
+            m = choose(a, b) if choose else a + (b - a) // 2
+            rendered.add(m)
+            if day.failing_pixels(a, m, b) > allowance:
+                open_spans += [(a, m), (m, b)]
+    return rendered
+
+
+class Proxy:
+    """Where the proxy says frame t departs from its interpolation from a and
+    b: the view points whose one-bounce indirect light differs from the
+    interpolation by more than `threshold` of the light there (direct +
+    indirect, and the day's mean proxy level as a floor)."""
+
+    def __init__(self, path, day, scale, noise_sigmas):
+        data = numpy.load(path)
+        self.indirect = (data["indirect"] @ LUMINANCE) * scale
+        # A preview bake's noise (transport_proxy.py --bake), in quadrature
+        # over the three frames; the ray-cast proxy has none.
+        self.noise = (numpy.abs(data["noise"]) @ LUMINANCE) * scale if "noise" in data else None
+        self.noise_sigmas = noise_sigmas
+        self.direct = data["direct"] @ LUMINANCE
+        if len(self.indirect) != len(day.usable):
+            sys.exit(f"adaptive_rules: {path}: {len(self.indirect)} frames, the table {len(day.usable)}")
+        self.floor = self.indirect[day.usable].mean()
+        self.minute = day.minute
+        self.cache = {}
+
+    def departing(self, a, t, b, threshold):
+        key = (a, t, b, threshold)
+        if key not in self.cache:
+            w = (self.minute[t] - self.minute[a]) / (self.minute[b] - self.minute[a])
+            I, D = self.indirect, self.direct
+            error = numpy.abs(I[t] - ((1 - w) * I[a] + w * I[b]))
+            light = (1 - w) * (I[a] + D[a]) + w * (I[b] + D[b]) + self.floor
+            allowed = threshold * light
+            if self.noise is not None and self.noise_sigmas > 0:
+                N = self.noise
+                allowed = allowed + self.noise_sigmas * numpy.sqrt(
+                    N[t] ** 2 + ((1 - w) * N[a]) ** 2 + (w * N[b]) ** 2)
+            self.cache[key] = int((error > allowed).sum())
+        return self.cache[key]
+
+    def worst_in_centre(self, centre, threshold):
+        """choose(): the frame in the central `centre` of the span where the
+        proxy departs most (nearest the middle on ties)."""
+        def choose(a, b):
+            margin = max(1, int(numpy.ceil((b - a) * (1 - centre) / 2)))
+            lo, hi = a + margin, b - margin
+            if hi < lo:
+                return a + (b - a) // 2
+            return max((self.departing(a, t, b, threshold), -abs(2 * t - a - b), t)
+                       for t in range(lo, hi + 1))[2]
+        return choose
+
+    def placed_then_bisected(self, day, allowance, threshold, most_departing, max_gap=24):
+        """The fewest span ends whose spans the proxy passes (no frame inside
+        with more than `most_departing` view points departing), each span
+        then bisected as the bake does."""
+        rendered = set()
+        for first, last in day.runs():
+            best = {first: (1, None)}
+            for b in range(first + 1, last + 1):
+                best[b] = (best[b - 1][0] + 1, b - 1)
+                for a in range(max(first, b - max_gap), b - 1):
+                    if best[a][0] + 1 < best[b][0] and all(
+                            self.departing(a, t, b, threshold) <= most_departing for t in range(a + 1, b)):
+                        best[b] = (best[a][0] + 1, a)
+            ends, t = [], last
+            while t is not None:
+                ends.append(t)
+                t = best[t][1]
+            ends.reverse()
+            rendered |= split_and_judge(day, allowance, spans=list(zip(ends, ends[1:])))
+        return rendered
+
+
+def auc(score, failing):
+    """The chance that a failing entry scores above a passing one (ties half)."""
+    order = numpy.argsort(score, kind="stable")
+    ranks = numpy.empty(len(score))
+    ranks[order] = numpy.arange(len(score))
+    for value in numpy.unique(score):  # ties share their mean rank
+        tied = score == value
+        ranks[tied] = ranks[tied].mean()
+    positives, negatives = failing.sum(), len(failing) - failing.sum()
+    return (ranks[failing].sum() - positives * (positives - 1) / 2) / (positives * negatives)
+
+
+def preview_placed(day, preview, allowance, most_middle, most_inside, max_gap=24):
+    """Spans placed with the whole day at hand on a preview bake's table (the
+    fewest frames whose spans' middles fail the preview's judge in at most
+    `most_middle` pixels and each half's frames in at most `most_inside`),
+    then judged at full size as the bake does: a span whose rendered middle
+    fails has its halves bisected."""
+    def inside(a, b):
+        return all(preview.failing_pixels(a, t, b) <= most_inside for t in range(a + 1, b))
+
+    rendered = set()
+    for first, last in day.runs():
+        best = {first: (1, None, None)}  # frames, previous end, middle
+        for b in range(first + 1, last + 1):
+            best[b] = (best[b - 1][0] + 1, b - 1, None)
+            for a in range(max(first, b - max_gap), b - 1):
+                m = a + (b - a) // 2
+                if best[a][0] + 2 < best[b][0] and preview.failing_pixels(a, m, b) <= most_middle \
+                        and inside(a, m) and inside(m, b):
+                    best[b] = (best[a][0] + 2, a, m)
+        b = last
+        rendered.add(b)
+        while best[b][1] is not None:
+            _, a, m = best[b]
+            rendered.add(a)
+            if m is not None:
+                rendered.add(m)
+                if day.failing_pixels(a, m, b) > allowance:
+                    rendered |= split_and_judge(day, allowance, spans=[(a, m), (m, b)])
+            b = a
+    return rendered
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("table")
+    parser.add_argument("--proxy", help="transport_proxy.py's OUT.npz for the same bake")
+    parser.add_argument("--preview-table", help="bench_adaptive --table of a preview bake of the same day")
+    parser.add_argument("--proxy-scale", type=float, default=ONE_BOUNCE_SCALE,
+                        help="the proxy's indirect light times this (default: the one-bounce proxy's "
+                             f"{ONE_BOUNCE_SCALE}; 1 for a preview bake's)")
+    parser.add_argument("--proxy-noise-sigmas", type=float, default=0,
+                        help="a preview's noise times this is not counted as departing (default 0)")
+    parser.add_argument("--middle-allowance", type=int, help="pixels (default: the bake's)")
+    args = parser.parse_args()
+    day = Day(args.table)
+    allowance = args.middle_allowance
+    if allowance is None:
+        allowance = day.allowance - (day.allowance + 5) // 6
+    print(f"{args.table}: {int(day.usable.sum())} sunlit frames; middle frames pass with <= {allowance} "
+          f"pixels, skipped frames with <= {day.allowance}")
+    day.report("bisection (the bake's)", split_and_judge(day, allowance))
+    if args.preview_table:
+        preview = Day(args.preview_table)
+        if len(preview.usable) != len(day.usable):
+            sys.exit(f"adaptive_rules: {args.preview_table}: {len(preview.usable)} frames, "
+                     f"the table {len(day.usable)}")
+        for most_middle, most_inside in ((0, 0), (0, 1), (1, 1), (1, 3), (2, 3), (3, 3)):
+            day.report(f"placed on the preview (middle <= {most_middle}, halves <= {most_inside} px)",
+                       preview_placed(day, preview, allowance, most_middle, most_inside))
+    if not args.proxy:
+        return
+    proxy = Proxy(args.proxy, day, args.proxy_scale, args.proxy_noise_sigmas)
+    entries = list(day.fails)
+    failing = numpy.array([day.fails[e] > day.allowance for e in entries])
+    length = numpy.array([b - a for a, _, b in entries], float)
+    print(f"the table's frames failing from their span's ends: {failing.mean():.1%}; "
+          f"ranked by the span's length, AUC {auc(length, failing):.2f}; by the view points "
+          "where the proxy departs by more than a tenth of the light, AUC "
+          f"{auc(numpy.array([proxy.departing(a, t, b, 0.1) for a, t, b in entries], float), failing):.2f}")
+    for centre in (0.5, 0.4, 0.3):
+        for threshold in (0.05, 0.1, 0.2):
+            day.report(f"proxy's worst frame in the central {centre:.1f}, threshold {threshold}",
+                       split_and_judge(day, allowance, proxy.worst_in_centre(centre, threshold)))
+    for threshold in (0.1, 0.2, 0.4):
+        for most in (5, 20, 60):
+            day.report(f"spans placed by the proxy ({threshold}, <= {most} points), bisected",
+                       proxy.placed_then_bisected(day, allowance, threshold, most))
+
+
+main()
