@@ -90,8 +90,10 @@ class Day:
 def split_and_judge(day, allowance, choose=None, spans=None):
     """The bake's loop over `spans` (default the day's sunlit runs): each open
     span [a, b] renders the frame choose(a, b) (default its middle, the
-    bisection) and is accepted when that frame passes from a and b, else
-    split there."""
+    bisection) and is accepted when that frame passes from a and b (at most
+    `allowance` pixels, or allowance(b - a) when it is a function of the
+    span's steps), else split there."""
+    allowed = allowance if callable(allowance) else (lambda steps: allowance)
     rendered = set()
     for first, last in spans or day.runs():
         rendered |= {first, last}
@@ -102,7 +104,7 @@ def split_and_judge(day, allowance, choose=None, spans=None):
                 continue
             m = choose(a, b) if choose else a + (b - a) // 2
             rendered.add(m)
-            if day.failing_pixels(a, m, b) > allowance:
+            if day.failing_pixels(a, m, b) > allowed(b - a):
                 open_spans += [(a, m), (m, b)]
     return rendered
 
@@ -239,6 +241,10 @@ def main():
     print(f"{args.table}: {int(day.usable.sum())} sunlit frames; middle frames pass with <= {allowance} "
           f"pixels, skipped frames with <= {day.allowance}")
     day.report("bisection (the bake's)", split_and_judge(day, allowance))
+    for longest in (4, 6, 8):
+        for long_allowance in (day.allowance, day.allowance + 4):
+            day.report(f"bisection, {allowance} px to {longest} steps, {long_allowance} px above",
+                       split_and_judge(day, lambda steps: allowance if steps <= longest else long_allowance))
     if args.preview_table:
         preview = Day(args.preview_table)
         if len(preview.usable) != len(day.usable):
