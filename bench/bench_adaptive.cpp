@@ -37,7 +37,7 @@
 // interpolated from a and b: one line "a t b failing_pixels" each, after a
 // header of the frames (usable, minute). Any rule that places spans and
 // judges frames by interpolation can then be tried on the day in seconds
-// without a renderer (bench/adaptive_rules.py); about 8 minutes per day.
+// without a renderer (bench/adaptive_rules.py); 4-6 minutes per day.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -63,7 +63,8 @@ using namespace sunlapse;
 namespace {
 
 // --table's longest span: two hours at the demo day's 5-minute steps, twice
-// the longest span the fewest-frames bound uses there (docs/import.md).
+// the gaps within which the demo day's bounds already reach their best
+// (docs/import.md, "How far the bisection is from the best").
 constexpr int kTableMaxGap = 24;
 
 double render_seconds(const Manifest& m) {
@@ -180,6 +181,13 @@ int main(int argc, char** argv) try {
     if (uniform_text.empty()) {
         std::fprintf(stderr, "usage: bench_adaptive --uniform=DIR [--adaptive=DIR]\n");
         return 2;
+    }
+    if (!table_text.empty()) {
+        // Before minutes of judging, not after.
+        const fs::path folder = fs::absolute(table_text).parent_path();
+        if (!fs::is_directory(folder))
+            throw Error("--table: " + table_text + ": folder " + folder.string() +
+                        " does not exist");
     }
     const fs::path uniform_dir = uniform_text;
     Bake uniform = read_bake(uniform_dir);
@@ -315,15 +323,16 @@ int main(int argc, char** argv) try {
 
     if (!table_text.empty()) {
         std::vector<std::pair<int, int>> spans;
-        for (int a = 0; a < n; ++a)
-            for (int b = a + 2; usable[a] && b <= std::min(n - 1, a + kTableMaxGap) && usable[b - 1] &&
-                                usable[b];
-                 ++b)
+        for (int a = 0; a < n; ++a) {
+            if (!usable[a]) continue;
+            const int last = std::min(n - 1, a + kTableMaxGap);
+            for (int b = a + 2; b <= last && usable[b - 1] && usable[b]; ++b)
                 spans.emplace_back(a, b);
+        }
         std::string text = "# bench_adaptive --table " + uniform_dir.string() +
-                           ": frames, then per line: first t last failing_pixels\n" +
-                           "frames " + std::to_string(n) + " allowance " +
-                           std::to_string(judge.max_failing_pixels()) + "\n";
+                           ": frames, then per line: first t last failing_pixels\n";
+        text += "frames " + std::to_string(n) + " allowance " +
+                std::to_string(judge.max_failing_pixels()) + "\n";
         for (int t = 0; t < n; ++t)
             text += std::to_string(t) + " " + std::to_string(int(usable[t])) + " " +
                     std::to_string(um.frames[t].minute) + "\n";
