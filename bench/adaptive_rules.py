@@ -25,6 +25,7 @@ at 5.
 """
 
 import argparse
+import signal
 import sys
 
 import numpy
@@ -37,21 +38,31 @@ ONE_BOUNCE_SCALE = 2.2
 
 class Day:
     def __init__(self, table_path):
-        with open(table_path) as f:
-            lines = [line for line in f if not line.startswith("#")]
-        head = lines[0].split()
-        if head[0] != "frames" or head[2] != "allowance":
+        try:
+            with open(table_path) as f:
+                lines = [line for line in f if not line.startswith("#")]
+        except OSError as error:
+            sys.exit(f"adaptive_rules: {table_path}: {error.strerror}")
+        head = lines[0].split() if lines else []
+        if len(head) != 4 or head[0] != "frames" or head[2] != "allowance":
             sys.exit(f"adaptive_rules: {table_path}: not a bench_adaptive --table file")
-        n, self.allowance = int(head[1]), int(head[3])
-        self.usable = numpy.zeros(n, bool)
-        self.minute = numpy.zeros(n, int)
-        for line in lines[1:n + 1]:
-            t, usable, minute = map(int, line.split())
-            self.usable[t], self.minute[t] = bool(usable), minute
-        self.fails = {}
-        for line in lines[n + 1:]:
-            a, t, b, pixels = map(int, line.split())
-            self.fails[(a, t, b)] = pixels
+        try:
+            n, self.allowance = int(head[1]), int(head[3])
+            self.usable = numpy.zeros(n, bool)
+            self.minute = numpy.zeros(n, int)
+            self.fails = {}
+            for number, line in enumerate(lines[1:], start=2):
+                values = list(map(int, line.split()))
+                if number <= n + 1 and len(values) == 3:
+                    t, usable, minute = values
+                    self.usable[t], self.minute[t] = bool(usable), minute
+                elif number > n + 1 and len(values) == 4:
+                    a, t, b, pixels = values
+                    self.fails[(a, t, b)] = pixels
+                else:
+                    raise ValueError(f"{len(values)} numbers")
+        except (ValueError, IndexError) as error:
+            sys.exit(f"adaptive_rules: {table_path}: line {number} (not counting comments): {error}")
 
     def failing_pixels(self, a, t, b):
         """Frame t from a and b; a span beyond the table fails."""
@@ -223,6 +234,7 @@ def preview_placed(day, preview, allowance, most_middle, most_inside, max_gap=24
 
 
 def main():
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `| head` ends it quietly
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("table")
     parser.add_argument("--proxy", help="transport_proxy.py's OUT.npz for the same bake")
