@@ -16,3 +16,7 @@ foreach(source ${bench_sources})
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
+# BenchToolsTest (tests/) runs bench_adaptive.
+if(TARGET BenchToolsTest)
+  add_dependencies(BenchToolsTest bench_adaptive)
+endif()

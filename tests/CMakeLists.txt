@@ -53,3 +53,8 @@ foreach(source ${test_sources})
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
     PROPERTIES LABELS ${tier} TIMEOUT ${timeout} ${serial})
 endforeach()
+
+# BenchToolsTest runs bench_adaptive and bench/adaptive_rules.py; without the
+# benchmark programs (SUNLAPSE_BUILD_BENCHMARKS=OFF) it skips, saying so.
+target_compile_definitions(BenchToolsTest PRIVATE
+  SUNLAPSE_BENCH_ADAPTIVE="$<$<TARGET_EXISTS:bench_adaptive>:$<TARGET_FILE:bench_adaptive>>")

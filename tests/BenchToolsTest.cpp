@@ -1,0 +1,162 @@
+// The programs that try rules for `bake --adaptive` offline (docs/import.md,
+// "Stand-ins that see the transport, tried"): `bench_adaptive --table` writes
+// the importer's judge on every frame of every span of a uniform bake, and
+// bench/adaptive_rules.py replays the bake's loop on that table. Both run
+// here for real on a synthetic day whose right answers are known, and each
+// bad input they refuse is shown with its one line.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <tuple>
+
+#include "synthetic_bake.h"
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Debian's interpreter, which has numpy (python3-numpy); a `python3` earlier
+// on PATH (pyenv, a venv) need not.
+constexpr const char* kPython = "/usr/bin/python3";
+constexpr int kFrames = 9;
+constexpr int kKinkFrame = 5;
+
+// Indirect light linear in time up to frame 5 and constant after it: a kink.
+test::SyntheticDay kinked_day() {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(600, 10, kFrames);
+    day.indirect = test::low_rank_indirect(day.width, day.height, {[](int f) {
+                                               return 0.1f + 0.1f * float(std::min(f, kKinkFrame));
+                                           }});
+    return day;
+}
+
+struct Table {
+    int frames = 0;
+    long allowance = -1;
+    std::map<std::tuple<int, int, int>, long> failing;  // (a, t, b) -> pixels
+};
+
+Table read_table(const fs::path& path) {
+    std::ifstream in(path);
+    Table table;
+    std::string line, word;
+    int row = 0;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream fields(line);
+        if (row++ == 0) {
+            fields >> word >> table.frames >> word >> table.allowance;
+            continue;
+        }
+        if (row <= table.frames + 1) continue;  // the frames: index, usable, minute
+        int a = 0, t = 0, b = 0;
+        long pixels = 0;
+        fields >> a >> t >> b >> pixels;
+        table.failing[{a, t, b}] = pixels;
+    }
+    return table;
+}
+
+std::string quoted(const fs::path& path) {
+    return "'" + path.string() + "'";
+}
+
+class BenchTools : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        if (std::string(SUNLAPSE_BENCH_ADAPTIVE).empty())
+            GTEST_SKIP() << "the benchmark programs are not built (SUNLAPSE_BUILD_BENCHMARKS=OFF)";
+        dir = test::scratch_dir();
+        bake = dir / "bake";
+        test::write_synthetic_bake(bake, kinked_day());
+    }
+    test::RunResult bench_adaptive(const std::string& args) const {
+        return test::run_command(std::string(SUNLAPSE_BENCH_ADAPTIVE) +
+                                 " --uniform=" + quoted(bake) + " " + args);
+    }
+    test::RunResult adaptive_rules(const fs::path& table) const {
+        return test::run_command(std::string(kPython) + " " +
+                                 quoted(test::source_root() / "bench" / "adaptive_rules.py") + " " +
+                                 quoted(table));
+    }
+    void need_python() const {
+        if (!fs::exists(kPython)) GTEST_SKIP() << kPython << " is absent";
+    }
+    fs::path dir, bake;
+};
+
+TEST_F(BenchTools, TheTableHoldsTheJudgeOfEveryFrameOfEverySpan) {
+    const fs::path path = dir / "day.table";
+    const test::RunResult r = bench_adaptive("--table=" + quoted(path));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Table table = read_table(path);
+    EXPECT_EQ(table.frames, kFrames);
+    EXPECT_GE(table.allowance, 0);
+    // Every frame strictly inside every span of 2 to 8 steps of the 9 frames.
+    std::size_t expected = 0;
+    for (int steps = 2; steps < kFrames; ++steps)
+        expected += std::size_t((kFrames - steps) * (steps - 1));
+    EXPECT_EQ(table.failing.size(), expected);
+    for (const auto& [key, pixels] : table.failing) {
+        const auto [a, t, b] = key;
+        // Linear on either side of the kink: interpolation is exact there.
+        if (b <= kKinkFrame || a >= kKinkFrame) {
+            EXPECT_EQ(pixels, 0) << "frame " << t << " from " << a << " and " << b;
+        }
+    }
+    // Across the kink the linear interpolation is far off at the kink itself:
+    // 0.6 of the pattern against 0.41 from frames 0 and 8.
+    EXPECT_GT(table.failing.at({0, kKinkFrame, kFrames - 1}), table.allowance);
+}
+
+TEST_F(BenchTools, AdaptiveRulesReplaysTheBisectionOnTheTable) {
+    need_python();
+    const fs::path path = dir / "day.table";
+    ASSERT_EQ(bench_adaptive("--table=" + quoted(path)).exit_code, 0);
+    const test::RunResult r = adaptive_rules(path);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("9 sunlit frames"), std::string::npos) << r.output;
+    // Frames 0 and 8 straddle the kink, so the bisection splits down to it;
+    // the frames it skips lie where the light is linear and pass.
+    EXPECT_NE(r.output.find("bisection (the bake's)"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("skipped failing 0 of"), std::string::npos) << r.output;
+}
+
+TEST_F(BenchTools, ATableInAMissingFolderIsRefusedBeforeJudging) {
+    const fs::path path = dir / "missing" / "day.table";
+    const test::RunResult r = bench_adaptive("--table=" + quoted(path));
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("bench_adaptive: --table: " + path.string() + ": folder " +
+                            (dir / "missing").string() + " does not exist"),
+              std::string::npos)
+        << r.output;
+    // Refused before the bake is read (its first line names it).
+    EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
+}
+
+TEST_F(BenchTools, AdaptiveRulesNamesTheFileAndLineOfABadTable) {
+    need_python();
+    // Writes `text` to `name` (unless empty: no file) and expects the one line.
+    const auto expect_refused = [&](const std::string& name, const std::string& text,
+                                    const std::string& message) {
+        const fs::path path = dir / name;
+        if (!text.empty()) std::ofstream(path) << text;
+        const test::RunResult r = adaptive_rules(path);
+        EXPECT_EQ(r.exit_code, 1) << r.output;
+        EXPECT_NE(r.output.find("adaptive_rules: " + path.string() + ": " + message),
+                  std::string::npos)
+            << r.output;
+    };
+    expect_refused("none.table", "", "No such file or directory");
+    expect_refused("other.table", "{\"not\": \"a table\"}\n", "not a bench_adaptive --table file");
+    expect_refused("bad.table", "# a comment\nframes 2 allowance 0\n0 1 600\n1 x 610\n",
+                   "line 3 (not counting comments)");
+}
+
+}  // namespace
+}  // namespace sunlapse
