@@ -98,12 +98,13 @@ class Day:
               f"skipped failing {len(failing)} of {skipped}" + (f" ({listed})" if failing else ""))
 
 
-def split_and_judge(day, allowance, choose=None, spans=None):
+def split_and_judge(day, allowance, choose=None, spans=None, vetoed=None):
     """The bake's loop over `spans` (default the day's sunlit runs): each open
     span [a, b] renders the frame choose(a, b) (default its middle, the
     bisection) and is accepted when that frame passes from a and b (at most
     `allowance` pixels, or allowance(b - a) when it is a function of the
-    span's steps), else split there."""
+    span's steps) and vetoed(a, m, b), when given, is false; else split
+    there."""
     allowed = allowance if callable(allowance) else (lambda steps: allowance)
     rendered = set()
     for first, last in spans or day.runs():
@@ -115,7 +116,7 @@ def split_and_judge(day, allowance, choose=None, spans=None):
                 continue
             m = choose(a, b) if choose else a + (b - a) // 2
             rendered.add(m)
-            if day.failing_pixels(a, m, b) > allowed(b - a):
+            if day.failing_pixels(a, m, b) > allowed(b - a) or (vetoed and vetoed(a, m, b)):
                 open_spans += [(a, m), (m, b)]
     return rendered
 
@@ -166,6 +167,14 @@ class Proxy:
             return max((self.departing(a, t, b, threshold), -abs(2 * t - a - b), t)
                        for t in range(lo, hi + 1))[2]
         return choose
+
+    def veto(self, threshold, most_departing):
+        """vetoed(): a span whose halves have a frame with more than
+        `most_departing` view points departing from the half's interpolation."""
+        def vetoed(a, m, b):
+            return any(self.departing(lo, t, hi, threshold) > most_departing
+                       for lo, hi in ((a, m), (m, b)) for t in range(lo + 1, hi))
+        return vetoed
 
     def placed_then_bisected(self, day, allowance, threshold, most_departing, max_gap=24):
         """The fewest span ends whose spans the proxy passes (no frame inside
@@ -283,6 +292,9 @@ def main():
         for most in (5, 20, 60):
             day.report(f"spans placed by the proxy ({threshold}, <= {most} points), bisected",
                        proxy.placed_then_bisected(day, allowance, threshold, most))
+    for most in (20, 60):
+        day.report(f"bisection with the proxy's veto (0.1, <= {most} points)",
+                   split_and_judge(day, allowance, vetoed=proxy.veto(0.1, most)))
 
 
 main()
