@@ -40,7 +40,8 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bake_scripts"))
-import blender_render  # noqa: E402  (needs the path above)
+import blender_exr  # noqa: E402  (needs the path above)
+import blender_render  # noqa: E402
 
 R2_MIN = 0.5  # m^2: keeps a sample next to a view point from dominating it
 EPSILON = 1e-3  # m: ray origins off their surface
@@ -147,13 +148,6 @@ def sunlit_cosines(bvh, points, normals, toward_sun):
     return lit
 
 
-def read_rgb(path, width, height):
-    image = bpy.data.images.load(path)
-    pixels = numpy.array(image.pixels[:], numpy.float32).reshape(height, width, 4)[::-1, :, :3]
-    bpy.data.images.remove(image)
-    return pixels
-
-
 def save(path, indirect, direct, frames, **more):
     minute = numpy.array([frame["minute"] for frame in frames])
     temporary = path + ".tmp.npz"
@@ -161,20 +155,19 @@ def save(path, indirect, direct, frames, **more):
     os.replace(temporary, path)
 
 
-def bake_frames(args, manifest):
-    """--bake: the bake's frames as they are; frames it has not rendered stay 0."""
-    width, height, frames = manifest["width"], manifest["height"], manifest["frames"]
-    shape = (len(frames), height, width, 3)
-    indirect, direct = numpy.zeros(shape, numpy.float32), numpy.zeros(shape, numpy.float32)
-    noise = numpy.zeros(shape, numpy.float32)
+def read_bake(bake_dir, manifest):
+    """A bake's frames as frames x height x width x 3 arrays: indirect
+    (gi - direct), direct and noise; frames it has not rendered stay 0."""
+    frames = manifest["frames"]
+    shape = (len(frames), manifest["height"], manifest["width"], 3)
+    indirect, direct, noise = (numpy.zeros(shape, numpy.float32) for _ in range(3))
     for f, frame in enumerate(frames):
         if frame["gi"] and frame["direct"]:
-            direct[f] = read_rgb(os.path.join(args.bake, frame["direct"]), width, height)
-            indirect[f] = read_rgb(os.path.join(args.bake, frame["gi"]), width, height) - direct[f]
+            direct[f] = blender_exr.read_rgb(os.path.join(bake_dir, frame["direct"]))
+            indirect[f] = blender_exr.read_rgb(os.path.join(bake_dir, frame["gi"])) - direct[f]
         if frame.get("noise"):
-            noise[f] = read_rgb(os.path.join(args.bake, frame["noise"]), width, height)
-    save(args.out, indirect, direct, frames, noise=noise)
-    print(f"transport_proxy: {len(frames)} frames of {args.bake} -> {args.out}")
+            noise[f] = blender_exr.read_rgb(os.path.join(bake_dir, frame["noise"]))
+    return indirect, direct, noise
 
 
 def compare(indirect, bake_dir, manifest):
@@ -185,13 +178,11 @@ def compare(indirect, bake_dir, manifest):
     rows = ((numpy.arange(indirect.shape[1]) + 0.5) * height / indirect.shape[1]).astype(int)
     cols = ((numpy.arange(indirect.shape[2]) + 0.5) * width / indirect.shape[2]).astype(int)
     luminance = numpy.array([0.2126, 0.7152, 0.0722])
+    real_indirect = read_bake(bake_dir, manifest)[0]
     proxy_means, real_means = [], []
     sunlit = [f for f, frame in enumerate(frames) if frame["gi"] and max(frame["sun_irradiance"]) > 0]
     for f in sunlit:
-        frame = frames[f]
-        direct = read_rgb(os.path.join(bake_dir, frame["direct"]), width, height)
-        real = (read_rgb(os.path.join(bake_dir, frame["gi"]), width, height) - direct) @ luminance
-        real = real[rows][:, cols]
+        real = (real_indirect[f] @ luminance)[rows][:, cols]
         proxy = indirect[f] @ luminance
         proxy_means.append(proxy.mean())
         real_means.append(real.mean())
@@ -209,7 +200,10 @@ def main():
     args = parse_args()
     manifest = json.load(open(args.manifest))
     if args.bake:
-        return bake_frames(args, manifest)
+        indirect, direct, noise = read_bake(args.bake, manifest)
+        save(args.out, indirect, direct, manifest["frames"], noise=noise)
+        print(f"transport_proxy: {len(manifest['frames'])} frames of {args.bake} -> {args.out}")
+        return
     scene_path = manifest["scene"]
     if not os.path.isabs(scene_path):
         scene_path = os.path.join(os.path.dirname(args.manifest), scene_path)
