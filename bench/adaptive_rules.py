@@ -180,22 +180,32 @@ class Proxy:
         """The fewest span ends whose spans the proxy passes (no frame inside
         with more than `most_departing` view points departing), each span
         then bisected as the bake does."""
+        def admits(a, b):
+            return all(self.departing(a, t, b, threshold) <= most_departing for t in range(a + 1, b))
+
         rendered = set()
         for first, last in day.runs():
-            best = {first: (1, None)}
-            for b in range(first + 1, last + 1):
-                best[b] = (best[b - 1][0] + 1, b - 1)
-                for a in range(max(first, b - max_gap), b - 1):
-                    if best[a][0] + 1 < best[b][0] and all(
-                            self.departing(a, t, b, threshold) <= most_departing for t in range(a + 1, b)):
-                        best[b] = (best[a][0] + 1, a)
-            ends, t = [], last
-            while t is not None:
-                ends.append(t)
-                t = best[t][1]
-            ends.reverse()
-            rendered |= split_and_judge(day, allowance, spans=list(zip(ends, ends[1:])))
+            spans = fewest_steps(first, last, max_gap, 1, admits)
+            rendered |= split_and_judge(day, allowance, spans=spans)
         return rendered
+
+
+def fewest_steps(first, last, max_gap, cost, admits):
+    """The steps [(a, b), ...] from first to last rendering the fewest
+    frames: adjacent frames (1 frame: b), or a span of at most max_gap steps
+    that admits(a, b) (`cost` frames: b, and its middle where it has one).
+    admits is asked only where the span would shorten the chain."""
+    best = {first: (1, None)}  # frames on the chain to b, the step's start
+    for b in range(first + 1, last + 1):
+        best[b] = (best[b - 1][0] + 1, b - 1)
+        for a in range(max(first, b - max_gap), b - 1):
+            if best[a][0] + cost < best[b][0] and admits(a, b):
+                best[b] = (best[a][0] + cost, a)
+    steps, b = [], last
+    while best[b][1] is not None:
+        steps.append((best[b][1], b))
+        b = best[b][1]
+    return steps[::-1]
 
 
 def auc(score, failing):
@@ -219,26 +229,20 @@ def preview_placed(day, preview, allowance, most_middle, most_inside, max_gap=24
     def inside(a, b):
         return all(preview.failing_pixels(a, t, b) <= most_inside for t in range(a + 1, b))
 
+    def admits(a, b):
+        m = a + (b - a) // 2
+        return preview.failing_pixels(a, m, b) <= most_middle and inside(a, m) and inside(m, b)
+
     rendered = set()
     for first, last in day.runs():
-        best = {first: (1, None, None)}  # frames, previous end, middle
-        for b in range(first + 1, last + 1):
-            best[b] = (best[b - 1][0] + 1, b - 1, None)
-            for a in range(max(first, b - max_gap), b - 1):
+        rendered.add(first)
+        for a, b in fewest_steps(first, last, max_gap, 2, admits):
+            rendered.add(b)
+            if b - a > 1:
                 m = a + (b - a) // 2
-                if best[a][0] + 2 < best[b][0] and preview.failing_pixels(a, m, b) <= most_middle \
-                        and inside(a, m) and inside(m, b):
-                    best[b] = (best[a][0] + 2, a, m)
-        b = last
-        rendered.add(b)
-        while best[b][1] is not None:
-            _, a, m = best[b]
-            rendered.add(a)
-            if m is not None:
                 rendered.add(m)
                 if day.failing_pixels(a, m, b) > allowance:
                     rendered |= split_and_judge(day, allowance, spans=[(a, m), (m, b)])
-            b = a
     return rendered
 
 
