@@ -20,8 +20,10 @@ fail the import's allowance when interpolated from their rendered
 neighbours. The table's judge uses the importer's exposure of the whole day,
 where the bake follows its frames as they come; on the demo day the
 bisection here renders 116 frames (1 skipped failing) at 5 pixels and 119
-(none failing) at 4, which is what bench_adaptive predicts of the real bake
-at 5.
+(none failing) at 4, which is what bench_adaptive predicted of the real bake
+at 5 until the bake's middle judge took the ends' noise into its band
+(2026-12-13, session 12: 109 frames). The table's judge, and so every rule
+here, has the judged frame's own band only.
 """
 
 import argparse

@@ -30,14 +30,18 @@
 // the whole day at hand (keyframes.h): the fewest frames whose gaps skip no
 // frame visibly different (the importer's judge above), and the fewest for a
 // bake that, like the bisection, judges each span by its rendered middle
-// (the bake's middle allowance, here with the importer's exposure). Gaps of
+// (the bake's middle judge, MiddleFrameJudge, with its allowance and its band
+// of the three frames' noise, here at the importer's exposure). Gaps of
 // at most MAX_GAP steps (default 12); a minute or two.
 // --table: the importer's judge on every sunlit frame t strictly inside every
 // span [a, b] of usable frames of at most kTableMaxGap steps, t linearly
 // interpolated from a and b: one line "a t b failing_pixels" each, after a
 // header of the frames (usable, minute). Any rule that places spans and
 // judges frames by interpolation can then be tried on the day in seconds
-// without a renderer (bench/adaptive_rules.py); 4-6 minutes per day.
+// without a renderer (bench/adaptive_rules.py); 4-6 minutes per day. Its
+// judge is the importer's, with the judged frame's own noise band: the bake's
+// middle judge has the three frames' noise in its band since 2026-12-13
+// (session 12), so the table replays rules under the importer's judge only.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -360,15 +364,19 @@ int main(int argc, char** argv) try {
                 pass = judge.passes(judge.judge(t, interpolated_between(uniform, a, t, b)));
             return known[key] = pass;
         };
-        const long middle_allowance =
-            middle_frame_judge_options(
-                um, bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing),
-                middle_margin.empty() ? std::nullopt
-                                      : std::optional<long>(parse_middle_margin(middle_margin)))
-                .max_failing_pixels;
+        // The bake's own middle judge (its band of the three frames' noise,
+        // its allowance) at the importer's exposure.
+        const JudgeOptions middle_options = middle_frame_judge_options(
+            um, bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing),
+            middle_margin.empty() ? std::nullopt
+                                  : std::optional<long>(parse_middle_margin(middle_margin)));
+        const long middle_allowance = middle_options.max_failing_pixels;
+        MiddleFrameJudge middle_judge(
+            uniform_dir, um, middle_options,
+            denoise ? std::optional<DenoiseOptions>(DenoiseOptions{}) : std::nullopt);
+        middle_judge.set_exposure(judge.exposure());
         const MiddleTest middle_ok = [&](int a, int m, int b) {
-            return judge.judge(m, interpolated_between(uniform, a, m, b)).pixels_failed <=
-                   middle_allowance;
+            return middle_judge.passes(middle_judge.judge(a, m, b));
         };
         const auto print = [&](const char* what, const std::vector<int>& frames) {
             std::printf("%s: %zu of the %d sunlit frames (%.1f %%):", what, frames.size(), sunlit,

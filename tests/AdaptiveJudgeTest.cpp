@@ -1,11 +1,13 @@
 // How `bake --adaptive` judges an interval by its middle frame
 // (adaptive_bake.h MiddleFrameJudge, and its margin below the import's
-// allowance: AdaptiveBakeMargin), on synthetic bake folders: beyond the
-// middle frame's noise band, as the importer judges (composite_judge.h), so a
-// noisy but smooth day passes where the same day without noise images fails,
-// while a real change of the light still fails; and with the importer's
-// numbers exactly (same exposure rule, same failing pixels, the same guided
-// denoising when the bake has screen features).
+// allowance: AdaptiveBakeMargin), on synthetic bake folders: beyond a noise
+// band, as the importer judges (composite_judge.h), so a noisy but smooth day
+// passes where the same day without noise images fails, while a real change
+// of the light still fails; the band is that of the three frames' noise
+// (interpolated_frame_noise()), so ends noisier than the middle pass too; and
+// with the importer's numbers exactly given that noise as the middle's (same
+// exposure rule, same failing pixels, the same guided denoising when the bake
+// has screen features).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -68,6 +70,92 @@ JudgeOptions options_for(const Manifest& m) {
     return adaptive_judge_options(m, MaxFailing{});
 }
 
+double alpha_of(const Manifest& m, int a, int mid, int b) {
+    return double(m.frames[mid].minute - m.frames[a].minute) /
+           double(m.frames[b].minute - m.frames[a].minute);
+}
+
+// The importer's judge (CompositeJudge) of frame `mid` interpolated from a and
+// b, its noise image replaced by interpolated_frame_noise() of the three
+// frames': what MiddleFrameJudge judges, the other way round.
+PdiffResult importer_judge_with_the_ends_noise(const Bake& read, int a, int mid, int b,
+                                               const JudgeOptions& options) {
+    const double alpha = alpha_of(read.manifest, a, mid, b);
+    std::vector<Image> noise = read.noise;
+    noise[mid] = interpolated_frame_noise(read.noise[mid], read.noise[a], read.noise[b], alpha);
+    const CompositeJudge importer(read, read.indirect,
+                                  std::vector<bool>(read.manifest.frames.size(), true), options,
+                                  &noise);
+    return importer.judge(mid, interpolated_indirect(read.indirect[a], read.indirect[b], alpha));
+}
+
+TEST(AdaptiveJudge, TheInterpolatedFramesNoiseIsTheMiddlesWhereTheEndsAreAlike) {
+    Image middle(4, 2, 3, 0.0f);
+    for (std::size_t i = 0; i < middle.pixels.size(); ++i)
+        middle.pixels[i] = 0.01f * float(i) - 0.1f;  // signed, as (I_a - I_b) / 2 is
+    for (const double alpha : {0.5, 3.0 / 7.0}) {
+        const Image same = interpolated_frame_noise(middle, middle, middle, alpha);
+        const Image none = interpolated_frame_noise(middle, Image(), Image(), alpha);
+        for (std::size_t i = 0; i < middle.pixels.size(); ++i) {
+            EXPECT_NEAR(same.pixels[i], std::abs(middle.pixels[i]), 1e-6f);
+            EXPECT_NEAR(none.pixels[i], std::abs(middle.pixels[i]), 1e-6f);
+        }
+    }
+    // An end three times as noisy, at the middle (alpha 1/2): the residual's
+    // variance 1 + 9 / 4 + 1 / 4 over the stationary 1 + 1 / 4 + 1 / 4.
+    Image loud = middle;
+    for (float& v : loud.pixels) v *= 3;
+    const Image mixed = interpolated_frame_noise(middle, loud, middle, 0.5);
+    for (std::size_t i = 0; i < middle.pixels.size(); ++i)
+        EXPECT_NEAR(mixed.pixels[i], std::abs(middle.pixels[i]) * std::sqrt(3.5 / 1.5), 1e-6f);
+    // The other end is the one that weighs more near it.
+    const Image near_last = interpolated_frame_noise(middle, middle, loud, 0.75);
+    const Image near_first = interpolated_frame_noise(middle, loud, middle, 0.75);
+    EXPECT_GT(near_last.pixels[0], near_first.pixels[0]);
+
+    const std::string message = test::error_of(
+        [&] { interpolated_frame_noise(middle, Image(2, 2, 3, 0.0f), middle, 0.5); });
+    EXPECT_NE(message.find("noise images differ in size"), std::string::npos) << message;
+}
+
+// The smooth day with noise that moves with the light: every frame but the
+// middle is `ends_sigma` noisy, the middle frame quiet (a sun patch at the
+// ends, shade at the middle), each with its noise image.
+test::SyntheticDay noisy_ends_day(float ends_sigma, float middle_sigma, float middle_scale) {
+    test::SyntheticDay day = smooth_noisy_day(/*write_noise=*/true, middle_scale);
+    day.noise_sigma_of = [=](int f) { return f == kMiddle ? middle_sigma : ends_sigma; };
+    return day;
+}
+
+TEST(AdaptiveJudge, EndsNoisierThanTheMiddlePassWithTheirNoiseInTheBand) {
+    // The ends' noise (sigma 0.02, the interpolation's sqrt(1/2) of it) is
+    // what tells the interpolation from the quiet middle (sigma 0.004): the
+    // middle's band alone takes it for a change, as a bake without noise
+    // images takes its noise (ANoisySmoothDayPassesOnlyWithTheNoiseBand).
+    // 2 pixels allowed of 1728: measured over 8 noise seeds, the band of the
+    // three frames' noise fails 0 or 1 (its Gaussian tail), the middle's
+    // alone 13 to 51 (30 at this seed).
+    const WrittenBake bake = write_day(noisy_ends_day(0.02f, 0.004f, 1.0f));
+    const JudgeOptions options = adaptive_judge_options(bake.manifest, MaxFailing::parse("2"));
+    MiddleFrameJudge judge(bake.dir, bake.manifest, options);
+    const PdiffResult passed = judge.judge(0, kMiddle, kFrames - 1);
+    EXPECT_TRUE(judge.passes(passed)) << passed.pixels_failed << " pixels fail";
+
+    Bake read = read_bake(bake.dir);
+    const CompositeJudge middles_band_only(read, read.indirect, std::vector<bool>(kFrames, true),
+                                           options, &read.noise);
+    const PdiffResult failed = middles_band_only.judge(
+        kMiddle, interpolated_indirect(read.indirect[0], read.indirect[kFrames - 1], 0.5));
+    EXPECT_FALSE(middles_band_only.passes(failed)) << failed.pixels_failed << " pixels fail";
+
+    // The wider band still sees a change a viewer sees at once: the same
+    // 30 % dimming fails as on the evenly noisy day (more than 100 of 1728).
+    const WrittenBake dimmer = write_day(noisy_ends_day(0.02f, 0.004f, 0.7f));
+    MiddleFrameJudge dimmer_judge(dimmer.dir, dimmer.manifest, options);
+    const PdiffResult dimmed = dimmer_judge.judge(0, kMiddle, kFrames - 1);
+    EXPECT_GT(dimmed.pixels_failed, 100);
+}
+
 TEST(AdaptiveJudge, ANoisySmoothDayPassesOnlyWithTheNoiseBand) {
     const WrittenBake with_noise = write_day(smooth_noisy_day(/*write_noise=*/true));
     MiddleFrameJudge judge(with_noise.dir, with_noise.manifest, options_for(with_noise.manifest));
@@ -115,9 +203,8 @@ TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
         const CompositeJudge importer(read, read.indirect, std::vector<bool>(kFrames, true),
                                       options, &read.noise);
         EXPECT_EQ(adaptive.exposure(), importer.exposure());
-        const Image interpolated =
-            interpolated_indirect(read.indirect[0], read.indirect[kFrames - 1], 0.5);
-        const PdiffResult expected = importer.judge(kMiddle, interpolated);
+        const PdiffResult expected =
+            importer_judge_with_the_ends_noise(read, 0, kMiddle, kFrames - 1, options);
         const PdiffResult got = adaptive.judge(0, kMiddle, kFrames - 1);
         EXPECT_EQ(got.pixels_failed, expected.pixels_failed);
         // A 30 % dimmer middle frame stays a change a viewer sees at once.
@@ -129,17 +216,16 @@ TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
 
 // What `sunlapse import --denoise auto` fails for the middle frame of [0, 8]
 // interpolated from its ends: its frames denoised by denoise_bake_frames()
-// (guided by the bake's features when it has them), its judge.
+// (guided by the bake's features when it has them), its judge, with the
+// three frames' noise as the middle frame's.
 long importer_failing_pixels(const WrittenBake& bake, const DenoiseOptions& denoise) {
     Bake read = read_bake(bake.dir);
     std::vector<int> all(kFrames);
     for (int t = 0; t < kFrames; ++t) all[t] = t;
     denoise_bake_frames(read, all, denoise, {});
-    const CompositeJudge importer(read, read.indirect, std::vector<bool>(kFrames, true),
-                                  options_for(bake.manifest), &read.noise);
-    const Image interpolated =
-        interpolated_indirect(read.indirect[0], read.indirect[kFrames - 1], 0.5);
-    return importer.judge(kMiddle, interpolated).pixels_failed;
+    return importer_judge_with_the_ends_noise(read, 0, kMiddle, kFrames - 1,
+                                              options_for(bake.manifest))
+        .pixels_failed;
 }
 
 // The smooth noisy day seen as a wall meeting the floor at x = 24, as the
@@ -169,8 +255,9 @@ WrittenBake write_day_with_a_feature_edge(float wall_gain, float floor_middle_sc
 
 TEST(AdaptiveJudge, DenoisedTheJudgeIsGuidedByTheBakesFeatures) {
     // Two bakes of one day whose only difference is the features: the guided
-    // importer and the unguided one fail different pixels (measured: 94
-    // against 86 and 155 against 147, so this can tell a guided judge from an
+    // importer's judge and the unguided one (each with the three frames'
+    // noise as the middle's) fail different pixels (measured: 84
+    // against 72 and 142 against 131, so this can tell a guided judge from an
     // unguided one), and the adaptive judge fails exactly the guided
     // importer's, so the bake keeps the frames the import's judge asks for.
     const DenoiseOptions denoise;
@@ -216,14 +303,11 @@ TEST(AdaptiveJudge, JudgesAsTheImporterDoes) {
     // Every frame is on disk, so the adaptive judge's exposure is over the
     // same frames as the importer's.
     EXPECT_EQ(adaptive.exposure(), importer.exposure());
-    for (const auto& [a, b] : std::vector<std::pair<int, int>>{{0, 8}, {0, 4}, {2, 6}}) {
+    // {1, 8}: an odd span, judged at alpha 3/7.
+    for (const auto& [a, b] : std::vector<std::pair<int, int>>{{0, 8}, {0, 4}, {2, 6}, {1, 8}}) {
         SCOPED_TRACE("interval " + std::to_string(a) + "-" + std::to_string(b));
         const int mid = a + (b - a) / 2;
-        const double alpha =
-            double(bake.manifest.frames[mid].minute - bake.manifest.frames[a].minute) /
-            double(bake.manifest.frames[b].minute - bake.manifest.frames[a].minute);
-        const Image interpolated = interpolated_indirect(read.indirect[a], read.indirect[b], alpha);
-        const PdiffResult expected = importer.judge(mid, interpolated);
+        const PdiffResult expected = importer_judge_with_the_ends_noise(read, a, mid, b, options);
         const PdiffResult got = adaptive.judge(a, mid, b);
         EXPECT_EQ(got.pixels_failed, expected.pixels_failed);
         EXPECT_EQ(adaptive.passes(got), importer.passes(expected));

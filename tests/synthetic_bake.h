@@ -27,6 +27,9 @@ struct SyntheticDay {
     std::function<Image(int f)> direct;
     float sky_level = 0.05f;
     float noise_sigma = 0;  // Gaussian noise added to GI (Monte Carlo stand-in)
+    // When set, frame f's noise sigma in place of noise_sigma (noise that
+    // moves with the light: a sun patch is noisier than the shade).
+    std::function<float(int f)> noise_sigma_of;
     unsigned seed = 1;
     // Also write noise/NNNN.exr as the renderer does (manifest.h): GI's noise
     // is then (e_a + e_b) / 2 of two "half-sample renders" with noise of
@@ -116,12 +119,12 @@ inline Manifest write_synthetic_bake(const std::filesystem::path& dir, const Syn
         Image gi = direct;
         Image noise_image(day.width, day.height, 3, 0.0f);
         const Image indirect = day.indirect(f);
+        const float sigma = day.noise_sigma_of ? day.noise_sigma_of(f) : day.noise_sigma;
         for (std::size_t i = 0; i < gi.pixels.size(); ++i) {
             gi.pixels[i] += indirect.pixels[i];
-            if (day.noise_sigma > 0 && up && !day.write_noise)
-                gi.pixels[i] += day.noise_sigma * noise(rng);
-            if (day.noise_sigma > 0 && up && day.write_noise) {
-                const float half_sigma = day.noise_sigma * std::sqrt(2.0f);
+            if (sigma > 0 && up && !day.write_noise) gi.pixels[i] += sigma * noise(rng);
+            if (sigma > 0 && up && day.write_noise) {
+                const float half_sigma = sigma * std::sqrt(2.0f);
                 const float a = half_sigma * noise(rng), b = half_sigma * noise(rng);
                 gi.pixels[i] += 0.5f * (a + b);
                 noise_image.pixels[i] = 0.5f * (a - b);

@@ -1,6 +1,7 @@
 #include "sunlapse/adaptive_bake.h"
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "sunlapse/error.h"
@@ -64,6 +65,24 @@ JudgeOptions middle_frame_judge_options(const Manifest& manifest, const MaxFaili
     return options;
 }
 
+Image interpolated_frame_noise(const Image& middle, const Image& first, const Image& last,
+                               double alpha) {
+    for (const Image* end : {&first, &last})
+        if (!end->pixels.empty() && (end->width != middle.width || end->height != middle.height ||
+                                     end->channels != middle.channels))
+            throw Error("interpolated_frame_noise: the noise images differ in size");
+    const double wa = (1 - alpha) * (1 - alpha), wb = alpha * alpha;
+    const double norm = 1.0 / (1.0 + wa + wb);
+    Image out = middle;
+    for (std::size_t i = 0; i < out.pixels.size(); ++i) {
+        const double m = middle.pixels[i];
+        const double a = first.pixels.empty() ? m : first.pixels[i];
+        const double b = last.pixels.empty() ? m : last.pixels[i];
+        out.pixels[i] = float(std::sqrt((m * m + wa * a * a + wb * b * b) * norm));
+    }
+    return out;
+}
+
 MiddleFrameJudge::MiddleFrameJudge(fs::path bake_dir, const Manifest& manifest,
                                    const JudgeOptions& options,
                                    const std::optional<DenoiseOptions>& denoise)
@@ -96,7 +115,7 @@ const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
             f.indirect = std::move(d.indirect);
             noise = std::move(d.noise);
         }
-        f.band = noise_band(noise, options_.noise_band_sigmas);
+        f.noise = std::move(noise);
     }
     return frames_.emplace(t, std::move(f)).first->second;
 }
@@ -109,12 +128,11 @@ JudgedFrame MiddleFrameJudge::judged(int t) {
     frame.sky = &*sky_;
     frame.sky_scale = manifest_->frames[std::size_t(t)].sky_scale;
     frame.reference = &f.indirect;
-    if (!f.band.pixels.empty()) frame.band = &f.band;
     return frame;
 }
 
 bool MiddleFrameJudge::has_noise(int t) {
-    return !load(t).band.pixels.empty();
+    return !load(t).noise.pixels.empty();
 }
 
 void MiddleFrameJudge::update_exposure() {
@@ -146,7 +164,15 @@ PdiffResult MiddleFrameJudge::judge(int first, int middle, int last) {
         double(minute(middle) - minute(first)) / double(minute(last) - minute(first));
     const Image interpolated =
         interpolated_indirect(load(first).indirect, load(last).indirect, alpha);
-    return judge_frame(judged(middle), interpolated, day, options_);
+    JudgedFrame frame = judged(middle);
+    Image band;
+    if (has_noise(middle)) {
+        band = noise_band(interpolated_frame_noise(load(middle).noise, load(first).noise,
+                                                   load(last).noise, alpha),
+                          options_.noise_band_sigmas);
+        frame.band = &band;
+    }
+    return judge_frame(frame, interpolated, day, options_);
 }
 
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFailing& max_failing,

@@ -4,9 +4,10 @@
 // interval; an interval is accepted when its middle frame, linearly
 // interpolated from its ends, passes the importer's judge (composite_judge.h
 // judge_frame(): tone-mapped composites, one exposure, Yee's metric at the
-// importer's default viewing conditions, and beyond the middle frame's noise
-// band when it has a noise image, as the importer judges a bake whose frames
-// all have one), with a margin of pixels below the import's allowance (the
+// importer's default viewing conditions, and beyond a noise band when the
+// middle frame has a noise image, as the importer judges a bake whose frames
+// all have one; the band is that of the three frames' noise together,
+// interpolated_frame_noise() below), with a margin of pixels below the import's allowance (the
 // middle frame stands for the frames not rendered around it). The exposure is
 // the importer's rule (day_exposure()) over the frames rendered so far,
 // updated after every level (it can only go down). Night frames are
@@ -42,6 +43,8 @@ JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& 
 // allowed) no margin left 2 of 97 skipped frames visibly different (8 and 37
 // pixels) and one pixel none of 90, for 7 more frames rendered
 // (docs/import.md "On-demand adaptive bake", measured with bench_adaptive);
+// with the three frames' noise in the band, 1 of 102 (36 pixels) and none
+// of 100, for 2 more;
 // as a fraction of the allowance, since such clusters grow with the image's
 // area as the allowance does. Not measured at other image sizes.
 constexpr long kMiddleMarginDivisor = 6;
@@ -58,6 +61,25 @@ long middle_frame_allowance_pixels(long allowance_pixels, std::optional<long> ma
 // max_failing_pixels = middle_frame_allowance_pixels().
 JudgeOptions middle_frame_judge_options(const Manifest& manifest, const MaxFailing& max_failing,
                                         std::optional<long> margin_pixels);
+
+// The noise image whose noise band judges a middle frame against the
+// interpolation of its ends: per pixel and channel
+//
+//   sqrt((n_m^2 + (1 - alpha)^2 n_a^2 + alpha^2 n_b^2) / (1 + (1 - alpha)^2 + alpha^2))
+//
+// of the middle's, first's and last's noise images. The residual the judge
+// forgives noise in, (1 - alpha) I_a + alpha I_b - I_m, carries the noise of
+// all three frames; noise_band() of the middle's alone assumes the ends' is
+// like it (composite_judge.h: "up to 1.22 sigma_b for an interpolated frame").
+// Where it is, this is the middle's own band; where an end is noisier (a sun
+// patch there and not at the middle: noise moves with the light), the band
+// widens by what that end brings, and where both ends are quieter it narrows.
+// The divisor keeps the band's tail where it was measured. On the demo day
+// this judge renders 109 frames against 119 with the middle's band, none of
+// the skipped frames failing (docs/import.md "The ends' noise in the middle
+// frame's band"). An empty first or last stands for the middle's.
+Image interpolated_frame_noise(const Image& middle, const Image& first, const Image& last,
+                               double alpha);
 
 // How the adaptive bake judges an interval [first, last] by its middle frame.
 // Frames are read from bake_dir as `manifest` names them (direct, gi and the
@@ -83,7 +105,8 @@ class MiddleFrameJudge {
     void update_exposure();
     void set_exposure(float exposure) { exposure_ = exposure, exposure_fixed_ = true; }
     // The middle frame's render against its interpolation from first and last
-    // (in time, with the importer's float weights).
+    // (in time, with the importer's float weights), beyond the noise band of
+    // interpolated_frame_noise() when the middle frame has a noise image.
     PdiffResult judge(int first, int middle, int last);
     bool passes(const PdiffResult& result) const {
         return result.pixels_failed <= options_.max_failing_pixels;
@@ -95,7 +118,7 @@ class MiddleFrameJudge {
     struct LoadedFrame {
         Image direct;
         Image indirect;
-        Image band;  // empty: no noise image
+        Image noise;  // as the band reads it (denoised: band-equivalent); empty: none
     };
     const LoadedFrame& load(int t);
     JudgedFrame judged(int t);
