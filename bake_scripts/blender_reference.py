@@ -308,13 +308,4 @@ def main():
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except RenderError as error:
-        print(f"blender_reference: error: {error}", file=sys.stderr, flush=True)
-        sys.exit(1)
-    except Exception as error:  # Blender would otherwise print a traceback and exit 0
-        import traceback
-        traceback.print_exc()
-        print(f"blender_reference: error: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
-        sys.exit(1)
+    bake.run_script(main, "blender_reference")

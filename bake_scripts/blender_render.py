@@ -86,6 +86,24 @@ class RenderError(Exception):
     pass
 
 
+def run_script(main, name, on_failure=None):
+    """main() as a -P script: a RenderError in one line `NAME: error: ...`,
+    anything else with its traceback too, and exit status 1 either way
+    (Blender would otherwise print the traceback and exit 0). on_failure()
+    runs first (removing a failed run's temporaries)."""
+    try:
+        main()
+    except Exception as error:
+        if not isinstance(error, RenderError):
+            import traceback
+            traceback.print_exc()
+        if on_failure:
+            on_failure()
+        what = str(error) if isinstance(error, RenderError) else f"{type(error).__name__}: {error}"
+        print(f"{name}: error: {what}", file=sys.stderr, flush=True)
+        sys.exit(1)
+
+
 def process_age_seconds():
     """Seconds since this Blender process started (Linux), i.e. how long
     Blender's own start-up took when called first thing; None elsewhere."""
@@ -715,15 +733,4 @@ def cleanup_after_failure():
 # Blender runs a -P script as __main__; blender_reference.py imports this
 # file as a module for its scene set-up and must not start a bake.
 if __name__ == "__main__":
-    try:
-        main()
-    except RenderError as error:
-        cleanup_after_failure()
-        print(f"blender_render: error: {error}", file=sys.stderr, flush=True)
-        sys.exit(1)
-    except Exception as error:  # Blender would otherwise print a traceback and exit 0
-        import traceback
-        traceback.print_exc()
-        cleanup_after_failure()
-        print(f"blender_render: error: {type(error).__name__}: {error}", file=sys.stderr, flush=True)
-        sys.exit(1)
+    run_script(main, "blender_render", on_failure=cleanup_after_failure)

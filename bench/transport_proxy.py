@@ -47,6 +47,21 @@ R2_MIN = 0.5  # m^2: keeps a sample next to a view point from dominating it
 EPSILON = 1e-3  # m: ray origins off their surface
 
 
+def read_manifest(path, ray_cast):
+    """The manifest, checked as blender_render.py checks it (the sun of every
+    frame too when this ray casts), or its RenderError naming the file and
+    the key."""
+    blender_render.read_manifest(path, [], want_sky=False)
+    with open(path) as f:
+        manifest = json.load(f)
+    if ray_cast:
+        blender_render.read_manifest(path, [frame["index"] for frame in manifest["frames"]],
+                                     want_sky=False)
+    for f, frame in enumerate(manifest["frames"]):
+        blender_render.require(frame, "minute", int, f"{path}: frame {f}")
+    return manifest
+
+
 def parse_args():
     argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
     parser = argparse.ArgumentParser(prog="transport_proxy.py")
@@ -162,7 +177,7 @@ def read_bake(bake_dir, manifest):
     shape = (len(frames), manifest["height"], manifest["width"], 3)
     indirect, direct, noise = (numpy.zeros(shape, numpy.float32) for _ in range(3))
     for f, frame in enumerate(frames):
-        if frame["gi"] and frame["direct"]:
+        if frame.get("gi") and frame.get("direct"):
             direct[f] = blender_exr.read_rgb(os.path.join(bake_dir, frame["direct"]))
             indirect[f] = blender_exr.read_rgb(os.path.join(bake_dir, frame["gi"])) - direct[f]
         if frame.get("noise"):
@@ -180,7 +195,7 @@ def compare(indirect, bake_dir, manifest):
     luminance = numpy.array([0.2126, 0.7152, 0.0722])
     real_indirect = read_bake(bake_dir, manifest)[0]
     proxy_means, real_means = [], []
-    sunlit = [f for f, frame in enumerate(frames) if frame["gi"] and max(frame["sun_irradiance"]) > 0]
+    sunlit = [f for f, frame in enumerate(frames) if frame.get("gi") and max(frame["sun_irradiance"]) > 0]
     for f in sunlit:
         real = (real_indirect[f] @ luminance)[rows][:, cols]
         proxy = indirect[f] @ luminance
@@ -198,7 +213,7 @@ def compare(indirect, bake_dir, manifest):
 
 def main():
     args = parse_args()
-    manifest = json.load(open(args.manifest))
+    manifest = read_manifest(args.manifest, ray_cast=not args.bake)
     if args.bake:
         indirect, direct, noise = read_bake(args.bake, manifest)
         save(args.out, indirect, direct, manifest["frames"], noise=noise)
@@ -238,4 +253,4 @@ def main():
         compare(indirect, args.compare, manifest)
 
 
-main()
+blender_render.run_script(main, "transport_proxy")
