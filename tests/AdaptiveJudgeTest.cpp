@@ -83,9 +83,8 @@ PdiffResult importer_judge_with_the_ends_noise(const Bake& read, int a, int mid,
     const double alpha = alpha_of(read.manifest, a, mid, b);
     std::vector<Image> noise = read.noise;
     noise[mid] = interpolated_frame_noise(read.noise[mid], read.noise[a], read.noise[b], alpha);
-    const CompositeJudge importer(read, read.indirect,
-                                  std::vector<bool>(read.manifest.frames.size(), true), options,
-                                  &noise);
+    const CompositeJudge importer(
+        read, read.indirect, std::vector<bool>(read.manifest.frames.size(), true), options, &noise);
     return importer.judge(mid, interpolated_indirect(read.indirect[a], read.indirect[b], alpha));
 }
 
@@ -343,6 +342,17 @@ TEST(AdaptiveJudge, AFrameWithoutImagesIsRefusedNamingIt) {
     const std::string message = test::error_of([&] { judge.judge(0, kMiddle, kFrames - 1); });
     EXPECT_NE(message.find("frame 4"), std::string::npos) << message;
     EXPECT_NE(message.find("names no image"), std::string::npos) << message;
+}
+
+TEST(AdaptiveJudge, ANoiseImageOfAnotherSizeIsRefusedNamingIt) {
+    // An end's noise image enters the middle's band, so a wrong one is named
+    // whichever frame of the interval it belongs to.
+    const WrittenBake bake = write_day(smooth_noisy_day(/*write_noise=*/true));
+    write_exr(bake.dir / bake.manifest.frames[kFrames - 1].noise, Image(16, 12, 3, 0.0f));
+    MiddleFrameJudge judge(bake.dir, bake.manifest, options_for(bake.manifest));
+    const std::string message = test::error_of([&] { judge.judge(0, kMiddle, kFrames - 1); });
+    EXPECT_NE(message.find("frame 8: noise/0008.exr is 16x12, the frame 48x36"), std::string::npos)
+        << message;
 }
 
 MaxFailing pixels(long n) {

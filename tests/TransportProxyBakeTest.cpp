@@ -34,8 +34,8 @@ fs::path planned_day(const fs::path& dir) {
     spec.first_minute = 0;
     spec.last_minute = 1200;
     spec.step_minutes = 150;  // 9 frames
-    const RunResult planned = run_cli("plan " + quoted(write_tiny_spec(dir, spec)) + " -o " +
-                                      quoted(dir / "plan"));
+    const RunResult planned =
+        run_cli("plan " + quoted(write_tiny_spec(dir, spec)) + " -o " + quoted(dir / "plan"));
     EXPECT_EQ(planned.exit_code, 0) << planned.output;
     return dir / "plan" / "manifest.json";
 }

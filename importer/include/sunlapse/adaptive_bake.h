@@ -7,8 +7,9 @@
 // importer's default viewing conditions, and beyond a noise band when the
 // middle frame has a noise image, as the importer judges a bake whose frames
 // all have one; the band is that of the three frames' noise together,
-// interpolated_frame_noise() below), with a margin of pixels below the import's allowance (the
-// middle frame stands for the frames not rendered around it). The exposure is
+// interpolated_frame_noise() below), with a margin of pixels below the
+// import's allowance (the middle frame stands for the frames not rendered
+// around it). The exposure is
 // the importer's rule (day_exposure()) over the frames rendered so far,
 // updated after every level (it can only go down). Night frames are
 // not rendered (no sun, no light with the sky off). Frames not rendered keep
