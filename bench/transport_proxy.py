@@ -51,14 +51,15 @@ def read_manifest(path, ray_cast):
     """The manifest, checked as blender_render.py checks it (the sun of every
     frame too when this ray casts), or its RenderError naming the file and
     the key."""
-    blender_render.read_manifest(path, [], want_sky=False)
+    blender_render.read_manifest(path, [], want_sky=False)  # the file, its JSON, its settings
     with open(path) as f:
         manifest = json.load(f)
-    if ray_cast:
-        blender_render.read_manifest(path, [frame["index"] for frame in manifest["frames"]],
-                                     want_sky=False)
-    for f, frame in enumerate(manifest["frames"]):
-        blender_render.require(frame, "minute", int, f"{path}: frame {f}")
+    for frame in manifest["frames"]:
+        where = f"{path}: frame {frame['index']}"
+        blender_render.require(frame, "minute", int, where)
+        if ray_cast:
+            blender_render.require(frame, "sun_direction", "rgb", where)
+            blender_render.require(frame, "sun_irradiance", "rgb", where)
     return manifest
 
 
