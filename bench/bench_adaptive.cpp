@@ -5,6 +5,7 @@
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
 //         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]
 //         [--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]] [--table=FILE]
+//         [--write-predicted=DIR]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
@@ -42,6 +43,12 @@
 // judge is the importer's, with the judged frame's own noise band: the bake's
 // middle judge has the three frames' noise in its band since 2026-12-13
 // (session 12), so the table replays rules under the importer's judge only.
+// --write-predicted: the predicted bake as a bake folder DIR, for `sunlapse
+// import` and --adaptive=DIR --pack: the uniform manifest with the frames
+// the bisection skips not rendered (no files, as `bake --adaptive` leaves
+// them), every other entry of the uniform folder linked (symbolic links to
+// the same files: the frames a real adaptive bake would render are the
+// uniform bake's, same seeds). Refused where DIR already holds a manifest.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +77,25 @@ namespace {
 // the gaps within which the demo day's bounds already reach their best
 // (docs/import.md, "How far the bisection is from the best").
 constexpr int kTableMaxGap = 24;
+
+// --write-predicted (above): `rendered` of the uniform bake's frames.
+void write_predicted_bake(const fs::path& dir, const fs::path& uniform_dir, Manifest manifest,
+                          const std::vector<bool>& rendered) {
+    for (std::size_t t = 0; t < manifest.frames.size(); ++t) {
+        if (rendered[t]) continue;
+        ManifestFrame& f = manifest.frames[t];
+        f.direct = f.gi = f.noise = "";
+        f.render_seconds = 0;
+    }
+    fs::create_directories(dir);
+    const fs::path source = fs::absolute(uniform_dir);
+    for (const fs::directory_entry& entry : fs::directory_iterator(source)) {
+        const std::string name = entry.path().filename().string();
+        if (name == "manifest.json" || name == ".lock" || fs::exists(dir / name)) continue;
+        fs::create_symlink(entry.path(), dir / name);
+    }
+    write_manifest(dir / "manifest.json", manifest);
+}
 
 double render_seconds(const Manifest& m) {
     double sum = 0;
@@ -151,7 +177,7 @@ void write_failure_maps(const fs::path& dir, int t, const CompositeJudge& judge,
 
 int main(int argc, char** argv) try {
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
-                                             middle_margin, pack_text, table_text;
+                                             middle_margin, pack_text, table_text, predicted_text;
     bool print_intervals = false, denoise = false;
     int bounds_gap = 0;  // 0: no --bounds
     for (int i = 1; i < argc; ++i)
@@ -178,6 +204,7 @@ int main(int argc, char** argv) try {
                    !bench::parse_flag(argv[i], "--pack", pack_text) &&
                    !bench::parse_flag(argv[i], "--table", table_text) &&
                    !bench::parse_flag(argv[i], "--maps", maps_text) &&
+                   !bench::parse_flag(argv[i], "--write-predicted", predicted_text) &&
                    !bench::parse_flag(argv[i], "--adaptive", adaptive_text)) {
             std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
             return 2;
@@ -192,6 +219,13 @@ int main(int argc, char** argv) try {
         if (!fs::is_directory(folder))
             throw Error("--table: " + table_text + ": folder " + folder.string() +
                         " does not exist");
+    }
+    if (!predicted_text.empty()) {
+        if (!adaptive_text.empty())
+            throw Error("--write-predicted: writes the predicted bake, not with --adaptive");
+        if (fs::exists(fs::path(predicted_text) / "manifest.json"))
+            throw Error("--write-predicted: " + predicted_text +
+                        " already holds a bake (manifest.json); name another folder");
     }
     const fs::path uniform_dir = uniform_text;
     Bake uniform = read_bake(uniform_dir);
@@ -222,6 +256,10 @@ int main(int argc, char** argv) try {
                 std::printf("  interval %d-%d (minutes %d-%d), middle %d: %ld pixels fail%s\n",
                             i.first, i.last, um.frames[i.first].minute, um.frames[i.last].minute,
                             i.middle, i.pixels_failed, i.passed ? "" : " (split)");
+        if (!predicted_text.empty()) {
+            write_predicted_bake(predicted_text, uniform_dir, um, adaptive_rendered);
+            std::printf("wrote the predicted bake to %s\n", predicted_text.c_str());
+        }
     } else {
         adaptive = read_bake(adaptive_text);
         if (int(adaptive->manifest.frames.size()) != n)

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "sunlapse/bake_reader.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
@@ -137,6 +138,54 @@ TEST_F(BenchTools, ATableInAMissingFolderIsRefusedBeforeJudging) {
         << r.output;
     // Refused before the bake is read (its first line names it).
     EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
+}
+
+TEST_F(BenchTools, ThePredictedBakeIsWrittenAsABakeFolderWithTheSkippedFramesNotRendered) {
+    const fs::path predicted = dir / "predicted";
+    const test::RunResult r = bench_adaptive("--write-predicted=" + quoted(predicted));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("wrote the predicted bake to " + predicted.string()), std::string::npos)
+        << r.output;
+    // It reads as a bake (the links resolve), with as many frames rendered as
+    // the prediction printed, the day's two ends among them, and the rest
+    // without files.
+    const Bake written = read_bake(predicted);
+    const Bake uniform = read_bake(bake);
+    ASSERT_EQ(written.manifest.frames.size(), std::size_t(kFrames));
+    int rendered = 0;
+    for (int t = 0; t < kFrames; ++t) {
+        const ManifestFrame& f = written.manifest.frames[std::size_t(t)];
+        EXPECT_EQ(f.minute, uniform.manifest.frames[std::size_t(t)].minute);
+        if (written.rendered[std::size_t(t)]) {
+            ++rendered;
+            EXPECT_EQ(written.indirect[std::size_t(t)].pixels,
+                      uniform.indirect[std::size_t(t)].pixels)
+                << "frame " << t;
+        } else {
+            EXPECT_TRUE(f.gi.empty() && f.direct.empty() && f.noise.empty()) << "frame " << t;
+            EXPECT_EQ(f.render_seconds, 0.0);
+        }
+    }
+    EXPECT_TRUE(written.rendered.front() && written.rendered.back());
+    EXPECT_LT(rendered, kFrames) << "the linear stretches need no frame inside";
+    EXPECT_NE(r.output.find("frames rendered: " + std::to_string(rendered) + " of"),
+              std::string::npos)
+        << r.output;
+    // A folder that holds a bake is not written over, nor is a real
+    // adaptive bake's prediction asked for.
+    const test::RunResult again = bench_adaptive("--write-predicted=" + quoted(predicted));
+    EXPECT_EQ(again.exit_code, 1) << again.output;
+    EXPECT_NE(again.output.find("bench_adaptive: --write-predicted: " + predicted.string() +
+                                " already holds a bake (manifest.json); name another folder"),
+              std::string::npos)
+        << again.output;
+    const test::RunResult both = bench_adaptive("--adaptive=" + quoted(predicted) +
+                                                " --write-predicted=" + quoted(dir / "other"));
+    EXPECT_EQ(both.exit_code, 1) << both.output;
+    EXPECT_NE(both.output.find("--write-predicted: writes the predicted bake, not with --adaptive"),
+              std::string::npos)
+        << both.output;
+    EXPECT_FALSE(fs::exists(dir / "other"));
 }
 
 TEST_F(BenchTools, AdaptiveRulesNamesTheFileAndLineOfABadTable) {
