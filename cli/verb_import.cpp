@@ -47,6 +47,7 @@ struct ImportVerbOptions {
     double sparsity_start_energy = ImportOptions{}.sparsity_start_energy;
     int sparsity_trim_rounds = ImportOptions{}.sparsity_trim_rounds;
     double sparsity_margin = ImportOptions{}.sparsity_margin;
+    std::string judge_skipped = "on";
     bool fix_nonfinite = false;
     std::string report_dir;
     std::optional<double> fov_degrees;
@@ -83,6 +84,7 @@ void run(const ImportVerbOptions& o) {
     options.sparsity_start_energy = o.sparsity_start_energy;
     options.sparsity_trim_rounds = o.sparsity_trim_rounds;
     options.sparsity_margin = o.sparsity_margin;
+    options.judge_skipped_frames = o.judge_skipped == "on";
     options.fov_degrees = o.fov_degrees;
 
     const bool terminal = stderr_is_terminal();
@@ -217,6 +219,12 @@ const Registration registration(30, [](CLI::App& app) {
                      "Tile-sparse basis, judged against the float pack: the change judged at "
                      "this many times its size (default 1)")
         ->check(CLI::Range(1.0, 100.0));
+    verb->add_option("--judge-skipped", o->judge_skipped,
+                     "Sunlit frames the bake did not render (bake --adaptive): on (default: "
+                     "the tile-sparse basis may not change them visibly from the closed "
+                     "loop's pack) or off (a smaller pack, in which they may differ "
+                     "visibly); docs/import.md \"Skipped frames in the tile-sparse basis\"")
+        ->check(CLI::IsMember({"on", "off"}));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
     verb->callback([o] { run(*o); });

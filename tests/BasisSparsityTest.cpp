@@ -454,5 +454,72 @@ TEST(BasisSparsity, JudgedAlsoAgainstTheFloatPackNoFrameDiffersFromIt) {
         strict.report.components, banded_worst, strict_worst, strict.report.max_failing_pixels);
 }
 
+// The noisy corner day as `bake --adaptive` leaves a day: the odd frames
+// (1, 3, ..., 9) not rendered, each between two that are.
+fs::path write_noisy_corner_bake_with_skipped_frames(const fs::path& dir) {
+    write_noisy_corner_bake(dir);
+    Manifest m = read_manifest(dir / "manifest.json");
+    for (std::size_t t = 1; t < m.frames.size(); t += 2)
+        m.frames[t].direct = m.frames[t].gi = m.frames[t].noise = "";
+    write_manifest(dir / "manifest.json", m);
+    return dir;
+}
+
+// The worst skipped frame of `pack` against `reference` (both as stored), as
+// the lossy stages judge it (ImportOptions::judge_skipped_frames): no band,
+// lit by its neighbours' interpolated direct light.
+long worst_skipped_against(const test::LoopJudge& loop, const Pack& reference, const Pack& pack) {
+    const Pack stored = as_stored(pack), unthinned = as_stored(reference);
+    long worst = 0;
+    for (int t = 1; t + 1 < int(loop.usable.size()); t += 2) {
+        const Image direct =
+            interpolated_indirect(loop.bake.direct[t - 1], loop.bake.direct[t + 1], 0.5);
+        const double minute = loop.minute(t);
+        worst = std::max(worst, loop.judge
+                                    .judge_unrendered(
+                                        direct, loop.bake.manifest.frames[t].sky_scale,
+                                        indirect_at(unthinned, minute), indirect_at(stored, minute))
+                                    .pixels_failed);
+    }
+    return worst;
+}
+
+TEST(BasisSparsity, SkippedFramesAreNotChangedVisiblyFromTheUnthinnedPack) {
+    const fs::path dir =
+        write_noisy_corner_bake_with_skipped_frames(test::scratch_dir() / "skipped");
+    ImportOptions options = sparse_import_options();
+    options.denoise = DenoiseMode::Off;  // so the judge below reads the frames as baked
+    options.basis_sparsity = BasisSparsity::None;
+    const ImportResult dense = import_bake(dir, options);
+    options.basis_sparsity = BasisSparsity::Tiles;
+    const ImportResult judged = import_bake(dir, options);
+    options.judge_skipped_frames = false;
+    const ImportResult unjudged = import_bake(dir, options);
+    ASSERT_TRUE(judged.report.all_pass);
+    ASSERT_GT(judged.report.basis_tile_px, 0);
+    ASSERT_EQ(judged.pack.coefficients, dense.pack.coefficients);
+    EXPECT_EQ(judged.report.skipped_frames_judged, 5);
+    EXPECT_EQ(unjudged.report.skipped_frames_judged, 0);
+    int skipped_failing = 0;
+    for (const SparsityIteration& i : judged.report.sparsity_iterations)
+        skipped_failing += i.skipped_failing;
+    EXPECT_GT(skipped_failing, 0) << "no round found a skipped frame failing";
+
+    const test::LoopJudge loop(dir, judged.report.max_failing_pixels);
+    ASSERT_EQ(loop.judge.exposure(), judged.report.exposure);
+    const long judged_worst = worst_skipped_against(loop, dense.pack, judged.pack);
+    const long unjudged_worst = worst_skipped_against(loop, dense.pack, unjudged.pack);
+    EXPECT_LE(judged_worst, judged.report.max_failing_pixels);
+    // Not vacuous: judged at the rendered frames alone (within their noise
+    // bands), the thinning shows at the frames between them.
+    EXPECT_GT(unjudged_worst, judged.report.max_failing_pixels);
+    EXPECT_GT(judged.report.sparsity_mean_kept, unjudged.report.sparsity_mean_kept);
+    std::printf(
+        "noisy corner day, odd frames skipped: mean K_j %.2f (judged) / %.2f (not) of %d; "
+        "worst skipped frame against the unthinned pack %ld / %ld pixels (%ld allowed)\n",
+        judged.report.sparsity_mean_kept, unjudged.report.sparsity_mean_kept,
+        judged.report.components, judged_worst, unjudged_worst, judged.report.max_failing_pixels);
+}
+
 }  // namespace
 }  // namespace sunlapse

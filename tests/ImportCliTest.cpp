@@ -180,7 +180,8 @@ TEST_F(ImportCli, BadBasisTile) {
     expect_refused("--basis-tile: must be at least 1 pixel, got 0", "--basis-tile 0");
     expect_refused("--basis-tile: must be at least 1 pixel, got -16", "--basis-tile -16");
     // Not a number, or not a mode: CLI11's own usage line, naming the option.
-    for (const char* extra : {"--basis-tile sixteen", "--basis-sparsity dense"}) {
+    for (const char* extra :
+         {"--basis-tile sixteen", "--basis-sparsity dense", "--judge-skipped maybe"}) {
         const test::RunResult r =
             test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
         EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -236,6 +237,7 @@ TEST_F(ImportCli, ReportHasEveryPart) {
         EXPECT_FALSE(sparsity.at("reason_off").get<std::string>().empty());
     }
     EXPECT_FALSE(j.at("per_component").empty());
+    EXPECT_EQ(j.at("skipped_frames_judged"), 0);  // a uniform bake skips none
 }
 
 }  // namespace

@@ -165,11 +165,21 @@ PdiffResult CompositeJudge::judge(int t, const Image& candidate, bool want_failu
 }
 
 PdiffResult CompositeJudge::judge_against(int t, const Image& reference, const Image& candidate,
-                                          bool want_failure_map,
-                                          const Image* candidate_sky) const {
+                                          bool want_failure_map, const Image* candidate_sky) const {
     JudgedFrame f = frame(t);
     f.reference = &reference;
     f.candidate_sky = candidate_sky;
+    return judge_frame(f, candidate, exposure_, options_, want_failure_map);
+}
+
+PdiffResult CompositeJudge::judge_unrendered(const Image& direct, double sky_scale,
+                                             const Image& reference, const Image& candidate,
+                                             bool want_failure_map) const {
+    JudgedFrame f;
+    f.direct = &direct;
+    f.sky = &bake_->sky;
+    f.sky_scale = sky_scale;
+    f.reference = &reference;
     return judge_frame(f, candidate, exposure_, options_, want_failure_map);
 }
 

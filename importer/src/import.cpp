@@ -144,6 +144,18 @@ class Importer {
     // The tile-sparse basis of `pack` (basis_sparsity.h) with which every
     // usable frame passes as stored (options_.sparsity_judge), into the report.
     Pack sparse_pack(const Pack& pack);
+    // A sunlit frame the bake did not render, between the rendered (usable)
+    // frames it is interpolated from.
+    struct SkippedFrame {
+        int before = 0, t = 0, after = 0;
+    };
+    // The skipped frames, when ImportOptions::judge_skipped_frames.
+    std::vector<SkippedFrame> skipped_frames() const;
+    // How the tile-sparse stage judges one: `stored` against `reference`
+    // (both packs as stored) at its minute, no band, lit by its neighbours'
+    // interpolated direct light (CompositeJudge::judge_unrendered).
+    PdiffResult judge_skipped(const SkippedFrame& s, const Pack& reference, const Pack& stored,
+                              bool want_failure_map) const;
 
     fs::path dir_;
     const ImportOptions& options_;
@@ -152,6 +164,7 @@ class Importer {
     Clock::time_point stage_start_;
     Bake bake_;
     std::vector<bool> usable_;
+    std::vector<SkippedFrame> skipped_;
     std::unique_ptr<CompositeJudge> judge_;
     std::vector<int> last_failures_;
     ImportReport report_;
@@ -279,6 +292,33 @@ std::vector<std::pair<int, long>> Importer::failing(const Pack& stored, bool sto
     return failed;
 }
 
+std::vector<Importer::SkippedFrame> Importer::skipped_frames() const {
+    std::vector<SkippedFrame> out;
+    int before = -1;
+    for (int t = 0; t < int(usable_.size()); ++t) {
+        if (!usable_[t]) continue;
+        for (int s = before + 1; before >= 0 && s < t; ++s)
+            if (!bake_.rendered[s] && bake_.manifest.frames[s].sun_up())
+                out.push_back({before, s, t});
+        before = t;
+    }
+    return out;
+}
+
+PdiffResult Importer::judge_skipped(const SkippedFrame& s, const Pack& reference,
+                                    const Pack& stored, bool want_failure_map) const {
+    // The direct light the viewer would see is the runtime's, exact at any
+    // minute; the bake has none for this one, so its neighbours' stand in,
+    // interpolated as the indirect light is (the same lerp).
+    const double alpha =
+        double(minute(s.t) - minute(s.before)) / double(minute(s.after) - minute(s.before));
+    const Image direct =
+        interpolated_indirect(bake_.direct[s.before], bake_.direct[s.after], alpha);
+    return judge_->judge_unrendered(direct, bake_.manifest.frames[s.t].sky_scale,
+                                    indirect_at(reference, minute(s.t)),
+                                    indirect_at(stored, minute(s.t)), want_failure_map);
+}
+
 bool Importer::passes(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K,
                       Pack* out) {
     *out = build(keys, spectrum, K);
@@ -360,7 +400,7 @@ double basis_change_at(int step) {
 }
 
 QuantizationTrial Importer::judged_storage(const Pack& stored, const Pack& reference,
-                                          bool stored_sky) {
+                                           bool stored_sky) {
     QuantizationTrial trial;
     auto failed = failing(stored, /*stop_early=*/true, &reference, stored_sky);
     if (failed.empty()) {
@@ -384,7 +424,7 @@ std::string storage_outcome(const QuantizationTrial& trial) {
 }
 
 Importer::Quantized Importer::coarsest_passing_quantization(const Pack& pack,
-                                                             const Pack& reference) {
+                                                            const Pack& reference) {
     // Down the ladder from the coarsest, to the first step that passes. Not a
     // bisection: near the limit, passing is not monotone in the step (the
     // roundings are a new pattern at every step, and the frames that decide
@@ -499,12 +539,15 @@ Pack Importer::sparse_pack(const Pack& pack) {
         components_for_energy(energies, order, K, options_.sparsity_start_energy);
     const bool strict = options_.sparsity_judge == SparsityJudge::FramesAndFloatPack;
     report_.sparsity_judge = strict ? "float-pack" : "frames";
-    const Pack reference = strict ? as_stored(pack) : Pack{};
+    // The pack as the loop left it, as stored: the float-pack judge's
+    // reference, and the skipped frames' (ImportOptions::judge_skipped_frames).
+    const Pack reference = strict || !skipped_.empty() ? as_stored(pack) : Pack{};
+    report_.skipped_frames_judged = int(skipped_.size());
     // Rounds from one component to K grow geometrically (grown_components).
     int rounds = 1 + std::max(0, options_.sparsity_trim_rounds) + 1;
     for (int k = 1; k < K; k = grown_components(k, K)) ++rounds;
     const int usable = int(std::count(usable_.begin(), usable_.end(), true));
-    begin("sparsify", rounds * usable);
+    begin("sparsify", rounds * (usable + int(skipped_.size())));
 
     // One round: every usable frame judged from the pack with `trial` as
     // stored; the tiles within reach of a failing pixel marked. Every failing
@@ -545,6 +588,17 @@ Pack Importer::sparse_pack(const Pack& pack) {
                 last_failures_.push_back(t);
                 ++round.frames_failing;
                 round.failing_pixels += pixels;
+            }
+            advance(1);
+        }
+        for (const SkippedFrame& s : skipped_) {
+            const PdiffResult result =
+                judge_skipped(s, reference, stored, /*want_failure_map=*/true);
+            if (!judge_->passes(result)) {
+                mark_failing_tiles(tiles, result.failure_map, kFailureReachPx, marked);
+                ++round.frames_failing;
+                ++round.skipped_failing;
+                round.failing_pixels += result.pixels_failed;
             }
             advance(1);
         }
@@ -592,7 +646,11 @@ Pack Importer::sparse_pack(const Pack& pack) {
                         kept[j] = grown_components(kept[j], K);
                         ++round.tiles_grown;
                     }
-            record(round, std::to_string(round.frames_failing) + " frames fail; " +
+            const std::string skipped =
+                round.skipped_failing > 0
+                    ? " (" + std::to_string(round.skipped_failing) + " not rendered)"
+                    : "";
+            record(round, std::to_string(round.frames_failing) + " frames fail" + skipped + "; " +
                               std::to_string(round.tiles_grown) + " tiles grow");
             // Every tile whole: this is the float pack, which the loop (and, as
             // its own reference, the float-pack judge) passed; not reached
@@ -682,6 +740,7 @@ ImportResult Importer::run() {
         report_.frames[t].usable = usable_[t];
     }
     std::vector<int> usable_frames = all_keyframes(usable_);
+    if (options_.judge_skipped_frames) skipped_ = skipped_frames();
 
     // Denoising (import_denoise.h, docs/import.md "Denoising"): each usable
     // frame's indirect light and noise image become denoise_frame()'s, and
@@ -849,8 +908,8 @@ ImportResult Importer::run() {
                     failed_since[first_failing] = 0;
                     const int times = ++doublings[first_failing];
                     report_.frames[std::size_t(first_failing)].weight_doublings = times;
-                    note("closed loop: keyframe " + std::to_string(first_failing) +
-                         " weighs " + std::to_string(1 << times) + "x in the PCA");
+                    note("closed loop: keyframe " + std::to_string(first_failing) + " weighs " +
+                         std::to_string(1 << times) + "x in the PCA");
                     spectrum = spectrum_of(keys);
                     continue;
                 }
@@ -929,8 +988,9 @@ ImportResult import_bake(const fs::path& bake_dir, const ImportOptions& options,
         throw Error("--boost-after: must be 0 components or more, got " +
                     std::to_string(options.boost_after_components));
     if (options.quantized_sky && options.basis_storage == BasisStorage::Half)
-        throw Error("--sky-storage quantized: needs --basis-storage quantized or diffused (the "
-                    "sky is judged with the quantised basis)");
+        throw Error(
+            "--sky-storage quantized: needs --basis-storage quantized or diffused (the "
+            "sky is judged with the quantised basis)");
     if (!(options.variance > 0 && options.variance <= 1))
         throw Error("--variance: must be in (0, 1], got " + std::to_string(options.variance));
     Importer importer(bake_dir, options, progress);

@@ -88,6 +88,7 @@ json report_json(const ImportReport& r) {
     json rounds = json::array();
     for (const SparsityIteration& i : r.sparsity_iterations)
         rounds.push_back({{"frames_failing", i.frames_failing},
+                          {"skipped_failing", i.skipped_failing},
                           {"failing_pixels", i.failing_pixels},
                           {"mean_kept", i.mean_kept},
                           {"nonzero_fraction", i.nonzero_fraction},
@@ -100,6 +101,8 @@ json report_json(const ImportReport& r) {
                            {"mean_kept", r.sparsity_mean_kept},
                            {"nonzero_fraction", r.sparsity_nonzero_fraction},
                            {"iterations", rounds}};
+    // Sunlit frames not rendered that the lossy stages judged (import.h).
+    j["skipped_frames_judged"] = r.skipped_frames_judged;
     j["noise"] = {{"applied", r.noise.applied},
                   {"per_frame_noise_band", r.noise_band},
                   {"denoised", r.denoised},
@@ -229,7 +232,12 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
                       100.0 * r.sparsity_nonzero_fraction, int(r.sparsity_iterations.size()),
                       r.sparsity_judge == "frames" ? "frames within their noise bands"
                                                    : "frames and the float pack");
-        sparsity_html = std::string(text) +
+        std::string skipped;
+        if (r.skipped_frames_judged > 0)
+            skipped = "<p>Also judged: the " + std::to_string(r.skipped_frames_judged) +
+                      " sunlit frames the bake did not render, against the closed loop's pack "
+                      "(no band; --judge-skipped).</p>\n";
+        sparsity_html = std::string(text) + skipped +
                         "<img src=\"basis_tiles.png\" alt=\"components per tile\" "
                         "style=\"image-rendering: pixelated; width: 400px\">\n";
     }

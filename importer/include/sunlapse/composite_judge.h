@@ -125,6 +125,13 @@ class CompositeJudge {
                               bool want_failure_map = false,
                               const Image* candidate_sky = nullptr) const;
 
+    // A frame the bake did not render (`bake --adaptive` skipped it): its
+    // candidate judged against `reference` with NO band, lit by `direct`
+    // (the caller's stand-in for its direct light: its rendered neighbours'
+    // interpolated) and the bake's sky at `sky_scale`; the same exposure,
+    // metric and max_failing_pixels as every frame.
+    PdiffResult judge_unrendered(const Image& direct, double sky_scale, const Image& reference,
+                                 const Image& candidate, bool want_failure_map = false) const;
     // Whether frame t has a noise image (and so a noise band).
     bool has_noise(int t) const;
     // What judge() shows the metric for frame t: the candidate itself, or

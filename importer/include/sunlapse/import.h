@@ -160,6 +160,22 @@ struct ImportOptions {
     // many times its size (float frame + m x (sparse frame - float frame));
     // 1: as it is.
     double sparsity_margin = 1.0;
+    // A bake's sunlit frames that were not rendered (`bake --adaptive`
+    // skipped them; each lies between two rendered frames) judged by the
+    // tile-sparse stage too: the thinning may not change them visibly from
+    // the loop's pack (as stored; no noise band: they have no frame of their
+    // own, and what the thinning removes there is not their noise), lit by
+    // their rendered neighbours' interpolated direct light. Judged at the
+    // rendered frames alone, within those frames' bands, the thinning moved
+    // the frames between them by what the bands forgave, on top of the
+    // interpolation's own error (the demo day's adaptive bake: 4 of its 100
+    // skipped frames 7-16 pixels over through the pack, none as interpolated
+    // from the bake's frames; judged: none, at 6.35 % of raw against 4.18 %).
+    // The quantised basis needs no such rule: it is judged against the float
+    // pack with no band, and a skipped frame's error is, pixel by pixel, a
+    // blend of its two neighbours' (docs/import.md "Skipped frames in the
+    // tile-sparse basis"). Off: `--judge-skipped off`.
+    bool judge_skipped_frames = true;
     bool fix_nonfinite = false;
     PdiffOptions metric;  // viewing conditions, except the field of view:
     // The viewer's field of view across the image. Unset: 45 degrees x width /
@@ -222,7 +238,8 @@ struct QuantizationTrial {
 
 // One round of the tile-sparse basis's growth (ImportOptions::basis_sparsity).
 struct SparsityIteration {
-    int frames_failing = 0;       // usable frames failing from the sparse pack as stored
+    int frames_failing = 0;       // frames failing from the sparse pack as stored
+    int skipped_failing = 0;      // of them, not rendered (judge_skipped_frames)
     long failing_pixels = 0;      // their failing pixels, summed
     double mean_kept = 0;         // mean K_j over the image (pixel-weighted)
     double nonzero_fraction = 0;  // basis values kept, of K x pixels
@@ -276,6 +293,9 @@ struct ImportReport {
     double sparsity_mean_kept = 0;
     double sparsity_nonzero_fraction = 1;
     std::vector<SparsityIteration> sparsity_iterations;
+    // Sunlit frames not rendered that the lossy stages judged
+    // (ImportOptions::judge_skipped_frames); 0: none, or off.
+    int skipped_frames_judged = 0;
     Image sparsity_kept;
     // The worst frame (most failing pixels, then lowest PSNR) as the viewer sees it.
     int worst_frame = -1;
