@@ -297,9 +297,10 @@ std::vector<Importer::SkippedFrame> Importer::skipped_frames() const {
     int before = -1;
     for (int t = 0; t < int(usable_.size()); ++t) {
         if (!usable_[t]) continue;
-        for (int s = before + 1; before >= 0 && s < t; ++s)
-            if (!bake_.rendered[s] && bake_.manifest.frames[s].sun_up())
-                out.push_back({before, s, t});
+        if (before >= 0)
+            for (int s = before + 1; s < t; ++s)
+                if (!bake_.rendered[s] && bake_.manifest.frames[s].sun_up())
+                    out.push_back({before, s, t});
         before = t;
     }
     return out;
@@ -309,7 +310,10 @@ PdiffResult Importer::judge_skipped(const SkippedFrame& s, const Pack& reference
                                     const Pack& stored, bool want_failure_map) const {
     // The direct light the viewer would see is the runtime's, exact at any
     // minute; the bake has none for this one, so its neighbours' stand in,
-    // interpolated as the indirect light is (the same lerp).
+    // interpolated as the indirect light is (the same lerp). Formed anew in
+    // every round, with the reference's reconstruction: kept for the day
+    // they would make the stage's memory the skipped frames' count times a
+    // frame's, not one frame's.
     const double alpha =
         double(minute(s.t) - minute(s.before)) / double(minute(s.after) - minute(s.before));
     const Image direct =
