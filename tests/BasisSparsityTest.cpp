@@ -466,8 +466,8 @@ fs::path write_noisy_corner_bake_with_skipped_frames(const fs::path& dir) {
 }
 
 // The worst skipped frame of `pack` against `reference` (both as stored), as
-// the lossy stages judge it (ImportOptions::judge_skipped_frames): no band,
-// lit by its neighbours' interpolated direct light.
+// the tile-sparse stage judges it (ImportOptions::judge_skipped_frames): no
+// band, lit by its neighbours' interpolated direct light.
 long worst_skipped_against(const test::LoopJudge& loop, const Pack& reference, const Pack& pack) {
     const Pack stored = as_stored(pack), unthinned = as_stored(reference);
     long worst = 0;
@@ -509,6 +509,8 @@ TEST(BasisSparsity, SkippedFramesAreNotChangedVisiblyFromTheUnthinnedPack) {
     ASSERT_EQ(loop.judge.exposure(), judged.report.exposure);
     const long judged_worst = worst_skipped_against(loop, dense.pack, judged.pack);
     const long unjudged_worst = worst_skipped_against(loop, dense.pack, unjudged.pack);
+    // The import's own allowance (0.02 %: no pixel at 64 x 48), the one the
+    // stage judges with.
     EXPECT_LE(judged_worst, judged.report.max_failing_pixels);
     // Not vacuous: judged at the rendered frames alone (within their noise
     // bands), the thinning shows at the frames between them.

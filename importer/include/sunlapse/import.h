@@ -293,7 +293,7 @@ struct ImportReport {
     double sparsity_mean_kept = 0;
     double sparsity_nonzero_fraction = 1;
     std::vector<SparsityIteration> sparsity_iterations;
-    // Sunlit frames not rendered that the lossy stages judged
+    // Sunlit frames not rendered that the tile-sparse stage judged
     // (ImportOptions::judge_skipped_frames); 0: none, or off.
     int skipped_frames_judged = 0;
     Image sparsity_kept;
