@@ -97,6 +97,11 @@ class Importer {
     }
 
     int minute(int t) const { return bake_.manifest.frames[t].minute; }
+    // Frame t's minute as a fraction of the way from frame a's to frame b's:
+    // the weight of b in their linear interpolation.
+    double alpha(int a, int t, int b) const {
+        return double(minute(t) - minute(a)) / double(minute(b) - minute(a));
+    }
     Image interpolated(int a, int b, int t) const;
     bool interval_invisible(int a, int b);
     Pack base_pack() const;
@@ -171,8 +176,7 @@ class Importer {
 };
 
 Image Importer::interpolated(int a, int b, int t) const {
-    const double alpha = double(minute(t) - minute(a)) / double(minute(b) - minute(a));
-    return interpolated_indirect(bake_.indirect[a], bake_.indirect[b], alpha);
+    return interpolated_indirect(bake_.indirect[a], bake_.indirect[b], alpha(a, t, b));
 }
 
 bool Importer::interval_invisible(int a, int b) {
@@ -314,10 +318,8 @@ PdiffResult Importer::judge_skipped(const SkippedFrame& s, const Pack& reference
     // every round, with the reference's reconstruction: kept for the day
     // they would make the stage's memory the skipped frames' count times a
     // frame's, not one frame's.
-    const double alpha =
-        double(minute(s.t) - minute(s.before)) / double(minute(s.after) - minute(s.before));
-    const Image direct =
-        interpolated_indirect(bake_.direct[s.before], bake_.direct[s.after], alpha);
+    const Image direct = interpolated_indirect(bake_.direct[s.before], bake_.direct[s.after],
+                                               alpha(s.before, s.t, s.after));
     return judge_->judge_unrendered(direct, bake_.manifest.frames[s.t].sky_scale,
                                     indirect_at(reference, minute(s.t)),
                                     indirect_at(stored, minute(s.t)), want_failure_map);
