@@ -13,6 +13,7 @@
 // bench/pca_numpy.py ...`: those variables (set on this machine for old
 // OpenBLAS builds) are cleared for that command alone.
 #include <fcntl.h>
+#include <immintrin.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -70,18 +71,41 @@ std::size_t peak_rss_bytes() {
     return std::size_t(usage.ru_maxrss) * 1024;
 }
 
-// Peak float FLOP/s: cores x clock x 32 (two 8-wide FMA pipes, 2 flops each:
-// AVX2 / Zen 4 AVX-512; an Intel AVX-512 core with two 16-wide pipes is 64).
-double peak_gflops(int cores) {
-    std::ifstream cpuinfo("/proc/cpuinfo");
-    std::string line;
-    double mhz = 0;
-    while (std::getline(cpuinfo, line))
-        if (line.rfind("cpu MHz", 0) == 0) {
-            mhz = std::stod(line.substr(line.find(':') + 1));
-            break;
-        }
-    return cores * mhz * 1e-3 * 32.0;
+// This machine's float peak, measured rather than read off /proc/cpuinfo
+// (whose "cpu MHz" is the base clock here: 2.1 GHz x 32 flop/cycle x 2 cores
+// said 134 GFLOP/s, and OpenBLAS's SSYRK reached 149): every core runs
+// independent 8-wide fused multiply-adds from registers, 12 chains deep (more
+// than the FMA latency times its two pipes), for about 0.3 s.
+__attribute__((target("avx2,fma"))) double fma_loop_flops(long iterations) {
+    __m256 acc[12];
+    for (int i = 0; i < 12; ++i) acc[i] = _mm256_set1_ps(float(i) * 1e-3f);
+    const __m256 a = _mm256_set1_ps(0.999999f), b = _mm256_set1_ps(1e-7f);
+    for (long n = 0; n < iterations; ++n) {
+#pragma GCC unroll 12
+        for (int i = 0; i < 12; ++i) acc[i] = _mm256_fmadd_ps(acc[i], a, b);
+    }
+    __m256 sum = acc[0];
+    for (int i = 1; i < 12; ++i) sum = _mm256_add_ps(sum, acc[i]);
+    alignas(32) float lanes[8];
+    _mm256_store_ps(lanes, sum);
+    volatile float sink = lanes[0];  // keeps the loop
+    (void)sink;
+    return double(iterations) * 12 * 8 * 2;
+}
+
+double measured_peak_gflops(int cores) {
+    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return 0;
+    const long iterations = 30'000'000;
+    std::vector<std::thread> pool;
+    std::vector<double> flops(std::size_t(cores), 0.0);
+    const double start = now_seconds();
+    for (int c = 0; c < cores; ++c)
+        pool.emplace_back([&, c] { flops[std::size_t(c)] = fma_loop_flops(iterations); });
+    for (std::thread& t : pool) t.join();
+    const double seconds = now_seconds() - start;
+    double total = 0;
+    for (double f : flops) total += f;
+    return total / seconds / 1e9;
 }
 
 }  // namespace
@@ -188,11 +212,15 @@ int main(int argc, char** argv) {
     std::printf("wall-time ratio sunlapse/numpy: %.2f (goal <= 1.0)\n", ours_s / numpy_s);
     std::printf("peak-memory ratio sunlapse/numpy: %.3f (goal <= 0.25)\n",
                 double(ours_peak) / numpy_peak);
-    std::printf(
-        "Gram accumulation: %.1f GFLOP/s achieved, machine peak ~%.0f GFLOP/s (%d cores, 32 "
-        "flop/cycle) = %.0f %%\n",
-        gram_flops / gram_s / 1e9, peak_gflops(cores), cores,
-        100.0 * gram_flops / gram_s / 1e9 / peak_gflops(cores));
+    const double peak = measured_peak_gflops(cores);
+    if (peak > 0)
+        std::printf(
+            "Gram accumulation: %.1f GFLOP/s achieved, machine peak %.0f GFLOP/s (measured: "
+            "8-wide FMAs from registers on %d cores) = %.0f %%\n",
+            gram_flops / gram_s / 1e9, peak, cores, 100.0 * gram_flops / gram_s / 1e9 / peak);
+    else
+        std::printf("Gram accumulation: %.1f GFLOP/s achieved (no AVX2 FMA to measure a peak)\n",
+                    gram_flops / gram_s / 1e9);
     std::printf("check: top eigenvalue sunlapse %.6g, numpy %.6g (relative difference %.2g)\n",
                 spectrum.eigenvalues[0], numpy["top_eigenvalue"].get<double>(),
                 std::abs(spectrum.eigenvalues[0] - numpy["top_eigenvalue"].get<double>()) /
