@@ -27,3 +27,21 @@ if(SUNLAPSE_NATIVE_PCA)
     set_source_files_properties(src/temporal_basis.cpp PROPERTIES COMPILE_OPTIONS "-march=native;-mno-avx512f")
   endif()
 endif()
+# ...and those products go to OpenBLAS through Eigen's BLAS backend
+# (EIGEN_USE_BLAS): its single-threaded SSYRK builds the Gram matrix ~1.4x
+# faster than Eigen's own kernel on this machine (docs/import.md,
+# "Performance"), the same kernel numpy's X.T @ X runs. Without it (no
+# libopenblas-dev) the PCA keeps Eigen's kernels, with the same results to
+# float rounding.
+option(SUNLAPSE_PCA_OPENBLAS "Run the PCA's matrix products on OpenBLAS" ON)
+if(SUNLAPSE_PCA_OPENBLAS)
+  set(BLA_VENDOR OpenBLAS)
+  find_package(BLAS)
+  if(BLAS_FOUND)
+    set_property(SOURCE src/temporal_basis.cpp APPEND PROPERTY
+                 COMPILE_DEFINITIONS EIGEN_USE_BLAS SUNLAPSE_PCA_OPENBLAS)
+    target_link_libraries(sunlapse_importer PRIVATE BLAS::BLAS)
+  else()
+    message(STATUS "OpenBLAS not found (apt-get install libopenblas-dev): the PCA runs on Eigen's own kernels")
+  endif()
+endif()

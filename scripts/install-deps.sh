@@ -10,6 +10,8 @@ packages=(
   libopenexr-dev libeigen3-dev libglm-dev libglfw3-dev libtinygltf-dev
   nlohmann-json3-dev libcli11-dev libpng-dev libepoxy-dev libegl-dev
   libimgui-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # the PCA's Gram matrix on OpenBLAS's SSYRK, through Eigen's BLAS backend
+  libopenblas-dev
   # OpenGL: Mesa's EGL and llvmpipe for headless rendering
   libegl-mesa0 libgl1-mesa-dri libglx-mesa0
   # renderers

@@ -59,8 +59,12 @@ TEST(WeightedPca, AnyWeightsRebuildARankThreeSequenceToFloatPrecision) {
     // (the weights spread 30x, so a little more roundoff than unweighted).
     EXPECT_LT(worst3, 1e-5);
     EXPECT_GT(worst2, 1e-2);  // and the test can fail: two are not enough
-    // All three components hold all the (unweighted) energy.
-    EXPECT_NEAR(spectrum.energy_captured(3), 1.0, 1e-9);
+    // All three components hold all the (unweighted) energy, up to the float
+    // Gram's roundoff beyond the rank: ~float epsilon (1.2e-7) of the total,
+    // as in UnitWeightsAreThePlainPca below (5.7e-9 off on OpenBLAS's SSYRK,
+    // under 1e-9 on Eigen's kernel: their sums run in different orders).
+    EXPECT_NEAR(spectrum.energy_captured(3), 1.0, 1e-6);
+    EXPECT_LT(spectrum.energy_captured(2), 1.0 - 1e-3);  // two do not hold it all
 }
 
 TEST(WeightedPca, UnitWeightsAreThePlainPca) {

@@ -6,7 +6,13 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <mutex>
 #include <thread>
+
+#ifdef SUNLAPSE_PCA_OPENBLAS
+// OpenBLAS's own (openblas_config.h, under a per-variant include folder).
+extern "C" void openblas_set_num_threads(int threads);
+#endif
 
 namespace sunlapse {
 
@@ -22,10 +28,22 @@ int thread_count(std::size_t rows, const StreamingOptions& options) {
                                        std::max<std::size_t>(1, tiles)));
 }
 
+// The tiles are spread over our own threads, so each BLAS call runs on the
+// thread that makes it: OpenBLAS's threads on top of ours contend (the Gram
+// pass of bench_pca took 2.4 s so, against 0.76 s). The setting is the
+// process's; nothing else in sunlapse calls BLAS.
+void one_blas_thread_per_caller() {
+#ifdef SUNLAPSE_PCA_OPENBLAS
+    static std::once_flag once;
+    std::call_once(once, [] { openblas_set_num_threads(1); });
+#endif
+}
+
 // Runs body(thread, row_begin, row_count) over all tiles, tiles interleaved
 // across threads (tile i on thread i % threads) so uneven tiles balance.
 template <typename Body>
 void for_each_tile(std::size_t rows, const StreamingOptions& options, Body body) {
+    one_blas_thread_per_caller();
     const std::size_t tile_rows = std::max<std::size_t>(1, options.tile_rows);
     const std::size_t tiles = (rows + tile_rows - 1) / tile_rows;
     const int threads = thread_count(rows, options);
