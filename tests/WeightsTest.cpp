@@ -51,6 +51,66 @@ TEST(Weights, AreZeroOutsideTheKeyframeSpan) {
     }
 }
 
+// The pack's sun table at every 5 minutes from `first` to `last`, the sun
+// down (zero irradiance) before `rise` and after `set`.
+std::vector<PackSunSample> sun_table(int first, int last, int rise, int set) {
+    std::vector<PackSunSample> table;
+    for (int m = first; m <= last; m += 5) {
+        PackSunSample s;
+        s.minute = m;
+        if (m >= rise && m <= set) s.irradiance = glm::vec3(100.0f);
+        table.push_back(s);
+    }
+    return table;
+}
+
+TEST(Weights, FadeInFromTheNightBeforeTheFirstKeyframeAndOutAfterTheLast) {
+    // The sun is up from 360 to 600; the table's last dark sample before the
+    // first keyframe is 355, its first after the last keyframe 605. There the
+    // indirect light has no keyframe but is known: zero.
+    Pack pack = three_keyframe_pack();
+    pack.sun = sun_table(300, 700, 360, 600);
+    const std::vector<float> rising = weights_at(pack, 357.5);
+    EXPECT_FLOAT_EQ(rising[0], 0.5f * 1.0f);
+    EXPECT_FLOAT_EQ(rising[1], 0.5f * 0.5f);
+    const std::vector<float> setting = weights_at(pack, 601.0);
+    EXPECT_FLOAT_EQ(setting[0], 0.8f * -3.0f);
+    EXPECT_FLOAT_EQ(setting[1], 0.8f * 2.0f);
+    // The keyframes and the interpolation between them are as without a table.
+    EXPECT_FLOAT_EQ(weights_at(pack, 360.0)[0], 1.0f);
+    EXPECT_FLOAT_EQ(weights_at(pack, 465.0)[0], 0.75f * 3.0f + 0.25f * -3.0f);
+    // At and beyond the dark samples: nothing, as before.
+    for (double minute : {300.0, 352.0, 355.0, 605.0, 650.0, 700.0, 1000.0}) {
+        const std::vector<float> w = weights_at(pack, minute);
+        EXPECT_EQ(w[0], 0.0f) << minute;
+        EXPECT_EQ(w[1], 0.0f) << minute;
+    }
+}
+
+TEST(Weights, ANightBetweenTwoSunlitRunsHoldsNoLight) {
+    // A day with the sun down from 430 to 590 (a polar summer's dip, or any
+    // two runs): keyframes 360, 420 | 600. Without the dark samples the
+    // interpolation from 420 to 600 would light the night.
+    Pack pack = three_keyframe_pack();
+    pack.sun = sun_table(360, 600, 360, 600);
+    for (PackSunSample& s : pack.sun)
+        if (s.minute > 420 && s.minute < 600) s.irradiance = glm::vec3(0.0f);
+    EXPECT_FLOAT_EQ(weights_at(pack, 510.0)[0], 0.0f);
+    EXPECT_FLOAT_EQ(weights_at(pack, 425.0)[0], 0.0f);  // the first dark sample
+    EXPECT_FLOAT_EQ(weights_at(pack, 422.5)[0], 0.5f * 3.0f);
+    EXPECT_FLOAT_EQ(weights_at(pack, 597.5)[0], 0.5f * -3.0f);
+}
+
+TEST(Weights, NoFadeWhereTheTableHasNoNightBesideTheKeyframes) {
+    // The bake began and ended with the sun up: before its first minute and
+    // after its last the light is not known, and stays zero.
+    Pack pack = three_keyframe_pack();
+    pack.sun = sun_table(360, 600, 0, 1440);
+    EXPECT_EQ(weights_at(pack, 359.0)[0], 0.0f);
+    EXPECT_EQ(weights_at(pack, 601.0)[0], 0.0f);
+    EXPECT_FLOAT_EQ(weights_at(pack, 390.0)[0], 2.0f);
+}
+
 TEST(Weights, SingleKeyframeOnlyAtItsMinute) {
     Pack pack;
     pack.keyframe_minutes = {720};

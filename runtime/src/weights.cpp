@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 namespace sunlapse {
 
@@ -36,6 +38,40 @@ bool bracket(int count, double minute, ValueAt value, int* i, double* a) {
     return true;
 }
 
+bool sun_down(const PackSunSample& s) {
+    return s.irradiance == glm::vec3(0.0f);
+}
+
+// The minute of the latest dark sample at or before `minute` and later than
+// `bound` (the keyframe on that side), if any; the table is in minute order.
+std::optional<double> dark_before(const std::vector<PackSunSample>& sun, double minute,
+                                  double bound) {
+    auto s = std::upper_bound(sun.begin(), sun.end(), minute,
+                              [](double x, const PackSunSample& e) { return x < e.minute; });
+    while (s != sun.begin() && double((s - 1)->minute) > bound) {
+        --s;
+        if (sun_down(*s)) return double(s->minute);
+    }
+    return std::nullopt;
+}
+
+// The earliest dark sample at or after `minute` and earlier than `bound`.
+std::optional<double> dark_after(const std::vector<PackSunSample>& sun, double minute,
+                                 double bound) {
+    for (auto s = std::lower_bound(sun.begin(), sun.end(), minute,
+                                   [](const PackSunSample&e, double x) { return e.minute < x; });
+         s != sun.end() && double(s->minute) < bound; ++s)
+        if (sun_down(*s)) return double(s->minute);
+    return std::nullopt;
+}
+
+// One end of the interpolation around a minute: a keyframe, or (keyframe -1)
+// a dark sample, whose weights are zero.
+struct End {
+    double minute = 0;
+    int keyframe = -1;
+};
+
 }  // namespace
 
 std::vector<float> weights_at(const Pack& pack, double minute) {
@@ -44,17 +80,34 @@ std::vector<float> weights_at(const Pack& pack, double minute) {
     assert(pack.coefficients.size() == std::size_t(K) * std::size_t(T) &&
            "weights_at: coefficients must be K x T");
     std::vector<float> weights(std::size_t(K), 0.0f);
-    int i = 0;
-    double a = 0;
-    if (!bracket(
-            T, minute, [&](int t) { return double(pack.keyframe_minutes[t]); }, &i, &a))
-        return weights;
-    const int j = std::min(i + 1, T - 1);
-    for (int k = 0; k < K; ++k) {
-        const double c0 = pack.coefficients[std::size_t(k) * T + i];
-        const double c1 = pack.coefficients[std::size_t(k) * T + j];
-        weights[k] = float((1.0 - a) * c0 + a * c1);
-    }
+    if (T == 0 || !std::isfinite(minute)) return weights;
+    // The keyframes on either side: the last at or before `minute` and the
+    // first at or after it (one and the same at a keyframe's own minute).
+    const std::vector<int>& keys = pack.keyframe_minutes;
+    const int after = int(
+        std::lower_bound(keys.begin(), keys.end(), minute, [](int m, double x) { return m < x; }) -
+        keys.begin());
+    const int before = after < T && keys[after] == minute ? after : after - 1;
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    // A dark sample nearer than the keyframe on its side is that side's end.
+    std::optional<End> left, right;
+    if (const auto d = dark_before(pack.sun, minute, before >= 0 ? keys[before] : -kNone))
+        left = End{*d, -1};
+    else if (before >= 0)
+        left = End{double(keys[before]), before};
+    if (const auto d = dark_after(pack.sun, minute, after < T ? keys[after] : kNone))
+        right = End{*d, -1};
+    else if (after < T)
+        right = End{double(keys[after]), after};
+    if (!left || !right) return weights;  // the bake did not reach this minute
+    const double span = right->minute - left->minute;
+    const double a = span > 0 ? std::clamp((minute - left->minute) / span, 0.0, 1.0) : 0.0;
+    const auto coefficient = [&](const End& end, int k) {
+        return end.keyframe < 0 ? 0.0
+                                : double(pack.coefficients[std::size_t(k) * T + end.keyframe]);
+    };
+    for (int k = 0; k < K; ++k)
+        weights[k] = float((1.0 - a) * coefficient(*left, k) + a * coefficient(*right, k));
     return weights;
 }
 

@@ -4,7 +4,7 @@
 //
 //     I(p, minute) = max(0, mean(p) + sum_k w_k(minute) * basis[k](p))
 //
-// with w_k from weights_at() (zero outside the keyframe span) and the mean
+// with w_k from weights_at() (zero at night and where the bake did not reach) and the mean
 // term only when the pack has one. Linear RGB, the bake's units.
 #pragma once
 

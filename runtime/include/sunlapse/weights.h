@@ -6,9 +6,15 @@
 // (minutes, possibly unevenly spaced). For m_i <= minute <= m_{i+1}:
 //     a      = (minute - m_i) / (m_{i+1} - m_i)
 //     w_k    = (1 - a) * c_k(m_i) + a * c_k(m_{i+1})
-// and w_k = 0 for every k outside [m_0, m_{T-1}] (no keyframe there: the sun is
-// down, or the bake did not cover that minute). With a single keyframe the
-// weights are its coefficients at exactly that minute and zero elsewhere.
+// Night: a sun-table sample whose sun is down (zero irradiance) has no
+// indirect light, so it stands as a keyframe of zero weights wherever it lies
+// nearer to `minute` than the keyframe on its side. The indirect light fades
+// in from the last such sample before a sunlit run's first keyframe, and out
+// to the first one after its last, as sun_at's irradiance does; a night
+// between two sunlit runs holds none. Otherwise w_k = 0 for every k outside
+// [m_0, m_{T-1}] (the bake did not cover that minute): a single keyframe
+// without dark samples beside it gives its coefficients at exactly its minute
+// and zero elsewhere.
 //
 // Sun: the pack's per-source-frame sun table, interpolated the same way by
 // minute: direction by normalised linear interpolation (nlerp; frames are a few
