@@ -17,7 +17,11 @@ default the bake's: the import's allowance less a sixth, rounded up) and
 splits it there when that fails; spans longer than the table's are split
 unjudged. Each line prints the frames rendered and the skipped frames that
 fail the import's allowance when interpolated from their rendered
-neighbours. The table's judge uses the importer's exposure of the whole day,
+neighbours. Two lines say what any test of a span from its ends and its
+middle could reach: the bisection with an oracle for a test (a span accepted
+where its halves skip nothing visible, which the bake cannot see without
+rendering them), and, per span length, how often the middle frame's verdict
+agrees with the halves'. The table's judge uses the importer's exposure of the whole day,
 where the bake follows its frames as they come; on the demo day the
 bisection here renders 116 frames (1 skipped failing) at 5 pixels and 119
 (none failing) at 4, which is what bench_adaptive predicted of the real bake
@@ -91,6 +95,13 @@ class Day:
                     if self.failing_pixels(a, t, b) > self.allowance:
                         failing.append((t, self.failing_pixels(a, t, b)))
         return skipped, failing
+
+    def halves_pass(self, a, m, b):
+        """Whether a span accepted at its rendered middle m skips nothing
+        visible: every frame of [a, m] and of [m, b] passes the import's
+        allowance, interpolated from its half's ends."""
+        return all(self.failing_pixels(lo, t, hi) <= self.allowance
+                   for lo, hi in ((a, m), (m, b)) for t in range(lo + 1, hi))
 
     def report(self, name, rendered):
         sunlit = int(self.usable.sum())
@@ -192,6 +203,31 @@ class Proxy:
         return rendered
 
 
+def middle_verdicts(day, allowance):
+    """The middle frame's verdict against what it stands for, per span
+    length: over every span inside a sunlit run that the table holds, how
+    often its middle passes (at `allowance` pixels from the span's ends), how
+    often its halves pass (Day.halves_pass: what the bake then shows), and how
+    often the two disagree either way."""
+    print(f"the middle frame's verdict (<= {allowance} px) against its halves' (every frame "
+          f"<= {day.allowance} px from its half's ends), spans inside the sunlit runs:")
+    print(f"  {'steps':>6s} {'spans':>6s} {'middle passes':>14s} {'halves pass':>12s} "
+          f"{'halves fail, middle passed':>27s} {'middle failed, halves pass':>27s}")
+    for lo, hi in ((3, 4), (5, 6), (7, 8), (9, 12), (13, 16), (17, 24)):
+        spans = middle = halves = both = 0
+        for first, last in day.runs():
+            for a in range(first, last + 1):
+                for b in range(a + lo, min(a + hi, last) + 1):
+                    m = a + (b - a) // 2
+                    if (a, m, b) not in day.fails:
+                        continue
+                    passed, inside = day.failing_pixels(a, m, b) <= allowance, day.halves_pass(a, m, b)
+                    spans, middle, halves, both = spans + 1, middle + passed, halves + inside, both + (passed and inside)
+        if spans:
+            print(f"  {f'{lo}-{hi}':>6s} {spans:6d} {middle / spans:14.0%} {halves / spans:12.0%} "
+                  f"{(middle - both) / max(1, middle):27.0%} {(halves - both) / max(1, halves):27.0%}")
+
+
 def fewest_steps(first, last, max_gap, cost, admits):
     """The steps [(a, b), ...] from first to last rendering the fewest
     frames: adjacent frames (1 frame: b), or a span of at most max_gap steps
@@ -268,6 +304,12 @@ def main():
     print(f"{args.table}: {int(day.usable.sum())} sunlit frames; middle frames pass with <= {allowance} "
           f"pixels, skipped frames with <= {day.allowance}")
     day.report("bisection (the bake's)", split_and_judge(day, allowance))
+    # What the bisection would render if its test saw what the middle stands
+    # for (the frames of both halves, which are not rendered): the bound on
+    # any better test of a span from its two ends and its middle.
+    day.report("bisection, accepted where the halves pass (oracle)",
+               split_and_judge(day, sys.maxsize, vetoed=lambda a, m, b: not day.halves_pass(a, m, b)))
+    middle_verdicts(day, allowance)
     for longest in (4, 6, 8):
         for long_allowance in (day.allowance, day.allowance + 4):
             day.report(f"bisection, {allowance} px to {longest} steps, {long_allowance} px above",

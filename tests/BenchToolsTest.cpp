@@ -36,6 +36,27 @@ test::SyntheticDay kinked_day() {
     return day;
 }
 
+// Indirect light constant but for one frame, 2, four times as bright: a change
+// that comes and goes within the first half of the day, which the middle
+// frame (4) does not share.
+constexpr int kPulseFrame = 2;
+test::SyntheticDay pulse_day() {
+    test::SyntheticDay day;
+    day.minutes = test::minutes_from(600, 10, kFrames);
+    day.indirect = test::low_rank_indirect(day.width, day.height,
+                                           {[](int f) { return f == kPulseFrame ? 0.4f : 0.1f; }});
+    return day;
+}
+
+// The line of `output` that holds `text` (empty when none does).
+std::string line_with(const std::string& output, const std::string& text) {
+    std::istringstream lines(output);
+    std::string line;
+    while (std::getline(lines, line))
+        if (line.find(text) != std::string::npos) return line;
+    return "";
+}
+
 struct Table {
     int frames = 0;
     long allowance = -1;
@@ -126,6 +147,42 @@ TEST_F(BenchTools, AdaptiveRulesReplaysTheBisectionOnTheTable) {
     // the frames it skips lie where the light is linear and pass.
     EXPECT_NE(r.output.find("bisection (the bake's)"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("skipped failing 0 of"), std::string::npos) << r.output;
+}
+
+TEST_F(BenchTools, TheOracleSeesTheChangeThatTheMiddleFrameMisses) {
+    need_python();
+    bake = dir / "pulse";
+    test::write_synthetic_bake(bake, pulse_day());
+    const fs::path path = dir / "pulse.table";
+    ASSERT_EQ(bench_adaptive("--table=" + quoted(path)).exit_code, 0);
+    const test::RunResult r = adaptive_rules(path);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    // The middle frame 4 is what its ends 0 and 8 interpolate to, so the
+    // bisection accepts the whole day at it and skips the pulse.
+    const std::string bisection = line_with(r.output, "bisection (the bake's)");
+    EXPECT_NE(bisection.find("   3 ("), std::string::npos) << r.output;
+    EXPECT_NE(bisection.find("skipped failing 1 of 6 (2: "), std::string::npos) << r.output;
+    // The oracle sees frame 2 fail in the half [0, 4] and splits down to it:
+    // 0-4 every frame, 6 for [4, 8], and 8.
+    const std::string oracle = line_with(r.output, "accepted where the halves pass (oracle)");
+    EXPECT_NE(oracle.find("   7 ("), std::string::npos) << r.output;
+    EXPECT_NE(oracle.find("skipped failing 0 of 2"), std::string::npos) << r.output;
+    // The verdict table, worked out by hand for the 3- and 4-step spans of
+    // frames 0-8 (6 and 5 of them). The middle passes in 7: every span
+    // clear of frame 2, and [0, 3] at 1 and [1, 5] at 3, whose halves hold
+    // the pulse (2 of 7 hidden). The halves pass in 6: the 5 clear spans and
+    // [2, 5], whose middle 3 fails from the bright end 2 while its halves
+    // [2, 3] and [3, 5] skip nothing wrong (1 of 6 missed).
+    std::istringstream row(line_with(r.output, "     3-4 "));
+    std::string steps, middle, halves, hidden, missed;
+    int spans = 0;
+    row >> steps >> spans >> middle >> halves >> hidden >> missed;
+    EXPECT_EQ(steps, "3-4") << r.output;
+    EXPECT_EQ(spans, 11) << r.output;
+    EXPECT_EQ(middle, "64%") << r.output;
+    EXPECT_EQ(halves, "55%") << r.output;
+    EXPECT_EQ(hidden, "29%") << r.output;
+    EXPECT_EQ(missed, "17%") << r.output;
 }
 
 TEST_F(BenchTools, ATableInAMissingFolderIsRefusedBeforeJudging) {
