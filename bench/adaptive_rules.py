@@ -17,17 +17,17 @@ default the bake's: the import's allowance less a sixth, rounded up) and
 splits it there when that fails; spans longer than the table's are split
 unjudged. Each line prints the frames rendered and the skipped frames that
 fail the import's allowance when interpolated from their rendered
-neighbours. Two lines say what any test of a span from its ends and its
-middle could reach: the bisection with an oracle for a test (a span accepted
-where its halves skip nothing visible, which the bake cannot see without
-rendering them), and, per span length, how often the middle frame's verdict
-agrees with the halves'. The table's judge uses the importer's exposure of the whole day,
-where the bake follows its frames as they come; on the demo day the
-bisection here renders 116 frames (1 skipped failing) at 5 pixels and 119
-(none failing) at 4, which is what bench_adaptive predicted of the real bake
-at 5 until the bake's middle judge took the ends' noise into its band
-(2026-12-13, session 12: 109 frames). The table's judge, and so every rule
-here, has the judged frame's own band only.
+neighbours. Two outputs say what any test of a span from its ends and its
+middle could reach: the bisection with an oracle for a test (a span
+accepted where its halves skip nothing visible, which the bake cannot see
+without rendering them), and, per span length, how often the middle frame's
+verdict agrees with the halves'. The table's judge uses the importer's
+exposure of the whole day, where the bake follows its frames as they come;
+on the demo day the bisection here renders 116 frames (1 skipped failing)
+at 5 pixels and 119 (none failing) at 4, which is what bench_adaptive
+predicted of the real bake at 5 until the bake's middle judge took the
+ends' noise into its band (2026-12-13, session 12: 109 frames). The table's
+judge, and so every rule here, has the judged frame's own band only.
 """
 
 import argparse
@@ -221,8 +221,12 @@ def middle_verdicts(day, allowance):
                     m = a + (b - a) // 2
                     if (a, m, b) not in day.fails:
                         continue
-                    passed, inside = day.failing_pixels(a, m, b) <= allowance, day.halves_pass(a, m, b)
-                    spans, middle, halves, both = spans + 1, middle + passed, halves + inside, both + (passed and inside)
+                    passed = day.failing_pixels(a, m, b) <= allowance
+                    inside = day.halves_pass(a, m, b)
+                    spans += 1
+                    middle += passed
+                    halves += inside
+                    both += passed and inside
         if spans:
             print(f"  {f'{lo}-{hi}':>6s} {spans:6d} {middle / spans:14.0%} {halves / spans:12.0%} "
                   f"{(middle - both) / max(1, middle):27.0%} {(halves - both) / max(1, halves):27.0%}")
