@@ -1,5 +1,5 @@
 """On-line rules for `bake --adaptive`, tried on a uniform day without a
-renderer (docs/import.md, "Stand-ins that see the transport, tried").
+renderer (docs/adaptive.md, "Stand-ins that see the transport, tried").
 
     build/bin/bench_adaptive --uniform=BAKE --denoise --table=DAY.table    # once, 4-6 min
     blender -b --factory-startup -noaudio -P bench/transport_proxy.py -- BAKE/manifest.json DAY.npz

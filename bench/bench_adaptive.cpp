@@ -1,5 +1,5 @@
-// `bake --adaptive` against a uniform bake of the same spec (docs/import.md
-// "On-demand adaptive bake"). Both bakes render a frame with the same seeds
+// `bake --adaptive` against a uniform bake of the same spec
+// (docs/adaptive.md). Both bakes render a frame with the same seeds
 // (blender_render.py frame_seeds), so a frame both rendered is the same.
 //
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
@@ -75,7 +75,7 @@ namespace {
 
 // --table's longest span: two hours at the demo day's 5-minute steps, twice
 // the gaps within which the demo day's bounds already reach their best
-// (docs/import.md, "How far the bisection is from the best").
+// (docs/adaptive.md, "How far the bisection is from the best").
 constexpr int kTableMaxGap = 24;
 
 // --write-predicted (above): `rendered` of the uniform bake's frames.
@@ -306,7 +306,7 @@ int main(int argc, char** argv) try {
     }
     // The goal's "against the uniform bake" is all the frames that bake
     // rendered (the night too); the sunlit count is the fair one against a
-    // uniform bake that skipped the night (docs/import.md).
+    // uniform bake that skipped the night (docs/adaptive.md).
     std::printf(
         "frames rendered: %d of the uniform bake's %d (%.1f %%; goal <= 50 %%), %d of its %d "
         "sunlit (%.1f %%)\n",

@@ -1,6 +1,6 @@
 """A one-bounce transport proxy of a bake's view, for every frame of its
 manifest: what the indirect light would be if the sun's light bounced once,
-computed by ray casting instead of rendering (docs/import.md, "Stand-ins
+computed by ray casting instead of rendering (docs/adaptive.md, "Stand-ins
 that see the transport, tried").
 
     blender -b --factory-startup -noaudio -P bench/transport_proxy.py -- \

@@ -3,7 +3,7 @@
 //     [--farm slurm [--partition P] [--max-parallel N] [--sbatch-arg=ARG]...
 //      [--no-wait] [--status]]   (sunlapse/farm.h, docs/farm.md)
 //     [--adaptive [--max-failing N|P%] [--middle-margin N] [--denoise auto|on|off]]
-//       (sunlapse/adaptive_bake.h, docs/import.md "On-demand adaptive bake")
+//       (sunlapse/adaptive_bake.h, docs/adaptive.md)
 // Plans the day (as `plan` does), then renders every frame's direct and GI
 // images and the sky once, resumably; see sunlapse/bake.h and docs/bake.md.
 #include <memory>
@@ -132,7 +132,7 @@ const Registration registration(20, [](CLI::App& app) {
         ->needs(farm);
     CLI::Option* adaptive = verb->add_flag(
         "--adaptive", o->adaptive,
-        "Render only the frames the keyframe bisection asks for (see docs/import.md)");
+        "Render only the frames the keyframe bisection asks for (see docs/adaptive.md)");
     verb->add_option("--max-failing", o->max_failing,
                      "--adaptive: the failing pixels the import will allow, N or P% (default: "
                      "import's); middle frames are judged with --middle-margin fewer")

@@ -364,7 +364,7 @@ MaxFailing pixels(long n) {
 
 TEST(AdaptiveBakeMargin, TheDefaultIsASixthOfTheAllowanceRoundedUp) {
     // The demo day's size: 0.02 % of 200 x 150 is 6 pixels, and the middle
-    // frame gets 5 (docs/import.md "On-demand adaptive bake").
+    // frame gets 5 (docs/adaptive.md).
     Manifest demo;
     demo.width = 200;
     demo.height = 150;

@@ -1,4 +1,4 @@
-// The programs that try rules for `bake --adaptive` offline (docs/import.md,
+// The programs that try rules for `bake --adaptive` offline (docs/adaptive.md,
 // "Stand-ins that see the transport, tried"): `bench_adaptive --table` writes
 // the importer's judge on every frame of every span of a uniform bake, and
 // bench/adaptive_rules.py replays the bake's loop on that table. Both run

@@ -8,7 +8,7 @@
 // bisection's savings are tested with a fake renderer in KeyframesTest
 // (AdaptiveBake.*), its judge without a renderer in AdaptiveJudgeTest; the
 // judge denoises guided by the features the sky batch renders; the
-// demo day at 5-minute steps is measured in docs/import.md.
+// demo day at 5-minute steps is measured in docs/adaptive.md.
 #include <gtest/gtest.h>
 
 #include <iostream>

@@ -1,5 +1,5 @@
 // bench/transport_proxy.py, the one-bounce stand-in for a bake's indirect
-// light that bench/adaptive_rules.py reads (docs/import.md, "Stand-ins that
+// light that bench/adaptive_rules.py reads (docs/adaptive.md, "Stand-ins that
 // see the transport, tried"): run for real in Blender on a planned day of the
 // demo hall, at a coarse grid, it gives every sunlit frame light and the
 // night none; each bad manifest it refuses is named in one line.

@@ -112,7 +112,7 @@ const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
             // Guided as the import will be (its screen features or atlas
             // charts): unguided, the filter blurs the indirect light across
             // the window reveals and the judge fails skipped frames there for
-            // the denoiser's blur (docs/import.md "On-demand adaptive bake").
+            // the denoiser's blur (docs/adaptive.md).
             // Read at the first denoised frame: the features come with the
             // sky, which the bake renders with its first frames.
             if (!guide_) guide_ = bake_denoise_guide(dir_, *manifest_);
@@ -216,10 +216,10 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     // than being fixed after the first level: the day's brightest frame need
     // not be one of the first three (measured on the demo day: fixed, the
     // exposure stayed 1.74 x the importer's and 90 % of the sunlit frames were
-    // rendered; following, it ends within 0.3 % of it, docs/import.md).
+    // rendered; following, it ends within 0.3 % of it, docs/adaptive.md).
     // Denoised or not as `sunlapse import` will decide (import_denoise.h), from
     // the first frames rendered, so that the bake's decisions and the import's
-    // agree (measured on the demo day, docs/import.md: judging denoised frames
+    // agree (measured on the demo day, docs/adaptive.md: judging denoised frames
     // renders fewer frames and leaves fewer skipped frames visibly different).
     std::optional<MiddleFrameJudge> judge;
     AdaptiveBakeSummary summary;

@@ -43,7 +43,7 @@ JudgeOptions adaptive_judge_options(const Manifest& manifest, const MaxFailing& 
 // allowance, rounded up. Why a sixth: on the demo day (200 x 150, 6 pixels
 // allowed) no margin left 2 of 97 skipped frames visibly different (8 and 37
 // pixels) and one pixel none of 90, for 7 more frames rendered
-// (docs/import.md "On-demand adaptive bake", measured with bench_adaptive);
+// (docs/adaptive.md, measured with bench_adaptive);
 // with the three frames' noise in the band, 1 of 102 (36 pixels) and none
 // of 100, for 2 more;
 // as a fraction of the allowance, since such clusters grow with the image's
@@ -77,7 +77,7 @@ JudgeOptions middle_frame_judge_options(const Manifest& manifest, const MaxFaili
 // widens by what that end brings, and where both ends are quieter it narrows.
 // The divisor keeps the band's tail where it was measured. On the demo day
 // this judge renders 109 frames against 119 with the middle's band, none of
-// the skipped frames failing (docs/import.md "The ends' noise in the middle
+// the skipped frames failing (docs/adaptive.md "The ends' noise in the middle
 // frame's band"). An empty first or last stands for the middle's.
 Image interpolated_frame_noise(const Image& middle, const Image& first, const Image& last,
                                double alpha);

@@ -45,7 +45,7 @@ std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFram
                                const MiddleTest& middle_ok);
 
 // How far an on-demand bake could go, found with the whole day at hand
-// (bench_adaptive --bounds, docs/import.md "How far the bisection is from the
+// (bench_adaptive --bounds, docs/adaptive.md "How far the bisection is from the
 // best"). Both are dynamic programs over each run of usable frames; gaps
 // between rendered frames are at most max_gap steps.
 //
