@@ -99,9 +99,9 @@ class Day:
     def halves_pass(self, a, m, b):
         """Whether a span accepted at its rendered middle m skips nothing
         visible: every frame of [a, m] and of [m, b] passes the import's
-        allowance, interpolated from its half's ends."""
-        return all(self.failing_pixels(lo, t, hi) <= self.allowance
-                   for lo, hi in ((a, m), (m, b)) for t in range(lo + 1, hi))
+        allowance, interpolated from its half's ends (skipped_failing() of
+        the three frames rendered)."""
+        return not self.skipped_failing({a, m, b})[1]
 
     def report(self, name, rendered):
         sunlit = int(self.usable.sum())
