@@ -349,4 +349,5 @@ def main():
                    split_and_judge(day, allowance, vetoed=proxy.veto(0.1, most)))
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -254,4 +254,5 @@ def main():
         compare(indirect, args.compare, manifest)
 
 
-blender_render.run_script(main, "transport_proxy")
+if __name__ == "__main__":
+    blender_render.run_script(main, "transport_proxy")

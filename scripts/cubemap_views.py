@@ -136,4 +136,5 @@ def main():
     verb(*args[1:])
 
 
-main()
+if __name__ == "__main__":
+    main()
