@@ -211,7 +211,7 @@ TEST(Process, CaptureAndQuoting) {
 TEST(Progress, PlainLinesWhenNotATerminal) {
     std::ostringstream out;
     {
-        Progress progress("bake", 4, out, false);
+        Progress progress("bake", 4, out, false, /*plain_interval_seconds=*/0);
         progress.advance();
         progress.advance(2);
         EXPECT_EQ(progress.done(), 3);
@@ -223,8 +223,32 @@ TEST(Progress, PlainLinesWhenNotATerminal) {
     EXPECT_EQ(text.find('\r'), std::string::npos);
     EXPECT_CONTAINS(text, "bake: 1/4, ");
     EXPECT_CONTAINS(text, "bake: 3/4, ");
-    EXPECT_CONTAINS(text, " per minute, ETA ");
+    EXPECT_CONTAINS(text, " per second, ETA ");  // steps microseconds apart
     EXPECT_CONTAINS(text, "a message\n");
+}
+
+// Steps quicker than the interval (the import verifies ~80 frames a second)
+// give the first line and the last, not one line each.
+TEST(Progress, PlainLinesAreThinnedToOneAnInterval) {
+    std::ostringstream out;
+    {
+        Progress progress("import: verify", 200, out, false, /*plain_interval_seconds=*/3600);
+        for (int i = 0; i < 200; ++i) progress.advance();
+    }
+    const std::string text = out.str();
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2) << text;
+    EXPECT_CONTAINS(text, "import: verify: 1/200, ");
+    EXPECT_CONTAINS(text, "import: verify: 200/200, ");
+    // So many steps in far less than a second read per second.
+    EXPECT_CONTAINS(text, " per second\n");
+}
+
+TEST(Progress, RatesReadWithoutExponents) {
+    EXPECT_EQ(format_rate(2.5), "2.5 per minute");
+    EXPECT_EQ(format_rate(66.46), "66.5 per minute");
+    EXPECT_EQ(format_rate(599), "599 per minute");
+    EXPECT_EQ(format_rate(4650), "77.5 per second");
+    EXPECT_EQ(format_rate(75000), "1250 per second");
 }
 
 TEST(Progress, RedrawnBarOnATerminal) {

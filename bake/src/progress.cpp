@@ -13,11 +13,13 @@ Progress::Progress(std::string label, int total, std::optional<bool> terminal)
     : Progress(std::move(label), total, std::cerr,
                terminal.value_or(::isatty(STDERR_FILENO) != 0)) {}
 
-Progress::Progress(std::string label, int total, std::ostream& out, bool terminal)
+Progress::Progress(std::string label, int total, std::ostream& out, bool terminal,
+                   double plain_interval_seconds)
     : label_(std::move(label)),
       total_(std::max(0, total)),
       out_(&out),
       terminal_(terminal),
+      plain_interval_seconds_(std::max(0.0, plain_interval_seconds)),
       start_(std::chrono::steady_clock::now()) {
     if (terminal_) draw();
 }
@@ -52,13 +54,22 @@ std::string format_duration(double seconds) {
     return text;
 }
 
+std::string format_rate(double items_per_minute) {
+    const bool per_second = items_per_minute >= 600;
+    const double value = per_second ? items_per_minute / 60 : items_per_minute;
+    char text[48];
+    // Three significant digits below 1000, whole numbers above: "%.3g" would
+    // write 4650 as "4.65e+03".
+    std::snprintf(text, sizeof text, value < 1000 ? "%.3g %s" : "%.0f %s", value,
+                  per_second ? "per second" : "per minute");
+    return text;
+}
+
 std::string Progress::status_text() const {
     std::string text = std::to_string(done_) + "/" + std::to_string(total_);
     const double rate = items_per_minute();
     if (rate > 0) {
-        char r[32];
-        std::snprintf(r, sizeof r, "%.3g", rate);
-        text += std::string(", ") + r + " per minute";
+        text += ", " + format_rate(rate);
         if (done_ < total_) text += ", ETA " + format_duration(eta_seconds());
     }
     return text;
@@ -75,10 +86,15 @@ void Progress::draw() {
 
 void Progress::advance(int items) {
     done_ = std::min(total_, done_ + std::max(0, items));
-    if (terminal_)
+    if (terminal_) {
         draw();
-    else
-        *out_ << label_ << ": " << status_text() << "\n" << std::flush;
+        return;
+    }
+    const double now = elapsed_seconds();
+    if (done_ < total_ && last_plain_line_ >= 0 && now - last_plain_line_ < plain_interval_seconds_)
+        return;
+    last_plain_line_ = now;
+    *out_ << label_ << ": " << status_text() << "\n" << std::flush;
 }
 
 void Progress::note(const std::string& line) {

@@ -1,6 +1,10 @@
 // Progress of a long job counted in items (frames rendered, frames imported):
-// on a terminal a redrawn bar with items done/total, items per minute and an
-// ETA; otherwise (logs, CI) one plain line per step, so a log file reads well.
+// on a terminal a redrawn bar with items done/total, the rate and an ETA;
+// otherwise (logs, CI, the Blender add-on reading the bake's stderr) plain
+// lines: the first step, then at most one every `plain_interval_seconds`
+// (kPlainLineSeconds by default), and the last, so a log file reads well
+// whether a step takes a minute (a frame at 800 x 600) or a millisecond (the
+// import's per-frame verification).
 #pragma once
 
 #include <chrono>
@@ -10,13 +14,19 @@
 
 namespace sunlapse {
 
+// The least time between two plain lines (a step that ends the work is
+// always written): a bake's frames, a second or more each, still get one
+// line each, and a stage of a thousand steps a second gets a line every 2 s.
+inline constexpr double kPlainLineSeconds = 2.0;
+
 class Progress {
   public:
     // label names the work ("bake", "import"); total is the number of items.
     // terminal: draw a bar; when unset, whether stderr is a terminal.
     Progress(std::string label, int total, std::optional<bool> terminal = std::nullopt);
     // Writes to `out` instead of stderr (tests).
-    Progress(std::string label, int total, std::ostream& out, bool terminal);
+    Progress(std::string label, int total, std::ostream& out, bool terminal,
+             double plain_interval_seconds = kPlainLineSeconds);
     ~Progress();
     Progress(const Progress&) = delete;
     Progress& operator=(const Progress&) = delete;
@@ -34,7 +44,8 @@ class Progress {
     // Seconds left at the current rate; negative when unknown.
     double eta_seconds() const;
 
-    // The text of the current state (without bar): "3/12, 2.5 per minute, ETA 3m 36s".
+    // The text of the current state (without bar): "3/12, 2.5 per minute, ETA 3m 36s";
+    // at 10 items a second or more the rate is per second ("209/209, 77.4 per second").
     std::string status_text() const;
 
   private:
@@ -47,10 +58,15 @@ class Progress {
     std::ostream* out_;
     bool terminal_ = false;
     bool finished_ = false;
+    double plain_interval_seconds_ = kPlainLineSeconds;
+    double last_plain_line_ = -1;  // elapsed seconds at the last plain line; -1: none yet
     std::chrono::steady_clock::time_point start_;
 };
 
 // "45s", "3m 05s", "2h 10m".
 std::string format_duration(double seconds);
+// A rate of items per minute as a person reads it: "2.5 per minute", "600 per
+// minute", "77.4 per second", "1250 per second" (never an exponent).
+std::string format_rate(double items_per_minute);
 
 }  // namespace sunlapse
