@@ -15,8 +15,8 @@
 namespace sunlapse {
 
 // The least time between two plain lines (a step that ends the work is
-// always written): a bake's frames, a second or more each, still get one
-// line each, and a stage of a thousand steps a second gets a line every 2 s.
+// always written): a bake of seconds a frame still gets a line a frame,
+// and a stage of a hundred steps a second gets a line every 2 s.
 inline constexpr double kPlainLineSeconds = 2.0;
 
 class Progress {
