@@ -12,10 +12,12 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/process.h"
+#include "sunlapse/progress.h"
 #include "sunlapse/render_job.h"
 #include "verbs.h"
 
@@ -76,9 +78,21 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     job.settings.jitter_passes = o.jitter_passes;
     if (o.paper_path) job.settings.lookup = IndirectLookup::ScreenTwoFrame;
 
+    // A time-lapse shows a bar as its frames are written, then names its
+    // first and last; a single image is named.
+    std::optional<Progress> progress;
+    if (job.timelapse) progress.emplace("render", int(job.minutes.size()));
     const RenderResult r = run_render_job(
-        job, [](const std::string& w) { std::cerr << "sunlapse: warning: " << w << "\n"; });
-    for (const fs::path& p : r.written) std::printf("wrote %s\n", p.string().c_str());
+        job, [](const std::string& w) { std::cerr << "sunlapse: warning: " << w << "\n"; },
+        [&](const fs::path&) {
+            if (progress) progress->advance();
+        });
+    if (progress) progress->finish();
+    if (r.written.size() == 1)
+        std::printf("wrote %s\n", r.written[0].string().c_str());
+    else if (!r.written.empty())
+        std::printf("wrote %zu frames: %s ... %s\n", r.written.size(),
+                    r.written.front().string().c_str(), r.written.back().string().c_str());
     if (fs::path(o.output).extension() == ".png")
         std::printf("exposure %g, on %s\n", double(r.exposure), r.gl_renderer.c_str());
 

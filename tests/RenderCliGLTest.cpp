@@ -103,6 +103,14 @@ TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
         EXPECT_TRUE(fs::exists(lapse / name)) << name;
     }
     EXPECT_FALSE(fs::exists(lapse / "day_0003.png"));
+    // Progress as the frames are written (plain lines: not a terminal), then
+    // one line naming the first and last, not one per frame.
+    EXPECT_TRUE(contains(r.output, "render: 1/3, ")) << r.output;
+    EXPECT_TRUE(contains(r.output, "render: 3/3, ")) << r.output;
+    EXPECT_TRUE(contains(r.output, "wrote 3 frames: " + (lapse / "day_0000.png").string() +
+                                       " ... " + (lapse / "day_0002.png").string()))
+        << r.output;
+    EXPECT_FALSE(contains(r.output, "wrote " + (lapse / "day_0001.png").string())) << r.output;
     if (test::have_program("ffmpeg")) {
         EXPECT_TRUE(fs::exists(lapse / "day.mp4")) << r.output;
         EXPECT_GT(fs::file_size(lapse / "day.mp4"), 100u);

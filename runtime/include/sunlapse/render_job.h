@@ -52,8 +52,10 @@ struct RenderResult {
 // Checks everything it can before starting GL (output type, minutes, pack,
 // scene, camera, size, the view and the scene's lightmap UVs against the
 // pack's mode), then renders. Every problem is one Error; warnings
-// (a scene that is not the baked one) go to warn().
-RenderResult run_render_job(const RenderJob& job,
-                            const std::function<void(const std::string&)>& warn);
+// (a scene that is not the baked one) go to warn(). written(path), when
+// given, is called as each output is written (a time-lapse's progress).
+RenderResult run_render_job(
+    const RenderJob& job, const std::function<void(const std::string&)>& warn,
+    const std::function<void(const std::filesystem::path&)>& written = nullptr);
 
 }  // namespace sunlapse

@@ -12,7 +12,8 @@ namespace sunlapse {
 namespace fs = std::filesystem;
 
 RenderResult run_render_job(const RenderJob& job,
-                            const std::function<void(const std::string&)>& warn) {
+                            const std::function<void(const std::string&)>& warn,
+                            const std::function<void(const fs::path&)>& written) {
     std::string ext = job.output.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return std::tolower(c); });
@@ -83,6 +84,7 @@ RenderResult run_render_job(const RenderJob& job,
         else
             write_png(out, renderer.read_display(result.exposure));
         result.written.push_back(out);
+        if (written) written(out);
     }
     return result;
 }
