@@ -36,12 +36,6 @@ std::string lower_extension(const fs::path& path) {
     return ext;
 }
 
-std::string number(double value) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", value);
-    return text;
-}
-
 bool is_hdr(const fs::path& path) {
     return lower_extension(path) == ".exr";
 }
@@ -75,7 +69,8 @@ Image failure_picture(const Image& display, const std::vector<std::uint8_t>& fai
 void run(const DiffVerbOptions& o) {
     validate(o.metric);  // bad options fail before any file is read
     if (o.exposure && !(*o.exposure > 0.0 && std::isfinite(*o.exposure)))
-        throw Error("diff: --exposure " + number(*o.exposure) + " must be a positive number");
+        throw Error("diff: --exposure " + format_number(*o.exposure) +
+                    " must be a positive number");
     if (!o.map.empty() && lower_extension(o.map) != ".png")
         throw Error("diff: the failure map " + o.map + " must be a .png file");
 

@@ -19,7 +19,7 @@ struct UnpackVerbOptions {
 
 void run(const UnpackVerbOptions& o) {
     if (!(o.minute >= 0 && o.minute <= 1440))
-        throw Error("--minute: " + std::to_string(o.minute) +
+        throw Error("--minute: " + format_number(o.minute) +
                     " is not a minute of the day (0..1440)");
     const Pack pack = read_pack(o.pack);
     write_exr(o.out, indirect_at(pack, o.minute), ExrPixelType::Float);

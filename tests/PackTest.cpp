@@ -533,7 +533,7 @@ TEST_F(PackFile, InconsistentProbesAreRefused) {
         return refusal(bad);
     };
     EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 5000}).find(
-                  "probe_counts value 5000.000000 is not a count in 1..4096"),
+                  "probe_counts value 5000 is not a count in 1..4096"),
               std::string::npos);
     EXPECT_NE(refused("probe_counts", std::vector<float>{64, 64, 2}).find(
                   "8192 probes, more than 4096"),
@@ -759,11 +759,11 @@ TEST_F(PackFile, ABadIntegerCodingIsRefusedNamingThePart) {
     expect(refused("size", std::vector<float>{1.0f / 2048}, name),
            "part 'basis_1': integer coding has 1 values, expected 6");
     expect(refused("step", with(0, 3.0f / 2048), name),
-           "part 'basis_1': integer coding step 0.001465 is not a power of two");
+           "part 'basis_1': integer coding step 0.00146484 is not a power of two");
     expect(refused("ratio", with(1, 0.3f), name),
-           "integer coding colour ratio 0.300000 is not a sixteenth in [-16, 16]");
+           "integer coding colour ratio 0.3 is not a sixteenth in [-16, 16]");
     expect(refused("offset", with(4, 1100.5f), name),
-           "integer coding offset 1100.500000 is not an integer");
+           "integer coding offset 1100.5 is not an integer");
     // An offset the reader accepts (within 2^24) that takes the integers past
     // what float holds exactly.
     expect(refused("far", with(4, -16777216.0f), name),
@@ -786,7 +786,7 @@ TEST_F(PackFile, ACodedValueOutsideItsRangeIsRefusedNamingThePixel) {
     const fs::path bad = dir / "out_of_range.exr";
     write_exr_parts(bad, file.parts, file.attributes);
     const std::string message = refusal(bad);
-    EXPECT_NE(message.find("part 'basis_1': coded value 2048.000000 at pixel (5, 3) is not an "
+    EXPECT_NE(message.find("part 'basis_1': coded value 2048 at pixel (5, 3) is not an "
                            "integer in [0, 2048)"),
               std::string::npos)
         << message;

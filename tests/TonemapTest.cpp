@@ -97,7 +97,7 @@ TEST(Tonemap, AutoExposureRejectsBadArguments) {
             try {
                 auto_exposure(linear, 0.0);
             } catch (const Error& e) {
-                EXPECT_STREQ(e.what(), "auto exposure: percentile 0.000000 is outside (0, 1]");
+                EXPECT_STREQ(e.what(), "auto exposure: percentile 0 is outside (0, 1]");
                 throw;
             }
         },

@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
-#include <sstream>
 
 #include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
@@ -26,12 +25,6 @@ namespace {
 
 constexpr int kMaxImageSide = 16384;
 constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
-
-std::string format_number(double v) {
-    std::ostringstream s;
-    s << v;
-    return s.str();
-}
 
 // Walks the JSON tree with the key path at hand, so each failure names it.
 class SpecReader {

@@ -51,7 +51,7 @@ Image display_from_linear(const Image& linear, float exposure) {
 
 float auto_exposure(const Image& linear, double percentile) {
     if (!(percentile > 0.0 && percentile <= 1.0))
-        throw Error("auto exposure: percentile " + std::to_string(percentile) +
+        throw Error("auto exposure: percentile " + format_number(percentile) +
                     " is outside (0, 1]");
     const std::size_t n = linear.pixel_count();
     if (n == 0 || linear.channels <= 0) throw Error("auto exposure: the image is empty");

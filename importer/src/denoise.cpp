@@ -271,7 +271,7 @@ void check_options(const DenoiseOptions& o) {
     if (o.patch_radius < 0)
         throw Error("denoise: patch_radius must be >= 0, got " + std::to_string(o.patch_radius));
     if (!(o.strength > 0) || !std::isfinite(o.strength))
-        throw Error("denoise: strength must be > 0, got " + std::to_string(o.strength));
+        throw Error("denoise: strength must be > 0, got " + format_number(o.strength));
     if (o.tile_height < 0)
         throw Error("denoise: tile_height must be >= 0, got " + std::to_string(o.tile_height));
 }
@@ -287,7 +287,7 @@ void check_guide(const DenoiseGuide& guide, const Image& frame) {
         if (c != 1 && c != 3 && c != 4)
             throw Error(name + " has " + std::to_string(c) + " channels, not 1, 3 or 4");
         if (!(feature.sigma > 0) || !std::isfinite(feature.sigma))
-            throw Error(name + ": sigma must be > 0, got " + std::to_string(feature.sigma));
+            throw Error(name + ": sigma must be > 0, got " + format_number(feature.sigma));
     }
     if (!guide.regions.empty() && guide.regions.size() != frame.pixel_count())
         throw Error("denoise: guide regions has " + std::to_string(guide.regions.size()) +

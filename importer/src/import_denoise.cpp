@@ -14,7 +14,7 @@ namespace {
 
 std::string options_text(const DenoiseOptions& o) {
     std::string text = "search radius " + std::to_string(o.search_radius) + ", patch radius " +
-                       std::to_string(o.patch_radius) + ", k " + std::to_string(o.strength);
+                       std::to_string(o.patch_radius) + ", k " + format_number(o.strength);
     if (o.tile_height > 0) text += ", per " + std::to_string(o.tile_height) + "-row face";
     return text;
 }
@@ -112,8 +112,8 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
     if (m.mode == "atlas") d.reason += ", within each atlas chart (TEXCOORD_1 islands)";
     if (m.mode == "screen" && !m.features_normal.empty())
         d.reason += ", guided by the bake's screen features (" + m.features_normal + " sigma " +
-                    std::to_string(kFeatureNormalSigma) + ", " + m.features_albedo + " sigma " +
-                    std::to_string(kFeatureAlbedoSigma) + ")";
+                    format_number(kFeatureNormalSigma) + ", " + m.features_albedo + " sigma " +
+                    format_number(kFeatureAlbedoSigma) + ")";
     return d;
 }
 

@@ -164,12 +164,6 @@ namespace {
 
 using namespace pdiff;
 
-std::string number(double value) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%g", value);
-    return text;
-}
-
 std::string size_text(const Image& image) {
     return std::to_string(image.width) + "x" + std::to_string(image.height);
 }
@@ -439,18 +433,18 @@ long test_row(const ImagePlanes& pa, const ImagePlanes& pb, const ViewingModel& 
 
 void validate(const PdiffOptions& o) {
     if (!(o.fov_degrees > 0.0 && o.fov_degrees < 180.0))
-        throw Error("perceptual diff: field of view " + number(o.fov_degrees) +
+        throw Error("perceptual diff: field of view " + format_number(o.fov_degrees) +
                     " degrees is outside (0, 180)");
     if (!(o.gamma > 0.0) || std::isinf(o.gamma))
-        throw Error("perceptual diff: gamma " + number(o.gamma) + " must be greater than 0");
+        throw Error("perceptual diff: gamma " + format_number(o.gamma) + " must be greater than 0");
     if (!(o.luminance_cd_m2 > 0.0) || std::isinf(o.luminance_cd_m2))
-        throw Error("perceptual diff: white luminance " + number(o.luminance_cd_m2) +
+        throw Error("perceptual diff: white luminance " + format_number(o.luminance_cd_m2) +
                     " cd/m2 must be greater than 0");
     if (o.threshold_pixels < 0)
         throw Error("perceptual diff: threshold " + std::to_string(o.threshold_pixels) +
                     " pixels is negative");
     if (!(o.color_factor >= 0.0) || std::isinf(o.color_factor))
-        throw Error("perceptual diff: colour factor " + number(o.color_factor) +
+        throw Error("perceptual diff: colour factor " + format_number(o.color_factor) +
                     " must be 0 or more");
 }
 

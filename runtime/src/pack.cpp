@@ -70,9 +70,9 @@ const std::vector<float>& floats_attribute(const ExrAttributes& attributes,
 
 void check_format_version(int version, const std::string& where) {
     if (version < kOldestPackFormatVersion || version > kPackFormatVersion)
-        fail(where, "pack format_version " + std::to_string(version) + ", this build reads versions " +
-                        std::to_string(kOldestPackFormatVersion) + " to " +
-                        std::to_string(kPackFormatVersion));
+        fail(where, "pack format_version " + std::to_string(version) +
+                        ", this build reads versions " + std::to_string(kOldestPackFormatVersion) +
+                        " to " + std::to_string(kPackFormatVersion));
 }
 
 // A part's image as the pack means it: decoded in place where the header has
@@ -285,7 +285,7 @@ Pack read_pack(const fs::path& path) {
             probes.spacing_m[i] = spacing[std::size_t(i)];
             const float c = counts[std::size_t(i)];
             if (c != std::floor(c) || c < 1 || c > float(kMaxProbes))
-                fail(where, "probe_counts value " + std::to_string(c) + " is not a count in 1.." +
+                fail(where, "probe_counts value " + format_number(c) + " is not a count in 1.." +
                                 std::to_string(kMaxProbes));
             probes.counts[i] = int(c);
         }

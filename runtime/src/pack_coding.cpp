@@ -41,7 +41,7 @@ std::int64_t predicted(int ratio_sixteenths, std::int64_t n_green) {
 int lowest_bit_exponent(float v) {
     int e = 0;
     const float f = std::frexp(std::abs(v), &e);  // v = f 2^e, f in [0.5, 1)
-    auto m = std::uint32_t(std::ldexp(f, 24));     // exact: float has 24 bits
+    auto m = std::uint32_t(std::ldexp(f, 24));    // exact: float has 24 bits
     int zeros = 0;
     while ((m & 1u) == 0) {
         m >>= 1;
@@ -164,24 +164,25 @@ Image integer_decoded(const Image& stored, const std::vector<float>& coding,
     int exponent = 0;
     if (q == 0 || std::frexp(std::abs(q), &exponent) != 0.5f || exponent - 1 < kMinStepExponent ||
         exponent - 1 > kMaxStepExponent)
-        fail("step " + std::to_string(q) + " is not a power of two (or its negative) in 2^" +
+        fail("step " + format_number(q) + " is not a power of two (or its negative) in 2^" +
              std::to_string(kMinStepExponent) + "..2^" + std::to_string(kMaxStepExponent));
     std::array<int, 3> ratio{};
     for (int c : {0, 2}) {
         const float a = coding[c == 0 ? 1 : 2];
         const float scaled = a * kRatioDenominator;
         if (std::abs(a) > kMaxRatio || scaled != std::floor(scaled))
-            fail("colour ratio " + std::to_string(a) + " is not a sixteenth in [-16, 16]");
+            fail("colour ratio " + format_number(a) + " is not a sixteenth in [-16, 16]");
         ratio[c] = int(scaled);
     }
     std::array<std::int64_t, 3> offset{};
     for (int c = 0; c < 3; ++c) {
         const float o = coding[3 + c];
         if (o != std::floor(o) || std::abs(o) > float(kMaxInteger))
-            fail("offset " + std::to_string(o) + " is not an integer within 2^24");
+            fail("offset " + format_number(o) + " is not an integer within 2^24");
         offset[c] = std::int64_t(o);
     }
-    if (stored.channels != 3) fail("on a part with " + std::to_string(stored.channels) + " channels");
+    if (stored.channels != 3)
+        fail("on a part with " + std::to_string(stored.channels) + " channels");
 
     Image image(stored.width, stored.height, 3);
     for (std::size_t p = 0; p < stored.pixel_count(); ++p) {
@@ -190,7 +191,7 @@ Image integer_decoded(const Image& stored, const std::vector<float>& coding,
             const float s = stored.pixels[3 * p + c];
             const bool integer = s >= 0 && s < kCodedEnd && s == float(int(s));
             if (!integer)
-                throw Error(where + ": coded value " + std::to_string(s) + " at " +
+                throw Error(where + ": coded value " + format_number(s) + " at " +
                             pixel_name(p, stored.width) + " is not an integer in [0, 2048)");
             r[c] = std::int64_t(s) - offset[c];
         }
