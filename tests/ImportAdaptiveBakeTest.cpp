@@ -50,6 +50,12 @@ TEST(AdaptiveBake, RendersFewerFramesAndImports) {
     EXPECT_NE(baked.output.find("judging with denoise on"), std::string::npos) << baked.output;
     EXPECT_NE(baked.output.find("guided by the bake's screen features"), std::string::npos)
         << baked.output;
+    // Each level says what it decided: the first judges the one middle frame
+    // of the run's two ends (frame 4).
+    EXPECT_NE(baked.output.find("level 1: 1 middle frame judged, "), std::string::npos)
+        << baked.output;
+    EXPECT_NE(baked.output.find("bake --adaptive: the ends: 2/2"), std::string::npos)
+        << baked.output;
 
     const fs::path pack = dir / "hall.pack.exr";
     const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack));

@@ -201,12 +201,12 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     for (int i = 0; i < n; ++i) sun_up[i] = plan.frames[i].sun_up();
 
     bool sky_done = false;
-    const auto render = [&](const std::vector<int>& wanted) {
+    const auto render = [&](const std::vector<int>& wanted, const std::string& label) {
         // Frames already valid from an earlier (interrupted) run are not rendered again.
         const std::vector<int> todo = frames_to_render(job, wanted);
         const bool need_sky = !sky_done && !sky_problem(job).empty();
         if (!todo.empty() || need_sky) {
-            Progress progress("bake --adaptive", int(todo.size()), options.terminal);
+            Progress progress(label, int(todo.size()), options.terminal);
             render_frames(job, todo, need_sky, &progress);
         }
         sky_done = true;
@@ -229,8 +229,30 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
               << summary.middle_allowance_pixels << " failing pixels (the import allows "
               << summary.allowance_pixels << ", less a margin of "
               << summary.allowance_pixels - summary.middle_allowance_pixels << ")\n";
+    // The bisection's levels as they go: the total is not known beforehand,
+    // so each level has its own bar, and a line says what it decided.
+    const int sunlit = int(std::count(sun_up.begin(), sun_up.end(), true));
+    int level = -1;  // 0: the ends; then each level of middle frames
+    int rendered_so_far = 0;
+    std::size_t judged_before = 0;
+    const auto report_level = [&] {
+        if (level < 1 || summary.intervals.size() == judged_before) return;
+        const auto first = summary.intervals.begin() + std::ptrdiff_t(judged_before);
+        const long accepted = std::count_if(first, summary.intervals.end(),
+                                            [](const JudgedInterval& i) { return i.passed; });
+        const std::size_t judged = summary.intervals.size() - judged_before;
+        std::cerr << "sunlapse bake --adaptive: level " << level << ": " << judged
+                  << (judged == 1 ? " middle frame" : " middle frames") << " judged, " << accepted
+                  << " accepted; " << rendered_so_far << " of " << sunlit
+                  << " sunlit frames rendered\n";
+        judged_before = summary.intervals.size();
+    };
     const auto render_and_update = [&](const std::vector<int>& wanted) {
-        render(wanted);
+        report_level();  // the level before, judged since its frames were rendered
+        ++level;
+        rendered_so_far += int(wanted.size());
+        render(wanted, level == 0 ? "bake --adaptive: the ends"
+                                  : "bake --adaptive: level " + std::to_string(level));
         if (!judge) {
             Bake first;
             first.manifest = job.manifest;
@@ -260,11 +282,13 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
 
     summary.frame_count = n;
     summary.rendered = adaptive_bake(sun_up, render_and_update, middle_ok);
-    if (summary.rendered.empty()) render({});  // a night-only day still gets its sky
+    report_level();  // the last level
+    if (summary.rendered.empty())
+        render({}, "bake --adaptive: the sky");  // a night-only day still gets its sky
     if (judge) summary.exposure = judge->exposure();
     std::cerr << "sunlapse bake --adaptive: rendered " << summary.rendered.size() << " of " << n
-              << " frames (" << std::count(sun_up.begin(), sun_up.end(), true)
-              << " with the sun up); " << summary.intervals.size() << " intervals judged, "
+              << " frames (" << sunlit << " with the sun up); " << summary.intervals.size()
+              << " intervals judged, "
               << std::count_if(summary.intervals.begin(), summary.intervals.end(),
                                [](const JudgedInterval& i) { return i.passed; })
               << " accepted\n";
