@@ -249,6 +249,8 @@ TEST(Progress, RatesReadWithoutExponents) {
     EXPECT_EQ(format_rate(599), "599 per minute");
     EXPECT_EQ(format_rate(4650), "77.5 per second");
     EXPECT_EQ(format_rate(75000), "1250 per second");
+    EXPECT_EQ(format_rate(59980), "1000 per second");  // not "1e+03"
+    EXPECT_EQ(format_rate(599.9), "600 per minute");
 }
 
 TEST(Progress, RedrawnBarOnATerminal) {

@@ -58,9 +58,9 @@ std::string format_rate(double items_per_minute) {
     const bool per_second = items_per_minute >= 600;
     const double value = per_second ? items_per_minute / 60 : items_per_minute;
     char text[48];
-    // Three significant digits below 1000, whole numbers above: "%.3g" would
-    // write 4650 as "4.65e+03".
-    std::snprintf(text, sizeof text, value < 1000 ? "%.3g %s" : "%.0f %s", value,
+    // Three significant digits below 1000, whole numbers from where "%.3g"
+    // would round to 1000 and write "1e+03".
+    std::snprintf(text, sizeof text, value < 999.5 ? "%.3g %s" : "%.0f %s", value,
                   per_second ? "per second" : "per minute");
     return text;
 }
