@@ -389,6 +389,33 @@ TEST_F(FakeBlenderBake, RerunRendersOnlyWhatIsMissingOrBroken) {
     EXPECT_EQ(manifest()["sky"], "sky.exr");
 }
 
+// --adaptive resumes as the uniform bake does: of the frames its bisection
+// asks for, those already valid are not rendered again.
+TEST_F(FakeBlenderBake, AnAdaptiveRerunRendersOnlyWhatIsMissing) {
+    RunResult r = bake("--adaptive");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    // Every frame is the same image, so the middle frame 1 passes from the
+    // ends 0 and 3 and frame 2 is never rendered.
+    auto frames = rendered();
+    std::sort(frames.begin(), frames.end());
+    ASSERT_EQ(frames, (std::vector<int>{0, 1, 3}));
+    EXPECT_EQ(manifest()["frames"][2]["gi"], "");
+    const auto frame0_time = mtime(out_ / "gi" / "0000.exr");
+
+    r = bake("--adaptive");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(rendered().size(), 3u) << "a finished adaptive bake renders nothing again";
+
+    fs::remove(out_ / "gi" / "0001.exr");
+    r = bake("--adaptive");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_EQ(rendered().size(), 4u) << r.output;
+    EXPECT_EQ(rendered().back(), 1);
+    EXPECT_EQ(mtime(out_ / "gi" / "0000.exr"), frame0_time);
+    EXPECT_EQ(manifest()["frames"][1]["gi"], gi_image_path(1));
+    EXPECT_EQ(manifest()["frames"][2]["gi"], "");
+}
+
 TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {
     ScopedEnv delay("FAKE_DELAY", "1");  // a second per frame: time to kill mid-bake
     const pid_t pid = start_cli({"bake", spec_.string(), "-o", out_.string()}, dir_ / "first.log");
