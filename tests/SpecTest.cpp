@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
+#include <vector>
 
 #include "atlas_scene.h"
 #include "mini_gltf.h"
@@ -464,6 +466,31 @@ TEST(Spec, AtlasPlanNamesTheAtlasSceneAndItsDensity) {
     const std::string text = read_text_file(dir / "screen" / "manifest.json");
     EXPECT_EQ(text.find("atlas_scene"), std::string::npos) << text;
     EXPECT_EQ(read_manifest(dir / "screen" / "manifest.json").atlas_scene, "");
+}
+
+// scripts/demo.sh names its specs by path (the small default and --full); a
+// spec it names that is missing or stale would only show when someone ran
+// the hour-long --full demo. Each must read as a spec of the demo hall, and
+// --full must be the default day at 800 x 600, nothing else changed.
+TEST(Spec, TheDemoScriptsSpecsExistAndDifferOnlyInSize) {
+    const std::string script = read_text_file(test::source_root() / "scripts" / "demo.sh");
+    const std::regex named(R"(scenes/[A-Za-z0-9_.]+\.json)");
+    std::vector<std::string> specs;
+    for (auto it = std::sregex_iterator(script.begin(), script.end(), named);
+         it != std::sregex_iterator(); ++it)
+        specs.push_back(it->str());
+    ASSERT_EQ(specs,
+              (std::vector<std::string>{"scenes/hall.day.json", "scenes/hall.day.full.json"}));
+
+    const BakeSpec small = read_bake_spec(test::source_root() / specs[0]);
+    BakeSpec full = read_bake_spec(test::source_root() / specs[1]);
+    EXPECT_EQ(small.width, 200);
+    EXPECT_EQ(small.height, 150);
+    EXPECT_EQ(full.width, 800);
+    EXPECT_EQ(full.height, 600);
+    full.width = small.width;
+    full.height = small.height;
+    EXPECT_EQ(canonical_spec_json(full), canonical_spec_json(small));
 }
 
 TEST(Spec, AtlasSceneOutsideTheBakeFolderIsRefusedByTheManifestReader) {
