@@ -103,9 +103,9 @@ const Registration registration(20, [](CLI::App& app) {
         ->check(CLI::IsMember({"blender", "povray"}));
     verb->add_option("--jobs", o->jobs,
                      "Renderer processes at once (default: the spec's jobs, else 1)")
-        ->check(CLI::PositiveNumber);
+        ->check(whole_number(1));
     verb->add_option("--threads", o->threads, "Threads over all processes (default: every core)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_number(0));
     verb->add_option("--frames", o->frames,
                      "Only frames A to B (inclusive indices; A: or :B open)");
     verb->add_flag("--force", o->force,
@@ -119,7 +119,7 @@ const Registration registration(20, [](CLI::App& app) {
         ->needs(farm);
     verb->add_option("--max-parallel", o->max_parallel,
                      "At most N farm tasks at once (the job array's %N)")
-        ->check(CLI::PositiveNumber)
+        ->check(whole_number(1))
         ->needs(farm);
     verb->add_option("--sbatch-arg", o->sbatch_args,
                      "One argument for sbatch, e.g. --sbatch-arg=--account=X (repeatable)")

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/image.h"
 #include "sunlapse/pdiff.h"
 #include "sunlapse/tonemap.h"
@@ -73,6 +74,9 @@ void run(const DiffVerbOptions& o) {
                     " must be a positive number");
     if (!o.map.empty() && lower_extension(o.map) != ".png")
         throw Error("diff: the failure map " + o.map + " must be a .png file");
+    if (!o.map.empty())
+        check_output_path(o.map, "-o", ".png",
+                          {{o.a, "the first image"}, {o.b, "the second image"}});
 
     Image a = read_image(o.a);
     Image b = read_image(o.b);

@@ -7,14 +7,22 @@
 //     [--sparsity-start F] [--sparsity-trim N] [--sparsity-margin M]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/import.h"
 #include "sunlapse/import_report.h"
+#include "sunlapse/manifest.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/progress.h"
 #include "verbs.h"
@@ -53,7 +61,37 @@ struct ImportVerbOptions {
     std::optional<double> fov_degrees;
 };
 
+// The bake's own files, which -o must not replace: its manifest and every
+// file the manifest names. A manifest that does not read names none;
+// import_bake() then says what is wrong with it.
+std::vector<NamedInput> bake_files(const fs::path& bake_dir) {
+    const fs::path manifest = bake_dir / "manifest.json";
+    std::vector<NamedInput> files{{manifest, "the bake's manifest"}};
+    try {
+        for (const std::string& name : manifest_files(read_manifest(manifest)))
+            files.push_back({bake_dir / name, "one of the bake's files (" + name + ")"});
+    } catch (const Error&) {
+    }
+    return files;
+}
+
+// The report's folder, made before the import runs so that a report that
+// cannot be written stops it before the pack is written.
+void make_report_folder(const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+        throw Error("--report " + dir.string() + ": cannot make the folder" +
+                    (ec ? ": " + ec.message() : ": a file of that name is in the way"));
+    if (::access(dir.c_str(), W_OK | X_OK) != 0)
+        throw Error("--report " + dir.string() + ": cannot write into it: " + std::strerror(errno));
+}
+
 void run(const ImportVerbOptions& o) {
+    // Before minutes of work: where the pack and the report go.
+    check_output_path(o.out, "-o", ".exr", bake_files(o.bake_dir));
+    if (!o.report_dir.empty()) make_report_folder(o.report_dir);
+
     ImportOptions options;
     options.keyframes = o.keyframes == "all" ? KeyframeMode::All : KeyframeMode::Adaptive;
     options.components = o.components;
@@ -132,10 +170,10 @@ const Registration registration(30, [](CLI::App& app) {
         ->check(CLI::IsMember({"adaptive", "all"}));
     auto* k = verb->add_option("--components", o->components,
                                "Components K (the closed loop's start with --quality invisible)")
-                  ->check(CLI::PositiveNumber);
+                  ->check(whole_number(1));
     auto* v = verb->add_option("--variance", o->variance,
                                "Smallest K capturing this fraction of the variance (default 0.99)")
-                  ->check(CLI::Range(1e-9, 1.0));
+                  ->check(finite_number(1e-9, 1.0));
     k->excludes(v);
     v->excludes(k);
     verb->add_option("--quality", o->quality,
@@ -155,20 +193,20 @@ const Registration registration(30, [](CLI::App& app) {
         ->check(CLI::IsMember({"auto", "on", "off"}));
     verb->add_option("--denoise-search", o->denoise_options.search_radius,
                      "Denoiser: search radius, pixels (default 7)")
-        ->check(CLI::Range(0, 64));
+        ->check(whole_number(0, 64));
     verb->add_option("--denoise-patch", o->denoise_options.patch_radius,
                      "Denoiser: patch radius, pixels (default 3)")
-        ->check(CLI::Range(0, 64));
+        ->check(whole_number(0, 64));
     verb->add_option("--denoise-strength", o->denoise_options.strength,
                      "Denoiser: k of the variance-normalised patch distance (default 0.45)")
-        ->check(CLI::Range(1e-3, 100.0));
+        ->check(finite_number(1e-3, 100.0));
     verb->add_option("--weighting", o->weighting,
                      "How much each keyframe counts in the PCA's basis: noise (default: 1 / its "
                      "noise rms), norm (1 / its norm) or none (plain PCA); see docs/import.md")
         ->check(CLI::IsMember({"none", "norm", "noise"}));
     verb->add_option("--fov", o->fov_degrees,
                      "Viewer's field of view across the image, degrees (default 45 x width / 800)")
-        ->check(CLI::Range(0.01, 179.0));
+        ->check(finite_number(0.01, 179.0));
     verb->add_option("--grow", o->grow,
                      "Closed loop, for a failing frame between keyframes: keyframes (default: it "
                      "becomes one before K grows) or components (K grows first)")
@@ -176,11 +214,11 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--boost-failing", o->failing_keyframe_doublings,
                      "Closed loop, for a keyframe that keeps failing: how many times its weight in "
                      "the PCA may double (default 0: never, K grows); see docs/import.md")
-        ->check(CLI::Range(0, 16));
+        ->check(whole_number(0, 16));
     verb->add_option("--boost-after", o->boost_after_components,
                      "With --boost-failing: the components K grows by for a keyframe that keeps "
                      "failing before its weight doubles (default 3)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_number(0));
     verb->add_option("--basis-storage", o->basis_storage,
                      "Basis images: half (default: each value rounded to half only), "
                      "quantized (the coarsest per-component step invisible against the float "
@@ -210,15 +248,15 @@ const Registration registration(30, [](CLI::App& app) {
     verb->add_option("--sparsity-start", o->sparsity_start_energy,
                      "Tile-sparse basis: each tile starts with its strongest components "
                      "holding this fraction of its energy (default 0.99; 0: one component)")
-        ->check(CLI::Range(0.0, 1.0));
+        ->check(finite_number(0.0, 1.0));
     verb->add_option("--sparsity-trim", o->sparsity_trim_rounds,
                      "Tile-sparse basis: rounds bisecting each tile's components back below "
                      "what the growth reached (default 0: none)")
-        ->check(CLI::Range(0, 16));
+        ->check(whole_number(0, 16));
     verb->add_option("--sparsity-margin", o->sparsity_margin,
                      "Tile-sparse basis, judged against the float pack: the change judged at "
                      "this many times its size (default 1)")
-        ->check(CLI::Range(1.0, 100.0));
+        ->check(finite_number(1.0, 100.0));
     verb->add_option("--judge-skipped", o->judge_skipped,
                      "Sunlit frames the bake did not render (bake --adaptive): on (default: "
                      "the tile-sparse basis may not change them visibly from the closed "

@@ -1,12 +1,16 @@
 // sunlapse plan SPEC.json -o DIR [--plot FILE.svg] [--all]
 // Reads and checks the bake spec, plans the day's sun and writes
 // DIR/manifest.json (atomically: an existing manifest is replaced only once
-// the new one is complete, and nothing is written when the spec is bad).
+// the new one is complete, and nothing is written when the spec is bad). A
+// bake already in DIR is kept when it has the same spec and refused when it
+// has another (check_existing_plan(), sunlapse/bake.h; docs/spec.md).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
+#include "sunlapse/bake.h"
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/plan.h"
 #include "sunlapse/sun_plot.h"
 #include "verbs.h"
@@ -59,16 +63,25 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
 }
 
 void run_plan(const PlanOptions& o) {
-    if (!o.plot.empty()) check_sun_plot_path(o.plot);
+    if (!o.plot.empty()) {
+        check_sun_plot_path(o.plot);
+        check_output_path(o.plot, "--plot", ".svg", {{o.spec, "the spec"}});
+    }
     const BakeSpec spec = read_bake_spec(o.spec);
     const Manifest manifest = plan_day(spec);
     const fs::path manifest_path = fs::path(o.out_dir) / "manifest.json";
-    write_manifest(manifest_path, manifest);
+    check_output_path(manifest_path, "-o", {}, {{o.spec, "the spec"}});
+    const ExistingPlan existing = check_existing_plan(o.out_dir, manifest, o.spec);
+    if (!existing.keep) write_manifest(manifest_path, manifest);
     if (!o.plot.empty()) write_sun_plot(o.plot, spec, manifest);
     print_table(spec, manifest, o.all_frames);
     for (const std::string& w : plan_warnings(spec, manifest))
         std::cerr << "sunlapse: warning: " << w << "\n";
-    std::printf("wrote %s\n", manifest_path.string().c_str());
+    if (existing.keep)
+        std::printf("kept %s: planned from this spec already, with %zu rendered files\n",
+                    manifest_path.string().c_str(), existing.rendered_files);
+    else
+        std::printf("wrote %s\n", manifest_path.string().c_str());
     if (!o.plot.empty()) std::printf("wrote %s\n", o.plot.c_str());
 }
 

@@ -48,6 +48,9 @@ ShadowFilter parse_filter(const std::string& name) {
 }
 
 void run_render(const RenderOptions& o, CLI::App* verb) {
+    std::vector<NamedInput> inputs{{o.pack, "the input pack"}};
+    if (!o.scene.empty()) inputs.push_back({o.scene, "the scene"});
+    check_output_path(o.output, "-o", {}, inputs);
     RenderJob job;
     job.pack = o.pack;
     job.scene = o.scene;
@@ -133,7 +136,8 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--only", o->only, "Comma list of direct, indirect, sky (default: all)");
     verb->add_option("--add", o->adds, "Dynamic object OBJ.glb@X,Y,Z[,SCALE] (repeatable)");
     verb->add_option("--exposure", o->exposure,
-                     "Exposure for PNG (default: automatic, from the middle frame)");
+                     "Exposure for PNG (default: automatic, from the middle frame)")
+        ->check(finite_number(0, 1e30));
     verb->add_option("--shadow-map", o->shadow_map_size,
                      "Shadow map size in texels (default 2048)");
     verb->add_option("--shadow-filter", o->shadow_filter, "hardware, pcf or pcss (default pcss)");
@@ -141,7 +145,7 @@ const Registration registration(60, [](CLI::App& app) {
                      "Direct light samples per pixel and axis, resolved with Cycles' pixel "
                      "filter (default " +
                          std::to_string(kRenderSupersampling) + "; 1 with one pass: none)")
-        ->check(CLI::Range(1, 8));
+        ->check(whole_number(1, 8));
     verb->add_option("--jitter-passes", o->jitter_passes,
                      "Direct passes, each grid shifted by a rotated sub-sample pattern, averaged: "
                      "1, 2, 4 or 8 (default " +

@@ -4,8 +4,9 @@
 #include <memory>
 #include <string>
 
-#include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/reconstruct.h"
+#include "sunlapse/render_options.h"
 #include "verbs.h"
 
 namespace sunlapse::cli {
@@ -18,9 +19,7 @@ struct UnpackVerbOptions {
 };
 
 void run(const UnpackVerbOptions& o) {
-    if (!(o.minute >= 0 && o.minute <= 1440))
-        throw Error("--minute: " + format_number(o.minute) +
-                    " is not a minute of the day (0..1440)");
+    check_output_path(o.out, "-o", ".exr", {{o.pack, "the input pack"}});
     const Pack pack = read_pack(o.pack);
     write_exr(o.out, indirect_at(pack, o.minute), ExrPixelType::Float);
     std::cout << "wrote " << o.out << ": indirect light at minute " << o.minute << "\n";
@@ -32,7 +31,8 @@ const Registration registration(45, [](CLI::App& app) {
         app.add_subcommand("unpack", "The pack's indirect light at a minute, as an EXR");
     verb->add_option("pack", o->pack, "Pack file (.exr)")->required();
     verb->add_option("--minute", o->minute,
-                     "Local clock minutes since midnight (fractions allowed)")
+                     "Local clock minutes since midnight, 0 to 1439 (fractions allowed)")
+        ->check(finite_number(0, kMinutesPerDay - 1))
         ->required();
     verb->add_option("-o,--out", o->out, "EXR file to write")->required();
     verb->callback([o] { run(*o); });

@@ -22,4 +22,11 @@ void set_exit_code(int code);
 // Progress output: true when stderr is a terminal (draw bars), false for logs.
 bool stderr_is_terminal();
 
+// Option checks whose refusals read as one line, "--jobs: must be a whole
+// number >= 1, got '0'" (CLI11's own range checks print the limits of a
+// double in full, and let NaN through).
+inline constexpr long kNoLimit = 0x7fffffffL;
+CLI::Validator whole_number(long least, long most = kNoLimit);
+CLI::Validator finite_number(double least, double most);
+
 }  // namespace sunlapse::cli

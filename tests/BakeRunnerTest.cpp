@@ -13,6 +13,7 @@
 #include "bake_fixture.h"
 #include "sunlapse/bake.h"
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/image.h"
 #include "sunlapse/process.h"
 #include "sunlapse/progress.h"
@@ -539,6 +540,23 @@ TEST_F(FakeBlenderBake, FramesSelectsARange) {
     EXPECT_EQ(m["frames"][1]["gi"], "gi/0001.exr");
     EXPECT_CONTAINS(bake("--frames 2:9").output,
                     "--frames \"2:9\": frame 9 is past the plan's last frame (3)");
+}
+
+// The commands go to a new file: never over the spec or the manifest they
+// come from, which stay as they were.
+TEST_F(FakeBlenderBake, EmittedJobsNeverReplaceTheSpecOrTheManifest) {
+    const std::string spec = read_text_file(spec_);
+    RunResult r = bake("--emit-jobs " + quoted(spec_));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_CONTAINS(r.output, "sunlapse: error: --emit-jobs " + spec_.string() +
+                                  ": is the spec; write the output elsewhere\n");
+    EXPECT_EQ(read_text_file(spec_), spec);
+    const fs::path manifest = out_ / "manifest.json";
+    r = bake("--emit-jobs " + quoted(manifest));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_CONTAINS(r.output, "is the bake's manifest; write the output elsewhere");
+    EXPECT_NO_THROW(read_manifest(manifest));
+    EXPECT_TRUE(rendered().empty());
 }
 
 TEST_F(FakeBlenderBake, EmittedJobsRunElsewhereThenBakeOnlyVerifies) {

@@ -225,6 +225,17 @@ TEST(DiffCli, BadOptionValuesAreRefused) {
     expect_error(files + " -o map.jpg", "diff: the failure map map.jpg must be a .png file");
 }
 
+// The failure map never replaces an image it was made from.
+TEST(DiffCli, TheFailureMapNeverReplacesAnInput) {
+    const Pair p = write_pair(test::scratch_dir());
+    const Image before = read_image(p.a);
+    expect_error(quoted(p.a) + " " + quoted(p.b) + " -o " + quoted(p.a),
+                 "-o " + p.a.string() + ": is the first image; write the output elsewhere");
+    expect_error(quoted(p.a) + " " + quoted(p.b) + " -o " + quoted(p.b),
+                 "-o " + p.b.string() + ": is the second image; write the output elsewhere");
+    EXPECT_EQ(read_image(p.a).pixels, before.pixels);
+}
+
 TEST(DiffCli, BadOptionsFailBeforeAnyFileIsRead) {
     // The option is named even when the files do not exist.
     expect_error("nowhere-a.png nowhere-b.png --gamma 0", "gamma 0 must be greater than 0");

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <utility>
+#include <vector>
 
 #include "sunlapse/pack.h"
 #include "sunlapse/reconstruct.h"
@@ -96,6 +98,16 @@ TEST_F(ImportCli, MissingManifest) {
 TEST_F(ImportCli, ManifestThatDoesNotParse) {
     write_bytes(bake / "manifest.json", "{ \"frames\": [ ");
     expect_refused("not valid JSON");
+}
+
+TEST_F(ImportCli, ManifestWithANumberTooLargeForADouble) {
+    std::string text = read_bytes(bake / "manifest.json");
+    const auto at = text.find("\"sky_scale\": ");
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + 13, "1e999");  // 1e999 followed by the old digits: still too large
+    write_bytes(bake / "manifest.json", text);
+    expect_refused("manifest.json: line ");
+    expect_refused(": not valid JSON: number overflow parsing '1e999");
 }
 
 TEST_F(ImportCli, ManifestLackingAField) {
@@ -194,16 +206,91 @@ TEST_F(ImportCli, BadBasisTile) {
 TEST_F(ImportCli, BadBoostAndSkyStorage) {
     expect_refused("--sky-storage quantized: needs --basis-storage quantized or diffused",
                    "--sky-storage quantized");
-    // Out of range or not a mode: CLI11's own usage line, naming the option.
-    for (const char* extra :
-         {"--boost-failing 17", "--boost-failing -1", "--boost-after -2", "--sky-storage png"}) {
+    expect_refused("--boost-failing: must be a whole number from 0 to 16, got '17'",
+                   "--boost-failing 17");
+    expect_refused("--boost-failing: must be a whole number from 0 to 16, got '-1'",
+                   "--boost-failing -1");
+    expect_refused("--boost-after: must be a whole number >= 0, got '-2'", "--boost-after -2");
+    // Not a mode: CLI11's own words, naming the option.
+    expect_refused("--sky-storage: png not in {quantized,half}", "--sky-storage png");
+}
+
+// Numbers out of range, NaN, words for numbers and empty values: one line
+// each, naming the option and what it got, before the bake is read.
+TEST_F(ImportCli, OptionErrorsAreOneLineNamingTheOptionAndTheValue) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--components 0", "--components: must be a whole number >= 1, got '0'"},
+        {"--components three", "--components: must be a whole number >= 1, got 'three'"},
+        {"--sparsity-start nan", "--sparsity-start: must be a number from 0 to 1, got 'nan'"},
+        {"--fov nan", "--fov: must be a number from 0.01 to 179, got 'nan'"},
+        {"--variance 2", "--variance: must be a number from 1e-09 to 1, got '2'"},
+        {"--denoise-search 65", "--denoise-search: must be a whole number from 0 to 64, got '65'"},
+        {"--max-failing ''", "--max-failing: the value is empty"},
+    };
+    for (const auto& [extra, expected] : cases) {
+        SCOPED_TRACE(extra);
         const test::RunResult r =
             test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
         EXPECT_EQ(r.exit_code, 2) << r.output;
-        const std::string option = std::string(extra).substr(0, std::string(extra).find(' '));
-        EXPECT_NE(r.output.find(option), std::string::npos) << extra << ": " << r.output;
+        EXPECT_EQ(r.output, "sunlapse: error: " + expected + " (see 'sunlapse import --help')\n");
         EXPECT_FALSE(fs::exists(pack));
     }
+}
+
+// -o must not replace the bake it reads: its manifest (not a .exr), or an
+// image the manifest names (left byte for byte as it was).
+TEST_F(ImportCli, OutputOverTheBakesOwnFilesIsRefused) {
+    const fs::path gi = bake / "gi" / "0002.exr";
+    const std::string before = read_bytes(gi);
+    for (const auto& [out, expected] : std::vector<std::pair<fs::path, std::string>>{
+             {bake / "manifest.json", "must be a .exr file"},
+             {gi, "is one of the bake's files (gi/0002.exr); write the output elsewhere"},
+             {bake / "gi", "is a folder, not a file"}}) {
+        const test::RunResult r =
+            test::run_cli("import '" + bake.string() + "' -o '" + out.string() + "'");
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        EXPECT_NE(r.output.find("sunlapse: error: -o " + out.string() + ": " + expected),
+                  std::string::npos)
+            << r.output;
+    }
+    EXPECT_EQ(read_bytes(gi), before);
+    EXPECT_TRUE(nlohmann::json::accept(read_bytes(bake / "manifest.json")));
+}
+
+// A report that cannot be written stops the import before the pack is
+// written: a pack already there stays as it was.
+TEST_F(ImportCli, AReportThatCannotBeWrittenStopsBeforeThePack) {
+    std::ofstream(dir / "afile") << "in the way";
+    expect_refused(
+        "--report " + (dir / "afile").string() + ": cannot make the folder: Not a directory",
+        "--report '" + (dir / "afile").string() + "'");
+    ASSERT_EQ(test::run_cli("import '" + bake.string() + "' -o '" + pack.string() +
+                            "' --quality none --components 1")
+                  .exit_code,
+              0);
+    const std::string good = read_bytes(pack);
+    const test::RunResult r =
+        test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' --report '" +
+                      (dir / "afile" / "report").string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(read_bytes(pack), good);
+}
+
+// unpack writes an .exr, and never over the pack it reads.
+TEST_F(ImportCli, UnpackRefusesToReplaceItsPackOrWriteAnotherFormat) {
+    ASSERT_EQ(test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "'").exit_code,
+              0);
+    const std::string good = read_bytes(pack);
+    for (const auto& [out, expected] : std::vector<std::pair<fs::path, std::string>>{
+             {pack, "is the input pack; write the output elsewhere"},
+             {dir / "m625.png", "must be a .exr file"}}) {
+        const test::RunResult r =
+            test::run_cli("unpack '" + pack.string() + "' --minute 625 -o '" + out.string() + "'");
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        EXPECT_EQ(r.output, "sunlapse: error: -o " + out.string() + ": " + expected + "\n");
+    }
+    EXPECT_EQ(read_bytes(pack), good);
+    EXPECT_FALSE(fs::exists(dir / "m625.png"));
 }
 
 TEST_F(ImportCli, NotABakeFolder) {

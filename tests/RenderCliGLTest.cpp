@@ -10,8 +10,10 @@
 #include "mini_gltf.h"
 #include "mode_packs.h"
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/image.h"
+#include "sunlapse/pack.h"
 #include "sunlapse/pack_writer.h"
 #include "test_support.h"
 #include "tiny_scene.h"
@@ -225,6 +227,30 @@ TEST_F(RenderCliGLTest, OutputMustBeExrOrPng) {
     const auto r = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "o.jpg"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_TRUE(contains(r.output, "expected a .exr (linear) or .png")) << r.output;
+}
+
+TEST_F(RenderCliGLTest, OutputNeverReplacesThePackOrTheScene) {
+    const std::string before = read_text_file(scene);
+    const auto over_pack = run_cli("render " + q(pack) + " --minute 700 -o " + q(pack));
+    EXPECT_EQ(over_pack.exit_code, 2);
+    EXPECT_EQ(over_pack.output, "sunlapse: error: -o " + pack.string() +
+                                    ": is the input pack; write the output elsewhere\n");
+    EXPECT_NO_THROW(read_pack(pack));
+    const auto over_scene =
+        run_cli("render " + q(pack) + " --scene " + q(scene) + " --minute 700 -o " + q(scene));
+    EXPECT_EQ(over_scene.exit_code, 2);
+    EXPECT_TRUE(contains(over_scene.output, "is the scene; write the output elsewhere"))
+        << over_scene.output;
+    EXPECT_EQ(read_text_file(scene), before);
+}
+
+TEST_F(RenderCliGLTest, ExposureMustBeFinite) {
+    const auto r =
+        run_cli("render " + q(pack) + " --minute 700 --exposure inf -o " + q(dir / "o.png"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "--exposure: must be a number from 0 to 1e+30, got 'inf'"))
+        << r.output;
+    EXPECT_FALSE(fs::exists(dir / "o.png"));
 }
 
 TEST_F(RenderCliGLTest, NoEglSaysSo) {

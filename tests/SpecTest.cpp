@@ -168,6 +168,17 @@ TEST(Spec, UnreadableJsonNamesLineAndColumn) {
     EXPECT_FALSE(fs::exists(f.out));
 }
 
+TEST(Spec, ANumberTooLargeForADoubleIsNamedWithItsPlace) {
+    // JSON allows 1e400; a double does not. The number starts on line 2, column 15.
+    const Folder f = prepare("{\n  \"latitude\": 1e400\n}\n");
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(r.output, "sunlapse: error: " + f.spec.string() +
+                            ": line 2, column 15: not valid JSON: number overflow parsing "
+                            "'1e400'\n");
+    EXPECT_FALSE(fs::exists(f.out));
+}
+
 TEST(Spec, EmptyFileAndTopLevelArrayAreRejected) {
     {
         const Folder f = prepare("");
@@ -206,6 +217,70 @@ TEST(Spec, ExistingManifestSurvivesAFailedPlan) {
     int files = 0;
     for ([[maybe_unused]] const auto& e : fs::directory_iterator(f.out)) ++files;
     EXPECT_EQ(files, 1);
+}
+
+// A plan names no rendered file; a bake does. These stand in for one.
+void name_rendered_frame(const fs::path& manifest) {
+    json m = json::parse(read_text_file(manifest));
+    m["frames"][3]["direct"] = "direct/0003.exr";
+    m["frames"][3]["gi"] = "gi/0003.exr";
+    std::ofstream(manifest) << m.dump(2);
+}
+
+TEST(Spec, PlanKeepsABakeOfTheSameSpec) {
+    const Folder f = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    name_rendered_frame(f.manifest);
+    const std::string baked = read_text_file(f.manifest);
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("kept " + f.manifest.string() +
+                            ": planned from this spec already, with 2 rendered files"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(read_text_file(f.manifest), baked);
+}
+
+TEST(Spec, PlanRefusesToOrphanTheFramesOfAnotherSpec) {
+    const Folder f = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    name_rendered_frame(f.manifest);
+    const std::string baked = read_text_file(f.manifest);
+    json other = good_spec();
+    other["render"]["samples"] = 16;
+    std::ofstream(f.spec) << other.dump(2);
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("sunlapse: error: " + f.manifest.string() +
+                            " names 2 rendered files of another spec (spec hash "),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+    EXPECT_EQ(read_text_file(f.manifest), baked);
+}
+
+TEST(Spec, PlanReplacesAPlanOfAnotherSpecWithNothingRendered) {
+    const Folder f = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    json other = good_spec();
+    other["minutes"]["step"] = 30;
+    std::ofstream(f.spec) << other.dump(2);
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(json::parse(read_text_file(f.manifest))["frames"].size(), 37u);  // 4:00..22:00
+}
+
+TEST(Spec, PlanRefusesWhileABakeRendersIntoTheFolder) {
+    const Folder f = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    ASSERT_TRUE(test::have_program("flock"));
+    // flock(1) holds the folder's lock as a running bake does.
+    const auto r = test::run_command("flock '" + (f.out / ".lock").string() + "' '" +
+                                     std::string(SUNLAPSE_CLI) + "' " + plan_args(f));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("another sunlapse bake is rendering into this folder"),
+              std::string::npos)
+        << r.output;
 }
 
 TEST(Spec, SceneIsResolvedAgainstTheSpecFolderAndStoredAbsolute) {

@@ -764,11 +764,46 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
     return job;
 }
 
+ExistingPlan check_existing_plan(const fs::path& dir, const Manifest& planned,
+                                 const fs::path& spec_path) {
+    const fs::path path = dir / "manifest.json";
+    ExistingPlan plan;
+    if (!fs::exists(path)) return plan;
+    plan.lock = lock_bake_folder(dir);
+    std::optional<Manifest> old;
+    try {
+        old = read_manifest(path);
+    } catch (const Error&) {
+        return plan;  // nothing bake could resume from; the new plan lets it verify the images
+    }
+    const std::size_t rendered = manifest_files(*old).size();
+    if (old->spec_hash == planned.spec_hash) {
+        plan.keep = true;
+        plan.rendered_files = rendered;
+        return plan;
+    }
+    if (rendered > 0)
+        throw Error(path.string() + " names " + std::to_string(rendered) +
+                    " rendered files of another spec (spec hash " + old->spec_hash + " there, " +
+                    planned.spec_hash + " for " + spec_path.string() +
+                    "); plan into another folder, or run `sunlapse bake` with --force to "
+                    "discard them and re-bake");
+    return plan;
+}
+
 BakeSummary run_bake(const BakeOptions& options) {
     const bool emit = !options.emit_jobs.empty();
     // Plan and compare first, without the renderer: a folder that needs
     // nothing can be verified on a machine that has none.
     BakeJob job = prepare_bake(options, false);
+    if (emit) {
+        std::vector<NamedInput> inputs{{options.spec_path, "the spec"},
+                                       {job.manifest.scene, "the scene"},
+                                       {manifest_path(job), "the bake's manifest"}};
+        for (const std::string& name : manifest_files(job.manifest))
+            inputs.push_back({job.bake_dir / name, "one of the bake's files (" + name + ")"});
+        check_output_path(options.emit_jobs, "--emit-jobs", {}, inputs);
+    }
     if (!emit) forget_frames_without_atlas_scene(job);
     const int frame_count = int(job.manifest.frames.size());
     const std::vector<int> selected = options.frames.empty()

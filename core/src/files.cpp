@@ -3,6 +3,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -24,7 +27,8 @@ void write_atomically(const fs::path& target, const std::function<void(const fs:
     if (target.has_parent_path()) {
         std::error_code ec;
         fs::create_directories(target.parent_path(), ec);
-        if (ec) throw Error(target.parent_path().string() + ": cannot create folder: " + ec.message());
+        if (ec)
+            throw Error(target.parent_path().string() + ": cannot create folder: " + ec.message());
     }
     const fs::path temp = temporary_sibling(target);
     try {
@@ -55,6 +59,32 @@ std::string read_text_file(const fs::path& path) {
     text << in.rdbuf();
     if (in.bad()) throw Error(path.string() + ": read error");
     return text.str();
+}
+
+void check_output_path(const fs::path& output, const std::string& option,
+                       const std::string& extension, const std::vector<NamedInput>& inputs) {
+    const std::string named = option + " " + output.string();
+    if (output.empty()) throw Error(option + ": the output path is empty");
+    std::error_code ec;
+    if (fs::is_directory(output, ec)) throw Error(named + ": is a folder, not a file");
+    if (!extension.empty()) {
+        std::string ext = output.extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (ext != extension) throw Error(named + ": must be a " + extension + " file");
+    }
+    for (const NamedInput& input : inputs) {
+        if (fs::exists(output, ec) && fs::exists(input.path, ec) &&
+            fs::equivalent(output, input.path, ec))
+            throw Error(named + ": is " + input.what + "; write the output elsewhere");
+    }
+    // The nearest folder that exists must take a new file (or folders).
+    fs::path folder = fs::absolute(output, ec).parent_path();
+    while (!folder.empty() && !fs::exists(folder, ec) && folder != folder.parent_path())
+        folder = folder.parent_path();
+    if (!fs::is_directory(folder, ec))
+        throw Error(named + ": " + folder.string() + " is not a folder");
+    if (::access(folder.c_str(), W_OK | X_OK) != 0)
+        throw Error(named + ": cannot write into " + folder.string() + ": " + std::strerror(errno));
 }
 
 }  // namespace sunlapse

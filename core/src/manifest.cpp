@@ -5,6 +5,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "json_text.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/manifest.h"
@@ -97,8 +98,8 @@ ProbeGrid read_probe_grid(const ManifestReader& r, const json& probes) {
         if (!(g.spacing_m[a] > 0)) r.fail("probes.spacing_m", "must be > 0");
     }
     if (total > kMaxProbes)
-        r.fail("probes.counts", std::to_string(total) + " probes, more than " +
-                                    std::to_string(kMaxProbes));
+        r.fail("probes.counts",
+               std::to_string(total) + " probes, more than " + std::to_string(kMaxProbes));
     if (tile[0] != kProbeTileWidth || tile[1] != kProbeTileHeight)
         r.fail("probes.tile", "must be [" + std::to_string(kProbeTileWidth) + ", " +
                                   std::to_string(kProbeTileHeight) + "] (this build's tile)");
@@ -162,12 +163,7 @@ void write_manifest(const fs::path& path, const Manifest& m) {
 
 Manifest read_manifest(const fs::path& path) {
     const std::string text = read_text_file(path);
-    json j;
-    try {
-        j = json::parse(text);
-    } catch (const json::parse_error& e) {
-        throw Error(path.string() + ": not valid JSON: " + e.what());
-    }
+    const json j = parse_json_text(text, path.string());
     const ManifestReader r(path.string());
     if (!j.is_object()) r.fail("(top level)", "must be a JSON object");
 
@@ -212,8 +208,8 @@ Manifest read_manifest(const fs::path& path) {
         m.atlas_scene = r.string(j, "", "atlas_scene");
         const fs::path atlas_scene(m.atlas_scene);
         if (atlas_scene.is_absolute() || atlas_scene.filename() != atlas_scene)
-            r.fail("atlas_scene", "must be a file name inside the bake folder, got \"" +
-                                      m.atlas_scene + "\"");
+            r.fail("atlas_scene",
+                   "must be a file name inside the bake folder, got \"" + m.atlas_scene + "\"");
     }
     if (j.contains("atlas_texels_per_meter")) {
         m.atlas_texels_per_meter = r.number(j, "", "atlas_texels_per_meter");
@@ -278,6 +274,21 @@ Manifest read_manifest(const fs::path& path) {
         m.frames.push_back(std::move(f));
     }
     return m;
+}
+
+std::vector<std::string> manifest_files(const Manifest& manifest) {
+    std::vector<std::string> files;
+    const auto add = [&](const std::string& name) {
+        if (!name.empty()) files.push_back(name);
+    };
+    for (const ManifestFrame& frame : manifest.frames)
+        for (const std::string* name :
+             {&frame.direct, &frame.gi, &frame.noise, &frame.probe_indirect})
+            add(*name);
+    for (const std::string* name : {&manifest.sky, &manifest.atlas_scene, &manifest.probe_sky,
+                                    &manifest.features_normal, &manifest.features_albedo})
+        add(*name);
+    return files;
 }
 
 }  // namespace sunlapse

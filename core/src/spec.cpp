@@ -10,6 +10,7 @@
 #include <regex>
 #include <set>
 
+#include "json_text.h"
 #include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
@@ -126,28 +127,6 @@ int days_in_month(int y, int m) {
     return m == 2 && is_leap_year(y) ? 29 : days[m - 1];
 }
 
-// "where: line L, column C: not valid JSON: <reason>" from nlohmann's error.
-[[noreturn]] void fail_json(const std::string& where, const std::string& text,
-                            const json::parse_error& e) {
-    // e.byte is the 1-based index of the last character read.
-    const std::size_t end = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text.size());
-    int line = 1, column = 1;
-    for (std::size_t i = 0; i < end; ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            column = 1;
-        } else {
-            ++column;
-        }
-    }
-    std::string reason = e.what();
-    // Drop nlohmann's "[json.exception.parse_error.101] parse error at ...: " prefix.
-    const auto colon = reason.find(": ");
-    if (colon != std::string::npos) reason = reason.substr(colon + 2);
-    throw Error(where + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
-                ": not valid JSON: " + reason);
-}
-
 // Atlas mode, with the scene at hand: lightmap UVs come from the scene
 // (every mesh has TEXCOORD_1) or are generated at atlas.texels_per_meter,
 // which then must be given and must leave the charts a chance to fit. The
@@ -184,10 +163,10 @@ void check_atlas_scene(const SpecReader& r, const BakeSpec& spec) {
     if (needed > texels)
         r.fail("atlas.texels_per_meter",
                format_number(*spec.atlas_texels_per_meter) + " texels per metre over the scene's " +
-                   format_number(std::round(area_m2 * 10) / 10) + " m^2 of surface needs at least " +
-                   format_number(std::round(needed)) + " texels, more than the " +
-                   std::to_string(spec.width) + "x" + std::to_string(spec.height) +
-                   " atlas holds; at most " +
+                   format_number(std::round(area_m2 * 10) / 10) +
+                   " m^2 of surface needs at least " + format_number(std::round(needed)) +
+                   " texels, more than the " + std::to_string(spec.width) + "x" +
+                   std::to_string(spec.height) + " atlas holds; at most " +
                    format_number(std::floor(std::sqrt(texels / area_m2) * 100) / 100) +
                    " texels per metre could fit (before padding)");
 }
@@ -203,12 +182,7 @@ std::vector<int> BakeSpec::frame_minutes() const {
 
 BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                          const std::string& where, bool check_scene) {
-    json root;
-    try {
-        root = json::parse(json_text);
-    } catch (const json::parse_error& e) {
-        fail_json(where, json_text, e);
-    }
+    const json root = parse_json_text(json_text, where);
     const SpecReader r(where);
     if (!root.is_object())
         r.fail("(top level)", "must be a JSON object, got " + SpecReader::type_name(root));
@@ -326,8 +300,8 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                    "must be in [0.05, 1000] metres, got " + format_number(spacing));
         // Only the Blender script bakes probes (bake_scripts/blender_probes.py).
         if (spec.renderer != "blender")
-            r.fail("probes", "only the \"blender\" renderer bakes probes, got \"" + spec.renderer +
-                                 "\"");
+            r.fail("probes",
+                   "only the \"blender\" renderer bakes probes, got \"" + spec.renderer + "\"");
         spec.probe_spacing_m = spacing;
     }
 

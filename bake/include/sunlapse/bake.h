@@ -205,6 +205,24 @@ struct BakeSummary {
 // package when missing) and ask the renderer its version.
 BakeJob prepare_bake(const BakeOptions& options, bool with_programs);
 
+// What `sunlapse plan SPEC -o DIR` may do with a folder that already holds a
+// manifest, decided under the folder's bake lock (an Error while a bake
+// renders into it):
+// - Keep it, when it was planned from the same spec: its rendered frames
+//   stay named, and bake resumes from them.
+// - Refuse (Error), when it names rendered files of another spec: a new plan
+//   would orphan them, and a bake would then take them for the new spec's.
+//   That is what `bake --force` is for.
+// - Otherwise (no manifest, nothing rendered yet, or a manifest that does
+//   not read, which bake would refuse to resume from) plan writes its own.
+struct ExistingPlan {
+    bool keep = false;
+    std::size_t rendered_files = 0;    // that the kept manifest names
+    std::shared_ptr<const void> lock;  // held until plan has written
+};
+ExistingPlan check_existing_plan(const std::filesystem::path& dir, const Manifest& planned,
+                                 const std::filesystem::path& spec_path);
+
 // The whole verb: plan, check the folder against the spec, render what is
 // missing (or emit the commands), complete the manifest. Messages go to stderr.
 BakeSummary run_bake(const BakeOptions& options);

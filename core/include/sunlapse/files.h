@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace sunlapse {
 
@@ -21,5 +22,21 @@ void write_text_file(const std::filesystem::path& target, const std::string& tex
 
 // Reads a whole text file; throws Error naming it when unreadable.
 std::string read_text_file(const std::filesystem::path& path);
+
+// An input that an output must not replace, and what it is ("the input
+// pack", "the bake's manifest"), for the message.
+struct NamedInput {
+    std::filesystem::path path;
+    std::string what;
+};
+
+// Checks an output path before any work is done, so that a run that cannot
+// write its result fails at once and destroys nothing: throws Error naming
+// `option` when `output` is empty, is a folder, lies in an existing folder
+// that cannot be written, does not end in `extension` (when one is given,
+// any case: ".exr"), or is the same file as one of `inputs` that exists.
+void check_output_path(const std::filesystem::path& output, const std::string& option,
+                       const std::string& extension = {},
+                       const std::vector<NamedInput>& inputs = {});
 
 }  // namespace sunlapse

@@ -29,12 +29,12 @@ struct Location {
 
 struct ManifestFrame {
     int index = 0;
-    int minute = 0;                  // local clock minutes since midnight
-    double sun_elevation_deg = 0;    // apparent (with refraction)
-    double sun_azimuth_deg = 0;      // clockwise from north
+    int minute = 0;                     // local clock minutes since midnight
+    double sun_elevation_deg = 0;       // apparent (with refraction)
+    double sun_azimuth_deg = 0;         // clockwise from north
     glm::dvec3 sun_direction{0, 1, 0};  // unit vector toward the sun, glTF axes
     glm::dvec3 sun_irradiance{0};       // linear RGB, W/m^2; zero below the horizon
-    double sky_scale = 0;            // factor on the once-rendered sky image
+    double sky_scale = 0;               // factor on the once-rendered sky image
     // Filled by bake; paths relative to the bake folder. Empty until rendered.
     std::string direct;
     std::string gi;
@@ -49,15 +49,17 @@ struct ManifestFrame {
     std::string probe_indirect;
     double render_seconds = 0;
 
-    bool sun_up() const { return sun_irradiance.x > 0 || sun_irradiance.y > 0 || sun_irradiance.z > 0; }
+    bool sun_up() const {
+        return sun_irradiance.x > 0 || sun_irradiance.y > 0 || sun_irradiance.z > 0;
+    }
 };
 
 struct Manifest {
     int format_version = kManifestFormatVersion;
-    std::string spec_hash;      // hex digest of the canonical spec JSON
-    std::string scene;          // absolute glTF path (the spec's, resolved against the spec's folder)
-    std::string camera;         // camera node name
-    std::string mode;           // screen | cubemap | atlas
+    std::string spec_hash;  // hex digest of the canonical spec JSON
+    std::string scene;      // absolute glTF path (the spec's, resolved against the spec's folder)
+    std::string camera;     // camera node name
+    std::string mode;       // screen | cubemap | atlas
     Location location;
     std::string date;           // YYYY-MM-DD
     int width = 0, height = 0;  // image size in pixels
@@ -72,7 +74,7 @@ struct Manifest {
     glm::dvec3 sky_irradiance{0};
     // Filled by bake.
     std::string renderer_version;
-    std::string sky;            // sky image path relative to the bake folder
+    std::string sky;  // sky image path relative to the bake folder
     // Atlas mode (docs/atlas.md): the scene the atlas is baked with, whose
     // TEXCOORD_1 are the lightmap UVs, relative to the bake folder
     // ("scene_atlas.glb", written by the bake before any frame); and the
@@ -99,5 +101,10 @@ struct Manifest {
 Manifest read_manifest(const std::filesystem::path& path);
 // Writes atomically (temporary + rename).
 void write_manifest(const std::filesystem::path& path, const Manifest& manifest);
+
+// Every file the manifest names, relative to the bake folder, in no
+// particular order: the frames' images, the sky, the features, the probe
+// strips and the atlas scene.
+std::vector<std::string> manifest_files(const Manifest& manifest);
 
 }  // namespace sunlapse

@@ -1,0 +1,62 @@
+#include "json_text.h"
+
+#include <algorithm>
+
+#include "sunlapse/error.h"
+
+namespace sunlapse {
+
+namespace {
+
+using nlohmann::json;
+
+// nlohmann's message without its "[json.exception.parse_error.101] parse
+// error at line 1, column 2: " or "[json.exception.out_of_range.406] ".
+std::string reason_of(const json::exception& e) {
+    std::string reason = e.what();
+    const auto bracket = reason.find("] ");
+    if (bracket != std::string::npos) reason = reason.substr(bracket + 2);
+    const auto colon = reason.find(": ");
+    if (dynamic_cast<const json::parse_error*>(&e) && colon != std::string::npos)
+        reason = reason.substr(colon + 2);
+    return reason;
+}
+
+// Line and column of text[end], counted from 1.
+[[noreturn]] void fail_at(const std::string& where, const std::string& text, std::size_t end,
+                          const std::string& reason) {
+    end = std::min(end, text.size());
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i < end; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    throw Error(where + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
+                ": not valid JSON: " + reason);
+}
+
+}  // namespace
+
+json parse_json_text(const std::string& text, const std::string& where) {
+    try {
+        return json::parse(text);
+    } catch (const json::parse_error& e) {
+        // e.byte is the 1-based index of the last character read.
+        fail_at(where, text, e.byte == 0 ? 0 : e.byte - 1, reason_of(e));
+    } catch (const json::out_of_range& e) {
+        // No position: the number is named in quotes; find it in the text.
+        const std::string reason = reason_of(e);
+        const auto open = reason.find('\'');
+        const auto close = reason.rfind('\'');
+        std::size_t at = 0;
+        if (open != std::string::npos && close > open)
+            at = text.find(reason.substr(open + 1, close - open - 1));
+        fail_at(where, text, at == std::string::npos ? 0 : at, reason);
+    }
+}
+
+}  // namespace sunlapse

@@ -1,0 +1,55 @@
+// What every verb shares, through the real CLI: an unknown verb is named with
+// the verbs there are, --version answers, and a usage error (a number out of
+// range, a word for a number, an empty value) is one line that names the
+// option and points to the verb's --help.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "test_support.h"
+
+namespace sunlapse {
+namespace {
+
+using test::run_cli;
+
+TEST(Cli, AnUnknownVerbIsNamedWithTheVerbsThereAre) {
+    const auto r = run_cli("frobnicate x");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output,
+              "sunlapse: error: unknown verb 'frobnicate' (plan, bake, import, info, unpack, "
+              "diff, render, view)\n");
+}
+
+TEST(Cli, VersionIsTheProjects) {
+    const auto r = run_cli("--version");
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_EQ(r.output.rfind("sunlapse 0.", 0), 0u) << r.output;
+}
+
+TEST(Cli, UsageErrorsAreOneLineNamingTheOptionAndTheVerbsHelp) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"bake spec.json -o out --jobs 0", "--jobs: must be a whole number >= 1, got '0'"},
+        {"bake spec.json -o out --threads -1", "--threads: must be a whole number >= 0, got '-1'"},
+        {"bake spec.json -o out --jobs 2.5", "--jobs: must be a whole number >= 1, got '2.5'"},
+        {"bake spec.json -o out --frames ''", "--frames: the value is empty"},
+        {"plan spec.json -o ''", "--out: the value is empty"},
+        {"unpack p.exr --minute '' -o u.exr", "--minute: must be a number from 0 to 1439, got ''"},
+        {"unpack p.exr --minute 1440 -o u.exr",
+         "--minute: must be a number from 0 to 1439, got '1440'"},
+        {"unpack p.exr --minute 750", "--out is required"},
+    };
+    for (const auto& [args, expected] : cases) {
+        SCOPED_TRACE(args);
+        const auto r = run_cli(args);
+        EXPECT_EQ(r.exit_code, 2);
+        const std::string verb = args.substr(0, args.find(' '));
+        EXPECT_EQ(r.output,
+                  "sunlapse: error: " + expected + " (see 'sunlapse " + verb + " --help')\n");
+    }
+}
+
+}  // namespace
+}  // namespace sunlapse
