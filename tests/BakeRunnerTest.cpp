@@ -544,6 +544,13 @@ TEST_F(FakeBlenderBake, FramesSelectsARange) {
 
 // The commands go to a new file: never over the spec or the manifest they
 // come from, which stay as they were.
+TEST_F(FakeBlenderBake, ABadFramesRangeTouchesNoFolder) {
+    const RunResult r = bake("--frames 3:1");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_CONTAINS(r.output, "--frames \"3:1\"");
+    EXPECT_FALSE(fs::exists(out_)) << "a refused bake must not make its folder";
+}
+
 TEST_F(FakeBlenderBake, EmittedJobsNeverReplaceTheSpecOrTheManifest) {
     const std::string spec = read_text_file(spec_);
     RunResult r = bake("--emit-jobs " + quoted(spec_));

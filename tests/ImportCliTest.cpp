@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -115,6 +116,22 @@ TEST_F(ImportCli, ManifestLackingAField) {
     j["frames"][2].erase("sky_scale");
     write_bytes(bake / "manifest.json", j.dump());
     expect_refused("frames[2].sky_scale: missing");
+}
+
+TEST_F(ImportCli, ManifestWithAnImpossibleDateOrRenderSettings) {
+    const nlohmann::json good = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    for (const auto& [key, value, expected] :
+         std::vector<std::tuple<std::string, nlohmann::json, std::string>>{
+             {"date", "2024-02-30", "date: no such day: 2024-02-30 (2024-02 has 29 days)"},
+             {"date", "21/06/2024", "date: must be YYYY-MM-DD, got \"21/06/2024\""},
+             {"samples", -3, "samples: must be >= 1, got -3"},
+             {"bounces", -1, "bounces: must be >= 0, got -1"}}) {
+        SCOPED_TRACE(key);
+        nlohmann::json j = good;
+        j[key] = value;
+        write_bytes(bake / "manifest.json", j.dump());
+        expect_refused("manifest.json: " + expected);
+    }
 }
 
 TEST_F(ImportCli, MissingFile) {

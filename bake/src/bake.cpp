@@ -709,6 +709,9 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
         throw Error(std::string("--renderer ") + renderer_name(job.renderer) +
                     ": mode \"atlas\" is baked by blender only (Cycles' texture bake)");
     job.bake_dir = fs::absolute(options.out_dir).lexically_normal();
+    // A bad --frames is refused before the folder is made or touched.
+    if (!options.frames.empty())
+        parse_frame_range(options.frames, int(job.manifest.frames.size()));
 
     std::error_code ec;
     fs::create_directories(job.bake_dir, ec);

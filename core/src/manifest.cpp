@@ -9,6 +9,7 @@
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/manifest.h"
+#include "sunlapse/spec.h"
 
 namespace sunlapse {
 
@@ -188,6 +189,9 @@ Manifest read_manifest(const fs::path& path) {
     if (std::abs(m.location.longitude_deg) > 180)
         r.fail("location.longitude_deg", "outside [-180, 180]");
     m.date = r.string(j, "", "date");
+    CivilDate date;
+    const std::string date_problem = civil_date_problem(m.date, date);
+    if (!date_problem.empty()) r.fail("date", date_problem);
     m.width = r.integer(j, "", "width");
     m.height = r.integer(j, "", "height");
     if (m.width <= 0) r.fail("width", "must be > 0");
@@ -195,6 +199,8 @@ Manifest read_manifest(const fs::path& path) {
     m.renderer = r.string(j, "", "renderer");
     m.samples = r.integer(j, "", "samples");
     m.bounces = r.integer(j, "", "bounces");
+    if (m.samples < 1) r.fail("samples", "must be >= 1, got " + std::to_string(m.samples));
+    if (m.bounces < 0) r.fail("bounces", "must be >= 0, got " + std::to_string(m.bounces));
     if (j.contains("sky_samples")) {
         m.sky_samples = r.integer(j, "", "sky_samples");
         if (m.sky_samples < 1) r.fail("sky_samples", "must be >= 1");

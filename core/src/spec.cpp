@@ -180,6 +180,21 @@ std::vector<int> BakeSpec::frame_minutes() const {
     return minutes;
 }
 
+std::string civil_date_problem(const std::string& text, CivilDate& date) {
+    static const std::regex pattern(R"((\d{4})-(\d{2})-(\d{2}))");
+    std::smatch m;
+    if (!std::regex_match(text, m, pattern)) return "must be YYYY-MM-DD, got \"" + text + "\"";
+    date = {std::stoi(m[1]), std::stoi(m[2]), std::stoi(m[3])};
+    if (date.year < kMinYear || date.year > kMaxYear)
+        return "year must be in [" + std::to_string(kMinYear) + ", " + std::to_string(kMaxYear) +
+               "], got " + text;
+    if (date.month < 1 || date.month > 12) return "no such month in " + text;
+    if (date.day < 1 || date.day > days_in_month(date.year, date.month))
+        return "no such day: " + text + " (" + std::to_string(date.year) + "-" + m[2].str() +
+               " has " + std::to_string(days_in_month(date.year, date.month)) + " days)";
+    return {};
+}
+
 BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                          const std::string& where, bool check_scene) {
     const json root = parse_json_text(json_text, where);
@@ -209,23 +224,12 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     spec.location.utc_offset_hours = r.number_in(location, "location", "utc_offset_hours", -14, 14);
 
     spec.date = r.string(root, "", "date");
-    {
-        static const std::regex pattern(R"((\d{4})-(\d{2})-(\d{2}))");
-        std::smatch m;
-        if (!std::regex_match(spec.date, m, pattern))
-            r.fail("date", "must be YYYY-MM-DD, got \"" + spec.date + "\"");
-        spec.year = std::stoi(m[1]);
-        spec.month = std::stoi(m[2]);
-        spec.day = std::stoi(m[3]);
-        if (spec.year < kMinYear || spec.year > kMaxYear)
-            r.fail("date", "year must be in [" + std::to_string(kMinYear) + ", " +
-                               std::to_string(kMaxYear) + "], got " + spec.date);
-        if (spec.month < 1 || spec.month > 12) r.fail("date", "no such month in " + spec.date);
-        if (spec.day < 1 || spec.day > days_in_month(spec.year, spec.month))
-            r.fail("date", "no such day: " + spec.date + " (" + std::to_string(spec.year) + "-" +
-                               m[2].str() + " has " +
-                               std::to_string(days_in_month(spec.year, spec.month)) + " days)");
-    }
+    CivilDate date;
+    const std::string date_problem = civil_date_problem(spec.date, date);
+    if (!date_problem.empty()) r.fail("date", date_problem);
+    spec.year = date.year;
+    spec.month = date.month;
+    spec.day = date.day;
 
     const json& minutes = r.object(root, "", "minutes");
     r.check_keys(minutes, "minutes", {"first", "last", "step"}, {"first", "last", "step"});

@@ -51,6 +51,14 @@ struct BakeSpec {
 constexpr int kDefaultSkySamplesCap = 2048;
 int default_sky_samples(int samples, int frame_count);
 
+// A civil date "YYYY-MM-DD" of a year in [1900, 2100] (where the sun's
+// accuracy is measured): fills `date` and returns "", or returns what is
+// wrong ("no such day: 2023-02-29 (2023-02 has 28 days)").
+struct CivilDate {
+    int year = 0, month = 0, day = 0;
+};
+std::string civil_date_problem(const std::string& text, CivilDate& date);
+
 // Reads, validates and resolves a spec file, including that the scene file
 // exists and holds the named camera.
 BakeSpec read_bake_spec(const std::filesystem::path& spec_path);
