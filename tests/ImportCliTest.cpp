@@ -198,7 +198,17 @@ TEST_F(ImportCli, FrameNamingOnlyOneFile) {
     nlohmann::json j = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
     j["frames"][3]["gi"] = "";
     write_bytes(bake / "manifest.json", j.dump());
-    expect_refused("frame 3 (minute 630, 10:30): the manifest names no gi file");
+    expect_refused((bake / "manifest.json").string() +
+                   ": frame 3 (minute 630, 10:30): names no gi file, though a frame is rendered "
+                   "with both (rerun sunlapse bake)");
+}
+
+TEST_F(ImportCli, ManifestWithoutItsSky) {
+    nlohmann::json j = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    j["sky"] = "";
+    write_bytes(bake / "manifest.json", j.dump());
+    expect_refused((bake / "manifest.json").string() +
+                   ": sky: empty, the sky is not rendered yet (rerun sunlapse bake)");
 }
 
 TEST_F(ImportCli, BadMaxFailing) {

@@ -25,8 +25,14 @@ std::string frame_label(const ManifestFrame& frame) {
 Image read_checked(const fs::path& dir, const std::string& relative, const std::string& label,
                    const std::string& role, const Manifest& m, const BakeReadOptions& options,
                    Bake& bake) {
-    if (relative.empty())
-        throw Error(label + ": the manifest names no " + role + " file (frame not rendered)");
+    if (relative.empty()) {
+        const std::string manifest = (dir / "manifest.json").string();
+        if (role == "sky")
+            throw Error(manifest +
+                        ": sky: empty, the sky is not rendered yet (rerun sunlapse bake)");
+        throw Error(manifest + ": " + label + ": names no " + role +
+                    " file, though a frame is rendered with both (rerun sunlapse bake)");
+    }
     const fs::path path = dir / relative;
     const std::string where = label + ": " + role + " file " + path.string();
     const std::string problem = check_exr(path, m.width, m.height, /*read_pixels=*/false);
@@ -154,7 +160,8 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
     if (unrendered > 0)
         bake.notes.push_back(
             std::to_string(unrendered) + " of " + std::to_string(m.frames.size()) +
-            " frames were not rendered (an adaptive bake): interpolated, not judged");
+            " frames were not rendered (an adaptive bake): interpolated, no keyframe "
+            "(docs/import.md, \"Skipped frames in the tile-sparse basis\")");
     return bake;
 }
 

@@ -14,7 +14,8 @@
 // updated after every level (it can only go down). Night frames are
 // not rendered (no sun, no light with the sky off). Frames not rendered keep
 // empty file names in the manifest, which `sunlapse import` reads as "not
-// rendered": interpolated, not judged.
+// rendered": interpolated, no keyframe (docs/import.md, "Skipped frames in
+// the tile-sparse basis").
 #pragma once
 
 #include <filesystem>

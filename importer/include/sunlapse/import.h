@@ -51,7 +51,7 @@ enum class QualityMode { Invisible, None };
 enum class ReferenceMode { Denoised, AsBaked };
 // `--denoise`: the importer's denoiser (denoise.h, docs/import.md "Denoising")
 // on every usable frame right after reading. Auto = on when every usable frame
-// has a noise image, the reference is Denoised and the bake is not an atlas.
+// has a noise image and the reference is Denoised (an atlas chart by chart).
 enum class DenoiseMode { Auto, On, Off };
 // How much each keyframe counts in the PCA's basis (temporal_basis.h, column
 // weights; docs/import.md "Mean-centring and weighting"): None = the plain PCA
