@@ -285,6 +285,15 @@ TEST(Gltf, BadFilesAreErrorsNamingTheFile) {
                   std::string::npos)
             << e.what();
     }
+    // Not glTF at all: said so in words, not in a JSON parser's.
+    std::ofstream(dir / "empty.glb").close();
+    EXPECT_EQ(test::error_of([&] { load_gltf(dir / "empty.glb"); }),
+              (dir / "empty.glb").string() + ": empty file, not a glTF file");
+    std::ofstream(dir / "garbage.glb") << "\x86\x01binary";
+    EXPECT_EQ(test::error_of([&] { load_gltf(dir / "garbage.glb"); }),
+              (dir / "garbage.glb").string() +
+                  ": not a glTF file (neither binary glTF, which starts with \"glTF\", nor glTF "
+                  "JSON)");
     // An index past the vertices is caught at the door, not by a renderer later.
     GltfWriter w;
     const int pos = w.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, kFloat, "VEC3", 3);

@@ -118,14 +118,16 @@ TEST_F(ImportCli, ManifestLackingAField) {
     expect_refused("frames[2].sky_scale: missing");
 }
 
-TEST_F(ImportCli, ManifestWithAnImpossibleDateOrRenderSettings) {
+TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
     const nlohmann::json good = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
     for (const auto& [key, value, expected] :
          std::vector<std::tuple<std::string, nlohmann::json, std::string>>{
              {"date", "2024-02-30", "date: no such day: 2024-02-30 (2024-02 has 29 days)"},
              {"date", "21/06/2024", "date: must be YYYY-MM-DD, got \"21/06/2024\""},
              {"samples", -3, "samples: must be >= 1, got -3"},
-             {"bounces", -1, "bounces: must be >= 0, got -1"}}) {
+             {"bounces", -1, "bounces: must be >= 0, got -1"},
+             {"mode", "cubemap",
+              "height: a cubemap bake's images are strips of six square faces"}}) {
         SCOPED_TRACE(key);
         nlohmann::json j = good;
         j[key] = value;

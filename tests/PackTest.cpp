@@ -437,6 +437,18 @@ TEST_F(PackFile, DisagreeingCountsAreRefused) {
     EXPECT_NE(refusal(dir / "offtable.exr").find("keyframe minute 431"), std::string::npos);
 }
 
+TEST_F(PackFile, AFlagOtherThanZeroOrOneAndTextWithControlBytesAreRefused) {
+    rewrite_with(good, dir / "mean7.exr", "has_mean", ExrAttribute(7));
+    EXPECT_NE(refusal(dir / "mean7.exr").find("has_mean 7 must be 0 or 1"), std::string::npos)
+        << refusal(dir / "mean7.exr");
+    // A NUL inside the mode would cut the message short where it is printed.
+    rewrite_with(good, dir / "nul.exr", "mode", ExrAttribute(std::string("atlas\0x", 7)));
+    EXPECT_NE(refusal(dir / "nul.exr")
+                  .find("header attribute 'mode' holds a control character: 'atlas\\x00x'"),
+              std::string::npos)
+        << refusal(dir / "nul.exr");
+}
+
 TEST_F(PackFile, HeaderSizeDisagreeingWithPartsIsRefused) {
     rewrite_with(good, dir / "w8.exr", "width", ExrAttribute(8));
     EXPECT_NE(refusal(dir / "w8.exr").find("basis_0 is 7x5, the header says 8x5"),
@@ -532,47 +544,45 @@ TEST_F(PackFile, InconsistentProbesAreRefused) {
         rewrite_with(with, bad, name, value, drop_part);
         return refusal(bad);
     };
-    EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 5000}).find(
-                  "probe_counts value 5000 is not a count in 1..4096"),
+    EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 5000})
+                  .find("probe_counts value 5000 is not a count in 1..4096"),
               std::string::npos);
-    EXPECT_NE(refused("probe_counts", std::vector<float>{64, 64, 2}).find(
-                  "8192 probes, more than 4096"),
-              std::string::npos);
+    EXPECT_NE(
+        refused("probe_counts", std::vector<float>{64, 64, 2}).find("8192 probes, more than 4096"),
+        std::string::npos);
     // 3 x 2 x 2 = 12 probes, but the images have 6 rows.
-    EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 2}).find(
-                  "probe_basis_0 is 9x6, the header says 9x12"),
+    EXPECT_NE(refused("probe_counts", std::vector<float>{3, 2, 2})
+                  .find("probe_basis_0 is 9x6, the header says 9x12"),
               std::string::npos)
         << refused("probe_counts", std::vector<float>{3, 2, 2});
-    EXPECT_NE(refused("probe_coefficients", std::vector<float>{1, 2}).find(
-                  "'probe_coefficients' has 2 values, expected 6"),
+    EXPECT_NE(refused("probe_coefficients", std::vector<float>{1, 2})
+                  .find("'probe_coefficients' has 2 values, expected 6"),
               std::string::npos);
-    EXPECT_NE(refused("probe_components", ExrAttribute(4)).find(
-                  "probe_components 4 is impossible (need 0 <= Kp <= 3 keyframes)"),
+    EXPECT_NE(refused("probe_components", ExrAttribute(4))
+                  .find("probe_components 4 is impossible (need 0 <= Kp <= 3 keyframes)"),
               std::string::npos);
-    EXPECT_NE(refused("probe_spacing", std::vector<float>{1.5f, -1.0f, 2.0f}).find(
-                  "probe spacing must be positive"),
+    EXPECT_NE(refused("probe_spacing", std::vector<float>{1.5f, -1.0f, 2.0f})
+                  .find("probe spacing must be positive"),
               std::string::npos);
-    EXPECT_NE(refused("probe_origin", std::vector<float>{0, 3e7f, 0}).find(
-                  "probe origin is non-finite or absurd"),
+    EXPECT_NE(refused("probe_origin", std::vector<float>{0, 3e7f, 0})
+                  .find("probe origin is non-finite or absurd"),
               std::string::npos);
-    EXPECT_NE(refused("probe_sh_order", ExrAttribute(3)).find(
-                  "probe SH order 3, this build reads 2"),
-              std::string::npos);
-    EXPECT_NE(refused("probe_origin", std::nullopt).find(
-                  "missing header attribute 'probe_origin'"),
+    EXPECT_NE(
+        refused("probe_sh_order", ExrAttribute(3)).find("probe SH order 3, this build reads 2"),
+        std::string::npos);
+    EXPECT_NE(refused("probe_origin", std::nullopt).find("missing header attribute 'probe_origin'"),
               std::string::npos);
     // Parts: basis_0, basis_1, sky, probe_basis_0, probe_basis_1, probe_sky.
-    EXPECT_NE(refused("mode", ExrAttribute(std::string("screen")), 5).find(
-                  "missing part 'probe_sky'"),
-              std::string::npos);
-    EXPECT_NE(refused("mode", ExrAttribute(std::string("screen")), 3).find(
-                  "missing part 'probe_basis_0'"),
+    EXPECT_NE(
+        refused("mode", ExrAttribute(std::string("screen")), 5).find("missing part 'probe_sky'"),
+        std::string::npos);
+    EXPECT_NE(refused("mode", ExrAttribute(std::string("screen")), 3)
+                  .find("missing part 'probe_basis_0'"),
               std::string::npos);
     // Probe parts in a pack whose header has no probes.
     EXPECT_NE(refused("probe_components", std::nullopt).find("unexpected or repeated part"),
               std::string::npos);
 }
-
 
 // --- Integer coding (format version 2, sunlapse/pack_coding.h) ---
 
@@ -582,7 +592,8 @@ TEST_F(PackFile, InconsistentProbesAreRefused) {
     if (a.size() != b.size()) return ::testing::AssertionFailure() << "sizes differ";
     for (std::size_t i = 0; i < a.size(); ++i)
         if (std::memcmp(&a[i], &b[i], sizeof(float)) != 0)
-            return ::testing::AssertionFailure() << "value " << i << ": " << a[i] << " against " << b[i];
+            return ::testing::AssertionFailure()
+                   << "value " << i << ": " << a[i] << " against " << b[i];
     return ::testing::AssertionSuccess();
 }
 
@@ -613,7 +624,8 @@ TEST_F(PackFile, AQuantisedPackIsStoredAsColourPredictedIntegersAndReadBackExact
     // As stored: the same values, and zeros as +0 (std::round leaves -0 here).
     const Pack stored = as_stored(pack);
     for (int k = 0; k < pack.components(); ++k)
-        EXPECT_TRUE(same_bits(read.basis[std::size_t(k)].pixels, stored.basis[std::size_t(k)].pixels))
+        EXPECT_TRUE(
+            same_bits(read.basis[std::size_t(k)].pixels, stored.basis[std::size_t(k)].pixels))
             << k;
     EXPECT_TRUE(same_bits(read.sky.pixels, stored.sky.pixels));
 
@@ -643,8 +655,10 @@ TEST_F(PackFile, AQuantisedPackIsStoredAsColourPredictedIntegersAndReadBackExact
     // room: the prediction leaves red and blue their few steps of noise.
     const fs::path plain = dir / "plain.pack.exr";
     write_exr_parts(plain,
-                    {{"basis_0", pack.basis[0]}, {"basis_1", pack.basis[1]},
-                     {"basis_2", pack.basis[2]}, {"sky", pack.sky}},
+                    {{"basis_0", pack.basis[0]},
+                     {"basis_1", pack.basis[1]},
+                     {"basis_2", pack.basis[2]},
+                     {"sky", pack.sky}},
                     [&] {
                         ExrAttributes a = file.attributes;
                         for (const ExrPart& part : file.parts)
@@ -678,7 +692,8 @@ TEST_F(PackFile, AChannelWiderThan1024StepsIsCodedWithItsManyDarkValuesInTheUppe
         for (int x = 0; x < sky.width; ++x) {
             const bool window = x < 6 && y < 5;
             const float g = window ? float(1000 + 100 * x + 20 * y) : float((7 * x + 3 * y) % 100);
-            const float rgb[3] = {std::round(0.8f * g) + float((x + y) % 3), g, std::round(1.3f * g)};
+            const float rgb[3] = {std::round(0.8f * g) + float((x + y) % 3), g,
+                                  std::round(1.3f * g)};
             for (int c = 0; c < 3; ++c) sky.at(x, y, c) = rgb[c] / 32.0f;
         }
     const fs::path path = dir / "wide.pack.exr";
@@ -688,10 +703,9 @@ TEST_F(PackFile, AChannelWiderThan1024StepsIsCodedWithItsManyDarkValuesInTheUppe
     const auto& coding = std::get<std::vector<float>>(file.attributes.at("integer_coding_sky"));
     // The integers negated (the dark room at the top of the range), step 1/32.
     EXPECT_EQ(coding[0], -1.0f / 32.0f);
-    const Image& stored =
-        std::find_if(file.parts.begin(), file.parts.end(), [](const ExrPart& p) {
-            return p.name == "sky";
-        })->image;
+    const Image& stored = std::find_if(file.parts.begin(), file.parts.end(), [](const ExrPart& p) {
+                              return p.name == "sky";
+                          })->image;
     std::size_t upper = 0;
     for (std::size_t p = 0; p < stored.pixel_count(); ++p) {
         const float g = stored.pixels[3 * p + 1];

@@ -149,6 +149,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "camera: no camera node \"Balcony\""},
         BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}),
                 "atlas.texels: unknown key"},
+        BadSpec{"AtlasOutsideAtlasMode", "/atlas", json({{"texels_per_meter", 4}}),
+                "atlas: only for mode \"atlas\", got mode \"screen\""},
+        BadSpec{"SceneWithAControlCharacter", "/scene", json(std::string("room.gltf\0x", 11)),
+                "scene: holds a control character (\"room.gltf\\u0000x\")"},
+        BadSpec{"DateWithANewline", "/date", json("2024-06-21\n"),
+                "date: holds a control character"},
         BadSpec{"JobsZero", "/jobs", json(0), "jobs: must be >= 1"},
         // The good spec's image is 64x48: a cubemap of it has no square faces.
         BadSpec{"CubemapFaceNotSquare", "/mode", json("cubemap"),
@@ -176,6 +182,18 @@ TEST(Spec, ANumberTooLargeForADoubleIsNamedWithItsPlace) {
     EXPECT_EQ(r.output, "sunlapse: error: " + f.spec.string() +
                             ": line 2, column 15: not valid JSON: number overflow parsing "
                             "'1e400'\n");
+    EXPECT_FALSE(fs::exists(f.out));
+}
+
+TEST(Spec, AKeyGivenTwiceIsNamed) {
+    // JSON allows it and the last would win; in a spec it is a slip.
+    std::string text = good_spec().dump(2);
+    text.insert(text.rfind('}'), ",\n  \"mode\": \"cubemap\"\n");
+    const Folder f = prepare(text);
+    const auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(r.output, "sunlapse: error: " + f.spec.string() +
+                            ": key \"mode\" is given twice in one object\n");
     EXPECT_FALSE(fs::exists(f.out));
 }
 
@@ -293,6 +311,7 @@ TEST(Spec, SceneIsResolvedAgainstTheSpecFolderAndStoredAbsolute) {
 
 TEST(Spec, OptionalAtlasAndJobsAreRead) {
     json j = good_spec();
+    j["mode"] = "atlas";
     j["atlas"] = {{"texels_per_meter", 32}};
     j["jobs"] = 3;
     const BakeSpec spec = parse_bake_spec(j.dump(), ".", "spec.json", /*check_scene=*/false);

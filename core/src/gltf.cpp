@@ -4,6 +4,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -338,6 +339,19 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
     char magic[4] = {};
     probe.read(magic, 4);
     const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
+    if (probe.gcount() == 0) throw Error(path.string() + ": empty file, not a glTF file");
+    if (!binary) {
+        // A .gltf is JSON: its first character past white space opens an object.
+        probe.clear();
+        probe.seekg(0);
+        char first = ' ';
+        while (probe.get(first) && std::isspace(static_cast<unsigned char>(first))) {
+        }
+        if (first != '{')
+            throw Error(path.string() +
+                        ": not a glTF file (neither binary glTF, which starts with \"glTF\", "
+                        "nor glTF JSON)");
+    }
     const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
                            : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
     if (!ok) {

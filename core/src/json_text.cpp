@@ -1,6 +1,9 @@
 #include "json_text.h"
 
 #include <algorithm>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "sunlapse/error.h"
 
@@ -42,8 +45,20 @@ std::string reason_of(const json::exception& e) {
 }  // namespace
 
 json parse_json_text(const std::string& text, const std::string& where) {
+    // JSON allows a key twice in one object and nlohmann keeps the last; in a
+    // file a person edits that is a mistake that silently wins, so say so.
+    std::vector<std::set<std::string>> keys;
+    const json::parser_callback_t refuse_repeated_keys = [&](int, json::parse_event_t event,
+                                                             json& parsed) {
+        if (event == json::parse_event_t::object_start) keys.emplace_back();
+        if (event == json::parse_event_t::object_end) keys.pop_back();
+        if (event == json::parse_event_t::key &&
+            !keys.back().insert(parsed.get<std::string>()).second)
+            throw Error(where + ": key " + parsed.dump() + " is given twice in one object");
+        return true;
+    };
     try {
-        return json::parse(text);
+        return json::parse(text, refuse_repeated_keys);
     } catch (const json::parse_error& e) {
         // e.byte is the 1-based index of the last character read.
         fail_at(where, text, e.byte == 0 ? 0 : e.byte - 1, reason_of(e));

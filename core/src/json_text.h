@@ -10,7 +10,8 @@
 namespace sunlapse {
 
 // Throws Error "WHERE: line L, column C: not valid JSON: REASON", also for a
-// number too large for a double ("number overflow parsing '1e400'").
+// number too large for a double ("number overflow parsing '1e400'"), and
+// "WHERE: key \"mode\" is given twice in one object".
 nlohmann::json parse_json_text(const std::string& text, const std::string& where);
 
 }  // namespace sunlapse

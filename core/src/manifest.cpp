@@ -196,6 +196,10 @@ Manifest read_manifest(const fs::path& path) {
     m.height = r.integer(j, "", "height");
     if (m.width <= 0) r.fail("width", "must be > 0");
     if (m.height <= 0) r.fail("height", "must be > 0");
+    if (m.mode == "cubemap" && m.height != 6 * m.width)
+        r.fail("height", "a cubemap bake's images are strips of six square faces, " +
+                             std::to_string(m.width) + " x " + std::to_string(6 * m.width) +
+                             ", got " + std::to_string(m.width) + " x " + std::to_string(m.height));
     m.renderer = r.string(j, "", "renderer");
     m.samples = r.integer(j, "", "samples");
     m.bounces = r.integer(j, "", "bounces");

@@ -60,7 +60,11 @@ class SpecReader {
     std::string string(const json& parent, const std::string& path, const std::string& key) const {
         const json& v = parent.at(key);
         if (!v.is_string()) fail(join(path, key), "must be a string, got " + type_name(v));
-        return v.get<std::string>();
+        const std::string text = v.get<std::string>();
+        for (const char c : text)
+            if (static_cast<unsigned char>(c) < 0x20)
+                fail(join(path, key), "holds a control character (" + v.dump() + ")");
+        return text;
     }
 
     double number(const json& parent, const std::string& path, const std::string& key) const {
@@ -285,6 +289,9 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     if (root.contains("atlas")) {
         const json& atlas = r.object(root, "", "atlas");
         r.check_keys(atlas, "atlas", {"texels_per_meter"}, {"texels_per_meter"});
+        // Hashed, so a key that changes nothing would still refuse the bake's resume.
+        if (spec.mode != "atlas")
+            r.fail("atlas", "only for mode \"atlas\", got mode \"" + spec.mode + "\"");
         const double t = r.number(atlas, "atlas", "texels_per_meter");
         if (!(t > 0 && t <= 4096))
             r.fail("atlas.texels_per_meter", "must be in (0, 4096], got " + format_number(t));

@@ -11,6 +11,7 @@
 //           probe_spacing[3], probe_counts[3], probe_coefficients[Kp*T]
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <glm/geometric.hpp>
 #include <set>
 
@@ -47,10 +48,31 @@ int int_attribute(const ExrAttributes& attributes, const std::string& where,
     return *value;
 }
 
+// Text from the file as a message shows it: control bytes (a NUL would end
+// the line early) and bytes past ASCII as \xNN.
+std::string escaped(const std::string& text) {
+    std::string out;
+    for (const char c : text) {
+        const auto byte = static_cast<unsigned char>(c);
+        if (byte >= 0x20 && byte < 0x7f) {
+            out += c;
+        } else {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", byte);
+            out += hex;
+        }
+    }
+    return out;
+}
+
 std::string string_attribute(const ExrAttributes& attributes, const std::string& where,
                              const std::string& name) {
     const std::string* value = std::get_if<std::string>(&attribute(attributes, where, name));
     if (!value) fail(where, "header attribute '" + name + "' is not a string");
+    for (const char c : *value)
+        if (static_cast<unsigned char>(c) < 0x20)
+            fail(where, "header attribute '" + name + "' holds a control character: '" +
+                            escaped(*value) + "'");
     return *value;
 }
 
@@ -242,6 +264,8 @@ Pack read_pack(const fs::path& path) {
     const int K = int_attribute(a, where, "components");
     const int T = int_attribute(a, where, "keyframe_count");
     const int has_mean = int_attribute(a, where, "has_mean");
+    if (has_mean != 0 && has_mean != 1)
+        fail(where, "has_mean " + std::to_string(has_mean) + " must be 0 or 1");
     if (K < 0 || T < 0 || K > T || T > 1441)
         fail(where, "components " + std::to_string(K) + " and keyframe_count " + std::to_string(T) +
                         " are impossible (need 0 <= K <= T <= 1441)");
@@ -322,7 +346,7 @@ Pack read_pack(const fs::path& path) {
             have_probe_sky = true;
             pack.probes->sky = std::move(part.image);
         } else {
-            fail(where, "unexpected or repeated part '" + part.name + "' (header says " +
+            fail(where, "unexpected or repeated part '" + escaped(part.name) + "' (header says " +
                             std::to_string(K) + " components" + (has_mean ? " and a mean" : "") +
                             ")");
         }
