@@ -51,6 +51,10 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     std::vector<NamedInput> inputs{{o.pack, "the input pack"}};
     if (!o.scene.empty()) inputs.push_back({o.scene, "the scene"});
     check_output_path(o.output, "-o", {}, inputs);
+    // A time-lapse to PNG ends in OUT.mp4: a place it cannot go is known now.
+    if (verb->count("--timelapse") && fs::path(o.output).extension() == ".png")
+        check_output_path(fs::path(o.output).replace_extension(".mp4"), "-o (its video)", ".mp4",
+                          inputs);
     RenderJob job;
     job.pack = o.pack;
     job.scene = o.scene;

@@ -326,7 +326,15 @@ TEST_F(ImportCli, NotABakeFolder) {
     const test::RunResult r =
         test::run_cli("import '" + (dir / "nothing").string() + "' -o '" + pack.string() + "'");
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.output.find("not a bake folder"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("nothing: not a bake folder (no such folder)"), std::string::npos)
+        << r.output;
+    std::ofstream(dir / "afile") << "not a folder";
+    const test::RunResult file =
+        test::run_cli("import '" + (dir / "afile").string() + "' -o '" + pack.string() + "'");
+    EXPECT_EQ(file.exit_code, 2);
+    EXPECT_NE(file.output.find("afile: not a bake folder (a file, not a folder)"),
+              std::string::npos)
+        << file.output;
 }
 
 TEST_F(ImportCli, ReportHasEveryPart) {

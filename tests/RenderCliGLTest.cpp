@@ -119,6 +119,32 @@ TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
     }
 }
 
+// The video's place is checked before any frame is drawn.
+TEST_F(RenderCliGLTest, ATimelapseWhoseVideoCannotBeWrittenDrawsNothing) {
+    const fs::path lapse = dir / "lapse";
+    fs::create_directories(lapse / "day.mp4");
+    const auto r =
+        run_cli("render " + q(pack) + " --timelapse 600:700:50 -o " + q(lapse / "day.png"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output, "sunlapse: error: -o (its video) " + (lapse / "day.mp4").string() +
+                            ": is a folder, not a file\n");
+    EXPECT_FALSE(fs::exists(lapse / "day_0000.png"));
+}
+
+// 12000 x 3 supersampling is past any GL's largest texture (16384 on
+// llvmpipe, 32768 on NVIDIA's), refused before anything is allocated.
+TEST_F(RenderCliGLTest, AFrameLargerThanTheGlTakesIsNamedWithWhatWouldFit) {
+    const auto r =
+        run_cli("render " + q(pack) + " --minute 700 --size 12000x9000 -o " + q(dir / "huge.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output,
+                         "sunlapse: error: the frame 12000x9000 at supersampling 3 (36000x27000) "
+                         "is larger than this GL's largest texture"))
+        << r.output;
+    EXPECT_TRUE(contains(r.output, "lower --size or --supersampling")) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "huge.exr"));
+}
+
 TEST_F(RenderCliGLTest, MissingPack) {
     const auto r =
         run_cli("render " + q(dir / "nope.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));

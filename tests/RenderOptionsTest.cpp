@@ -60,6 +60,8 @@ TEST(RenderOptionsTest, Add) {
               std::string::npos);
     EXPECT_NE(error_of([] { parse_add("teapot.glb@1,2"); }).find("2 numbers after '@'"),
               std::string::npos);
+    EXPECT_EQ(error_of([] { parse_add("teapot.glb@1e39,0,0"); }),
+              "--add 'teapot.glb@1e39,0,0': '1e39' is beyond 1e+06 metres");
     EXPECT_NE(error_of([] { parse_add("teapot.glb@1,x,2"); }).find("'x' is not a number"),
               std::string::npos);
     EXPECT_NE(error_of([] { parse_add("teapot.glb@1,2,3,-1"); }).find("scale must be positive"),

@@ -145,6 +145,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"UtcOffsetAbsurd", "/location/utc_offset_hours", json(15),
                 "location.utc_offset_hours: must be in [-14, 14]"},
         BadSpec{"SceneFileMissing", "/scene", json("nowhere.glb"), "scene: no such file"},
+        BadSpec{"SceneIsAFolder", "/scene", json("."), "scene: is a folder, not a file"},
         BadSpec{"CameraNotInScene", "/camera", json("Balcony"),
                 "camera: no camera node \"Balcony\""},
         BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}),

@@ -5,9 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -580,7 +582,9 @@ std::shared_ptr<const void> lock_bake_folder(const fs::path& dir) {
     auto lock = std::make_shared<FolderLock>();
     const fs::path path = dir / ".lock";
     lock->fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (lock->fd < 0) throw Error(path.string() + ": cannot create the bake folder's lock file");
+    if (lock->fd < 0)
+        throw Error(path.string() +
+                    ": cannot create the bake folder's lock file: " + std::strerror(errno));
     if (::flock(lock->fd, LOCK_EX | LOCK_NB) != 0) {
         std::string holder;
         char buffer[32] = {};
@@ -710,8 +714,7 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
                     ": mode \"atlas\" is baked by blender only (Cycles' texture bake)");
     job.bake_dir = fs::absolute(options.out_dir).lexically_normal();
     // A bad --frames is refused before the folder is made or touched.
-    if (!options.frames.empty())
-        parse_frame_range(options.frames, int(job.manifest.frames.size()));
+    if (!options.frames.empty()) parse_frame_range(options.frames, int(job.manifest.frames.size()));
 
     std::error_code ec;
     fs::create_directories(job.bake_dir, ec);

@@ -45,10 +45,14 @@ void write_atomically(const fs::path& target, const std::function<void(const fs:
 
 void write_text_file(const fs::path& target, const std::string& text) {
     write_atomically(target, [&](const fs::path& temp) {
+        errno = 0;
         std::ofstream out(temp, std::ios::binary);
+        if (!out)
+            throw Error(target.string() + ": cannot write" +
+                        (errno != 0 ? std::string(": ") + std::strerror(errno) : ""));
         out << text;
         out.close();
-        if (!out) throw Error(target.string() + ": cannot write");
+        if (!out) throw Error(target.string() + ": cannot write: the write failed");
     });
 }
 

@@ -319,7 +319,10 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     if (check_scene) {
         std::error_code ec;
         if (!fs::is_regular_file(spec.scene, ec))
-            r.fail("scene", "no such file: " + spec.scene.string());
+            r.fail("scene", std::string(fs::is_directory(spec.scene, ec) ? "is a folder, not a file"
+                                        : fs::exists(spec.scene, ec)     ? "not a regular file"
+                                                                         : "no such file") +
+                                ": " + spec.scene.string());
         GltfScene scene;
         try {
             scene = load_gltf(spec.scene, /*geometry=*/false);

@@ -110,7 +110,9 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
     Bake bake;
     bake.dir = dir;
     const fs::path manifest_path = dir / "manifest.json";
-    if (!fs::is_directory(dir)) throw Error(dir.string() + ": not a bake folder (no such folder)");
+    if (!fs::is_directory(dir))
+        throw Error(dir.string() + ": not a bake folder (" +
+                    (fs::exists(dir) ? "a file, not a folder" : "no such folder") + ")");
     if (!fs::exists(manifest_path))
         throw Error(manifest_path.string() + ": missing (not a bake folder?)");
     bake.manifest = read_manifest(manifest_path);

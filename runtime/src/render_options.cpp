@@ -103,6 +103,12 @@ AddSpec parse_add(const std::string& text) {
         if (!parse_float(numbers[i], v[i]))
             throw Error("--add '" + text + "': '" + numbers[i] + "' is not a number" + expected);
     if (!(v[3] > 0)) throw Error("--add '" + text + "': the scale must be positive");
+    // The scene is drawn in float; a kilometre scene is already large.
+    constexpr double kLargest = 1e6;
+    for (std::size_t i = 0; i < numbers.size(); ++i)
+        if (std::abs(v[i]) > kLargest)
+            throw Error("--add '" + text + "': '" + numbers[i] + "' is beyond " +
+                        format_number(kLargest) + (i < 3 ? " metres" : ""));
     spec.position_m = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
     spec.scale = float(v[3]);
     return spec;

@@ -212,6 +212,18 @@ struct Renderer::Impl {
     }
 
     void make_targets(int w, int h) {
+        // Past the GL's largest texture the framebuffer would only say
+        // "incomplete"; say which size and what would fit instead.
+        GLint largest = 0;
+        glGetIntegerv(GL_MAX_TEXTURE_SIZE, &largest);
+        const int s = filters_direct_light() ? settings.supersampling : 1;
+        if (s * std::max(w, h) > largest)
+            throw Error("the frame " + std::to_string(w) + "x" + std::to_string(h) +
+                        (s > 1 ? " at supersampling " + std::to_string(s) + " (" +
+                                     std::to_string(s * w) + "x" + std::to_string(s * h) + ")"
+                               : std::string()) +
+                        " is larger than this GL's largest texture, " + std::to_string(largest) +
+                        " texels a side; lower --size" + (s > 1 ? " or --supersampling" : ""));
         width = w;
         height = h;
         color = gl::make_texture(GL_TEXTURE_2D);
@@ -222,7 +234,6 @@ struct Renderer::Impl {
         glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT0, color.get(), 0);
         glNamedFramebufferTexture(fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
         check_framebuffer(fbo.get(), "frame");
-        const int s = settings.supersampling;
         if (filters_direct_light()) {
             // Half floats: direct light is at most a few hundred W/(m^2 sr).
             ss_color = gl::make_texture(GL_TEXTURE_2D);
