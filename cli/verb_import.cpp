@@ -7,10 +7,6 @@
 //     [--sparsity-start F] [--sparsity-trim N] [--sparsity-margin M]
 //     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -18,11 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "sunlapse/error.h"
+#include "sunlapse/bake_reader.h"
 #include "sunlapse/files.h"
 #include "sunlapse/import.h"
 #include "sunlapse/import_report.h"
-#include "sunlapse/manifest.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/progress.h"
 #include "verbs.h"
@@ -61,36 +56,10 @@ struct ImportVerbOptions {
     std::optional<double> fov_degrees;
 };
 
-// The bake's own files, which -o must not replace: its manifest and every
-// file the manifest names. A manifest that does not read names none;
-// import_bake() then says what is wrong with it.
-std::vector<NamedInput> bake_files(const fs::path& bake_dir) {
-    const fs::path manifest = bake_dir / "manifest.json";
-    std::vector<NamedInput> files{{manifest, "the bake's manifest"}};
-    try {
-        for (const std::string& name : manifest_files(read_manifest(manifest)))
-            files.push_back({bake_dir / name, "one of the bake's files (" + name + ")"});
-    } catch (const Error&) {
-    }
-    return files;
-}
-
-// The report's folder, made before the import runs so that a report that
-// cannot be written stops it before the pack is written.
-void make_report_folder(const fs::path& dir) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec || !fs::is_directory(dir))
-        throw Error("--report " + dir.string() + ": cannot make the folder" +
-                    (ec ? ": " + ec.message() : ": a file of that name is in the way"));
-    if (::access(dir.c_str(), W_OK | X_OK) != 0)
-        throw Error("--report " + dir.string() + ": cannot write into it: " + std::strerror(errno));
-}
-
 void run(const ImportVerbOptions& o) {
     // Before minutes of work: where the pack and the report go.
-    check_output_path(o.out, "-o", ".exr", bake_files(o.bake_dir));
-    if (!o.report_dir.empty()) make_report_folder(o.report_dir);
+    check_output_path(o.out, "-o", ".exr", bake_inputs(o.bake_dir));
+    if (!o.report_dir.empty()) make_report_folder(o.report_dir, "--report");
 
     ImportOptions options;
     options.keyframes = o.keyframes == "all" ? KeyframeMode::All : KeyframeMode::Adaptive;

@@ -105,6 +105,17 @@ IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::s
     return out;
 }
 
+std::vector<NamedInput> bake_inputs(const fs::path& dir) {
+    const fs::path manifest = dir / "manifest.json";
+    std::vector<NamedInput> inputs{{manifest, "the bake's manifest"}};
+    try {
+        for (const std::string& name : manifest_files(read_manifest(manifest)))
+            inputs.push_back({dir / name, "one of the bake's files (" + name + ")"});
+    } catch (const Error&) {
+    }
+    return inputs;
+}
+
 Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
                const FrameReadCallback& on_frame) {
     Bake bake;

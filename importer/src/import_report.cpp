@@ -1,8 +1,13 @@
 #include "sunlapse/import_report.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
+#include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/svg_plot.h"
 
@@ -142,6 +147,17 @@ json report_json(const ImportReport& r) {
     j["worst_frame"] = r.worst_frame;
     j["notes"] = r.notes;
     return j;
+}
+
+void make_report_folder(const fs::path& dir, const std::string& option) {
+    const std::string named = option + " " + dir.string();
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir))
+        throw Error(named + ": cannot make the folder" +
+                    (ec ? ": " + ec.message() : ": a file of that name is in the way"));
+    if (::access(dir.c_str(), W_OK | X_OK) != 0)
+        throw Error(named + ": cannot write into it: " + std::strerror(errno));
 }
 
 void write_import_report(const fs::path& dir, const ImportReport& r) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sunlapse/files.h"
 #include "sunlapse/image.h"
 #include "sunlapse/manifest.h"
 
@@ -56,6 +57,11 @@ struct Bake {
     long nonfinite_fixed = 0;        // pixels zeroed by fix_nonfinite
     std::vector<std::string> notes;  // one line each: fixes made, suspicious frames
 };
+
+// The files an output must not replace (files.h, check_output_path()): the
+// bake's manifest and every file it names. A manifest that does not read
+// names none; read_bake() then says what is wrong with it.
+std::vector<NamedInput> bake_inputs(const std::filesystem::path& dir);
 
 // Called once per frame read (for progress bars).
 using FrameReadCallback = std::function<void(int frame)>;

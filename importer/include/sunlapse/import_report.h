@@ -27,4 +27,9 @@ std::string summary_ratio(const ImportReport& report);
 // Writes every file above (each atomically); creates DIR.
 void write_import_report(const std::filesystem::path& dir, const ImportReport& report);
 
+// Makes DIR, or throws Error naming `option` when it cannot be made or
+// written into: called before the import runs, so that a report that cannot
+// be written stops it before the pack is written.
+void make_report_folder(const std::filesystem::path& dir, const std::string& option);
+
 }  // namespace sunlapse
