@@ -54,6 +54,16 @@ void run(const InfoVerbOptions& o) {
         j["scene"] = pack.scene;
         j["scene_hash"] = pack.scene_hash;
         j["sun_samples"] = pack.sun.size();
+        // The minutes the pack can light: outside them it has no sun.
+        if (!pack.sun.empty()) {
+            j["first_minute"] = pack.sun.front().minute;
+            j["last_minute"] = pack.sun.back().minute;
+        }
+        if (pack.probes) {
+            j["probes"] = {{"count", pack.probes->count()},
+                           {"counts", pack.probes->counts},
+                           {"components", pack.probes->components()}};
+        }
         std::cout << j.dump(2) << "\n";
         return;
     }
@@ -72,6 +82,14 @@ void run(const InfoVerbOptions& o) {
     if (!pack.sun.empty())
         std::cout << ", " << clock(pack.sun.front().minute) << " to "
                   << clock(pack.sun.back().minute);
+    std::cout << "\n"
+              << "  probes           ";
+    if (pack.probes)
+        std::cout << pack.probes->count() << " (" << pack.probes->counts[0] << " x "
+                  << pack.probes->counts[1] << " x " << pack.probes->counts[2] << "), "
+                  << pack.probes->components() << " components";
+    else
+        std::cout << "none (added objects take the screen-space light)";
     std::cout << "\n"
               << "  camera           " << pack.camera << "\n"
               << "  scene            " << pack.scene << " (" << pack.scene_hash << ")\n";

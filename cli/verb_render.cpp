@@ -140,7 +140,7 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--only", o->only, "Comma list of direct, indirect, sky (default: all)");
     verb->add_option("--add", o->adds, "Dynamic object OBJ.glb@X,Y,Z[,SCALE] (repeatable)");
     verb->add_option("--exposure", o->exposure,
-                     "Exposure for PNG (default: automatic, from the middle frame)")
+                     "Exposure for PNG (default: automatic, from the frame with the most sunlight)")
         ->check(finite_number(0, 1e30));
     verb->add_option("--shadow-map", o->shadow_map_size,
                      "Shadow map size in texels (default 2048)");

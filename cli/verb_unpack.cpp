@@ -7,6 +7,7 @@
 #include "sunlapse/files.h"
 #include "sunlapse/reconstruct.h"
 #include "sunlapse/render_options.h"
+#include "sunlapse/weights.h"
 #include "verbs.h"
 
 namespace sunlapse::cli {
@@ -21,6 +22,8 @@ struct UnpackVerbOptions {
 void run(const UnpackVerbOptions& o) {
     check_output_path(o.out, "-o", ".exr", {{o.pack, "the input pack"}});
     const Pack pack = read_pack(o.pack);
+    if (const std::string outside = minutes_outside_warning(pack, {o.minute}); !outside.empty())
+        std::cerr << "sunlapse: warning: " << outside << "\n";
     write_exr(o.out, indirect_at(pack, o.minute), ExrPixelType::Float);
     std::cout << "wrote " << o.out << ": indirect light at minute " << o.minute << "\n";
 }

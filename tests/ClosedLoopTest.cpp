@@ -446,5 +446,15 @@ TEST(ClosedLoop, AQuantizedSkyWithAHalfBasisIsRefusedNamingTheOption) {
     }
 }
 
+TEST(ImportReport, TheSizeLineReadsForPacksSmallerAndLargerThanRaw) {
+    ImportReport report;
+    report.raw_bytes = 1000;
+    report.pack_bytes = 9;
+    EXPECT_EQ(summary_ratio(report), "0.9 % of raw, 99.1 % smaller");
+    // A day of a few tiny frames: the header alone outweighs them.
+    report.pack_bytes = 2878;
+    EXPECT_EQ(summary_ratio(report), "288 % of raw, 2.88 x larger");
+}
+
 }  // namespace
 }  // namespace sunlapse

@@ -74,6 +74,8 @@ TEST_F(ImportCli, GoodBakeMakesAPackThatInfoAndUnpackRead) {
     EXPECT_EQ(j.at("components").get<int>(), p.components());
     EXPECT_EQ(j.at("keyframe_minutes").get<std::vector<int>>(), p.keyframe_minutes);
     EXPECT_EQ(j.at("format_version").get<int>(), kPackFormatVersion);
+    EXPECT_EQ(j.at("first_minute").get<int>(), 600);  // the span it can light
+    EXPECT_EQ(j.at("last_minute").get<int>(), 650);
 
     const test::RunResult text = test::run_cli("info '" + pack.string() + "'");
     EXPECT_EQ(text.exit_code, 0);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "sunlapse/basis_quantization.h"
@@ -533,6 +534,18 @@ TEST_F(PackFile, ProbesRoundTripAsStoredAndPacksWithoutThemHaveNone) {
     // Half rounding is what as_stored models: it changed something here.
     EXPECT_NE(expected.probes->sky.pixels, pack.probes->sky.pixels);
     EXPECT_FALSE(read_pack(good).probes);
+
+    // `info` says what it holds, and that a pack without them has none.
+    const auto info = test::run_cli("info --json '" + (dir / "probes.exr").string() + "'");
+    ASSERT_EQ(info.exit_code, 0) << info.output;
+    const nlohmann::json j = nlohmann::json::parse(info.output);
+    EXPECT_EQ(j.at("probes").at("count"), pack.probes->count());
+    EXPECT_EQ(j.at("probes").at("components"), 2);
+    EXPECT_FALSE(nlohmann::json::parse(test::run_cli("info --json '" + good.string() + "'").output)
+                     .contains("probes"));
+    EXPECT_NE(test::run_cli("info '" + good.string() + "'")
+                  .output.find("probes           none (added objects take the screen-space light)"),
+              std::string::npos);
 }
 
 TEST_F(PackFile, InconsistentProbesAreRefused) {

@@ -134,7 +134,9 @@ TEST(Plan, PolarNightIsDarkAndSaysSo) {
     }
     const auto warnings = plan_warnings(spec, m);
     ASSERT_EQ(warnings.size(), 1u);
-    EXPECT_NE(warnings[0].find("polar night"), std::string::npos) << warnings[0];
+    EXPECT_EQ(warnings[0],
+              "polar night: the sun does not rise on 2024-12-21 at latitude 78.22; every frame "
+              "is dark (no sun, no sky)");
 }
 
 TEST(Plan, MidnightSunIsLitAllDayWithoutWarning) {

@@ -145,6 +145,29 @@ TEST_F(RenderCliGLTest, AFrameLargerThanTheGlTakesIsNamedWithWhatWouldFit) {
     EXPECT_FALSE(fs::exists(dir / "huge.exr"));
 }
 
+// A time-lapse is exposed for its brightest minute, whichever lies in its
+// middle: here 05:00 and 08:40 lie before the pack's frames (09:00 to 15:00,
+// black), and 12:20 sets the exposure as it does when rendered alone.
+TEST_F(RenderCliGLTest, ATimelapseIsExposedForItsBrightestMinuteAndNamesTheBlackOnes) {
+    const auto exposure_of = [](const std::string& output) {
+        const auto at = output.find("exposure ");
+        return at == std::string::npos ? std::string("(none)")
+                                       : output.substr(at, output.find(',', at) - at);
+    };
+    const auto alone = run_cli("render " + q(pack) + " --minute 740 -o " + q(dir / "alone.png"));
+    ASSERT_EQ(alone.exit_code, 0) << alone.output;
+    const auto lapse =
+        run_cli("render " + q(pack) + " --timelapse 300:740:220 -o " + q(dir / "l" / "d.png"));
+    ASSERT_EQ(lapse.exit_code, 0) << lapse.output;
+    EXPECT_EQ(exposure_of(lapse.output), exposure_of(alone.output)) << lapse.output;
+    EXPECT_NE(exposure_of(alone.output), "exposure 1") << alone.output;
+    EXPECT_TRUE(contains(lapse.output,
+                         "sunlapse: warning: 2 of the 3 minutes (first 05:00) lie outside the "
+                         "pack's frames, 09:00 to 15:00: no sun, sky or indirect light there, "
+                         "drawn black"))
+        << lapse.output;
+}
+
 TEST_F(RenderCliGLTest, MissingPack) {
     const auto r =
         run_cli("render " + q(dir / "nope.pack.exr") + " --minute 700 -o " + q(dir / "o.exr"));

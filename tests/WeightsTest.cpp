@@ -157,5 +157,19 @@ TEST(SunAt, NoSunOutsideTheTable) {
     EXPECT_EQ(sun_at(Pack{}, 12.0).irradiance, glm::vec3(0.0f));
 }
 
+TEST(SunAt, MinutesOutsideTheTableAreNamedInOneWarning) {
+    Pack pack;
+    pack.sun = {{600, glm::vec3(1, 0, 0), glm::vec3(100), 0.2f},
+                {610, glm::vec3(0, 1, 0), glm::vec3(300), 0.4f}};
+    EXPECT_EQ(minutes_outside_warning(pack, {600, 605, 610}), "");
+    EXPECT_EQ(minutes_outside_warning(pack, {599.5}),
+              "minute 09:59 lies outside the pack's frames, 10:00 to 10:10: no sun, sky or "
+              "indirect light there, drawn black");
+    EXPECT_EQ(minutes_outside_warning(pack, {590, 600, 620}),
+              "2 of the 3 minutes (first 09:50) lie outside the pack's frames, 10:00 to 10:10: "
+              "no sun, sky or indirect light there, drawn black");
+    EXPECT_EQ(minutes_outside_warning(Pack{}, {12}), "");  // no table: nothing to say
+}
+
 }  // namespace
 }  // namespace sunlapse

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "sunlapse/cubemap.h"
+#include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/probes.h"
 
@@ -70,7 +71,7 @@ std::vector<std::string> plan_warnings(const BakeSpec& spec, const Manifest& man
     const SunEvents events = sun_events(spec.location, spec.year, spec.month, spec.day);
     if (events.polar_night) {
         warnings.push_back("polar night: the sun does not rise on " + spec.date + " at latitude " +
-                           std::to_string(spec.location.latitude_deg) +
+                           format_number(spec.location.latitude_deg) +
                            "; every frame is dark (no sun, no sky)");
     } else if (!any_up) {
         warnings.push_back("the sun is below the horizon in every frame (minutes " +

@@ -59,7 +59,12 @@ std::string summary_ratio(const ImportReport& r) {
     if (r.raw_bytes == 0) return "no raw frames";
     const double percent = 100.0 * double(r.pack_bytes) / double(r.raw_bytes);
     char text[64];
-    std::snprintf(text, sizeof text, "%.3g %% of raw, %.4g %% smaller", percent, 100.0 - percent);
+    if (percent <= 100.0)
+        std::snprintf(text, sizeof text, "%.3g %% of raw, %.4g %% smaller", percent,
+                      100.0 - percent);
+    else  // a day so small that the pack's header outweighs its frames
+        std::snprintf(text, sizeof text, "%.3g %% of raw, %.3g x larger", percent,
+                      percent / 100.0);
     return text;
 }
 

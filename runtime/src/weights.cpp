@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -137,6 +138,31 @@ PackSunSample sun_at(const Pack& pack, double minute) {
     sample.irradiance = (1.0f - af) * s0.irradiance + af * s1.irradiance;
     sample.sky_scale = (1.0f - af) * s0.sky_scale + af * s1.sky_scale;
     return sample;
+}
+
+std::string minutes_outside_warning(const Pack& pack, const std::vector<double>& minutes) {
+    if (pack.sun.empty()) return {};
+    const double first = pack.sun.front().minute, last = pack.sun.back().minute;
+    std::size_t outside = 0;
+    double example = 0;
+    for (double m : minutes)
+        if (m < first || m > last) {
+            if (outside++ == 0) example = m;
+        }
+    if (outside == 0) return {};
+    const auto clock = [](double minute) {
+        char text[16];
+        const int m = int(std::floor(minute));
+        std::snprintf(text, sizeof text, "%02d:%02d", m / 60, m % 60);
+        return std::string(text);
+    };
+    const std::string which = minutes.size() == 1
+                                  ? "minute " + clock(example) + " lies"
+                                  : std::to_string(outside) + " of the " +
+                                        std::to_string(minutes.size()) + " minutes (first " +
+                                        clock(example) + ") " + (outside == 1 ? "lies" : "lie");
+    return which + " outside the pack's frames, " + clock(first) + " to " + clock(last) +
+           ": no sun, sky or indirect light there, drawn black";
 }
 
 }  // namespace sunlapse

@@ -23,6 +23,7 @@
 // the nearest end's and irradiance and sky_scale are zero, matching the weights.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "sunlapse/pack.h"
@@ -35,5 +36,11 @@ std::vector<float> weights_at(const Pack& pack, double minute);
 // The sun at `minute`, interpolated from pack.sun (see above). An empty table
 // gives the default PackSunSample (no sun) with `minute` rounded.
 PackSunSample sun_at(const Pack& pack, double minute);
+
+// Outside the pack's sun table (its first to its last frame) there is no sun,
+// no sky and no indirect light: the frame is black. A warning saying which
+// of `minutes` lie there ("2 of 3 minutes lie outside the pack's frames, 12:00
+// to 13:00: ..."), or "" when none does.
+std::string minutes_outside_warning(const Pack& pack, const std::vector<double>& minutes);
 
 }  // namespace sunlapse

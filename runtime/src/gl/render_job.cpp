@@ -1,15 +1,38 @@
 #include "sunlapse/render_job.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "sunlapse/error.h"
+#include "sunlapse/frame_inputs.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/pack_scene.h"
 #include "sunlapse/tonemap.h"
+#include "sunlapse/weights.h"
 
 namespace sunlapse {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// The minute of `minutes` with the most sunlight (its irradiance's luminance),
+// or with the brightest sky (s(t)) where the sun is down at all of them; the
+// middle one when none has either.
+double brightest_minute(const Pack& pack, const std::vector<double>& minutes) {
+    const auto light = [&](double minute) {
+        const FrameInputs in = frame_inputs_at(pack, minute, kLayerAll);
+        const glm::vec3 e = in.sun_irradiance;
+        return std::pair(0.2126f * e.x + 0.7152f * e.y + 0.0722f * e.z, in.sky_scale);
+    };
+    double best = minutes[minutes.size() / 2];
+    auto most = light(best);
+    for (double m : minutes)
+        if (const auto l = light(m); l > most) best = m, most = l;
+    return best;
+}
+
+}  // namespace
 
 RenderResult run_render_job(const RenderJob& job,
                             const std::function<void(const std::string&)>& warn,
@@ -26,6 +49,8 @@ RenderResult run_render_job(const RenderJob& job,
     if (job.exposure && !(*job.exposure > 0)) throw Error("--exposure must be positive");
 
     const Pack pack = read_pack(job.pack);
+    if (const std::string outside = minutes_outside_warning(pack, job.minutes); !outside.empty())
+        warn(outside);
     const PackScene scene = load_pack_scene(pack, job.pack, job.scene, warn);
     std::vector<DynamicObject> objects;
     for (const AddSpec& add : job.adds) {
@@ -72,8 +97,10 @@ RenderResult run_render_job(const RenderJob& job,
     if (job.exposure) {
         result.exposure = *job.exposure;
     } else {
-        // One exposure for the whole sequence, so a time-lapse does not flicker.
-        renderer.render(frame_inputs_at(pack, job.minutes[job.minutes.size() / 2], job.terms));
+        // One exposure for the whole sequence, so a time-lapse does not
+        // flicker: the brightest minute's, as the importer exposes its day
+        // (a night or dusk minute in the middle would overexpose the rest).
+        renderer.render(frame_inputs_at(pack, brightest_minute(pack, job.minutes), job.terms));
         result.exposure = auto_exposure(renderer.read_linear());
     }
     for (std::size_t i = 0; i < job.minutes.size(); ++i) {
