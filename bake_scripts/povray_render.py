@@ -146,8 +146,14 @@ def main():
             frame = frames[index]
             direct, direct_s = render(manifest, work, "direct",
                                       frame_pov(manifest, scene, frame), args.threads)
-            gi, gi_s = render(manifest, work, "gi",
-                              frame_pov(manifest, scene, frame, radiosity=True), args.threads)
+            if manifest["bounces"] == 0:
+                # No bounce: the full light is the direct light (radiosity's
+                # recursion_limit cannot go below 1).
+                gi, gi_s = os.path.join(work, "gi.exr"), 0.0
+                shutil.copyfile(direct, gi)
+            else:
+                gi, gi_s = render(manifest, work, "gi",
+                                  frame_pov(manifest, scene, frame, radiosity=True), args.threads)
             os.replace(direct, os.path.join(out, "direct", "%04d.exr" % index))
             os.replace(gi, os.path.join(out, "gi", "%04d.exr" % index))
             print(f"sunlapse: done frame {index} direct+gi {direct_s + gi_s:.2f}", flush=True)

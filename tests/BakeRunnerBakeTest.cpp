@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -86,6 +87,34 @@ TEST_P(EveryRenderer, EveryFrameValidGiAtLeastDirectSkyLitNightBlack) {
     const Image sky = read_image(out / "sky.exr");
     EXPECT_EQ(check_exr(out / "sky.exr", spec.width, spec.height), "");
     EXPECT_GT(mean_of(sky), 0.0) << "the sky image must see some sky light";
+}
+
+// bounces 0: no light arrives by a bounce, so the full light is the direct
+// light, for both renderers (POV-Ray's radiosity cannot recurse less than
+// once, so its bake renders no GI image then).
+TEST_P(EveryRenderer, NoBounceMeansTheGiImageIsTheDirectLight) {
+    const fs::path dir = scratch_dir();
+    TinySpec spec;
+    spec.renderer = GetParam();
+    spec.first_minute = spec.last_minute = 720;
+    spec.bounces = 0;
+    const fs::path out = dir / "out";
+    const RunResult r =
+        run_cli("bake " + quoted(write_tiny_spec(dir, spec)) + " -o " + quoted(out));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Image direct = read_image(out / direct_image_path(0));
+    const Image gi = read_image(out / gi_image_path(0));
+    ASSERT_TRUE(direct.same_size(gi));
+    double direct_sum = 0, difference = 0;
+    for (std::size_t i = 0; i < direct.pixels.size(); ++i) {
+        direct_sum += direct.pixels[i];
+        difference += std::abs(double(gi.pixels[i]) - double(direct.pixels[i]));
+    }
+    EXPECT_GT(direct_sum, 0.0) << "the noon sun lights the hall";
+    // Equal to float rounding, not to Monte Carlo noise: Cycles takes both
+    // from one render's passes (docs/bake-blender.md), POV-Ray copies its
+    // direct image. 1e-4 of the light is far below a 16-sample render's noise.
+    EXPECT_LE(difference, 1e-4 * direct_sum) << GetParam();
 }
 
 INSTANTIATE_TEST_SUITE_P(Bake, EveryRenderer, ::testing::Values("blender", "povray"),

@@ -146,6 +146,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "location.utc_offset_hours: must be in [-14, 14]"},
         BadSpec{"SceneFileMissing", "/scene", json("nowhere.glb"), "scene: no such file"},
         BadSpec{"SceneIsAFolder", "/scene", json("."), "scene: is a folder, not a file"},
+        BadSpec{"SmallerThanBlenderRenders", "/image", json({{"width", 3}, {"height", 2}}),
+                "image: Blender renders at least 4 x 4 pixels, got 3x2"},
         BadSpec{"CameraNotInScene", "/camera", json("Balcony"),
                 "camera: no camera node \"Balcony\""},
         BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}),
@@ -184,6 +186,17 @@ TEST(Spec, ANumberTooLargeForADoubleIsNamedWithItsPlace) {
                             ": line 2, column 15: not valid JSON: number overflow parsing "
                             "'1e400'\n");
     EXPECT_FALSE(fs::exists(f.out));
+}
+
+TEST(Spec, EachRenderersLimitsAreNamed) {
+    json povray = good_spec();
+    povray["render"]["renderer"] = "povray";
+    povray["render"]["bounces"] = 21;
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(povray.dump(), ".", "spec.json", false); }),
+              "spec.json: render.bounces: POV-Ray's radiosity follows at most 20 bounces, got 21");
+    povray["render"]["bounces"] = 20;
+    povray["image"] = {{"width", 1}, {"height", 1}};  // POV-Ray renders a single pixel
+    EXPECT_NO_THROW(parse_bake_spec(povray.dump(), ".", "spec.json", false));
 }
 
 TEST(Spec, AKeyGivenTwiceIsNamed) {

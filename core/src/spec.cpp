@@ -25,6 +25,8 @@ using nlohmann::json;
 namespace {
 
 constexpr int kMaxImageSide = 16384;
+constexpr int kPovrayMaxBounces = 20;
+constexpr int kBlenderMinPixels = 4;
 constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
 
 // Walks the JSON tree with the key path at hand, so each failure names it.
@@ -298,6 +300,17 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         spec.atlas_texels_per_meter = t;
     }
     if (root.contains("jobs")) spec.jobs = r.integer_in(root, "", "jobs", 1, 256);
+    // POV-Ray's radiosity follows at most 20 bounces (its recursion_limit).
+    if (spec.renderer == "povray" && spec.bounces > kPovrayMaxBounces)
+        r.fail("render.bounces", "POV-Ray's radiosity follows at most " +
+                                     std::to_string(kPovrayMaxBounces) + " bounces, got " +
+                                     std::to_string(spec.bounces));
+    // Cycles renders no image smaller than 4 x 4 pixels (a cubemap face alike).
+    if (spec.renderer == "blender" &&
+        (spec.width < kBlenderMinPixels || spec.height < kBlenderMinPixels))
+        r.fail("image", "Blender renders at least " + std::to_string(kBlenderMinPixels) + " x " +
+                            std::to_string(kBlenderMinPixels) + " pixels, got " +
+                            std::to_string(spec.width) + "x" + std::to_string(spec.height));
     // Only the Blender script bakes atlases (Cycles' texture bake, bake_scripts/blender_atlas.py).
     if (spec.mode == "atlas" && spec.renderer != "blender")
         r.fail("render.renderer",
