@@ -207,6 +207,36 @@ TEST_F(ImportCli, FrameNamingOnlyOneFile) {
                    "with both (rerun sunlapse bake)");
 }
 
+// A frame that is not rendered is interpolated from rendered frames on both
+// sides within its sunlit run (an adaptive bake); at a run's end there is
+// none on one side: an unfinished bake, refused naming the frame.
+TEST_F(ImportCli, ASunlitRunMustBeginAndEndWithARenderedFrame) {
+    const nlohmann::json good = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    ASSERT_GT(good["frames"][0]["sun_irradiance"][1].get<double>(), 0) << "a sunlit day";
+    for (const auto& [frame, expected] : std::vector<std::pair<int, std::string>>{
+             {0,
+              "frame 0 (minute 600, 10:00): the sun is up but the frame is not rendered, and "
+              "it begins its sunlit run"},
+             {5,
+              "frame 5 (minute 650, 10:50): the sun is up but the frame is not rendered, and "
+              "it ends its sunlit run"}}) {
+        nlohmann::json j = good;
+        j["frames"][frame]["direct"] = j["frames"][frame]["gi"] = "";
+        write_bytes(bake / "manifest.json", j.dump());
+        expect_refused(expected);
+    }
+    nlohmann::json j = good;
+    j["frames"][2]["direct"] = j["frames"][2]["gi"] = "";
+    write_bytes(bake / "manifest.json", j.dump());
+    const test::RunResult r = test::run_cli("import '" + bake.string() + "' -o '" + pack.string() +
+                                            "' --quality none --components 2");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("1 sunlit frame was not rendered (an adaptive bake): interpolated "
+                            "from its rendered neighbours"),
+              std::string::npos)
+        << r.output;
+}
+
 TEST_F(ImportCli, ManifestWithoutItsSky) {
     nlohmann::json j = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
     j["sky"] = "";

@@ -170,11 +170,37 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
     if (unrendered == int(m.frames.size()))
         throw Error(manifest_path.string() +
                     ": no frame names its direct and gi files (not baked yet?)");
-    if (unrendered > 0)
+    // A sunlit frame not rendered is interpolated from the rendered frames
+    // around it in its sunlit run, as `bake --adaptive` leaves them; one
+    // with none on a side (the run's first or last frame not rendered) has
+    // nothing to interpolate from, and the day would show no indirect light
+    // there: an unfinished bake (`bake --frames`), not an adaptive one.
+    int skipped_sunlit = 0;
+    for (std::size_t begin = 0; begin < m.frames.size();) {
+        if (!m.frames[begin].sun_up()) {
+            ++begin;
+            continue;
+        }
+        std::size_t end = begin;
+        while (end < m.frames.size() && m.frames[end].sun_up()) ++end;
+        for (const std::size_t edge : {begin, end - 1})
+            if (!bake.rendered[edge])
+                throw Error(manifest_path.string() + ": " + frame_label(m.frames[edge]) +
+                            ": the sun is up but the frame is not rendered, and it " +
+                            (edge == begin ? "begins" : "ends") +
+                            " its sunlit run, so nothing is there to interpolate it from "
+                            "(an unfinished bake? rerun sunlapse bake)");
+        for (std::size_t f = begin; f < end; ++f) skipped_sunlit += !bake.rendered[f];
+        begin = end;
+    }
+    if (skipped_sunlit > 0)
         bake.notes.push_back(
-            std::to_string(unrendered) + " of " + std::to_string(m.frames.size()) +
-            " frames were not rendered (an adaptive bake): interpolated, no keyframe "
-            "(docs/import.md, \"Skipped frames in the tile-sparse basis\")");
+            std::to_string(skipped_sunlit) + " sunlit frame" +
+            (skipped_sunlit == 1 ? " was" : "s were") +
+            " not rendered (an adaptive bake): interpolated from " +
+            (skipped_sunlit == 1 ? "its" : "their") +
+            " rendered neighbours, no "
+            "keyframe (docs/import.md, \"Skipped frames in the tile-sparse basis\")");
     return bake;
 }
 
