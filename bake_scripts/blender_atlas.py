@@ -244,6 +244,12 @@ def generate_lightmap_uvs(texels_per_meter, width, height, scene_name):
     corners = pack_charts(charts, texels_per_meter, width, height)
     if corners is None:
         fits = densest_fit(charts, width, height, texels_per_meter)
+        if pack_charts(charts, 0.0, width, height) is None:
+            # Even at no density each chart keeps its least size and padding.
+            fail(f"atlas: the {len(charts)} charts of {scene_name} do not fit a {width}x{height} "
+                 f"atlas at any density: each takes at least {MIN_CHART_TEXELS} texels across and "
+                 f"{CHART_PADDING_TEXELS} of padding; give the atlas more texels (image.width, "
+                 f"image.height)")
         side = math.ceil(math.sqrt(sum(w * h for w, h in (c.rect(texels_per_meter) for c in charts))))
         fail(f"atlas.texels_per_meter: the {len(charts)} charts of {scene_name} ({area_m2:.1f} m^2) "
              f"do not fit a {width}x{height} atlas at {texels_per_meter:g} texels per metre with "

@@ -558,5 +558,24 @@ TEST(AtlasBakeRefusals, ChartsThatDoNotFitAreRefusedBeforeAnyFrame) {
     EXPECT_FALSE(fs::exists(dir / "bake" / "direct" / "0000.exr"));
 }
 
+TEST(AtlasBakeRefusals, ChartsThatFitAtNoDensityAskForMoreTexels) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+    const fs::path dir = test::scratch_dir();
+    test::write_atlas_scene(dir / "court.glb");
+    AtlasSpec s;
+    // 30 m^2 at 0.5 texels per metre passes the spec's bound (7.5 of 256
+    // texels), but each of the 8 charts keeps 3 texels and 4 of padding a
+    // side, 11 x 11, and two never sit side by side in 16.
+    s.texels_per_meter = 0.5;
+    s.side = 16;
+    const fs::path spec = write_atlas_spec(dir, dir / "court.glb", s);
+    const test::RunResult bake = run_cli("bake " + quoted(spec) + " -o " + quoted(dir / "bake"));
+    EXPECT_NE(bake.exit_code, 0);
+    EXPECT_CONTAINS(bake.output, "do not fit a 16x16 atlas at any density");
+    EXPECT_CONTAINS(bake.output, "give the atlas more texels (image.width, image.height)");
+    EXPECT_FALSE(fs::exists(dir / "bake" / "direct" / "0000.exr"));
+}
+
 }  // namespace
 }  // namespace sunlapse
