@@ -198,6 +198,7 @@ TEST(DiffCli, UnreadableCorruptAndUnknownFilesAreNamed) {
     const Pair p = write_pair(dir);
     expect_error(quoted(dir / "missing.png") + " " + quoted(p.b),
                  (dir / "missing.png").string() + ": no such file");
+    expect_error(quoted(dir) + " " + quoted(p.b), dir.string() + ": is a folder, not an image");
     { std::ofstream(dir / "corrupt.png") << "not a png at all"; }
     expect_error(quoted(p.a) + " " + quoted(dir / "corrupt.png"),
                  (dir / "corrupt.png").string() + ": not a readable PNG");

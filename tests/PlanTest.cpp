@@ -146,6 +146,24 @@ TEST(Plan, MidnightSunIsLitAllDayWithoutWarning) {
     EXPECT_TRUE(plan_warnings(spec, m).empty());
 }
 
+// At the solstice the sun keeps to a small circle (66.6 degrees about the
+// pole), which the runtime's interpolation between frames cuts across:
+// 4-hour steps stray by about 3 degrees at mid-step, 30-minute ones by 0.05.
+TEST(Plan, AStepLongEnoughForTheSunToStrayWarns) {
+    const BakeSpec coarse = parse(day_spec(55.49, 9.47, 2, "2024-06-21", 240));
+    const auto warnings = plan_warnings(coarse, plan_day(coarse));
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("minutes.step 240: between frames the runtime's sun, interpolated "
+                               "from them, strays up to "),
+              std::string::npos)
+        << warnings[0];
+    const double strays = std::stod(warnings[0].substr(warnings[0].find("up to ") + 6));
+    EXPECT_GT(strays, 2.0);
+    EXPECT_LT(strays, 4.0);
+    const BakeSpec fine = parse(day_spec(55.49, 9.47, 2, "2024-06-21", 30));
+    EXPECT_TRUE(plan_warnings(fine, plan_day(fine)).empty());
+}
+
 TEST(Plan, NightOnlyMinutesWarn) {
     json j = day_spec(55.49, 9.47, 2, "2024-06-21");
     j["minutes"] = {{"first", 0}, {"last", 120}, {"step", 30}};

@@ -233,6 +233,12 @@ TEST(Spec, MissingSpecFileIsNamed) {
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.output.find("absent.json: cannot open"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out"));
+    fs::create_directories(dir / "folder.json");
+    const auto folder = test::run_cli("plan '" + (dir / "folder.json").string() + "' -o '" +
+                                      (dir / "out").string() + "'");
+    EXPECT_EQ(folder.exit_code, 2);
+    EXPECT_NE(folder.output.find("folder.json: is a folder, not a file"), std::string::npos)
+        << folder.output;
 }
 
 TEST(Spec, ExistingManifestSurvivesAFailedPlan) {

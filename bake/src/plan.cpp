@@ -1,7 +1,9 @@
 #include "sunlapse/plan.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <glm/geometric.hpp>
 
 #include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
@@ -64,6 +66,43 @@ Manifest plan_day(const BakeSpec& spec) {
     return m;
 }
 
+namespace {
+
+// The runtime's sun between two frames is the normalised interpolation of
+// their directions (weights.h, sun_at()), a great circle where the sun keeps
+// to its day's small circle: close for a step of minutes, not of hours.
+// Beyond 1 degree (two sun diameters; a shadow 3 m from its caster moves
+// 5 cm) the plan says so, naming the worst minute.
+constexpr double kSunPathWarningDeg = 1.0;
+
+std::string sun_path_warning(const BakeSpec& spec, const Manifest& manifest) {
+    double worst_deg = 0, worst_minute = 0;
+    for (std::size_t i = 1; i < manifest.frames.size(); ++i) {
+        const ManifestFrame& a = manifest.frames[i - 1];
+        const ManifestFrame& b = manifest.frames[i];
+        if (!a.sun_up() || !b.sun_up()) continue;
+        for (const double t : {0.25, 0.5, 0.75}) {
+            const double minute = a.minute + t * (b.minute - a.minute);
+            const glm::dvec3 blend = (1 - t) * a.sun_direction + t * b.sun_direction;
+            if (glm::length(blend) < 1e-9) continue;
+            const glm::dvec3 truth =
+                sun_position(spec.location, spec.year, spec.month, spec.day, minute).direction;
+            const double cosine = std::clamp(glm::dot(glm::normalize(blend), truth), -1.0, 1.0);
+            const double deg = std::acos(cosine) * 180.0 / M_PI;
+            if (deg > worst_deg) worst_deg = deg, worst_minute = minute;
+        }
+    }
+    if (worst_deg <= kSunPathWarningDeg) return {};
+    char text[64];
+    std::snprintf(text, sizeof text, "%.1f", worst_deg);
+    return "minutes.step " + std::to_string(spec.step_minutes) +
+           ": between frames the runtime's sun, interpolated from them, strays up to " + text +
+           " degrees from the sun's path (worst at " + clock_hh_mm(worst_minute) +
+           "); a smaller step keeps it closer";
+}
+
+}  // namespace
+
 std::vector<std::string> plan_warnings(const BakeSpec& spec, const Manifest& manifest) {
     std::vector<std::string> warnings;
     bool any_up = false;
@@ -78,6 +117,8 @@ std::vector<std::string> plan_warnings(const BakeSpec& spec, const Manifest& man
                            clock_hh_mm(spec.first_minute) + " to " + clock_hh_mm(spec.last_minute) +
                            "); every frame is dark");
     }
+    if (const std::string stray = sun_path_warning(spec, manifest); !stray.empty())
+        warnings.push_back(stray);
     return warnings;
 }
 

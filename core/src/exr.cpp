@@ -176,6 +176,7 @@ Image read_exr(const fs::path& path) {
 
 Image read_image(const fs::path& path) {
     if (!fs::exists(path)) throw Error(path.string() + ": no such file");
+    if (fs::is_directory(path)) throw Error(path.string() + ": is a folder, not an image");
     std::string ext = path.extension().string();
     for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
     if (ext == ".exr") return detail::read_exr(path);

@@ -57,6 +57,8 @@ void write_text_file(const fs::path& target, const std::string& text) {
 }
 
 std::string read_text_file(const fs::path& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw Error(path.string() + ": is a folder, not a file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error(path.string() + ": cannot open for reading");
     std::ostringstream text;
