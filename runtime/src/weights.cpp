@@ -5,9 +5,10 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <optional>
+
+#include "sunlapse/render_options.h"
 
 namespace sunlapse {
 
@@ -150,18 +151,12 @@ std::string minutes_outside_warning(const Pack& pack, const std::vector<double>&
             if (outside++ == 0) example = m;
         }
     if (outside == 0) return {};
-    const auto clock = [](double minute) {
-        char text[16];
-        const int m = int(std::floor(minute));
-        std::snprintf(text, sizeof text, "%02d:%02d", m / 60, m % 60);
-        return std::string(text);
-    };
-    const std::string which = minutes.size() == 1
-                                  ? "minute " + clock(example) + " lies"
-                                  : std::to_string(outside) + " of the " +
-                                        std::to_string(minutes.size()) + " minutes (first " +
-                                        clock(example) + ") " + (outside == 1 ? "lies" : "lie");
-    return which + " outside the pack's frames, " + clock(first) + " to " + clock(last) +
+    const std::string which =
+        minutes.size() == 1
+            ? "minute " + clock_text(example) + " lies"
+            : std::to_string(outside) + " of the " + std::to_string(minutes.size()) +
+                  " minutes (first " + clock_text(example) + ") " + (outside == 1 ? "lies" : "lie");
+    return which + " outside the pack's frames, " + clock_text(first) + " to " + clock_text(last) +
            ": no sun, sky or indirect light there, drawn black";
 }
 
