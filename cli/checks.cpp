@@ -31,7 +31,9 @@ CLI::Validator whole_number(long least, long most) {
                 return "must be a whole number " + range + got(text);
             return {};
         },
-        "INT " + range, "whole_number");
+        most == kNoLimit ? "at least " + std::to_string(least)
+                         : "in [" + std::to_string(least) + ", " + std::to_string(most) + "]",
+        "whole_number");
 }
 
 CLI::Validator finite_number(double least, double most) {
@@ -45,7 +47,7 @@ CLI::Validator finite_number(double least, double most) {
                 return "must be a number " + range + got(text);
             return {};
         },
-        "NUMBER " + range, "finite_number");
+        "in [" + format_number(least) + ", " + format_number(most) + "]", "finite_number");
 }
 
 }  // namespace sunlapse::cli
