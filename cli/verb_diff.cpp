@@ -31,12 +31,6 @@ struct DiffVerbOptions {
     bool json = false;
 };
 
-std::string lower_extension(const fs::path& path) {
-    std::string ext = path.extension().string();
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
-}
-
 bool is_hdr(const fs::path& path) {
     return lower_extension(path) == ".exr";
 }

@@ -142,5 +142,14 @@ TEST(ImageTest, AtomicWriteLeavesTargetOnFailure) {
     EXPECT_EQ(files, 1) << "the temporary must be removed";
 }
 
+// read_image(), check_output_path(), diff and render all pick by it.
+TEST(ImageTest, LowerExtensionIgnoresCaseAndKeepsTheDot) {
+    EXPECT_EQ(lower_extension("a/b/Frame.EXR"), ".exr");
+    EXPECT_EQ(lower_extension("shot.Png"), ".png");
+    EXPECT_EQ(lower_extension("pack.tar.GZ"), ".gz");
+    EXPECT_EQ(lower_extension("no_extension"), "");
+    EXPECT_EQ(lower_extension(".hidden"), "");
+}
+
 }  // namespace
 }  // namespace sunlapse

@@ -177,8 +177,7 @@ Image read_exr(const fs::path& path) {
 Image read_image(const fs::path& path) {
     if (!fs::exists(path)) throw Error(path.string() + ": no such file");
     if (fs::is_directory(path)) throw Error(path.string() + ": is a folder, not an image");
-    std::string ext = path.extension().string();
-    for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    const std::string ext = lower_extension(path);
     if (ext == ".exr") return detail::read_exr(path);
     if (ext == ".png") return detail::read_png(path);
     throw Error(path.string() + ": unknown image format '" + ext + "' (expected .exr or .png)");

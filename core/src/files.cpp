@@ -67,17 +67,20 @@ std::string read_text_file(const fs::path& path) {
     return text.str();
 }
 
+std::string lower_extension(const fs::path& path) {
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
 void check_output_path(const fs::path& output, const std::string& option,
                        const std::string& extension, const std::vector<NamedInput>& inputs) {
     const std::string named = option + " " + output.string();
     if (output.empty()) throw Error(option + ": the output path is empty");
     std::error_code ec;
     if (fs::is_directory(output, ec)) throw Error(named + ": is a folder, not a file");
-    if (!extension.empty()) {
-        std::string ext = output.extension().string();
-        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-        if (ext != extension) throw Error(named + ": must be a " + extension + " file");
-    }
+    if (!extension.empty() && lower_extension(output) != extension)
+        throw Error(named + ": must be a " + extension + " file");
     for (const NamedInput& input : inputs) {
         if (fs::exists(output, ec) && fs::exists(input.path, ec) &&
             fs::equivalent(output, input.path, ec))

@@ -23,6 +23,9 @@ void write_text_file(const std::filesystem::path& target, const std::string& tex
 // Reads a whole text file; throws Error naming it when unreadable.
 std::string read_text_file(const std::filesystem::path& path);
 
+// The path's extension with its dot, in lower case: "F.EXR" -> ".exr", "F" -> "".
+std::string lower_extension(const std::filesystem::path& path);
+
 // An input that an output must not replace, and what it is ("the input
 // pack", "the bake's manifest"), for the message.
 struct NamedInput {
