@@ -803,11 +803,9 @@ BakeSummary run_bake(const BakeOptions& options) {
     // nothing can be verified on a machine that has none.
     BakeJob job = prepare_bake(options, false);
     if (emit) {
-        std::vector<NamedInput> inputs{{options.spec_path, "the spec"},
-                                       {job.manifest.scene, "the scene"},
-                                       {manifest_path(job), "the bake's manifest"}};
-        for (const std::string& name : manifest_files(job.manifest))
-            inputs.push_back({job.bake_dir / name, "one of the bake's files (" + name + ")"});
+        std::vector<NamedInput> inputs = bake_files_as_inputs(job.bake_dir, job.manifest);
+        inputs.push_back({options.spec_path, "the spec"});
+        inputs.push_back({job.manifest.scene, "the scene"});
         check_output_path(options.emit_jobs, "--emit-jobs", {}, inputs);
     }
     if (!emit) forget_frames_without_atlas_scene(job);

@@ -301,4 +301,11 @@ std::vector<std::string> manifest_files(const Manifest& manifest) {
     return files;
 }
 
+std::vector<NamedInput> bake_files_as_inputs(const fs::path& dir, const Manifest& manifest) {
+    std::vector<NamedInput> inputs{{dir / "manifest.json", "the bake's manifest"}};
+    for (const std::string& name : manifest_files(manifest))
+        inputs.push_back({dir / name, "one of the bake's files (" + name + ")"});
+    return inputs;
+}
+
 }  // namespace sunlapse

@@ -106,14 +106,12 @@ IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::s
 }
 
 std::vector<NamedInput> bake_inputs(const fs::path& dir) {
-    const fs::path manifest = dir / "manifest.json";
-    std::vector<NamedInput> inputs{{manifest, "the bake's manifest"}};
     try {
-        for (const std::string& name : manifest_files(read_manifest(manifest)))
-            inputs.push_back({dir / name, "one of the bake's files (" + name + ")"});
+        return bake_files_as_inputs(dir, read_manifest(dir / "manifest.json"));
     } catch (const Error&) {
+        // read_bake() will say what is wrong with it; until then it is an input.
+        return {{dir / "manifest.json", "the bake's manifest"}};
     }
-    return inputs;
 }
 
 Bake read_bake(const fs::path& dir, const BakeReadOptions& options,

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "sunlapse/files.h"
 #include "sunlapse/probes.h"
 
 namespace sunlapse {
@@ -106,5 +107,11 @@ void write_manifest(const std::filesystem::path& path, const Manifest& manifest)
 // particular order: the frames' images, the sky, the features, the probe
 // strips and the atlas scene.
 std::vector<std::string> manifest_files(const Manifest& manifest);
+
+// The bake folder `dir`'s manifest.json and every file `manifest` names there,
+// each described for check_output_path() ("one of the bake's files (f0003_gi.exr)"):
+// what an output must not overwrite.
+std::vector<NamedInput> bake_files_as_inputs(const std::filesystem::path& dir,
+                                             const Manifest& manifest);
 
 }  // namespace sunlapse
