@@ -28,7 +28,8 @@ const Registration registration(70, [](CLI::App& app) {
     verb->add_option("--scene", a->scene, "Scene glTF (default: the one the pack was baked from)");
     verb->add_option("--minute", a->minute, "Start at this minute of the day (0 to 1439)");
     verb->add_option("--time", a->time, "Start at this time of day, HH:MM");
-    verb->add_option("--exposure", a->exposure, "Start exposure (default: automatic)");
+    verb->add_option("--exposure", a->exposure,
+                     "Start exposure (default: automatic, for the day's brightest minute)");
     verb->add_option("--screenshot-after", a->screenshot_after,
                      "Scripted: after N frames save --screenshot and close");
     verb->add_option("--screenshot", a->screenshot, "Screenshot file (.png)");

@@ -81,6 +81,29 @@ TEST(CompositorTest, FrameInputsCarryTheInterpolatedPack) {
     EXPECT_EQ(in.terms, kLayerIndirect);
 }
 
+// One exposure for a whole sequence comes from its sunniest minute; a night
+// sequence falls back to its brightest sky, and a dark one to its middle.
+TEST(CompositorTest, BrightestMinuteIsTheSunniestThenTheSkiest) {
+    Pack pack = tiny_pack(false);
+    PackSunSample s;
+    s.minute = 480;
+    s.sky_scale = 0.2f;
+    s.irradiance = {10, 300, 10};  // luminance 217: the sunniest
+    pack.sun.insert(pack.sun.begin(), s);
+    s.minute = 840;
+    s.irradiance = {0, 0, 0};
+    s.sky_scale = 3.0f;  // the brightest sky, but no sun
+    pack.sun.push_back(s);
+    EXPECT_EQ(sun_table_minutes(pack), (std::vector<double>{480, 600, 720, 840}));
+    EXPECT_DOUBLE_EQ(brightest_minute(pack, sun_table_minutes(pack)), 480.0);
+    // Equal sun (100 at 600 and at 720): the brighter sky decides.
+    EXPECT_DOUBLE_EQ(brightest_minute(pack, {600, 720}), 720.0);
+    for (PackSunSample& sun : pack.sun) sun.irradiance = glm::vec3(0);
+    EXPECT_DOUBLE_EQ(brightest_minute(pack, sun_table_minutes(pack)), 840.0);
+    for (PackSunSample& sun : pack.sun) sun.sky_scale = 0;
+    EXPECT_DOUBLE_EQ(brightest_minute(pack, {480, 600, 720}), 600.0);
+}
+
 TEST(CompositorTest, WrongSizesAndCountsAreErrors) {
     const Pack pack = tiny_pack(false);
     FrameInputs in;

@@ -1,5 +1,7 @@
 #include "sunlapse/frame_inputs.h"
 
+#include <utility>
+
 #include "sunlapse/weights.h"
 
 namespace sunlapse {
@@ -14,6 +16,26 @@ FrameInputs frame_inputs_at(const Pack& pack, double minute, int terms) {
     in.weights = weights_at(pack, minute);
     in.terms = terms;
     return in;
+}
+
+double brightest_minute(const Pack& pack, const std::vector<double>& minutes) {
+    const auto light = [&](double minute) {
+        const PackSunSample sun = sun_at(pack, minute);
+        const glm::vec3 e = sun.irradiance;
+        return std::pair(0.2126f * e.x + 0.7152f * e.y + 0.0722f * e.z, sun.sky_scale);
+    };
+    double best = minutes[minutes.size() / 2];
+    auto most = light(best);
+    for (double m : minutes)
+        if (const auto l = light(m); l > most) best = m, most = l;
+    return best;
+}
+
+std::vector<double> sun_table_minutes(const Pack& pack) {
+    std::vector<double> minutes;
+    minutes.reserve(pack.sun.size());
+    for (const PackSunSample& s : pack.sun) minutes.push_back(s.minute);
+    return minutes;
 }
 
 }  // namespace sunlapse

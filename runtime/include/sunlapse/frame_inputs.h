@@ -23,4 +23,14 @@ struct FrameInputs {
 // The pack's inputs at `minute` (weights_at and sun_at, see weights.h).
 FrameInputs frame_inputs_at(const Pack& pack, double minute, int terms = kLayerAll);
 
+// The minute of `minutes` with the most sunlight (the luminance of its
+// irradiance), or with the brightest sky (s(t)) where the sun is down at all
+// of them; the middle one when none has either. What a whole sequence is
+// exposed for, so that it does not flicker and its bright frames do not clip,
+// as the importer's judge exposes a day. `minutes` must not be empty.
+double brightest_minute(const Pack& pack, const std::vector<double>& minutes);
+
+// Every source frame's minute in the pack's sun table (the whole baked day).
+std::vector<double> sun_table_minutes(const Pack& pack);
+
 }  // namespace sunlapse

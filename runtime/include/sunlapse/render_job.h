@@ -33,7 +33,7 @@ struct RenderJob {
     ViewRequest view;             // --eye/--target/--yaw/--pitch/--yfov; empty: the named camera
     int terms = kLayerAll;        // LayerBits
     std::vector<AddSpec> adds;
-    std::optional<float> exposure;  // unset: auto_exposure() of the middle frame
+    std::optional<float> exposure;  // unset: auto_exposure() at brightest_minute() of `minutes`
     std::filesystem::path output;   // .exr or .png
     RendererSettings settings = [] {
         RendererSettings s;

@@ -18,7 +18,7 @@ struct ViewerOptions {
     std::filesystem::path pack;
     std::filesystem::path scene;    // empty: the pack's own
     std::optional<double> minute;   // start here (default: the middle of the keyframes)
-    std::optional<float> exposure;  // default: auto_exposure() at the start minute
+    std::optional<float> exposure;  // default: auto_exposure() at the day's brightest_minute()
     // Scripted run (tests, figures): after this many frames save `screenshot`
     // (the tone-mapped frame, no UI) and close. 0: interactive.
     int screenshot_after_frames = 0;

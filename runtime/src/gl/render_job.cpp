@@ -1,9 +1,9 @@
 #include "sunlapse/render_job.h"
 
-#include <algorithm>
 #include <utility>
 
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/frame_inputs.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/pack_scene.h"
@@ -14,32 +14,10 @@ namespace sunlapse {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// The minute of `minutes` with the most sunlight (its irradiance's luminance),
-// or with the brightest sky (s(t)) where the sun is down at all of them; the
-// middle one when none has either.
-double brightest_minute(const Pack& pack, const std::vector<double>& minutes) {
-    const auto light = [&](double minute) {
-        const FrameInputs in = frame_inputs_at(pack, minute, kLayerAll);
-        const glm::vec3 e = in.sun_irradiance;
-        return std::pair(0.2126f * e.x + 0.7152f * e.y + 0.0722f * e.z, in.sky_scale);
-    };
-    double best = minutes[minutes.size() / 2];
-    auto most = light(best);
-    for (double m : minutes)
-        if (const auto l = light(m); l > most) best = m, most = l;
-    return best;
-}
-
-}  // namespace
-
 RenderResult run_render_job(const RenderJob& job,
                             const std::function<void(const std::string&)>& warn,
                             const std::function<void(const fs::path&)>& written) {
-    std::string ext = job.output.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return std::tolower(c); });
+    const std::string ext = lower_extension(job.output);
     if (ext != ".exr" && ext != ".png")
         throw Error("-o " + job.output.string() +
                     ": expected a .exr (linear) or .png (tone-mapped) file name");

@@ -14,6 +14,7 @@
 #include <iostream>
 
 #include "sunlapse/error.h"
+#include "sunlapse/frame_inputs.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/pack_scene.h"
 #include "sunlapse/render_options.h"
@@ -86,7 +87,10 @@ void run_viewer(const ViewerOptions& o) {
     if (o.exposure) {
         exposure = *o.exposure;
     } else {
-        renderer.render(frame_inputs_at(pack, minute));
+        // The whole day's exposure, as `render --timelapse` and the importer's
+        // judge expose it: scrubbing to noon does not clip, dusk reads as dusk.
+        const std::vector<double> day = sun_table_minutes(pack);
+        renderer.render(frame_inputs_at(pack, day.empty() ? minute : brightest_minute(pack, day)));
         exposure = auto_exposure(renderer.read_linear());
     }
     float log_exposure = std::log10(exposure);
