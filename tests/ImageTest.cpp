@@ -2,7 +2,11 @@
 // and the errors bad files give.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include "sunlapse/error.h"
@@ -140,6 +144,43 @@ TEST(ImageTest, AtomicWriteLeavesTargetOnFailure) {
     int files = 0;
     for ([[maybe_unused]] const auto& entry : fs::directory_iterator(target.parent_path())) ++files;
     EXPECT_EQ(files, 1) << "the temporary must be removed";
+}
+
+// Every verb's output goes through it before any work; the CLI tests show
+// each verb's message, this shows each refusal of the check itself.
+TEST(ImageTest, CheckOutputPathRefusesWhatCannotOrMustNotBeWritten) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path input = dir / "in.exr";
+    write_text_file(input, "an input");
+    const auto refusal = [&](const fs::path& out, const std::string& extension) {
+        try {
+            check_output_path(out, "-o", extension, {{input, "the input"}});
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    EXPECT_EQ(refusal("", ".exr"), "-o: the output path is empty");
+    EXPECT_EQ(refusal(dir, ""), "-o " + dir.string() + ": is a folder, not a file");
+    EXPECT_EQ(refusal(dir / "out.png", ".exr"),
+              "-o " + (dir / "out.png").string() + ": must be a .exr file");
+    EXPECT_EQ(
+        refusal(dir / "." / "in.exr", ".exr"),
+        "-o " + (dir / "." / "in.exr").string() + ": is the input; write the output elsewhere");
+    EXPECT_EQ(refusal(input / "out.exr", ".exr"),
+              "-o " + (input / "out.exr").string() + ": " + input.string() + " is not a folder");
+    // Folders that do not exist yet are made by the writer: the nearest one
+    // that exists decides.
+    EXPECT_EQ(refusal(dir / "new" / "deeper" / "OUT.EXR", ".exr"), "accepted");
+    // Root may write almost anywhere; a process's /proc folder takes no new
+    // file even from root, which is how this check is seen to refuse.
+    // (The reason is the kernel's: EPERM or EACCES, by the kernel's version.)
+    const fs::path closed = "/proc/1";
+    if (!fs::is_directory(closed) || ::access(closed.c_str(), W_OK | X_OK) == 0)
+        GTEST_SKIP() << closed << " is writable here, so no folder refuses a new file";
+    const std::string reason = std::strerror(errno);
+    EXPECT_EQ(refusal(closed / "out.exr", ".exr"),
+              "-o /proc/1/out.exr: cannot write into /proc/1: " + reason);
 }
 
 // read_image(), check_output_path(), diff and render all pick by it.
