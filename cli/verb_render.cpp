@@ -51,8 +51,9 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     std::vector<NamedInput> inputs{{o.pack, "the input pack"}};
     if (!o.scene.empty()) inputs.push_back({o.scene, "the scene"});
     check_output_path(o.output, "-o", {}, inputs);
+    const bool png = lower_extension(o.output) == ".png";
     // A time-lapse to PNG ends in OUT.mp4: a place it cannot go is known now.
-    if (verb->count("--timelapse") && fs::path(o.output).extension() == ".png")
+    if (verb->count("--timelapse") && png)
         check_output_path(fs::path(o.output).replace_extension(".mp4"), "-o (its video)", ".mp4",
                           inputs);
     RenderJob job;
@@ -100,10 +101,9 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     else if (!r.written.empty())
         std::printf("wrote %zu frames: %s ... %s\n", r.written.size(),
                     r.written.front().string().c_str(), r.written.back().string().c_str());
-    if (fs::path(o.output).extension() == ".png")
-        std::printf("exposure %g, on %s\n", double(r.exposure), r.gl_renderer.c_str());
+    if (png) std::printf("exposure %g, on %s\n", double(r.exposure), r.gl_renderer.c_str());
 
-    if (job.timelapse && fs::path(o.output).extension() == ".png") {
+    if (job.timelapse && png) {
         const fs::path video = fs::path(o.output).replace_extension(".mp4");
         std::string ffmpeg;
         try {

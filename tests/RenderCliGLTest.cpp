@@ -147,20 +147,24 @@ TEST_F(RenderCliGLTest, AFrameLargerThanTheGlTakesIsNamedWithWhatWouldFit) {
 
 // A time-lapse is exposed for its brightest minute, whichever lies in its
 // middle: here 05:00 and 08:40 lie before the pack's frames (09:00 to 15:00,
-// black), and 12:20 sets the exposure as it does when rendered alone.
+// black), and 12:20 sets the exposure as it does when rendered alone. The
+// still (its own brightest minute, drawn once for its exposure and its
+// pixels) is the time-lapse's frame of that minute exactly; its .PNG in
+// capitals is a PNG all the same.
 TEST_F(RenderCliGLTest, ATimelapseIsExposedForItsBrightestMinuteAndNamesTheBlackOnes) {
     const auto exposure_of = [](const std::string& output) {
         const auto at = output.find("exposure ");
         return at == std::string::npos ? std::string("(none)")
                                        : output.substr(at, output.find(',', at) - at);
     };
-    const auto alone = run_cli("render " + q(pack) + " --minute 740 -o " + q(dir / "alone.png"));
+    const auto alone = run_cli("render " + q(pack) + " --minute 740 -o " + q(dir / "alone.PNG"));
     ASSERT_EQ(alone.exit_code, 0) << alone.output;
     const auto lapse =
         run_cli("render " + q(pack) + " --timelapse 300:740:220 -o " + q(dir / "l" / "d.png"));
     ASSERT_EQ(lapse.exit_code, 0) << lapse.output;
     EXPECT_EQ(exposure_of(lapse.output), exposure_of(alone.output)) << lapse.output;
     EXPECT_NE(exposure_of(alone.output), "exposure 1") << alone.output;
+    EXPECT_EQ(read_image(dir / "alone.PNG").pixels, read_image(dir / "l" / "d_0002.png").pixels);
     EXPECT_TRUE(contains(lapse.output,
                          "sunlapse: warning: 2 of the 3 minutes (first 05:00) lie outside the "
                          "pack's frames, 09:00 to 15:00: no sun, sky or indirect light there, "

@@ -33,7 +33,7 @@ struct RenderJob {
     ViewRequest view;             // --eye/--target/--yaw/--pitch/--yfov; empty: the named camera
     int terms = kLayerAll;        // LayerBits
     std::vector<AddSpec> adds;
-    std::optional<float> exposure;  // unset: auto_exposure() at brightest_minute() of `minutes`
+    std::optional<float> exposure;  // unset: auto_exposure() at brightest_minute() of `minutes` (PNG)
     std::filesystem::path output;   // .exr or .png
     RendererSettings settings = [] {
         RendererSettings s;
@@ -45,7 +45,7 @@ struct RenderJob {
 
 struct RenderResult {
     std::vector<std::filesystem::path> written;
-    float exposure = 1;       // what PNGs were tone-mapped with
+    float exposure = 1;       // what PNGs were tone-mapped with (1 for EXR, which is linear)
     std::string gl_renderer;  // the driver that drew them
 };
 

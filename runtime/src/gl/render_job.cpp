@@ -1,5 +1,6 @@
 #include "sunlapse/render_job.h"
 
+#include <optional>
 #include <utility>
 
 #include "sunlapse/error.h"
@@ -72,22 +73,29 @@ RenderResult run_render_job(const RenderJob& job,
 
     RenderResult result;
     result.gl_renderer = context.info().gl_renderer;
+    const bool png = ext == ".png";
+    // The minute the renderer holds, when it was rendered for the exposure.
+    std::optional<double> rendered;
     if (job.exposure) {
         result.exposure = *job.exposure;
-    } else {
+    } else if (png) {
         // One exposure for the whole sequence, so a time-lapse does not
         // flicker: the brightest minute's, as the importer exposes its day
         // (a night or dusk minute in the middle would overexpose the rest).
-        renderer.render(frame_inputs_at(pack, brightest_minute(pack, job.minutes), job.terms));
+        rendered = brightest_minute(pack, job.minutes);
+        renderer.render(frame_inputs_at(pack, *rendered, job.terms));
         result.exposure = auto_exposure(renderer.read_linear());
     }
     for (std::size_t i = 0; i < job.minutes.size(); ++i) {
-        renderer.render(frame_inputs_at(pack, job.minutes[i], job.terms));
+        // A still is its own brightest minute: rendered once, not twice.
+        if (rendered != job.minutes[i])
+            renderer.render(frame_inputs_at(pack, job.minutes[i], job.terms));
+        rendered.reset();
         const fs::path out = job.timelapse ? timelapse_frame_path(job.output, int(i)) : job.output;
-        if (ext == ".exr")
-            write_exr(out, renderer.read_linear());
-        else
+        if (png)
             write_png(out, renderer.read_display(result.exposure));
+        else
+            write_exr(out, renderer.read_linear());
         result.written.push_back(out);
         if (written) written(out);
     }
