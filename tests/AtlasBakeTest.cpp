@@ -297,7 +297,7 @@ TEST_F(AtlasBake, ChartEdgesSampleLikeTheirInsideNoSeams) {
     EXPECT_GT(worst_mip, 0.98) << "mip level 1 at a chart edge";
 }
 
-TEST_F(AtlasBake, ThePackIsDrawnWithTheAtlasScene) {
+TEST_F(AtlasBake, ThePackNamesTheAtlasSceneAndItsHash) {
     const fs::path pack_path = *dir_ / "court.pack.exr";
     const test::RunResult imported =
         run_cli("import " + quoted(bake_dir()) + " -o " + quoted(pack_path));
@@ -348,8 +348,6 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
     // the box at 1.3 m looking north-west past it, was never a bake camera
     // (an atlas bake has none). The view crosses chart borders: the box's
     // edges against the floor and its shadow, the floor against the wall.
-    if (run_cli("render --help").output.find("--eye") == std::string::npos)
-        GTEST_SKIP() << "sunlapse render has no --eye (the free camera is not built yet)";
     const std::string view = "--eye 2.6,1.3,3.2 --target -0.2,0.6,-0.8 --yfov 50";
     const fs::path pack_path = *dir_ / "view.pack.exr";
     const test::RunResult imported =
@@ -360,8 +358,7 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
           std::pair{"128x128 --only direct", "runtime_direct.exr"}}) {
         const test::RunResult r = run_cli("render " + quoted(pack_path) + " --minute 660 " + view +
                                           " --size " + size + " -o " + quoted(*dir_ / out));
-        if (r.exit_code != 0 && r.output.find("EGL") != std::string::npos)
-            GTEST_SKIP() << "no headless OpenGL 4.5 here: " << r.output;
+        if (r.exit_code != 0 && test::says_no_gl(r.output)) SUNLAPSE_NO_GL(r.output);
         ASSERT_EQ(r.exit_code, 0) << r.output;
     }
     // Cycles at 11:00 from the same eye (sun + sky at s(t), full GI), twice

@@ -123,8 +123,7 @@ TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
         const test::RunResult r =
             run_cli("render " + quoted(p) + " --minute " + std::to_string(kNoon) + " " + kView +
                     " --only indirect" + add + " -o " + quoted(dir / out));
-        if (r.exit_code != 0 && r.output.find("EGL") != std::string::npos)
-            GTEST_SKIP() << "no headless OpenGL 4.5 here: " << r.output;
+        if (r.exit_code != 0 && test::says_no_gl(r.output)) SUNLAPSE_NO_GL(r.output);
         ASSERT_EQ(r.exit_code, 0) << r.output;
     }
     const Image with = quality::read_rgb(dir / "probes.exr");

@@ -66,17 +66,20 @@ std::vector<float> draw_host_shader(const IndirectLight& light, const std::strin
     return rgba;
 }
 
-std::unique_ptr<gl::HeadlessContext> headless_context() {
+// The context, or nullptr with its error in `why`.
+std::unique_ptr<gl::HeadlessContext> headless_context(std::string& why) {
     try {
         return std::make_unique<gl::HeadlessContext>();
-    } catch (const Error&) {
+    } catch (const Error& e) {
+        why = e.what();
         return nullptr;
     }
 }
 
 TEST(PluginHostGLTest, HostShaderGetsThePacksIndirectLight) {
-    const auto context = headless_context();
-    if (!context) GTEST_SKIP() << "no headless OpenGL 4.5";
+    std::string why;
+    const auto context = headless_context(why);
+    if (!context) SUNLAPSE_NO_GL(why);
     const auto dir = test::scratch_dir();
     test::write_tiny_scene(dir / "scene.gltf");
     const Pack pack = test::tiny_pack(40, 30, 4, dir / "scene.gltf");
@@ -108,8 +111,9 @@ TEST(PluginHostGLTest, HostShaderGetsThePacksIndirectLight) {
 // is s(t) x the strip's bilinear lookup along d, as composite_atlas draws
 // where no surface is (the CPU reference's cubemap_sample); 0 without a strip.
 TEST(PluginHostGLTest, HostShaderGetsTheAtlasSkyEnvironment) {
-    const auto context = headless_context();
-    if (!context) GTEST_SKIP() << "no headless OpenGL 4.5";
+    std::string why;
+    const auto context = headless_context(why);
+    if (!context) SUNLAPSE_NO_GL(why);
     const auto dir = test::scratch_dir();
     test::write_tiny_scene(dir / "scene.gltf");
     Pack pack = test::tiny_pack(8, 8, 2, dir / "scene.gltf");

@@ -15,6 +15,7 @@
 #include "sunlapse/image.h"
 #include "sunlapse/pack.h"
 #include "sunlapse/pack_writer.h"
+#include "sunlapse/weights.h"
 #include "test_support.h"
 #include "tiny_scene.h"
 
@@ -30,7 +31,7 @@ class RenderCliGLTest : public ::testing::Test {
         try {
             gl::HeadlessContext probe;
         } catch (const Error& e) {
-            GTEST_SKIP() << "no headless OpenGL 4.5: " << e.what();
+            SUNLAPSE_NO_GL(e.what());
         }
         dir = test::scratch_dir();
         scene = dir / "scene.gltf";
@@ -77,6 +78,9 @@ TEST_F(RenderCliGLTest, RendersExrAndPng) {
     EXPECT_EQ(display.width, 64);
     float dlo = 1, dhi = 0;
     for (float v : display.pixels) dlo = std::min(dlo, v), dhi = std::max(dhi, v);
+    // Measured 0.16 to 0.91 (2026-12-14), its darkest and brightest values.
+    // 0.2 of the display range (51 of 255 steps) is far
+    // above a flat or black PNG (< 1/255) and below the measured 0.74.
     EXPECT_GT(dhi - dlo, 0.2f) << "the PNG is flat";
 }
 
@@ -85,8 +89,13 @@ TEST_F(RenderCliGLTest, OnlySelectsTerms) {
                   .exit_code,
               0);
     const Image sky = read_image(dir / "sky.exr");
-    // The pack's sky is 1.5 everywhere; s(700) from its sun table.
-    EXPECT_NEAR(sky.at(5, 5, 0), sky.at(20, 15, 2), 1e-4);
+    // The pack's sky is 1.5 everywhere (tiny_pack), so --only sky is 1.5 s(700)
+    // at every pixel and channel, s(t) from its sun table. 1e-3: the sky is
+    // stored in half (1.5 is exact) and s(t) interpolated in float; a dropped
+    // s(t) is 0.008 off (1.5 x (1 - 0.9948)), a missing sky 1.5.
+    const float expected = 1.5f * sun_at(test::tiny_pack(32, 24, 3, scene), 700).sky_scale;
+    EXPECT_NEAR(sky.at(5, 5, 0), expected, 1e-3);
+    EXPECT_NEAR(sky.at(20, 15, 2), expected, 1e-3);
     const auto bad =
         run_cli("render " + q(pack) + " --minute 700 --only sun -o " + q(dir / "x.exr"));
     EXPECT_EQ(bad.exit_code, 2);
@@ -273,6 +282,10 @@ TEST_F(RenderCliGLTest, AddedObjectShowsUp) {
     int changed = 0;
     for (std::size_t i = 0; i < a.pixels.size(); ++i)
         changed += std::abs(a.pixels[i] - b.pixels[i]) > 1.0f;
+    // The added box's light and shadow: measured 72 of the 2304 channel
+    // values change by more than 1 W/m^2/sr (up to 144; 2026-12-14), where
+    // float rounding moves none by 1e-3 and a box not drawn moves none. 10 is
+    // what a box a few pixels across changes at the least.
     EXPECT_GT(changed, 10);
 }
 
@@ -361,6 +374,9 @@ TEST_F(RenderModesCliGLTest, CubemapTurnsWithYawAndPitch) {
         const auto r = render(cube, l.words, "cube.exr");
         ASSERT_EQ(r.exit_code, 0) << l.words << "\n" << r.output;
         const Image img = read_image(dir / "cube.exr");
+        // The face values are integers, exact in half, and the face centre's
+        // lookup is one texel: float rounding only (~1e-6); the wrong face
+        // is at least 1 off.
         EXPECT_NEAR(img.at(img.width / 2, img.height / 2, 0), l.expected, 1e-3) << l.words;
     }
     // Default: the named camera's view (straight down) at one face's size.
@@ -389,7 +405,11 @@ TEST_F(RenderModesCliGLTest, AtlasMovesFreely) {
     int changed = 0;
     for (std::size_t i = 0; i < a.pixels.size(); ++i)
         changed += std::abs(a.pixels[i] - b.pixels[i]) > 0.05f;
-    // Another eye sees the charts elsewhere on screen: most pixels change.
+    // Another eye sees the charts elsewhere on screen: most values change
+    // (measured 2698 of 3600 by more than 0.05, 1854 by more than 0.5;
+    // 2026-12-14). A band differs from the next by 1 (mode_packs.h), so 0.05
+    // counts only what moved; a quarter is far above an eye that was ignored
+    // (none) and below the measured three quarters with room.
     EXPECT_GT(changed, int(a.pixels.size()) / 4);
 }
 

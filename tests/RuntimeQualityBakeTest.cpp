@@ -48,8 +48,7 @@ class RuntimeQuality : public ::testing::Test {
     void render(const std::string& args, const std::filesystem::path& out) {
         const test::RunResult r =
             run_cli("render " + quoted(pack_) + " " + args + " -o " + quoted(out));
-        if (r.exit_code != 0 && r.output.find("EGL") != std::string::npos)
-            GTEST_SKIP() << "no headless OpenGL 4.5 here: " << r.output;
+        if (r.exit_code != 0 && test::says_no_gl(r.output)) SUNLAPSE_NO_GL(r.output);
         ASSERT_EQ(r.exit_code, 0) << r.output;
     }
     std::filesystem::path dir_, pack_;

@@ -1,6 +1,6 @@
 // A GoogleTest fixture for the GL tier: one headless OpenGL 4.5 context for
 // the whole test program (made by the first test that needs it), and a skip
-// with the reason where there is none.
+// with the reason where there is none (a failure under SUNLAPSE_REQUIRE_GL).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,6 +10,7 @@
 
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
+#include "test_support.h"
 
 namespace sunlapse::test {
 
@@ -24,7 +25,7 @@ class HeadlessGlTest : public ::testing::Test {
         }
     }
     void SetUp() override {
-        if (!context()) GTEST_SKIP() << "no headless OpenGL 4.5: " << context_error();
+        if (!context()) SUNLAPSE_NO_GL(context_error());
     }
     static std::unique_ptr<gl::HeadlessContext>& context() {
         static std::unique_ptr<gl::HeadlessContext> c;

@@ -62,4 +62,13 @@ bool have_program(const std::string& program) {
     return std::system(command.c_str()) == 0;
 }
 
+bool gl_required() {
+    const char* value = std::getenv("SUNLAPSE_REQUIRE_GL");
+    return value && *value && std::string(value) != "0";
+}
+
+bool says_no_gl(const std::string& output) {
+    return output.find("sunlapse: error: no EGL") != std::string::npos;
+}
+
 }  // namespace sunlapse::test

@@ -2,6 +2,8 @@
 // and where the conformance cases and the source tree are.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -34,4 +36,25 @@ std::string error_of(const std::function<void()>& f);
 // True when `program` is on PATH.
 bool have_program(const std::string& program);
 
+// True when SUNLAPSE_REQUIRE_GL is set to anything but "" or "0": this machine
+// is known to have headless OpenGL 4.5 (scripts/test.sh sets it, having
+// installed Mesa's EGL), so a test that finds no context fails rather than
+// skips, and a broken gl_context.cpp cannot leave the GL tier green.
+bool gl_required();
+
+// True when a `sunlapse` run's output says it found no headless GL: the
+// context's own errors ("no EGL: ...", "no EGL display offers OpenGL 4.5
+// core ..."), not any line that happens to name EGL.
+bool says_no_gl(const std::string& output);
+
 }  // namespace sunlapse::test
+
+// Where a test needs headless GL and has none: a skip with the reason, or a
+// failure with it under SUNLAPSE_REQUIRE_GL. Returns from the function, as
+// GTEST_SKIP() and FAIL() do.
+#define SUNLAPSE_NO_GL(reason)                                                           \
+    do {                                                                                 \
+        if (::sunlapse::test::gl_required())                                             \
+            FAIL() << "no headless OpenGL 4.5 (SUNLAPSE_REQUIRE_GL is set): " << reason; \
+        GTEST_SKIP() << "no headless OpenGL 4.5: " << reason;                            \
+    } while (false)
