@@ -154,6 +154,7 @@ TEST_F(PovrayBake, KilledWithSigkillMidRenderAndRerunEndsComplete) {
     EXPECT_EQ(mtime(out_ / "direct" / "0000.exr"), frame0_direct) << "frame 0 was rendered again";
     EXPECT_EQ(mtime(out_ / "gi" / "0000.exr"), frame0_gi) << "frame 0 was rendered again";
     const auto manifest = nlohmann::json::parse(read_text(out_ / "manifest.json"));
+    ASSERT_EQ(manifest["frames"].size(), 4u);  // the spec's, each checked below
     for (const auto& frame : manifest["frames"]) {
         const int index = frame["index"];
         EXPECT_EQ(check_exr(out_ / direct_image_path(index), 64, 48), "") << "frame " << index;
@@ -205,6 +206,7 @@ TEST_F(PovrayBake, EmittedJobsThenBakeOnlyVerifies) {
         << "verifying must not render: " << r.output;
     EXPECT_EQ(mtime(out_ / "gi" / "0002.exr"), frame2_time);
     const auto manifest = nlohmann::json::parse(read_text(out_ / "manifest.json"));
+    ASSERT_EQ(manifest["frames"].size(), 4u);  // "4 of 4 frames", each checked below
     for (const auto& frame : manifest["frames"]) {
         EXPECT_EQ(frame["direct"], direct_image_path(frame["index"]));
         EXPECT_GT(frame["render_seconds"].get<double>(), 0) << "from the jobs' logs";

@@ -441,6 +441,7 @@ TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {
     std::sort(frames.begin(), frames.end());
     frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
     EXPECT_EQ(frames, (std::vector<int>{0, 1, 2, 3}));
+    ASSERT_EQ(manifest()["frames"].size(), 4u);
     for (const auto& f : manifest()["frames"]) EXPECT_FALSE(f["gi"].get<std::string>().empty());
 }
 
@@ -591,6 +592,7 @@ TEST_F(FakeBlenderBake, EmittedJobsRunElsewhereThenBakeOnlyVerifies) {
     EXPECT_CONTAINS(r.output, "4 of 4 frames done and the sky; complete");
     const auto m = manifest();
     EXPECT_EQ(m["sky"], "sky.exr");
+    ASSERT_EQ(m["frames"].size(), 4u);  // "4 of 4 frames", each checked below
     for (const auto& f : m["frames"]) {
         EXPECT_FALSE(f["direct"].get<std::string>().empty());
         EXPECT_EQ(f["render_seconds"], 0.5) << "render seconds come from the jobs' logs";

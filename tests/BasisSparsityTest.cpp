@@ -236,10 +236,11 @@ TEST(BasisSparsity, AChangeInOneCornerKeepsEveryComponentOnlyThere) {
     EXPECT_GE(whole, 1) << "the blob's tiles keep every component";
     EXPECT_LT(r.sparsity_nonzero_fraction, 0.5);
     // Every frame passes from the sparse pack, and it is smaller on disk.
-    for (const FrameReport& f : r.frames)
-        if (f.usable) {
-            EXPECT_LE(f.failing_pixels, r.max_failing_pixels) << "frame " << f.index;
-        }
+    ASSERT_EQ(r.frames.size(), 11u);  // corner_blob_day's, each judged below
+    for (const FrameReport& f : r.frames) {
+        EXPECT_TRUE(f.usable) << "frame " << f.index;
+        EXPECT_LE(f.failing_pixels, r.max_failing_pixels) << "frame " << f.index;
+    }
     EXPECT_LT(imports.sparse_bytes, imports.dense_bytes);
     std::printf("corner day: K %d, mean K_j %.2f, %ju bytes sparse against %ju\n", K,
                 r.sparsity_mean_kept, imports.sparse_bytes, imports.dense_bytes);
@@ -359,10 +360,10 @@ TEST(BasisSparsity, TrimRoundsOnlyLowerComponentsAndTheTrimmedPackStillPasses) {
     EXPECT_GE(trims, 1);
     EXPECT_LT(trimmed.report.sparsity_mean_kept, plain.report.sparsity_mean_kept)
         << "the 1.5x growth overshoots somewhere on this day";
+    ASSERT_EQ(trimmed.report.frames.size(), 11u);  // corner_blob_day's, each judged below
     for (const FrameReport& f : trimmed.report.frames) {
-        if (f.usable) {
-            EXPECT_LE(f.failing_pixels, trimmed.report.max_failing_pixels) << "frame " << f.index;
-        }
+        EXPECT_TRUE(f.usable) << "frame " << f.index;
+        EXPECT_LE(f.failing_pixels, trimmed.report.max_failing_pixels) << "frame " << f.index;
     }
 }
 

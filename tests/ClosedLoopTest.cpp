@@ -65,6 +65,7 @@ TEST(ClosedLoop, GrowsKUntilEveryFramePasses) {
     EXPECT_EQ(closed.report.closed_loop[0].components, 1);
     EXPECT_FALSE(closed.report.closed_loop[0].passed);
     EXPECT_GE(closed.report.closed_loop[0].first_failing_frame, 0);
+    ASSERT_EQ(closed.report.frames.size(), 12u);  // rank3_day's, each judged below
     for (const FrameReport& f : closed.report.frames)
         EXPECT_LE(f.failing_pixels, closed.report.max_failing_pixels) << "frame " << f.index;
 }
@@ -92,7 +93,10 @@ TEST(ClosedLoop, NoisyLowRankDayStillCompresses) {
     EXPECT_TRUE(r.report.all_pass);
     EXPECT_LE(r.pack.components(), 2);
     EXPECT_LT(r.pack.keyframes(), 20);  // fewer than half the frames
-    // The reference is the clean day: the noise it removed is about sigma.
+    // The reference is the clean day: the noise it removed is about sigma
+    // (measured 0.046-0.050 over the 40 frames, 2026-12-14). 0.01 is 20 %:
+    // three times the largest departure, and far from none removed (0) or
+    // the noise doubled (0.1).
     const FrameReport& f = r.report.frames[10];
     EXPECT_NEAR(f.noise_rms, 0.05, 0.01);
 }
@@ -137,7 +141,10 @@ TEST(ClosedLoop, WithNoiseImagesTheNoisyDayCompresses) {
     // Every frame is judged, and its noise image measures sigma.
     for (const FrameReport& f : r.report.frames) {
         ASSERT_TRUE(f.usable);
-        // 5184 values per frame: the rms of sigma-noise is sigma within ~2 %.
+        // 5184 values per frame: the rms of sigma-noise is sigma within ~1 %
+        // (1 / sqrt(2 x 5184), one standard deviation). 10 % is ten of them,
+        // so no seed fails, and far from a noise image read as variance or
+        // scaled by the two half-sample renders' sqrt(2).
         EXPECT_NEAR(f.noise_rms, kMaskedNoiseSigma, 0.1 * kMaskedNoiseSigma) << "frame " << f.index;
     }
 }
@@ -185,6 +192,7 @@ TEST(ClosedLoop, TheQuantizedPackStillPassesEveryFrameAndIsSmaller) {
     EXPECT_EQ(h.report.quantized_components, 0);
     EXPECT_TRUE(h.report.quantization_trials.empty());
     // verify() judged every frame from the quantised pack as stored.
+    ASSERT_EQ(q.report.frames.size(), 40u);  // noisy_day's
     for (const FrameReport& f : q.report.frames)
         EXPECT_LE(f.failing_pixels, q.report.max_failing_pixels) << "frame " << f.index;
     // The file is what the loop judged, and smaller.
@@ -363,6 +371,7 @@ TEST(ClosedLoop, AFailingKeyframeWeighsMoreBeforeKGrows) {
     EXPECT_GT(boosted.report.frames[20].weight_doublings, 0);
     EXPECT_LE(boosted.pack.components(), 4);
     EXPECT_GE(plain.pack.components(), 2 * boosted.pack.components());
+    ASSERT_EQ(boosted.report.frames.size(), 40u);  // noisy_day's
     for (const FrameReport& f : boosted.report.frames)
         EXPECT_LE(f.failing_pixels, boosted.report.max_failing_pixels) << "frame " << f.index;
 
@@ -424,6 +433,7 @@ TEST(ClosedLoop, AQuantizedSkyIsTheCoarsestStepEveryFramePassesLitWith) {
             ++refused;
     EXPECT_GT(refused, 0);
     // verify() judged every frame lit with the sky as stored.
+    ASSERT_EQ(q.report.frames.size(), 40u);  // noisy_day's
     for (const FrameReport& f : q.report.frames)
         EXPECT_LE(f.failing_pixels, q.report.max_failing_pixels) << "frame " << f.index;
     const auto dir = test::scratch_dir();

@@ -1,14 +1,14 @@
 // `sunlapse bake --adaptive` on a tiny real Blender day of the demo hall: the
-// ends are rendered, every rendered frame is valid, and the result imports
-// (frames not rendered are read as such). How MANY frames it saves is not
-// asserted: on this tiny bake (75-minute steps, 16 samples) every middle frame
-// differs visibly from its interpolation, so the bisection renders all of them
-// (measured: 9 of 9, with each middle frame judged beyond its own noise band
-// as the importer judges, so the steps themselves are too coarse). The
-// bisection's savings are tested with a fake renderer in KeyframesTest
+// ends are rendered, every rendered frame is valid, fewer than all frames are
+// rendered where the light changes slowly, and the result imports (frames
+// not rendered are read as such). At 5-minute steps around 11:00 the first
+// middle frame passes (measured 2026-12-14: 3 of 9 frames rendered, the
+// middle accepted); at 75-minute steps over the day every middle differed
+// visibly, so the bisection rendered all 9 and saved nothing to test. How
+// many it saves on a real day is measured in docs/adaptive.md; the
+// bisection's logic is tested with a fake renderer in KeyframesTest
 // (AdaptiveBake.*), its judge without a renderer in AdaptiveJudgeTest; the
-// judge denoises guided by the features the sky batch renders; the
-// demo day at 5-minute steps is measured in docs/adaptive.md.
+// judge denoises guided by the features the sky batch renders.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -23,13 +23,13 @@ namespace {
 namespace fs = std::filesystem;
 using namespace sunlapse::test;
 
-TEST(AdaptiveBake, RendersFewerFramesAndImports) {
+TEST(AdaptiveBake, RendersFewerFramesAndImportsTheRest) {
     if (!have_program("blender")) GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
     const fs::path dir = scratch_dir();
     TinySpec spec;
-    spec.first_minute = 420;  // 07:00 to 17:00 local summer time, all sunlit
-    spec.last_minute = 1020;
-    spec.step_minutes = 75;  // 9 frames
+    spec.first_minute = 660;  // 11:00 to 11:40 local summer time, near noon
+    spec.last_minute = 700;
+    spec.step_minutes = 5;  // 9 frames
     const fs::path bake = dir / "bake";
     const RunResult baked = run_cli("bake " + quoted(write_tiny_spec(dir, spec)) + " -o " +
                                     quoted(bake) + " --jobs 2 --adaptive");
@@ -39,8 +39,9 @@ TEST(AdaptiveBake, RendersFewerFramesAndImports) {
     int rendered = 0;
     for (const auto& frame : manifest["frames"])
         if (!frame["gi"].get<std::string>().empty()) ++rendered;
-    // The two ends and at least the first middle.
+    // The two ends and at least the first middle, and not every frame.
     EXPECT_GE(rendered, 3);
+    EXPECT_LT(rendered, 9) << "nothing skipped on a day whose light hardly changes";
     std::cout << "bake --adaptive rendered " << rendered << " of 9 frames\n";
     EXPECT_FALSE(manifest["frames"][0]["gi"].get<std::string>().empty());
     EXPECT_FALSE(manifest["frames"][8]["gi"].get<std::string>().empty());
@@ -60,9 +61,10 @@ TEST(AdaptiveBake, RendersFewerFramesAndImports) {
     const fs::path pack = dir / "hall.pack.exr";
     const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack));
     ASSERT_EQ(imported.exit_code, 0) << imported.output;
-    if (rendered < 9) {
-        EXPECT_NE(imported.output.find("not rendered"), std::string::npos) << imported.output;
-    }
+    EXPECT_NE(imported.output.find(std::to_string(9 - rendered) +
+                                   " sunlit frames were not rendered (an adaptive bake)"),
+              std::string::npos)
+        << imported.output;
     const Pack p = read_pack(pack);
     EXPECT_EQ(p.sun.size(), 9u);
     EXPECT_LE(p.keyframes(), rendered);

@@ -61,6 +61,8 @@ TEST(ImportDenoise, TheDenoisedDayNeedsFewerComponentsTimesKeyframes) {
     bool noted = false;
     for (const std::string& n : on.report.notes) noted = noted || n.rfind("denoise: every", 0) == 0;
     EXPECT_TRUE(noted) << "a note line says the frames were denoised";
+    ASSERT_EQ(on.report.frames.size(), 40u);  // noisy_day's, each checked below
+    ASSERT_EQ(off.report.frames.size(), 40u);
     for (const FrameReport& f : on.report.frames) {
         SCOPED_TRACE("frame " + std::to_string(f.index));
         // noise_rms stays the bake's (sigma 0.03, within ~3 % over 5184

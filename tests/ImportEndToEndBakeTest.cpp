@@ -73,7 +73,11 @@ TEST(ImportEndToEnd, EveryFrameOfARealBakeIsInvisibleFromThePack) {
         const Pack pack = read_pack(pack_path);
         JudgeOptions options;
         options.metric.fov_degrees = default_fov_degrees(pack.width);
-        options.max_failing_pixels = report["max_failing_pixels"].get<long>();
+        // The import's default allowance, 0.02 % of 64 x 48 = 0.61 pixels, is
+        // no pixel at all (docs/import.md): pinned here, not read from the
+        // report under test, so a wrongly grown allowance cannot pass itself.
+        ASSERT_EQ(report["max_failing_pixels"].get<long>(), 0);
+        options.max_failing_pixels = 0;
         const CompositeJudge judge(frames, frames.indirect, usable, options, &frames.noise);
         for (const int t : usable_frames) {
             const int minute = frames.manifest.frames[t].minute;

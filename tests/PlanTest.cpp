@@ -98,6 +98,8 @@ TEST(Plan, KoldingSolsticeSunriseAndSunsetAreSensible) {
     // PyEphem puts sunrise at 04:39 and sunset at 22:09 local (CEST) in
     // Kolding (Copenhagen, 3 degrees east, sees 04:25 and 21:57).
     const auto [rise, set] = reference_sun_events(55.49, "2024-06-21");
+    // These two guard the reference file itself (a regenerated TSV must still
+    // say 04:39 and 22:09); the planner is checked against it below.
     EXPECT_NEAR(rise, 4 * 60 + 39, 1.0);
     EXPECT_NEAR(set, 22 * 60 + 9, 1.0);
     const Manifest m = plan_day(kolding_solstice());

@@ -397,7 +397,9 @@ TEST_F(RendererGLTest, OccluderCastsShadowWhereTheSunSays) {
         const glm::ivec2 beside = pixel_of(cam, w, h, {-1.5f, 0, 2.0f});
         const glm::ivec2 sunward = pixel_of(cam, w, h, {2.0f, 0, 0});
         // Deep inside the umbra (~0.5 m from its edges, far more than the
-        // penumbra of a 0.53 degree sun, 9 mm per metre) nothing arrives.
+        // penumbra of a 0.53 degree sun, 9 mm per metre) nothing arrives:
+        // every tap of every filter is occluded, so the value is 0, and 1 %
+        // of the lit floor tells a shadow from a leak with room to spare.
         EXPECT_LT(img.at(shadow.x, shadow.y, 0), 0.01f * lit) << int(filter);
         EXPECT_NEAR(img.at(beside.x, beside.y, 0), lit, 1e-3f * lit) << int(filter);
         EXPECT_NEAR(img.at(sunward.x, sunward.y, 0), lit, 1e-3f * lit) << int(filter);
@@ -431,8 +433,13 @@ TEST_F(RendererGLTest, TermsToggleIndependently) {
     EXPECT_LT(abs_diff(parts[2], sky).max, 1e-5);
     // Indirect alone is the clamped reconstruction.
     EXPECT_LT(abs_diff(parts[1], indirect_from_weights(pack, in.weights)).max, 1e-5);
-    // Direct alone has no sky or indirect in it: a lit floor is uniform.
-    EXPECT_NEAR(parts[0].at(3, 3, 0), parts[0].at(w - 4, h - 4, 0), 1e-3);
+    // Direct alone has no sky or indirect in it: the unshadowed floor is
+    // Lambert's E / pi x albedo 0.5 x cos at every pixel (1e-3 relative, as
+    // DirectLightOfAPlaneIsLambert: float shading of a constant).
+    const float lambert = in.sun_irradiance.r / kPi * 0.5f * in.sun_direction.y;
+    ASSERT_GT(lambert, 1.0f) << "the sun must be up at 10:40";
+    EXPECT_NEAR(parts[0].at(3, 3, 0), lambert, 1e-3f * lambert);
+    EXPECT_NEAR(parts[0].at(w - 4, h - 4, 0), lambert, 1e-3f * lambert);
 }
 
 // The paper's path (two full frames) gives the same indirect light as ours
@@ -556,6 +563,8 @@ TEST_F(RendererGLTest, AddedObjectCastsShadowAndTakesScreenIndirect) {
 
     const glm::ivec2 shadow = pixel_of(cam, w, h, {-1.5f, 0, 0});
     EXPECT_GT(before.at(shadow.x, shadow.y, 0), 100.0f);
+    // In the added box's umbra: 0, as in OccluderCastsShadowWhereTheSunSays; 1 % of the lit
+    // value is the same test of a shadow against a leak.
     EXPECT_LT(after.at(shadow.x, shadow.y, 0), 0.01f * before.at(shadow.x, shadow.y, 0));
     // On the box's top, the indirect light is what the floor had at that pixel.
     const glm::ivec2 top = pixel_of(cam, w, h, {0.0f, 2.0f, 0.0f});
