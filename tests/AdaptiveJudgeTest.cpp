@@ -206,7 +206,8 @@ TEST(AdaptiveJudge, DenoisedJudgesTheFramesTheImporterDenoises) {
             importer_judge_with_the_ends_noise(read, 0, kMiddle, kFrames - 1, options);
         const PdiffResult got = adaptive.judge(0, kMiddle, kFrames - 1);
         EXPECT_EQ(got.pixels_failed, expected.pixels_failed);
-        // A 30 % dimmer middle frame stays a change a viewer sees at once.
+        // A 30 % dimmer middle frame stays a change a viewer sees at once
+        // (more than 100 of 1728 pixels, as NoiseJudgeTest's dimmed frames).
         if (middle_scale < 1) {
             EXPECT_GT(got.pixels_failed, 100);
         }

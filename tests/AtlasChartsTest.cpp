@@ -194,7 +194,9 @@ TEST(AtlasCharts, TheImportersDenoisingNeverMixesCharts) {
         }
     EXPECT_EQ(mixed, 0) << "floor texels that saw the wall's light";
     EXPECT_EQ(outside_changed, 0) << "texels outside every chart are returned as baked";
-    // Not vacuous: the floor itself was filtered.
+    // Not vacuous: the floor itself was filtered. floor_changed counts
+    // channel values (3 a texel), so more than floor_texels is more than a
+    // third of them: a filter that ran, not a few texels at the chart's edge.
     EXPECT_GT(floor_changed, floor_texels);
 }
 

@@ -221,6 +221,8 @@ TEST(Denoise, TileHeightKeepsBandsApart) {
     const DenoisedFrame untiled = denoise_frame(indirect, noise);
     double leak = 0;
     for (int x = 0; x < w; ++x) leak += std::abs(untiled.indirect.at(x, face - 1, 0) - 1.0f);
+    // The tiled check above is exact (== 1), so any leak shows the control
+    // works; 0.01 a pixel on average is far above float rounding of 1 (1e-7).
     EXPECT_GT(leak / w, 0.01) << "without tiles the lower face should leak into the upper";
 }
 
@@ -375,6 +377,8 @@ TEST(DenoiseGuide, RegionsNeverMix) {
         if (guide.regions[p] == 1 &&
             plain_e.indirect.pixels[p * 3] != plain_d.indirect.pixels[p * 3])
             ++moved;
+    // The guided check above is exact (no value moves); 100 pixels is a
+    // stretch of region 1 reached, not a stray neighbour at its border.
     EXPECT_GT(moved, 100) << "without regions region 2's light should reach region 1";
 }
 

@@ -68,6 +68,10 @@ TEST_F(NoiseJudge, LightThatIsReallyWrongStillFails) {
         for (float& v : dim.pixels) v *= 0.7f;
         const PdiffResult r = judge.judge(t, dim);
         EXPECT_FALSE(judge.passes(r)) << r.pixels_failed << " pixels fail";
+        // A region, not specks: measured 379-593 of the 1728 pixels per frame
+        // (2026-12-14). 100 (6 %) is far above the allowance (0 pixels) and
+        // the 0-1 pixels a band's Gaussian tail lets fail, and a quarter of
+        // the least measured, so another seed's noise still clears it.
         EXPECT_GT(r.pixels_failed, 100);
     }
 }

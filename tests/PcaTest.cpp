@@ -77,11 +77,20 @@ TEST(Pca, TilesAndThreadsDoNotChangeTheResult) {
     const Sequence s = rank3(5000, 16);
     const TemporalSpectrum one = temporal_spectrum(s.rows, s.frames, s.source(), false, {1, 5000});
     const TemporalSpectrum many = temporal_spectrum(s.rows, s.frames, s.source(), false, {2, 333});
+    // The Gram matrix summed in another tile order differs by float rounding
+    // of its 5000-term sums (~1e-7 x lambda_0 per term, a few 1e-6 in all);
+    // 1e-5 x lambda_0 leaves room and is far below the rank-3 spectrum's gaps.
     for (int k = 0; k < 3; ++k)
         EXPECT_NEAR(one.eigenvalues[k], many.eigenvalues[k], 1e-5 * one.eigenvalues[0]);
     const TemporalBasis a = temporal_basis(one, 3, s.source(), {1, 5000});
     const TemporalBasis b = temporal_basis(many, 3, s.source(), {2, 333});
-    for (std::size_t r = 0; r < s.rows; r += 97) EXPECT_NEAR(a.basis[0][r], b.basis[0][r], 1e-4);
+    // Basis values B = X V of this sequence (a few units): 1e-4 is the
+    // eigenvalues' 1e-5 through the eigenvectors' conditioning (the
+    // spectrum's gaps), for every component (their signs are fixed) and every
+    // 97th row (the 333-row tiles' borders are crossed many times).
+    for (int k = 0; k < 3; ++k)
+        for (std::size_t r = 0; r < s.rows; r += 97)
+            EXPECT_NEAR(a.basis[k][r], b.basis[k][r], 1e-4) << "component " << k << ", row " << r;
 }
 
 TEST(Pca, ComponentsForVarianceFraction) {

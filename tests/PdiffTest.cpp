@@ -392,12 +392,35 @@ TEST(PdiffParts, TviAtKnownPointsOfEachPiece) {
     struct Point {
         float luminance, threshold;
     };
-    // One point in each of the fit's five pieces, plus the ends.
+    // Ward Larson 1997's fit in double, written here from the paper (log10
+    // threshold against log10 adaptation luminance, five pieces), not from
+    // pdiff.cpp.
+    const auto ward_larson = [](double luminance) {
+        const double l = std::log10(luminance);
+        double r;
+        if (l < -3.94)
+            r = -2.86;
+        else if (l < -1.44)
+            r = std::pow(0.405 * l + 1.6, 2.18) - 2.86;
+        else if (l < -0.0184)
+            r = l - 0.395;
+        else if (l < 1.9)
+            r = std::pow(0.249 * l + 0.65, 2.7) - 0.72;
+        else
+            r = l - 1.255;
+        return std::pow(10.0, r);
+    };
+    // One point in each of the fit's five pieces, plus the ends, with the
+    // formula's value to six digits (a check of its transcription above).
     const Point points[] = {{1e-5f, 0.00138038f}, {1e-3f, 0.00184003f}, {0.01f, 0.00547234f},
                             {0.1f, 0.0402717f},   {0.5f, 0.201359f},    {1.0f, 0.391302f},
                             {20.0f, 1.62641f},    {100.0f, 5.55904f},   {1000.0f, 55.5904f}};
-    for (const Point& p : points)  // 2e-5 relative: float log/exp round trips
-        EXPECT_NEAR(pdiff::tvi(p.luminance), p.threshold, p.threshold * 2e-5f) << p.luminance;
+    for (const Point& p : points) {
+        const double expected = ward_larson(p.luminance);
+        EXPECT_NEAR(expected, p.threshold, p.threshold * 1e-5) << p.luminance;
+        // 2e-5 relative: float log/exp round trips
+        EXPECT_NEAR(pdiff::tvi(p.luminance), expected, expected * 2e-5) << p.luminance;
+    }
 }
 
 TEST(PdiffParts, MaskingIsOneWithoutContrastAndGrowsAsDalys) {

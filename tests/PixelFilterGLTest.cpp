@@ -127,7 +127,9 @@ TEST_F(PixelFilterGLTest, SupersampledDirectLightIsCyclesPixelFilterOfTheLargerI
     // the supersampled image's half-float storage (2^-11 relative) and float
     // sums, so 2e-3 of the brightest value.
     EXPECT_LE(worst, 2e-3 * peak);
-    // And the filter did something: the one-sample image differs at the edges.
+    // And the filter did something: the one-sample image differs at the
+    // edges, by 0.1 of the peak (50 times the bound above, so no rounding
+    // can pass for it; an edge pixel moves by up to the whole peak).
     const Image plain = render(pack, 1, kW, kH, kLayerDirect);
     EXPECT_GT(largest_difference(plain, cpu, peak), 0.1 * peak);
 }

@@ -207,6 +207,9 @@ TEST_F(RendererModesGLTest, CubemapGradientHasNoSeamAcrossFacesAndMatchesCpu) {
                 const float g = gpu.pixels[std::size_t(p) * 3 + std::size_t(ch)];
                 const float e = std::abs(g - cpu.pixels[std::size_t(p) * 3 + std::size_t(ch)]);
                 worst_cpu = std::max(worst_cpu, e);
+                // 1e-4: a hundred times the float difference of the same
+                // arithmetic on GPU and CPU (~1e-6 of values ~1), so only a
+                // different face or texel picked at an edge counts.
                 off_cpu += e > 1e-4f;
                 worst_truth = std::max(worst_truth, std::abs(g - truth[ch]));
                 squared += double(g - truth[ch]) * double(g - truth[ch]);

@@ -48,6 +48,8 @@ TEST(ViewerGLTest, ScreenshotsAreNotBlankAndFollowTheMinute) {
         // Not blank: the lit floor and the box's shadow are far apart on screen
         // (a tone-mapped value 0.1 is 25 of 255 steps).
         EXPECT_GT(hi - lo, 0.1f);
+        // And lit: a blank or black window reads < 1/255 everywhere; 0.2 (51
+        // steps) is a lit surface at the day's exposure, whichever minute.
         EXPECT_GT(hi, 0.2f);
     }
     ASSERT_TRUE(shots[0].same_size(shots[1]));
