@@ -15,6 +15,7 @@
 #include "sunlapse/probe_import.h"
 #include "sunlapse/probes.h"
 #include "sunlapse/uniforms.h"
+#include "sunlapse/weights.h"
 #include "test_support.h"
 
 namespace sunlapse {
@@ -249,22 +250,48 @@ TEST(ProbeField, InterpolatesInTimeAndSpaceAndClampsOutsideTheGrid) {
     const Pack pack = pack_with_linear_probes();
     const ProbeField field = probe_field_at(pack, 650);  // weight (1 + 3) / 2 = 2, s = 0.75
     const glm::vec3 side(1, 0, 0);                       // Y_2 = 0 there
-    const float y0 = 0.282095f;
+    const float y0 = float(0.5 / std::sqrt(kPi));        // Y_00 = 1 / (2 sqrt(pi))
     // Halfway between probes 0 and 1 (x = 1 m): (1 + 2) / 2 x 2 x Y_0.
     EXPECT_NEAR(probe_radiance(field, {1, 0, 0}, side, kLayerIndirect).x, 3.0f * y0, 1e-5);
     EXPECT_NEAR(probe_radiance(field, {3.5f, 0, 0}, side, kLayerIndirect).x, 2 * 2.75f * y0, 1e-5);
     // Beyond the last probe and below the first: the nearest end's probes.
     EXPECT_NEAR(probe_radiance(field, {9, 5, -3}, side, kLayerIndirect).x, 2 * 3.0f * y0, 1e-5);
     EXPECT_NEAR(probe_radiance(field, {-9, 0, 0}, side, kLayerIndirect).x, 2 * 1.0f * y0, 1e-5);
-    // The direction: facing up adds 2 x 0.5 x Y_1 term 0.488603.
+    // The direction: facing up adds 2 x 0.5 x Y_1 term, Y_1 = sqrt(3 / (4 pi)).
     EXPECT_NEAR(probe_radiance(field, {0, 0, 0}, {0, 1, 0}, kLayerIndirect).x,
-                2 * (y0 + 0.5f * 0.488603f), 1e-5);
+                2 * (y0 + 0.5f * float(std::sqrt(3.0 / (4.0 * kPi)))), 1e-5);
     // The sky term is s(t) x sky, separately selectable.
     EXPECT_NEAR(probe_radiance(field, {2, 0, 0}, side, kLayerSky).x, 0.75f * y0, 1e-6);
     EXPECT_NEAR(probe_radiance(field, {2, 0, 0}, side, kLayerSky | kLayerIndirect).x,
                 0.75f * y0 + 2 * 2.0f * y0, 1e-5);
     // Outside the keyframes: no indirect light (like the images' weights).
     EXPECT_EQ(probe_radiance(probe_field_at(pack, 500), {2, 0, 0}, side, kLayerIndirect).x, 0.0f);
+}
+
+// Before the first keyframe and after the last, the probes' light fades with
+// the images' to the dark samples beside the sunlit run (weights.h), so an
+// added object is lit as the scene around it is. (Until 2026-12-14 the probes
+// read no sun table: dark at 585, where the images still had half their light.)
+TEST(ProbeField, FadesAtTheNightAsTheImagesWeightsDo) {
+    Pack pack = pack_with_linear_probes();
+    pack.sun.insert(pack.sun.begin(), PackSunSample{570, {0, 1, 0}, {0, 0, 0}, 0.0f});
+    pack.sun.push_back(PackSunSample{730, {0, 1, 0}, {0, 0, 0}, 0.0f});
+    // The images' weights with the probes' coefficients: the same table.
+    Pack images = pack;
+    images.coefficients = pack.probes->coefficients;
+    images.basis.resize(pack.probes->basis.size());
+    const glm::vec3 side(1, 0, 0);
+    const float y0 = float(0.5 / std::sqrt(kPi));
+    for (const double minute : {570.0, 585.0, 600.0, 650.0, 715.0, 730.0}) {
+        SCOPED_TRACE("minute " + std::to_string(minute));
+        const float w = weights_at(images, minute)[0];
+        // Probe 0's isotropic term is 1 x w (Y_00 = y0 facing sideways).
+        EXPECT_NEAR(probe_radiance(probe_field_at(pack, minute), {0, 0, 0}, side, kLayerIndirect).x,
+                    w * y0, 1e-6);
+    }
+    // Halfway from the dark 09:30 to the 10:00 keyframe: half its weight of 1.
+    EXPECT_FLOAT_EQ(weights_at(images, 585.0)[0], 0.5f);
+    EXPECT_FLOAT_EQ(weights_at(images, 715.0)[0], 1.5f);
 }
 
 TEST(ProbeField, ProbesInsideGeometryAreLeftOutOfTheInterpolation) {
@@ -276,7 +303,7 @@ TEST(ProbeField, ProbesInsideGeometryAreLeftOutOfTheInterpolation) {
     const ProbeField field = probe_field_at(pack, 650);
     EXPECT_EQ(field.valid, (std::vector<float>{1, 1, 0}));
     const glm::vec3 side(1, 0, 0);
-    const float y0 = 0.282095f;
+    const float y0 = float(0.5 / std::sqrt(kPi));  // Y_00 = 1 / (2 sqrt(pi))
     // Between probes 1 and 2 only probe 1 counts, at full weight.
     EXPECT_NEAR(probe_radiance(field, {3.5f, 0, 0}, side, kLayerIndirect).x, 2 * 2.0f * y0, 1e-5);
     EXPECT_NEAR(probe_radiance(field, {2.5f, 0, 0}, side, kLayerSky).x, 0.75f * y0, 1e-6);

@@ -17,14 +17,10 @@ ProbeField probe_field_at(const Pack& pack, double minute) {
     field.spacing_m = probes.spacing_m;
     field.counts = probes.counts;
     const int P = probes.count();
-    // weights_at reads only the keyframes, the coefficients and K, so a view
-    // of the pack with the probes' coefficients (and Kp empty images standing
-    // for their basis) interpolates them exactly as the images' are.
-    Pack view;
-    view.keyframe_minutes = pack.keyframe_minutes;
-    view.coefficients = probes.coefficients;
-    view.basis.resize(probes.basis.size());
-    const std::vector<float> w = weights_at(view, minute);
+    // The probes' coefficients, interpolated as the images' are: between the
+    // keyframes, fading to zero at the night beside a sunlit run.
+    const std::vector<float> w = weights_at(pack.keyframe_minutes, probes.coefficients,
+                                            probes.components(), pack.sun, minute);
     const float s = sun_at(pack, minute).sky_scale;
     field.indirect.assign(std::size_t(P), ShCoefficients{});
     field.sky.assign(std::size_t(P), ShCoefficients{});

@@ -77,15 +77,19 @@ struct End {
 }  // namespace
 
 std::vector<float> weights_at(const Pack& pack, double minute) {
-    const int K = pack.components();
-    const int T = pack.keyframes();
-    assert(pack.coefficients.size() == std::size_t(K) * std::size_t(T) &&
+    return weights_at(pack.keyframe_minutes, pack.coefficients, pack.components(), pack.sun,
+                      minute);
+}
+
+std::vector<float> weights_at(const std::vector<int>& keys, const std::vector<float>& coefficients,
+                              int K, const std::vector<PackSunSample>& sun, double minute) {
+    const int T = int(keys.size());
+    assert(coefficients.size() == std::size_t(K) * std::size_t(T) &&
            "weights_at: coefficients must be K x T");
     std::vector<float> weights(std::size_t(K), 0.0f);
     if (T == 0 || !std::isfinite(minute)) return weights;
     // The keyframes on either side: the last at or before `minute` and the
     // first at or after it (one and the same at a keyframe's own minute).
-    const std::vector<int>& keys = pack.keyframe_minutes;
     const int after = int(
         std::lower_bound(keys.begin(), keys.end(), minute, [](int m, double x) { return m < x; }) -
         keys.begin());
@@ -93,11 +97,11 @@ std::vector<float> weights_at(const Pack& pack, double minute) {
     constexpr double kNone = std::numeric_limits<double>::infinity();
     // A dark sample nearer than the keyframe on its side is that side's end.
     std::optional<End> left, right;
-    if (const auto d = dark_before(pack.sun, minute, before >= 0 ? keys[before] : -kNone))
+    if (const auto d = dark_before(sun, minute, before >= 0 ? keys[before] : -kNone))
         left = End{*d, -1};
     else if (before >= 0)
         left = End{double(keys[before]), before};
-    if (const auto d = dark_after(pack.sun, minute, after < T ? keys[after] : kNone))
+    if (const auto d = dark_after(sun, minute, after < T ? keys[after] : kNone))
         right = End{*d, -1};
     else if (after < T)
         right = End{double(keys[after]), after};
@@ -105,8 +109,7 @@ std::vector<float> weights_at(const Pack& pack, double minute) {
     const double span = right->minute - left->minute;
     const double a = span > 0 ? std::clamp((minute - left->minute) / span, 0.0, 1.0) : 0.0;
     const auto coefficient = [&](const End& end, int k) {
-        return end.keyframe < 0 ? 0.0
-                                : double(pack.coefficients[std::size_t(k) * T + end.keyframe]);
+        return end.keyframe < 0 ? 0.0 : double(coefficients[std::size_t(k) * T + end.keyframe]);
     };
     for (int k = 0; k < K; ++k)
         weights[k] = float((1.0 - a) * coefficient(*left, k) + a * coefficient(*right, k));

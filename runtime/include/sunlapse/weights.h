@@ -33,6 +33,13 @@ namespace sunlapse {
 // K weights (pack.components()) at `minute` (local clock minutes since midnight).
 std::vector<float> weights_at(const Pack& pack, double minute);
 
+// The same interpolation of any K x T coefficients over the pack's keyframes
+// and its sun table's night: the irradiance probes' own (probe_field.h) fade
+// in and out with the images'.
+std::vector<float> weights_at(const std::vector<int>& keyframe_minutes,
+                              const std::vector<float>& coefficients, int K,
+                              const std::vector<PackSunSample>& sun, double minute);
+
 // The sun at `minute`, interpolated from pack.sun (see above). An empty table
 // gives the default PackSunSample (no sun) with `minute` rounded.
 PackSunSample sun_at(const Pack& pack, double minute);
