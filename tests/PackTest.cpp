@@ -457,6 +457,16 @@ TEST_F(PackFile, HeaderSizeDisagreeingWithPartsIsRefused) {
         << refusal(dir / "w8.exr");
 }
 
+// A cubemap pack is a strip of six square faces; one that is not was read,
+// shown by info and unpacked, and refused only when the GL upload found it.
+TEST_F(PackFile, ACubemapPackThatIsNoStripIsRefused) {
+    rewrite_with(good, dir / "cube.exr", "mode", ExrAttribute(std::string("cubemap")));
+    EXPECT_NE(refusal(dir / "cube.exr")
+                  .find("image size 7x5 is not a cubemap strip of six square faces (N x 6N)"),
+              std::string::npos)
+        << refusal(dir / "cube.exr");
+}
+
 TEST_F(PackFile, AbsurdDimensionsAreRefusedBeforeAllocating) {
     rewrite_with(good, dir / "huge.exr", "width", ExrAttribute(1 << 30));
     EXPECT_NE(refusal(dir / "huge.exr").find("absurd"), std::string::npos)

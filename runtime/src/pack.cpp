@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 #include <set>
 
+#include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
 #include "sunlapse/pack.h"
 #include "sunlapse/pack_coding.h"
@@ -184,6 +185,9 @@ void validate_pack(const Pack& pack, const std::string& where) {
         std::size_t(pack.width) * std::size_t(pack.height) > kMaxPackPixels)
         fail(where, "image size " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
                         " is absurd");
+    if (pack.mode == "cubemap" && pack.height != kCubeFaces * pack.width)
+        fail(where, "image size " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
+                        " is not a cubemap strip of six square faces (N x 6N)");
     const std::size_t K = pack.basis.size();
     const std::size_t T = pack.keyframe_minutes.size();
     if (K > T)
@@ -234,7 +238,7 @@ void validate_pack(const Pack& pack, const std::string& where) {
     if (const auto& environment = pack.sky_environment) {
         Pack strip;  // check_image's size reference: N x 6N
         strip.width = environment->width;
-        strip.height = 6 * environment->width;
+        strip.height = kCubeFaces * environment->width;
         if (pack.mode != "atlas")
             fail(where, "part 'sky_environment' in a " + pack.mode + " pack (atlas packs only)");
         if (environment->width <= 0 || environment->height != strip.height)
