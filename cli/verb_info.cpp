@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/pack.h"
 #include "verbs.h"
 
@@ -26,12 +27,6 @@ double variance_captured(const Pack& pack) {
         if (int(i) < pack.components()) kept += pack.variance[i];
     }
     return all > 0 ? kept / all : 1.0;
-}
-
-std::string clock(int minute) {
-    char text[16];
-    std::snprintf(text, sizeof text, "%02d:%02d", (minute / 60) % 100, minute % 60);
-    return text;
 }
 
 void run(const InfoVerbOptions& o) {
@@ -76,12 +71,12 @@ void run(const InfoVerbOptions& o) {
               << "  variance         " << variance_captured(pack) * 100.0 << " % captured\n"
               << "  keyframes (T)    " << pack.keyframes() << "\n"
               << "  keyframe minutes";
-    for (int m : pack.keyframe_minutes) std::cout << " " << m << " (" << clock(m) << ")";
+    for (int m : pack.keyframe_minutes) std::cout << " " << m << " (" << clock_text(m) << ")";
     std::cout << "\n"
               << "  sun table        " << pack.sun.size() << " frames";
     if (!pack.sun.empty())
-        std::cout << ", " << clock(pack.sun.front().minute) << " to "
-                  << clock(pack.sun.back().minute);
+        std::cout << ", " << clock_text(pack.sun.front().minute) << " to "
+                  << clock_text(pack.sun.back().minute);
     std::cout << "\n"
               << "  probes           ";
     if (pack.probes)

@@ -4,11 +4,13 @@
 // the new one is complete, and nothing is written when the spec is bad). A
 // bake already in DIR is kept when it has the same spec and refused when it
 // has another (check_existing_plan(), sunlapse/bake.h; docs/spec.md).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 
 #include "sunlapse/bake.h"
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/plan.h"
@@ -36,8 +38,9 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
     auto event_line = [&](const char* what, const std::optional<double>& minute) {
         if (!minute) return;
         const SunPosition p = sun_position(spec.location, spec.year, spec.month, spec.day, *minute);
-        std::printf("%s %s (minute %.1f, azimuth %.1f deg)\n", what, clock_hh_mm(*minute).c_str(),
-                    *minute, p.azimuth_deg);
+        // Rounded to the minute, as almanacs give sunrise and sunset.
+        std::printf("%s %s (minute %.1f, azimuth %.1f deg)\n", what,
+                    clock_text(std::round(*minute)).c_str(), *minute, p.azimuth_deg);
     };
     event_line("sunrise", events.sunrise_minute);
     event_line("sunset ", events.sunset_minute);
@@ -54,7 +57,7 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
             (i + 1 < manifest.frames.size() && manifest.frames[i + 1].sun_up() != f.sun_up());
         if (!all_frames && !edge && !turns && f.minute % 60 != 0) continue;
         std::printf("%5d %6d %5s %8.3f %8.3f %8.2f %8.2f %8.2f %9.4f\n", f.index, f.minute,
-                    clock_hh_mm(f.minute).c_str(), f.sun_elevation_deg, f.sun_azimuth_deg,
+                    clock_text(f.minute).c_str(), f.sun_elevation_deg, f.sun_azimuth_deg,
                     f.sun_irradiance.x, f.sun_irradiance.y, f.sun_irradiance.z, f.sky_scale);
     }
     std::printf("sky_irradiance at scale 1 (sun at %.0f deg): %.2f %.2f %.2f W/m^2\n",

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "mini_gltf.h"
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/plan.h"
@@ -121,8 +122,9 @@ TEST(Plan, KoldingSolsticeSunriseAndSunsetAreSensible) {
     EXPECT_GT(m.frames[last_lit / 5].sun_azimuth_deg, 300);
     const SunEvents events = sun_events(kolding_solstice().location, 2024, 6, 21);
     ASSERT_TRUE(events.sunrise_minute && events.sunset_minute);
-    EXPECT_EQ(clock_hh_mm(*events.sunrise_minute), "04:39");
-    EXPECT_EQ(clock_hh_mm(*events.sunset_minute), "22:09");
+    // Rounded to the minute, as `plan` prints them and PyEphem gives them.
+    EXPECT_EQ(clock_text(std::round(*events.sunrise_minute)), "04:39");
+    EXPECT_EQ(clock_text(std::round(*events.sunset_minute)), "22:09");
     EXPECT_TRUE(plan_warnings(kolding_solstice(), m).empty());
 }
 

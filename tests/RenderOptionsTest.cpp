@@ -1,6 +1,7 @@
 // Parsing `render`'s and `view`'s words (pure): each bad value's message.
 #include <gtest/gtest.h>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/render_options.h"
 #include "sunlapse/uniforms.h"
@@ -19,7 +20,17 @@ TEST(RenderOptionsTest, ClockTime) {
         EXPECT_NE(error_of([&] { parse_clock_time(bad); }).find("expected HH:MM"),
                   std::string::npos)
             << bad;
+    // clock_text, the other way: the minute that has begun, the day's end
+    // as 24:00, beyond the day onto the clock.
+    EXPECT_EQ(clock_text(785.0), "13:05");
     EXPECT_EQ(clock_text(785.7), "13:05");
+    EXPECT_EQ(clock_text(599.5), "09:59");
+    EXPECT_EQ(clock_text(0.0), "00:00");
+    EXPECT_EQ(clock_text(1439.0), "23:59");
+    EXPECT_EQ(clock_text(1440.0), "24:00");
+    EXPECT_EQ(clock_text(1450.0), "00:10");
+    EXPECT_EQ(clock_text(-5.0), "23:55");
+    for (int m = 0; m < 1440; m += 7) EXPECT_EQ(parse_clock_time(clock_text(m)), m) << m;
 }
 
 TEST(RenderOptionsTest, MinuteRange) {

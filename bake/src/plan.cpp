@@ -5,19 +5,13 @@
 #include <cstdio>
 #include <glm/geometric.hpp>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/cubemap.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/probes.h"
 
 namespace sunlapse {
-
-std::string clock_hh_mm(double minutes) {
-    const int m = ((int(std::lround(minutes)) % 1440) + 1440) % 1440;
-    char text[16];
-    std::snprintf(text, sizeof text, "%02d:%02d", m / 60, m % 60);
-    return text;
-}
 
 ManifestFrame plan_frame(const BakeSpec& spec, int index, int minute) {
     const SunPosition sun = sun_position(spec.location, spec.year, spec.month, spec.day, minute);
@@ -97,7 +91,7 @@ std::string sun_path_warning(const BakeSpec& spec, const Manifest& manifest) {
     std::snprintf(text, sizeof text, "%.1f", worst_deg);
     return "minutes.step " + std::to_string(spec.step_minutes) +
            ": between frames the runtime's sun, interpolated from them, strays up to " + text +
-           " degrees from the sun's path (worst at " + clock_hh_mm(worst_minute) +
+           " degrees from the sun's path (worst at " + clock_text(worst_minute) +
            "); a smaller step keeps it closer";
 }
 
@@ -114,7 +108,7 @@ std::vector<std::string> plan_warnings(const BakeSpec& spec, const Manifest& man
                            "; every frame is dark (no sun, no sky)");
     } else if (!any_up) {
         warnings.push_back("the sun is below the horizon in every frame (minutes " +
-                           clock_hh_mm(spec.first_minute) + " to " + clock_hh_mm(spec.last_minute) +
+                           clock_text(spec.first_minute) + " to " + clock_text(spec.last_minute) +
                            "); every frame is dark");
     }
     if (const std::string stray = sun_path_warning(spec, manifest); !stray.empty())

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/plan.h"
 #include "sunlapse/svg_plot.h"
@@ -39,7 +40,7 @@ std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest) {
         p.x_min = spec.first_minute;
         p.x_max = std::max<double>(spec.last_minute, spec.first_minute + 1);
         p.x_tick_step = span > 720 ? 120 : span > 240 ? 60 : span > 60 ? 15 : 5;
-        p.x_tick_format = clock_hh_mm;
+        p.x_tick_format = clock_text;
         return p;
     };
     SvgPlot elev = chart("Sun elevation (apparent), " + where, "elevation (deg)");

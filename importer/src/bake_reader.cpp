@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 
 namespace sunlapse {
@@ -15,10 +16,8 @@ namespace {
 constexpr double kSuspiciousNegativeFraction = 0.05;
 
 std::string frame_label(const ManifestFrame& frame) {
-    char clock[16];
-    std::snprintf(clock, sizeof clock, "%02d:%02d", frame.minute / 60, frame.minute % 60);
     return "frame " + std::to_string(frame.index) + " (minute " + std::to_string(frame.minute) +
-           ", " + clock + ")";
+           ", " + clock_text(frame.minute) + ")";
 }
 
 // Reads one bake image, checking what the manifest promises about it.

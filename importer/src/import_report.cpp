@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/svg_plot.h"
@@ -21,13 +22,6 @@ namespace {
 // JSON has no infinity: a perfect reconstruction's PSNR is written as null.
 json finite_or_null(double v) {
     return std::isfinite(v) ? json(v) : json(nullptr);
-}
-
-std::string clock_text(double minute) {
-    const int m = int(std::lround(minute));
-    char text[16];
-    std::snprintf(text, sizeof text, "%02d:%02d", (m / 60) % 100, m % 60);
-    return text;
 }
 
 SvgPlot day_plot(const std::string& title, const std::string& y_label) {

@@ -54,13 +54,6 @@ double check_minute(double minute, const std::string& option) {
     return minute;
 }
 
-std::string clock_text(double minute) {
-    const int m = int(std::floor(minute));
-    char buffer[16];
-    std::snprintf(buffer, sizeof buffer, "%02d:%02d", (m / 60) % 24, m % 60);
-    return buffer;
-}
-
 PixelSize parse_size(const std::string& text) {
     PixelSize s;
     char tail = 0;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/render_options.h"
 
 namespace sunlapse {

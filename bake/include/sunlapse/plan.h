@@ -13,9 +13,6 @@
 
 namespace sunlapse {
 
-// Local clock minutes as HH:MM (rounded to the minute, modulo a day).
-std::string clock_hh_mm(double minutes);
-
 // The sun for one frame at a local clock minute of the spec's date.
 ManifestFrame plan_frame(const BakeSpec& spec, int index, int minute);
 

@@ -18,8 +18,6 @@ inline constexpr int kMinutesPerDay = 1440;
 int parse_clock_time(const std::string& text);
 // Checks 0 <= minute <= 1439 (fractions allowed); throws Error naming `option`.
 double check_minute(double minute, const std::string& option);
-// "HH:MM" for a minute of the day (fractions dropped).
-std::string clock_text(double minute);
 
 struct PixelSize {
     int width = 0, height = 0;

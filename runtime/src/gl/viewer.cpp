@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/frame_inputs.h"
 #include "sunlapse/gl_context.h"
