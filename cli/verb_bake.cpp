@@ -81,9 +81,7 @@ void run(const BakeVerbOptions& o) {
     if (o.adaptive) {
         run_adaptive_bake(
             options, o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing),
-            o.denoise == "on"    ? DenoiseMode::On
-            : o.denoise == "off" ? DenoiseMode::Off
-                                 : DenoiseMode::Auto,
+            parse_denoise_mode(o.denoise),
             o.middle_margin.empty() ? std::nullopt
                                     : std::optional<long>(parse_middle_margin(o.middle_margin)));
         return;

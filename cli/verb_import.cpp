@@ -4,8 +4,9 @@
 //     [--grow keyframes|components] [--boost-failing N [--boost-after M]]
 //     [--basis-storage half|quantized|diffused] [--sky-storage half|quantized]
 //     [--basis-sparsity tiles|none] [--basis-tile N] [--sparsity-judge float-pack|frames]
-//     [--sparsity-start F] [--sparsity-trim N] [--sparsity-margin M]
-//     [--denoise auto|on|off] [--fix-nonfinite] [--report DIR]
+//     [--sparsity-start F] [--sparsity-trim N] [--sparsity-margin M] [--judge-skipped on|off]
+//     [--denoise auto|on|off] [--denoise-search R] [--denoise-patch R] [--denoise-strength K]
+//     [--fov DEG] [--fix-nonfinite] [--report DIR]
 // A bake folder in, one verified pack out; see sunlapse/import.h and docs/import.md.
 #include <filesystem>
 #include <iostream>
@@ -71,9 +72,7 @@ void run(const ImportVerbOptions& o) {
     options.weighting = o.weighting == "norm"    ? BasisWeighting::InverseNorm
                         : o.weighting == "noise" ? BasisWeighting::InverseNoise
                                                  : BasisWeighting::None;
-    options.denoise = o.denoise == "on"    ? DenoiseMode::On
-                      : o.denoise == "off" ? DenoiseMode::Off
-                                           : DenoiseMode::Auto;
+    options.denoise = parse_denoise_mode(o.denoise);
     options.denoise_options = o.denoise_options;
     options.fix_nonfinite = o.fix_nonfinite;
     options.failing_frames_become_keyframes = o.grow == "keyframes";

@@ -36,6 +36,13 @@ long MaxFailing::pixels_for(long image_pixels) const {
     return long(std::floor(value * double(image_pixels)));
 }
 
+DenoiseMode parse_denoise_mode(const std::string& word) {
+    if (word == "auto") return DenoiseMode::Auto;
+    if (word == "on") return DenoiseMode::On;
+    if (word == "off") return DenoiseMode::Off;
+    throw Error("--denoise: '" + word + "' is not auto, on or off");
+}
+
 MaxFailing MaxFailing::parse(const std::string& text) {
     MaxFailing out;
     const bool percent = !text.empty() && text.back() == '%';
@@ -109,16 +116,16 @@ class Importer {
     std::vector<double> basis_weights(const TemporalSpectrum& plain,
                                       const std::vector<int>& keys) const;
     Pack build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const;
+    // The usable frames, the last judgement's failures first.
+    std::vector<int> judging_order() const;
     // The usable frames that fail from `stored`; judges last failures first and,
     // with stop_early, returns at the first failure. Against each frame's
     // reference within its noise band, or, given `reference`, against
     // `reference`'s own reconstruction of the frame with no band
     // (CompositeJudge::judge_against; reconstructed frame by frame, so the
-    // memory is one frame's, not the day's).
-    // The usable frames, the last judgement's failures first.
-    std::vector<int> judging_order() const;
-    // The candidates are lit with `stored`'s sky when `stored_sky` (its
-    // quantised sky judged), else with the bake's.
+    // memory is one frame's, not the day's). The candidates are lit with
+    // `stored`'s sky when `stored_sky` (its quantised sky judged), else with
+    // the bake's.
     std::vector<std::pair<int, long>> failing(const Pack& stored, bool stop_early,
                                               const Pack* reference = nullptr,
                                               bool stored_sky = false);
@@ -228,11 +235,8 @@ std::vector<double> Importer::basis_weights(const TemporalSpectrum& plain,
     if (options_.weighting == BasisWeighting::InverseNoise && report_.noise_band) {
         // The noise images the judge's bands read (the denoised ones when denoised).
         std::vector<double> w;
-        for (int t : keys) {
-            double sum = 0;
-            for (float v : bake_.noise[t].pixels) sum += double(v) * double(v);
-            if (sum > 0) w.push_back(std::sqrt(double(bake_.noise[t].pixels.size()) / sum));
-        }
+        for (int t : keys)
+            if (const double rms = image_rms(bake_.noise[t]); rms > 0) w.push_back(1 / rms);
         // A frame without noise (all-zero noise image) has no scale of its own.
         return w.size() == keys.size() ? w : std::vector<double>{};
     }
@@ -786,14 +790,9 @@ ImportResult Importer::run() {
             "the frames as baked; only what differs beyond each frame's noise band (from its own "
             "noise image) is judged";
         report_.noise_band = true;
-        for (int t : usable_frames) {
-            double sum = 0;
-            for (float v : bake_.noise[t].pixels) sum += double(v) * double(v);
-            // Denoised: noise_rms stays the bake's, noise_rms_denoised is this one.
-            if (report_.denoised) continue;
-            report_.frames[t].noise_rms =
-                std::sqrt(sum / double(std::max<std::size_t>(1, bake_.noise[t].pixels.size())));
-        }
+        // Denoised: noise_rms stays the bake's, noise_rms_denoised is this one.
+        if (!report_.denoised)
+            for (int t : usable_frames) report_.frames[t].noise_rms = image_rms(bake_.noise[t]);
     } else if (options_.reference == ReferenceMode::Denoised && !usable_frames.empty()) {
         std::vector<Image*> images;
         for (int t : usable_frames) images.push_back(&bake_.indirect[t]);

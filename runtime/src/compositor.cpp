@@ -26,20 +26,22 @@ void add_scaled(Image& out, const Image& term, float scale, const std::string& w
             out.pixels[p * 3 + c] += scale * term.pixels[p * std::size_t(term.channels) + c];
 }
 
-// The unclamped sum mean + sum c_k B_k at the pack's size, for lookups that
-// interpolate before clamping (as the shader does).
+// One weight per component, or an Error naming both counts.
 void check_weights(const Pack& pack, const FrameInputs& inputs) {
     if (int(inputs.weights.size()) != pack.components())
         throw Error("composite: " + std::to_string(inputs.weights.size()) +
                     " weights for a pack of " + std::to_string(pack.components()) + " components");
 }
 
+// The unclamped sum mean + sum c_k B_k at the pack's size, for lookups that
+// interpolate before clamping (as the shader does).
 Image raw_indirect(const Pack& pack, const FrameInputs& inputs) {
     check_weights(pack, inputs);
     return indirect_from_weights(pack, inputs.weights, false);
 }
 
-// The direct term, and the terms per output pixel from `lookup(p, image)`.
+// The direct term, and the sky and indirect terms per output pixel from
+// `sky_and_indirect(p, image)`.
 template <class Lookup>
 Image composite_by_lookup(const Pack& pack, const Image& direct, const FrameInputs& inputs,
                           std::size_t pixels, const Lookup& sky_and_indirect) {

@@ -53,6 +53,9 @@ enum class ReferenceMode { Denoised, AsBaked };
 // on every usable frame right after reading. Auto = on when every usable frame
 // has a noise image and the reference is Denoised (an atlas chart by chart).
 enum class DenoiseMode { Auto, On, Off };
+// "auto", "on" or "off" (import's and bake --adaptive's --denoise); throws
+// Error for another word.
+DenoiseMode parse_denoise_mode(const std::string& word);
 // How much each keyframe counts in the PCA's basis (temporal_basis.h, column
 // weights; docs/import.md "Mean-centring and weighting"): None = the plain PCA
 // (absolute squared error), InverseNorm = w_t = 1 / ||x_t||, InverseNoise =
@@ -270,7 +273,7 @@ struct ImportReport {
     std::vector<ClosedLoopStep> closed_loop;
     std::vector<StageTiming> timings;
     std::vector<std::string> notes;
-    std::uint64_t raw_bytes = 0;   // the usable frames' indirect light as float RGB
+    std::uint64_t raw_bytes = 0;   // every frame of the bake's indirect light as float RGB
     std::uint64_t pack_bytes = 0;  // filled in once the pack is written
     // Quantised basis (ImportOptions::basis_storage): the largest change of a
     // component's term, in exposed units (x the day's exposure, tonemap.h) and in the

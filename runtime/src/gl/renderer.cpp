@@ -248,8 +248,9 @@ struct Renderer::Impl {
         }
     }
 
-    // Whether the direct pass goes through the supersampled target and the
-    // pixel filter (for frames that have direct light or an atlas pack's).
+    // Whether the settings ask for the supersampled target and the pixel
+    // filter; render() uses them only for frames with direct light or an
+    // atlas pack's light (its `filtered`).
     bool filters_direct_light() const {
         return settings.supersampling > 1 || settings.jitter_passes > 1;
     }
