@@ -55,7 +55,7 @@ Image failure_picture(const Image& display, const std::vector<std::uint8_t>& fai
         }
         const float* p = display.pixels.data() + i * std::size_t(channels);
         const float alpha = (channels == 2 || channels == 4) ? p[channels - 1] : 1.0f;
-        const float grey = channels >= 3 ? 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2] : p[0];
+        const float grey = channels >= 3 ? luminance(p[0], p[1], p[2]) : p[0];
         out[0] = out[1] = out[2] = 0.8f * grey * alpha;
     }
     return picture;

@@ -183,6 +183,20 @@ TEST(ImageTest, CheckOutputPathRefusesWhatCannotOrMustNotBeWritten) {
               "-o /proc/1/out.exr: cannot write into /proc/1: " + reason);
 }
 
+// The GL upload packs two halves per 32-bit slot with these bits.
+TEST(ImageTest, HalfBitsAreIeeeHalfOfTheRoundedValue) {
+    EXPECT_EQ(half_bits(1.0f), 0x3c00u);
+    EXPECT_EQ(half_bits(-2.0f), 0xc000u);
+    EXPECT_EQ(half_bits(65504.0f), 0x7bffu);               // the largest half
+    EXPECT_EQ(half_bits(std::ldexp(1.0f, -24)), 0x0001u);  // the smallest subnormal
+    EXPECT_EQ(half_bits(1e6f), 0x7c00u);                   // beyond half: infinity
+    EXPECT_EQ(half_bits(0.0f), 0x0000u);
+    // Rounds as half_rounded() does: 1 + 2^-11 is a tie, to even (1).
+    EXPECT_EQ(half_bits(1.0f + std::ldexp(1.0f, -11)), 0x3c00u);
+    EXPECT_EQ(half_rounded(1.0f + std::ldexp(1.0f, -11)), 1.0f);
+    EXPECT_EQ(half_bits(0.1f), half_bits(half_rounded(0.1f)));
+}
+
 // read_image(), check_output_path(), diff and render all pick by it.
 TEST(ImageTest, LowerExtensionIgnoresCaseAndKeepsTheDot) {
     EXPECT_EQ(lower_extension("a/b/Frame.EXR"), ".exr");

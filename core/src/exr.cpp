@@ -144,6 +144,8 @@ void check_writable(const fs::path& path, const Image& image) {
 
 float half_rounded(float value) { return float(Imath::half(value)); }
 
+std::uint16_t half_bits(float value) { return Imath::half(value).bits(); }
+
 void round_to_half(Image& image) {
     for (float& v : image.pixels) v = half_rounded(v);
 }

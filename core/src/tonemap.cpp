@@ -55,19 +55,19 @@ float auto_exposure(const Image& linear, double percentile) {
                     " is outside (0, 1]");
     const std::size_t n = linear.pixel_count();
     if (n == 0 || linear.channels <= 0) throw Error("auto exposure: the image is empty");
-    std::vector<float> luminance(n);
+    std::vector<float> values(n);
     for (std::size_t i = 0; i < n; ++i) {
         const float* p = linear.pixels.data() + i * std::size_t(linear.channels);
-        float y = linear.channels >= 3 ? 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2] : p[0];
+        float y = linear.channels >= 3 ? luminance(p[0], p[1], p[2]) : p[0];
         if (!(y > 0.0f)) y = 0.0f;
-        luminance[i] = y;
+        values[i] = y;
     }
     // Nearest-rank percentile: the smallest value with at least that share of
     // pixels at or below it.
     const std::size_t rank = std::size_t(std::ceil(percentile * double(n)));
     const std::size_t index = std::min(n - 1, rank == 0 ? 0 : rank - 1);
-    std::nth_element(luminance.begin(), luminance.begin() + std::ptrdiff_t(index), luminance.end());
-    const float level = luminance[index];
+    std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(index), values.end());
+    const float level = values[index];
     if (!(level > 0.0f) || std::isinf(level)) return 1.0f;
     return aces_tone_inverse(kAutoExposureToneLevel) / level;
 }

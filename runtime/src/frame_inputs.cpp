@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "sunlapse/tonemap.h"
 #include "sunlapse/weights.h"
 
 namespace sunlapse {
@@ -22,7 +23,7 @@ double brightest_minute(const Pack& pack, const std::vector<double>& minutes) {
     const auto light = [&](double minute) {
         const PackSunSample sun = sun_at(pack, minute);
         const glm::vec3 e = sun.irradiance;
-        return std::pair(0.2126f * e.x + 0.7152f * e.y + 0.0722f * e.z, sun.sky_scale);
+        return std::pair(luminance(e.x, e.y, e.z), sun.sky_scale);
     };
     double best = minutes[minutes.size() / 2];
     auto most = light(best);

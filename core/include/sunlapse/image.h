@@ -45,6 +45,8 @@ enum class ExrPixelType { Half, Float };
 // What storing a value as a half float does to it (OpenEXR's half), so that
 // callers can model the pack's quantization exactly.
 float half_rounded(float value);
+// The IEEE half bits of the value half_rounded() gives (OpenEXR's Imath::half).
+std::uint16_t half_bits(float value);
 void round_to_half(Image& image);
 
 // Writes an RGB or RGBA EXR (ZIP compressed) through a temporary file that is

@@ -35,6 +35,12 @@ float aces_tone_inverse(float level);
 // Display values in [0, 1], same size and channel count as `linear`.
 Image display_from_linear(const Image& linear, float exposure);
 
+// Luminance Y = 0.2126 R + 0.7152 G + 0.0722 B of linear RGB (Rec. 709
+// primaries, as sun.h's luminance() of the sun's double RGB).
+inline float luminance(float r, float g, float b) {
+    return 0.2126f * r + 0.7152f * g + 0.0722f * b;
+}
+
 // The exposure that brings the `percentile` (in (0, 1]) of the image's
 // luminance Y = 0.2126 R + 0.7152 G + 0.0722 B (Rec. 709 primaries; grey
 // images use their one channel; negatives and NaN count as 0) to

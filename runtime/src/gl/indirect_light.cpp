@@ -1,7 +1,6 @@
 // IndirectLight: the pack on the GPU (see renderer.h).
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <string>
 
 #include "gl/gl_program.h"
@@ -40,22 +39,6 @@ std::vector<float> rgba_of(const Image& image) {
     return rgba;
 }
 
-// IEEE half bits of a value that half_rounded() has made representable.
-std::uint16_t half_bits(float value) {
-    std::uint32_t f = 0;
-    std::memcpy(&f, &value, 4);
-    const std::uint32_t sign = (f >> 16) & 0x8000u;
-    const int exponent = int((f >> 23) & 0xffu) - 127;
-    const std::uint32_t mantissa = f & 0x7fffffu;
-    if (exponent == 128) return std::uint16_t(sign | 0x7c00u | (mantissa ? 0x200u : 0u));
-    if (exponent > 15) return std::uint16_t(sign | 0x7c00u);  // beyond half: infinity
-    if (exponent >= -14)
-        return std::uint16_t(sign | std::uint32_t(exponent + 15) << 10 | mantissa >> 13);
-    if (exponent < -24) return std::uint16_t(sign);  // below half's subnormals
-    // Subnormal half: the implicit one joins the mantissa, shifted into place.
-    return std::uint16_t(sign | (mantissa | 0x800000u) >> (-exponent - 1));
-}
-
 // The packed-halves layout of sunlapse_indirect.glsl: slot j = 3 l + c of
 // every pixel, 8 slots per RGBA32UI texel.
 void upload_packed(GLuint texture, const std::vector<const Image*>& layers, int packed_layers) {
@@ -71,8 +54,8 @@ void upload_packed(GLuint texture, const std::vector<const Image*>& layers, int 
             const Image& image = *layers[std::size_t(j / 3)];
             const int c = j % 3;
             for (std::size_t i = 0; i < n; ++i) {
-                const std::uint32_t bits = half_bits(
-                    half_rounded(image.pixels[i * std::size_t(image.channels) + std::size_t(c)]));
+                const std::uint32_t bits =
+                    half_bits(image.pixels[i * std::size_t(image.channels) + std::size_t(c)]);
                 texels[i * 4 + std::size_t(s / 2)] |= bits << (16 * (s % 2));
             }
         }
