@@ -8,8 +8,10 @@
 #include <glm/geometric.hpp>
 #include <random>
 
+#include "sunlapse/bake_reader.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
+#include "sunlapse/image.h"
 #include "sunlapse/manifest.h"
 #include "sunlapse/probe_field.h"
 #include "sunlapse/probe_import.h"
@@ -222,6 +224,38 @@ TEST(ProbeImport, StripsFitToShAndPcaKeepsTheDay) {
             EXPECT_NEAR(sh_evaluate(sh, -up).x, strength, 1e-5);
             EXPECT_NEAR(sh_evaluate(sh, up).x, 0.0f, 1e-5);
         }
+}
+
+// A bake's probe strips are read once each, and one that is the wrong size
+// or holds a NaN is named with its frame and file.
+TEST(ProbeImport, BadStripsAreNamedWithTheirFrameAndFile) {
+    const fs::path dir = test::scratch_dir();
+    Bake bake;
+    bake.dir = dir;
+    ProbeGrid grid;
+    grid.counts = {2, 1, 1};
+    bake.manifest.probes = grid;
+    ManifestFrame frame;
+    frame.index = 0;
+    frame.minute = 600;
+    frame.probe_indirect = probe_indirect_path(0);
+    bake.manifest.frames = {frame};
+    bake.manifest.probe_sky = kProbeSkyPath;
+    bake.rendered = {true};
+    fs::create_directories(dir / "probes");
+    const Image good(grid.strip_width(), grid.strip_height(), 3, 0.25f);
+    write_exr(dir / kProbeSkyPath, good);
+    write_exr(dir / probe_indirect_path(0), good);
+    ASSERT_TRUE(read_probe_day(bake).has_value());
+    const std::string where = (dir / "manifest.json").string() +
+                              ": frame 0 (minute 600): " + probe_indirect_path(0) + ": ";
+    Image nan = good;
+    nan.at(3, 2, 1) = std::nanf("");
+    write_exr(dir / probe_indirect_path(0), nan);
+    EXPECT_EQ(test::error_of([&] { read_probe_day(bake); }), where + "non-finite pixels");
+    write_exr(dir / probe_indirect_path(0), Image(grid.strip_width() + 1, grid.strip_height(), 3));
+    EXPECT_NE(test::error_of([&] { read_probe_day(bake); }).find(where), std::string::npos)
+        << test::error_of([&] { read_probe_day(bake); });
 }
 
 Pack pack_with_linear_probes() {

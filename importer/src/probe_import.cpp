@@ -19,9 +19,14 @@ Image read_strip(const Bake& bake, const ProbeGrid& grid, const std::string& rel
                     "no probe file named, though the manifest has a probe grid "
                     "(bake again to render the probes)");
     const fs::path path = bake.dir / relative;
-    const std::string problem = check_exr(path, grid.strip_width(), grid.strip_height());
+    // The header only: the pixels are decoded once, below, and checked there.
+    const std::string problem =
+        check_exr(path, grid.strip_width(), grid.strip_height(), /*read_pixels=*/false);
     if (!problem.empty()) throw Error(where + relative + ": " + problem);
-    return read_image(path);
+    Image strip = read_image(path);
+    for (float v : strip.pixels)
+        if (!std::isfinite(v)) throw Error(where + relative + ": non-finite pixels");
+    return strip;
 }
 
 }  // namespace
