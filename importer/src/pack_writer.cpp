@@ -12,34 +12,28 @@ namespace {
 // The largest finite half float.
 constexpr float kHalfMax = 65504.0f;
 
-Image clamped_to_half_range(const Image& image) {
-    Image out = image;
-    for (float& v : out.pixels) v = std::clamp(v, -kHalfMax, kHalfMax);
-    return out;
-}
-
-// Half-rounded, and every zero +0: the sign of a zero changes no sum, and
-// -0 (a negative value rounded to nothing) is a different half to ZIP, 7 %
-// of the demo day's quantised pack as version 1 stored it.
-Image stored_as_half(const Image& image) {
-    Image out = clamped_to_half_range(image);
-    round_to_half(out);
-    for (float& v : out.pixels)
+// As the file stores it, in place: clamped to half's finite range, rounded to
+// half, and every zero +0 (the sign of a zero changes no sum, and -0, a
+// negative value rounded to nothing, is a different half to ZIP: 7 % of the
+// demo day's quantised pack as version 1 stored it).
+void store_as_half(Image& image) {
+    for (float& v : image.pixels) {
+        v = half_rounded(std::clamp(v, -kHalfMax, kHalfMax));
         if (v == 0.0f) v = 0.0f;
-    return out;
+    }
 }
 
 }  // namespace
 
 Pack as_stored(const Pack& pack) {
     Pack out = pack;
-    for (Image& b : out.basis) b = stored_as_half(b);
-    if (out.mean) out.mean = stored_as_half(*out.mean);
-    out.sky = stored_as_half(out.sky);
-    if (out.sky_environment) out.sky_environment = stored_as_half(*out.sky_environment);
+    for (Image& b : out.basis) store_as_half(b);
+    if (out.mean) store_as_half(*out.mean);
+    store_as_half(out.sky);
+    if (out.sky_environment) store_as_half(*out.sky_environment);
     if (out.probes) {
-        for (Image& b : out.probes->basis) b = stored_as_half(b);
-        out.probes->sky = stored_as_half(out.probes->sky);
+        for (Image& b : out.probes->basis) store_as_half(b);
+        store_as_half(out.probes->sky);
     }
     return out;
 }
