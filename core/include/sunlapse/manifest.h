@@ -109,7 +109,7 @@ void write_manifest(const std::filesystem::path& path, const Manifest& manifest)
 std::vector<std::string> manifest_files(const Manifest& manifest);
 
 // The bake folder `dir`'s manifest.json and every file `manifest` names there,
-// each described for check_output_path() ("one of the bake's files (f0003_gi.exr)"):
+// each described for check_output_path() ("one of the bake's files (gi/0003.exr)"):
 // what an output must not overwrite.
 std::vector<NamedInput> bake_files_as_inputs(const std::filesystem::path& dir,
                                              const Manifest& manifest);
