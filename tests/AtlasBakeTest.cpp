@@ -217,15 +217,20 @@ TEST_F(AtlasBake, SunLightLandsWhereTheUvsSay) {
     ASSERT_GT(lit, 100);
     ASSERT_GT(umbra, 10);
     std::sort(ratios.begin(), ratios.end());
+    std::printf("lit floor texels / Lambert: %.4f to %.4f (median %.4f); umbra at most %.4g\n",
+                ratios.front(), ratios.back(), ratios[ratios.size() / 2], worst_umbra);
     // An unshadowed floor texel sees the whole sun disc at one angle: Cycles'
     // direct light there has no visibility noise, and the 0.53 deg disc
     // changes n . s by under 0.5 %; 1 % is that with room for float sums.
     EXPECT_NEAR(ratios[ratios.size() / 2], 1.0, 0.01) << "median of " << ratios.size();
     // Every lit texel, not just the median: a flipped v or a shifted chart
-    // would put the box's shadow (or another chart) under some of them.
+    // would put the box's shadow (or another chart) under some of them, at
+    // ~0. Measured 0.9995 to 1.0004 (2026-12-14); 3 % is six times that
+    // spread and leaves room for the texels nearest the 0.15 m clearance.
     EXPECT_GT(ratios.front(), 0.97);
     EXPECT_LT(ratios.back(), 1.03);
-    // In the umbra no ray reaches the sun at all.
+    // In the umbra no ray reaches the sun at all: measured 0 exactly; 1 % of
+    // the lit value tells a shadow from a leak with room to spare.
     EXPECT_LT(worst_umbra, 0.01);
 
     // The box's underside sees no sun, only the light the sunlit floor
@@ -245,6 +250,10 @@ TEST_F(AtlasBake, SunLightLandsWhereTheUvsSay) {
             ++under;
         }
     const double floor_direct = noon.sun_irradiance[1] * sun.y / M_PI;
+    std::printf("box underside / the floor's direct light: direct %.4g, indirect %.4g\n",
+                under_direct / under / floor_direct, under_indirect / under / floor_direct);
+    // Measured (2026-12-14): direct 0 exactly, indirect 0.39 of the floor's
+    // direct light. 0.1 % is any leak of sun through the box; 5 % is above.
     EXPECT_LT(under_direct / under, 0.001 * floor_direct);
     EXPECT_GT(under_indirect / under, 0.05 * floor_direct);
 }
@@ -461,6 +470,8 @@ TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {
             }
         std::cout << "direct light runtime / Cycles: " << off << " of " << lit
                   << " sunlit pixels off by more than 1 %\n";
+        // Measured 7975 flat sunlit pixels of the 16384 (2026-12-14); 5000
+        // fails a render that is misplaced, blank or looking elsewhere.
         EXPECT_GT(lit, 5000);
         // 1 % of them: a flat neighbourhood in Cycles may still hold a
         // shadow-map texel's edge of the runtime's.

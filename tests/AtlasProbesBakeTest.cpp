@@ -198,7 +198,8 @@ TEST(AtlasProbesBake, AnAtlasBakeBakesProbesThatLightAnAddedObject) {
     // At this size the teapot covers several hundred pixels.
     EXPECT_GT(on_object, 300);
     EXPECT_GT(compared, on_object / 2);
-    // Noon sun on the floor around the teapot: its bounce reaches the probes.
+    // Noon sun on the floor around the teapot: its bounce reaches the probes
+    // (peak measured 30.2, 2026-12-14; 1.0 is far above no probe light, 0).
     EXPECT_GT(peak, 1.0);
     // 1e-3 of the teapot's brightest probe light: both evaluate the same
     // SH from the same float coefficients; what differs is the GPU's

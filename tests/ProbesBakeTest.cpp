@@ -132,6 +132,7 @@ TEST(ProbesBake, ProbesAboveASunlitFloorSeeItsLightFromBelow) {
     ASSERT_EQ(day->grid.counts, (std::array<int, 3>{4, 1, 4}));
     const ManifestFrame& f = bake.manifest.frames[0];
     const double L = 0.7 * f.sun_irradiance.x * f.sun_direction.y / kPi;
+    double worst_up = -1e30;  // printed: the largest light facing up, of L
     for (int p = 0; p < day->grid.count(); ++p) {
         ShCoefficients sh;
         for (int i = 0; i < kProbeShCoefficients; ++i)
@@ -156,9 +157,14 @@ TEST(ProbesBake, ProbesAboveASunlitFloorSeeItsLightFromBelow) {
                 << "probe at " << at.x << ", " << at.z << " facing " << n.x << ", " << n.y << ", "
                 << n.z;
         }
-        // Facing up there is only the unlit sky and the box's underside.
+        // Facing up there is only the unlit sky and the box's underside:
+        // measured at most -0.002 L (the order-2 fit's ringing below a dark
+        // hemisphere; 2026-12-14). 0.1 L is what the underside's bounce could
+        // give at most; a probe facing the wrong way reads ~L.
+        worst_up = std::max(worst_up, double(sh_evaluate(sh, {0, 1, 0}).x) / L);
         EXPECT_LT(sh_evaluate(sh, {0, 1, 0}).x / L, 0.1) << "probe at " << at.x << ", " << at.z;
     }
+    std::printf("probes facing up: at most %.4f L\n", worst_up);
 }
 
 }  // namespace

@@ -145,6 +145,8 @@ TEST_F(ReferenceRender, AddedObjectShowsUpWhereItIsPut) {
     // Its image is ~5 x 3 pixels of 32x24 plus its shadow (measured 13
     // pixels changed by more than 20 % in green); without it, none.
     EXPECT_GE(changed, 8);
+    // 60 (8 % of the 768 pixels, 4-5 times the measured 13): more would mean
+    // the object is placed or scaled wrong.
     EXPECT_LE(changed, 60) << "the object changed too much of the image";
     // The floor 3.6 m ahead is below the image's middle (the camera looks
     // 20 deg down; the object's bottom is 40 deg below the horizon).

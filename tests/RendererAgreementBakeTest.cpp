@@ -148,7 +148,9 @@ TEST_F(RendererAgreement, DirectSunlightFallsOnTheSamePixels) {
     // pixel filters differ), and at 128x96 edges are ~15% of the lit pixels.
     EXPECT_GE(iou, 0.8);
     // The test can fail: a left-right mirror (the handedness bug it guards
-    // against) must score clearly worse than the real agreement.
+    // against) must score clearly worse than the real agreement. Measured
+    // IoU 0.915 and 0.029 mirrored (2026-12-14); 0.2 is the edges' share
+    // allowed above (1 - 0.8), so a mirror must lose more than they may.
     EXPECT_LT(iou_mirrored, iou - 0.2);
 }
 

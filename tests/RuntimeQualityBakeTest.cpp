@@ -126,7 +126,9 @@ TEST_F(RuntimeQuality, DirectAndCompositeBetweenKeyframesMatchCycles) {
     // patch outlines are ~300 pixels long at this size).
     EXPECT_LE(direct.failing_percent(), direct_noise.failing_percent() + 2.0);
     // One sample per pixel, every sunlit edge is a step: the anti-aliasing
-    // must be what brings it up (measured 17.5 dB before the renderer had it).
+    // must be what brings it up (measured 17.5 dB before the renderer had it;
+    // 25.1 dB against 18.2 dB at one sample on 2026-12-14). 3 dB: it must at
+    // least halve the error's energy, where it measured 6.9 dB.
     EXPECT_GT(direct.psnr_db, direct_ss1.psnr_db + 3.0);
 
     // (b) composite at 9:10 against Cycles at 9:10.
@@ -144,6 +146,9 @@ TEST_F(RuntimeQuality, DirectAndCompositeBetweenKeyframesMatchCycles) {
     // against 17.9 dB, 43.6 %; before the renderer's anti-aliasing it was
     // allowed 2 dB below, and measured 16.9 dB).
     EXPECT_GE(composite.psnr_db, composite_noise.psnr_db);
+    // 2 % of 3072 = 61 pixels, as for the direct light above: the sunlit
+    // outlines where the two renderers' filters differ (measured 39.2 %
+    // against the noise's 42.1 % on 2026-12-14: below it, not only within).
     EXPECT_LE(composite.failing_percent(), composite_noise.failing_percent() + 2.0);
 }
 
