@@ -111,6 +111,9 @@ class Importer {
     }
     Image interpolated(int a, int b, int t) const;
     bool interval_invisible(int a, int b);
+    // What every pack of this import starts from: mode, size, camera, the
+    // scene's hash, the sky and the sun table (an atlas's exact one and its
+    // sky environment). Made once into base_ when the keyframes are chosen.
     Pack base_pack() const;
     // The PCA's column weights for keyframes `keys` (options_.weighting; empty: none).
     std::vector<double> basis_weights(const TemporalSpectrum& plain,
@@ -180,6 +183,7 @@ class Importer {
     std::unique_ptr<CompositeJudge> judge_;
     std::vector<int> last_failures_;
     ImportReport report_;
+    Pack base_;  // base_pack(): build() copies it, so no step reads the scene or the sky again
 };
 
 Image Importer::interpolated(int a, int b, int t) const {
@@ -245,7 +249,7 @@ std::vector<double> Importer::basis_weights(const TemporalSpectrum& plain,
 }
 
 Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const {
-    Pack pack = base_pack();
+    Pack pack = base_;
     const int T = int(keys.size());
     for (int t : keys) pack.keyframe_minutes.push_back(minute(t));
     for (double l : spectrum.eigenvalues) pack.variance.push_back(float(l));
@@ -831,7 +835,8 @@ ImportResult Importer::run() {
          " in the bake)");
 
     // PCA and the closed loop.
-    Pack pack = base_pack();
+    base_ = base_pack();
+    Pack pack = base_;
     TemporalSpectrum spectrum;
     if (keys.empty()) {
         note("no usable frames (night, or nothing rendered): the pack holds no indirect light");
