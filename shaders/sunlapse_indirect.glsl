@@ -62,7 +62,7 @@ layout(std140, binding = SUNLAPSE_INDIRECT_BINDING) uniform SunlapseIndirect {
     vec4 sunlapse_slot_weights[96];  // c_l(t) of slot j = 3 l + c, in [j / 4][j % 4]
     int sunlapse_layer_count;   // RGB layers; 0: no indirect light at this minute
     int sunlapse_lookup;        // SUNLAPSE_LOOKUP_*
-    int sunlapse_frame_a;       // two-frame path: the keyframes around t
+    int sunlapse_frame_a;       // two-frame path: the keyframes around t (-1: dark)
     int sunlapse_frame_b;
     float sunlapse_sky_scale;   // s(t)
     float sunlapse_frame_alpha; // two-frame path: weight of frame b
@@ -104,8 +104,11 @@ vec3 sunlapse_indirect(vec2 screen_uv) {
     if (sunlapse_layer_count == 0) return vec3(0.0);
     vec2 st = sunlapse_image_uv(screen_uv);
     if (sunlapse_lookup == SUNLAPSE_LOOKUP_SCREEN_TWO_FRAME) {
-        vec3 a = texture(sunlapse_layers, vec3(st, float(sunlapse_frame_a))).rgb;
-        vec3 b = texture(sunlapse_layers, vec3(st, float(sunlapse_frame_b))).rgb;
+        // Frame -1 is a dark sample of the sun table: no light.
+        vec3 a = sunlapse_frame_a < 0 ? vec3(0.0)
+                                      : texture(sunlapse_layers, vec3(st, float(sunlapse_frame_a))).rgb;
+        vec3 b = sunlapse_frame_b < 0 ? vec3(0.0)
+                                      : texture(sunlapse_layers, vec3(st, float(sunlapse_frame_b))).rgb;
         return max(mix(a, b, sunlapse_frame_alpha), vec3(0.0));
     }
     ivec2 size = textureSize(sunlapse_packed, 0).xy;

@@ -482,6 +482,37 @@ TEST_F(RendererGLTest, TwoFramePathInterpolatesKeyframes) {
     EXPECT_EQ(ours.indirect_texture_bytes(), std::size_t(w * h * 40));
 }
 
+// At a night's edge the paper's path fades as ours does: between the last
+// keyframe and the sun table's first dark sample after it, the end beyond is
+// black (weights_at()). Without a mean and with a dark end, (1 - a) max(0, F)
+// is max(0, (1 - a) F): the two paths agree exactly, up to the half upload.
+TEST_F(RendererGLTest, TwoFramePathFadesAtTheNightAsOursDoes) {
+    const int w = 32, h = 24;
+    Pack pack = random_pack(w, h, 3, 13);
+    pack.mean.reset();
+    PackSunSample dark = pack.sun.back();
+    dark.irradiance = glm::vec3(0.0f);
+    dark.sky_scale = 0.0f;
+    dark.minute = 840;  // 780 is the last keyframe
+    pack.sun.push_back(dark);
+    dark.minute = 570;  // 600 the first
+    pack.sun.insert(pack.sun.begin(), dark);
+    RendererSettings paper;
+    paper.lookup = IndirectLookup::ScreenTwoFrame;
+    Renderer two(pack, floor_scene({0.5f, 0.5f, 0.5f, 1}), top_camera(0.6f), paper);
+    for (const double minute : {585.0, 800.0, 830.0}) {
+        const FrameInputs in = frame_inputs_at(pack, minute, kLayerIndirect);
+        two.render(in);
+        const Image expected = indirect_from_weights(pack, in.weights);
+        double brightest = 0;
+        for (const float v : expected.pixels) brightest = std::max(brightest, double(v));
+        ASSERT_GT(brightest, 0.1) << "the fade must hold light at " << minute;
+        // As TwoFramePathInterpolatesKeyframes: half uploads of values up to
+        // ~1.5 (3 weights in [-1, 1] x basis in [-0.5, 0.5]), 2^-11 relative.
+        EXPECT_LT(abs_diff(two.read_linear(), expected).max, 2e-3) << minute;
+    }
+}
+
 // At a frame size other than the pack's, the packed (integer, unfiltered)
 // images are interpolated by hand in the shader: bilinear, texel centres at
 // half-integers, edges clamped, the clamp at zero after interpolating.

@@ -111,6 +111,38 @@ TEST(Weights, NoFadeWhereTheTableHasNoNightBesideTheKeyframes) {
     EXPECT_FLOAT_EQ(weights_at(pack, 390.0)[0], 2.0f);
 }
 
+// The ends weights_at() blends, which the two-frame path blends as images:
+// a keyframe, or -1 for a dark sample (no light) or where the bake did not reach.
+TEST(KeyframeBlend, NamesTheEndsAndTheFraction) {
+    Pack pack = three_keyframe_pack();
+    pack.sun = sun_table(300, 700, 360, 600);
+    const KeyframeBlend inside = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 465.0);
+    EXPECT_EQ(inside.before, 1);
+    EXPECT_EQ(inside.after, 2);
+    EXPECT_DOUBLE_EQ(inside.a, 0.25);
+    const KeyframeBlend at = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 420.0);
+    EXPECT_EQ(at.before, 1);
+    EXPECT_DOUBLE_EQ(at.a, 0.0);
+    // Between the dawn's last dark sample (355) and the first keyframe.
+    const KeyframeBlend rising = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 357.5);
+    EXPECT_EQ(rising.before, -1);
+    EXPECT_EQ(rising.after, 0);
+    EXPECT_DOUBLE_EQ(rising.a, 0.5);
+    // Between the last keyframe and the dusk's first dark sample (605).
+    const KeyframeBlend setting = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 601.0);
+    EXPECT_EQ(setting.before, 2);
+    EXPECT_EQ(setting.after, -1);
+    EXPECT_DOUBLE_EQ(setting.a, 0.2);
+    // Deep in the night, and beyond a table that has no night: no ends.
+    const KeyframeBlend night = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 1000.0);
+    EXPECT_EQ(night.before, -1);
+    EXPECT_EQ(night.after, -1);
+    const KeyframeBlend unknown =
+        keyframe_blend_at(pack.keyframe_minutes, sun_table(360, 600, 0, 1440), 359.0);
+    EXPECT_EQ(unknown.before, -1);
+    EXPECT_EQ(unknown.after, -1);
+}
+
 TEST(Weights, SingleKeyframeOnlyAtItsMinute) {
     Pack pack;
     pack.keyframe_minutes = {720};

@@ -82,13 +82,11 @@ std::vector<float> weights_at(const Pack& pack, double minute) {
                       minute);
 }
 
-std::vector<float> weights_at(const std::vector<int>& keys, const std::vector<float>& coefficients,
-                              int K, const std::vector<PackSunSample>& sun, double minute) {
+KeyframeBlend keyframe_blend_at(const std::vector<int>& keys, const std::vector<PackSunSample>& sun,
+                                double minute) {
+    KeyframeBlend blend;
     const int T = int(keys.size());
-    assert(coefficients.size() == std::size_t(K) * std::size_t(T) &&
-           "weights_at: coefficients must be K x T");
-    std::vector<float> weights(std::size_t(K), 0.0f);
-    if (T == 0 || !std::isfinite(minute)) return weights;
+    if (T == 0 || !std::isfinite(minute)) return blend;
     // The keyframes on either side: the last at or before `minute` and the
     // first at or after it (one and the same at a keyframe's own minute).
     const int after = int(
@@ -106,14 +104,27 @@ std::vector<float> weights_at(const std::vector<int>& keys, const std::vector<fl
         right = End{*d, -1};
     else if (after < T)
         right = End{double(keys[after]), after};
-    if (!left || !right) return weights;  // the bake did not reach this minute
+    if (!left || !right) return blend;  // the bake did not reach this minute
     const double span = right->minute - left->minute;
-    const double a = span > 0 ? std::clamp((minute - left->minute) / span, 0.0, 1.0) : 0.0;
-    const auto coefficient = [&](const End& end, int k) {
-        return end.keyframe < 0 ? 0.0 : double(coefficients[std::size_t(k) * T + end.keyframe]);
+    blend.before = left->keyframe;
+    blend.after = right->keyframe;
+    blend.a = span > 0 ? std::clamp((minute - left->minute) / span, 0.0, 1.0) : 0.0;
+    return blend;
+}
+
+std::vector<float> weights_at(const std::vector<int>& keys, const std::vector<float>& coefficients,
+                              int K, const std::vector<PackSunSample>& sun, double minute) {
+    const std::size_t T = keys.size();
+    assert(coefficients.size() == std::size_t(K) * T && "weights_at: coefficients must be K x T");
+    std::vector<float> weights(std::size_t(K), 0.0f);
+    const KeyframeBlend blend = keyframe_blend_at(keys, sun, minute);
+    const auto coefficient = [&](int keyframe, int k) {
+        return keyframe < 0 ? 0.0
+                            : double(coefficients[std::size_t(k) * T + std::size_t(keyframe)]);
     };
     for (int k = 0; k < K; ++k)
-        weights[k] = float((1.0 - a) * coefficient(*left, k) + a * coefficient(*right, k));
+        weights[std::size_t(k)] = float((1.0 - blend.a) * coefficient(blend.before, k) +
+                                        blend.a * coefficient(blend.after, k));
     return weights;
 }
 

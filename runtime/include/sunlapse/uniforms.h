@@ -71,7 +71,7 @@ struct SunlapseIndirectUniforms {
     glm::vec4 slot_weights[kMaxIndirectSlots / 4];
     // RGB layers (K, +1 with a mean; T in the two-frame path; 0: no indirect
     // light at this minute), the IndirectLookup, the two keyframes of the
-    // two-frame path.
+    // two-frame path (-1: a dark sample of the sun table, black).
     std::int32_t layer_count = 0;
     std::int32_t lookup = 0;
     std::int32_t frame_a = 0;

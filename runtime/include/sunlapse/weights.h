@@ -40,6 +40,20 @@ std::vector<float> weights_at(const std::vector<int>& keyframe_minutes,
                               const std::vector<float>& coefficients, int K,
                               const std::vector<PackSunSample>& sun, double minute);
 
+// The two ends of that interpolation at `minute`: the one before it and the
+// one after, each a keyframe (its index) or -1: a dark sample of the sun
+// table, whose light is zero, or no end at all where the bake did not reach
+// the minute (both -1). `a` is the minute's fraction of the way from the
+// first to the second. weights_at() is (1 - a) c_k(before) + a c_k(after);
+// the two-frame path blends the two keyframes' full images the same way.
+struct KeyframeBlend {
+    int before = -1;
+    int after = -1;
+    double a = 0.0;
+};
+KeyframeBlend keyframe_blend_at(const std::vector<int>& keyframe_minutes,
+                                const std::vector<PackSunSample>& sun, double minute);
+
 // The sun at `minute`, interpolated from pack.sun (see above). An empty table
 // gives the default PackSunSample (no sun) with `minute` rounded.
 PackSunSample sun_at(const Pack& pack, double minute);

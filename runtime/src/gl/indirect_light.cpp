@@ -9,6 +9,7 @@
 #include "sunlapse/lookup_modes.h"
 #include "sunlapse/reconstruct.h"
 #include "sunlapse/renderer.h"
+#include "sunlapse/weights.h"
 
 namespace sunlapse {
 
@@ -188,14 +189,14 @@ void IndirectLight::set_inputs(const FrameInputs& inputs) {
         u.layer_count = m.basis_layers;
         u.packed_layers = m.packed_layers;
         u.bilinear = m.bilinear;
-    } else if (!keys.empty() && inputs.minute >= keys.front() && inputs.minute <= keys.back()) {
-        // The paper's eq. 3 with non-uniform keyframes: the two around the minute.
-        const auto after = std::upper_bound(keys.begin(), keys.end(), inputs.minute);
-        const int b = std::min(int(after - keys.begin()), int(keys.size()) - 1);
-        const int a = std::max(b - 1, 0);
-        u.frame_a = a;
-        u.frame_b = b;
-        u.frame_alpha = a == b ? 0.0f : float((inputs.minute - keys[a]) / (keys[b] - keys[a]));
+    } else if (const KeyframeBlend blend = keyframe_blend_at(keys, m.timing.sun, inputs.minute);
+               blend.before >= 0 || blend.after >= 0) {
+        // The paper's eq. 3 with non-uniform keyframes: the two around the
+        // minute, or one and a dark sample (frame -1, black) at a night's edge,
+        // exactly as weights_at() blends the coefficients.
+        u.frame_a = blend.before;
+        u.frame_b = blend.after;
+        u.frame_alpha = float(blend.a);
         u.layer_count = m.basis_layers;
     }
     glNamedBufferSubData(m.buffer.get(), 0, sizeof u, &u);
