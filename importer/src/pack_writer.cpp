@@ -42,20 +42,20 @@ void write_pack(const std::filesystem::path& path, const Pack& pack,
                 const PackLayoutOptions& options) {
     validate_pack(pack, path.string());
     ExrAttributes a;
-    a["format_version"] = kPackFormatVersion;  // the layout written here
-    a["mode"] = pack.mode;
-    a["camera"] = pack.camera;
-    a["scene"] = pack.scene;
-    a["scene_hash"] = pack.scene_hash;
-    a["width"] = pack.width;
-    a["height"] = pack.height;
-    a["components"] = pack.components();
-    a["keyframe_count"] = pack.keyframes();
-    a["has_mean"] = pack.mean ? 1 : 0;
-    a["keyframe_minutes"] =
+    a[pack_attribute::kFormatVersion] = kPackFormatVersion;  // the layout written here
+    a[pack_attribute::kMode] = pack.mode;
+    a[pack_attribute::kCamera] = pack.camera;
+    a[pack_attribute::kScene] = pack.scene;
+    a[pack_attribute::kSceneHash] = pack.scene_hash;
+    a[pack_attribute::kWidth] = pack.width;
+    a[pack_attribute::kHeight] = pack.height;
+    a[pack_attribute::kComponents] = pack.components();
+    a[pack_attribute::kKeyframeCount] = pack.keyframes();
+    a[pack_attribute::kHasMean] = pack.mean ? 1 : 0;
+    a[pack_attribute::kKeyframeMinutes] =
         std::vector<float>(pack.keyframe_minutes.begin(), pack.keyframe_minutes.end());
-    a["coefficients"] = pack.coefficients;
-    a["variance"] = pack.variance;
+    a[pack_attribute::kCoefficients] = pack.coefficients;
+    a[pack_attribute::kVariance] = pack.variance;
     std::vector<float> minutes, direction, irradiance, sky_scale;
     for (const PackSunSample& s : pack.sun) {
         minutes.push_back(float(s.minute));
@@ -65,20 +65,20 @@ void write_pack(const std::filesystem::path& path, const Pack& pack,
         }
         sky_scale.push_back(s.sky_scale);
     }
-    a["sun_minutes"] = minutes;
-    a["sun_direction"] = direction;
-    a["sun_irradiance"] = irradiance;
-    a["sun_sky_scale"] = sky_scale;
+    a[pack_attribute::kSunMinutes] = minutes;
+    a[pack_attribute::kSunDirection] = direction;
+    a[pack_attribute::kSunIrradiance] = irradiance;
+    a[pack_attribute::kSunSkyScale] = sky_scale;
     if (const auto& probes = pack.probes) {
-        a["probe_components"] = probes->components();
-        a["probe_sh_order"] = probes->sh_order;
-        a["probe_origin"] =
+        a[pack_attribute::kProbeComponents] = probes->components();
+        a[pack_attribute::kProbeShOrder] = probes->sh_order;
+        a[pack_attribute::kProbeOrigin] =
             std::vector<float>{probes->origin.x, probes->origin.y, probes->origin.z};
-        a["probe_spacing"] =
+        a[pack_attribute::kProbeSpacing] =
             std::vector<float>{probes->spacing_m.x, probes->spacing_m.y, probes->spacing_m.z};
-        a["probe_counts"] = std::vector<float>{float(probes->counts[0]), float(probes->counts[1]),
-                                               float(probes->counts[2])};
-        a["probe_coefficients"] = probes->coefficients;
+        a[pack_attribute::kProbeCounts] = std::vector<float>{
+            float(probes->counts[0]), float(probes->counts[1]), float(probes->counts[2])};
+        a[pack_attribute::kProbeCoefficients] = probes->coefficients;
     }
 
     // Rounded here already so the file holds exactly as_stored()'s values
@@ -87,9 +87,9 @@ void write_pack(const std::filesystem::path& path, const Pack& pack,
     std::vector<ExrPart> parts;
     for (int k = 0; k < stored.components(); ++k)
         parts.push_back({basis_part_name(k), stored.basis[k]});
-    if (stored.mean) parts.push_back({"mean", *stored.mean});
-    parts.push_back({"sky", stored.sky});
-    if (stored.sky_environment) parts.push_back({"sky_environment", *stored.sky_environment});
+    if (stored.mean) parts.push_back({kMeanPartName, *stored.mean});
+    parts.push_back({kSkyPartName, stored.sky});
+    if (stored.sky_environment) parts.push_back({kSkyEnvironmentPartName, *stored.sky_environment});
     if (stored.probes) {
         for (int k = 0; k < stored.probes->components(); ++k)
             parts.push_back({probe_basis_part_name(k), stored.probes->basis[std::size_t(k)]});

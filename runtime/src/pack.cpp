@@ -257,57 +257,59 @@ Pack read_pack(const fs::path& path) {
     const ExrAttributes& a = file.attributes;
 
     Pack pack;
-    pack.format_version = int_attribute(a, where, "format_version");
+    pack.format_version = int_attribute(a, where, pack_attribute::kFormatVersion);
     check_format_version(pack.format_version, where);
-    pack.mode = string_attribute(a, where, "mode");
-    pack.camera = string_attribute(a, where, "camera");
-    pack.scene = string_attribute(a, where, "scene");
-    pack.scene_hash = string_attribute(a, where, "scene_hash");
-    pack.width = int_attribute(a, where, "width");
-    pack.height = int_attribute(a, where, "height");
-    const int K = int_attribute(a, where, "components");
-    const int T = int_attribute(a, where, "keyframe_count");
-    const int has_mean = int_attribute(a, where, "has_mean");
+    pack.mode = string_attribute(a, where, pack_attribute::kMode);
+    pack.camera = string_attribute(a, where, pack_attribute::kCamera);
+    pack.scene = string_attribute(a, where, pack_attribute::kScene);
+    pack.scene_hash = string_attribute(a, where, pack_attribute::kSceneHash);
+    pack.width = int_attribute(a, where, pack_attribute::kWidth);
+    pack.height = int_attribute(a, where, pack_attribute::kHeight);
+    const int K = int_attribute(a, where, pack_attribute::kComponents);
+    const int T = int_attribute(a, where, pack_attribute::kKeyframeCount);
+    const int has_mean = int_attribute(a, where, pack_attribute::kHasMean);
     if (has_mean != 0 && has_mean != 1)
         fail(where, "has_mean " + std::to_string(has_mean) + " must be 0 or 1");
     if (K < 0 || T < 0 || K > T || T > 1441)
         fail(where, "components " + std::to_string(K) + " and keyframe_count " + std::to_string(T) +
                         " are impossible (need 0 <= K <= T <= 1441)");
-    for (float m : floats_attribute(a, where, "keyframe_minutes", std::size_t(T)))
-        pack.keyframe_minutes.push_back(whole_minute(m, where, "keyframe_minutes"));
-    pack.coefficients = floats_attribute(a, where, "coefficients", std::size_t(K) * std::size_t(T));
-    pack.variance = floats_attribute(a, where, "variance", std::size_t(T));
+    for (float m : floats_attribute(a, where, pack_attribute::kKeyframeMinutes, std::size_t(T)))
+        pack.keyframe_minutes.push_back(whole_minute(m, where, pack_attribute::kKeyframeMinutes));
+    pack.coefficients =
+        floats_attribute(a, where, pack_attribute::kCoefficients, std::size_t(K) * std::size_t(T));
+    pack.variance = floats_attribute(a, where, pack_attribute::kVariance, std::size_t(T));
 
-    const auto* sun_minutes = std::get_if<std::vector<float>>(&attribute(a, where, "sun_minutes"));
+    const auto* sun_minutes =
+        std::get_if<std::vector<float>>(&attribute(a, where, pack_attribute::kSunMinutes));
     if (!sun_minutes) fail(where, "header attribute 'sun_minutes' is not a float vector");
     const std::size_t N = sun_minutes->size();
     if (N > 1441)
         fail(where, "sun table has " + std::to_string(N) + " entries, more than a day's minutes");
-    const auto& minutes = floats_attribute(a, where, "sun_minutes", N);
-    const auto& direction = floats_attribute(a, where, "sun_direction", 3 * N);
-    const auto& irradiance = floats_attribute(a, where, "sun_irradiance", 3 * N);
-    const auto& sky_scale = floats_attribute(a, where, "sun_sky_scale", N);
+    const auto& minutes = floats_attribute(a, where, pack_attribute::kSunMinutes, N);
+    const auto& direction = floats_attribute(a, where, pack_attribute::kSunDirection, 3 * N);
+    const auto& irradiance = floats_attribute(a, where, pack_attribute::kSunIrradiance, 3 * N);
+    const auto& sky_scale = floats_attribute(a, where, pack_attribute::kSunSkyScale, N);
     for (std::size_t s = 0; s < N; ++s)
         pack.sun.push_back(
-            {whole_minute(minutes[s], where, "sun_minutes"),
+            {whole_minute(minutes[s], where, pack_attribute::kSunMinutes),
              glm::vec3(direction[3 * s], direction[3 * s + 1], direction[3 * s + 2]),
              glm::vec3(irradiance[3 * s], irradiance[3 * s + 1], irradiance[3 * s + 2]),
              sky_scale[s]});
 
     // Probes: present when the header has probe_components (docs/probes.md).
-    const bool has_probes = a.count("probe_components") > 0;
+    const bool has_probes = a.count(pack_attribute::kProbeComponents) > 0;
     std::vector<bool> have_probe_basis;
     bool have_probe_sky = false;
     if (has_probes) {
         PackProbes probes;
-        const int Kp = int_attribute(a, where, "probe_components");
+        const int Kp = int_attribute(a, where, pack_attribute::kProbeComponents);
         if (Kp < 0 || Kp > T)
             fail(where, "probe_components " + std::to_string(Kp) +
                             " is impossible (need 0 <= Kp <= " + std::to_string(T) + " keyframes)");
-        probes.sh_order = int_attribute(a, where, "probe_sh_order");
-        const auto& origin = floats_attribute(a, where, "probe_origin", 3);
-        const auto& spacing = floats_attribute(a, where, "probe_spacing", 3);
-        const auto& counts = floats_attribute(a, where, "probe_counts", 3);
+        probes.sh_order = int_attribute(a, where, pack_attribute::kProbeShOrder);
+        const auto& origin = floats_attribute(a, where, pack_attribute::kProbeOrigin, 3);
+        const auto& spacing = floats_attribute(a, where, pack_attribute::kProbeSpacing, 3);
+        const auto& counts = floats_attribute(a, where, pack_attribute::kProbeCounts, 3);
         for (int i = 0; i < 3; ++i) {
             probes.origin[i] = origin[std::size_t(i)];
             probes.spacing_m[i] = spacing[std::size_t(i)];
@@ -317,8 +319,8 @@ Pack read_pack(const fs::path& path) {
                                 std::to_string(kMaxProbes));
             probes.counts[i] = int(c);
         }
-        probes.coefficients =
-            floats_attribute(a, where, "probe_coefficients", std::size_t(Kp) * std::size_t(T));
+        probes.coefficients = floats_attribute(a, where, pack_attribute::kProbeCoefficients,
+                                               std::size_t(Kp) * std::size_t(T));
         probes.basis.resize(std::size_t(Kp));
         have_probe_basis.assign(std::size_t(Kp), false);
         pack.probes = std::move(probes);
@@ -334,12 +336,12 @@ Pack read_pack(const fs::path& path) {
         if (k >= 0 && k < K && !have_basis[k]) {
             have_basis[k] = true;
             pack.basis[k] = std::move(part.image);
-        } else if (part.name == "mean" && has_mean && !pack.mean) {
+        } else if (part.name == kMeanPartName && has_mean && !pack.mean) {
             pack.mean = std::move(part.image);
-        } else if (part.name == "sky" && !have_sky) {
+        } else if (part.name == kSkyPartName && !have_sky) {
             have_sky = true;
             pack.sky = std::move(part.image);
-        } else if (part.name == "sky_environment" && !pack.sky_environment) {
+        } else if (part.name == kSkyEnvironmentPartName && !pack.sky_environment) {
             pack.sky_environment = std::move(part.image);
         } else if (const int kp = probe_basis_index_from_part_name(part.name);
                    has_probes && kp >= 0 && kp < int(have_probe_basis.size()) &&
