@@ -35,10 +35,6 @@ bool is_hdr(const fs::path& path) {
     return lower_extension(path) == ".exr";
 }
 
-std::string size_text(const Image& image) {
-    return std::to_string(image.width) + "x" + std::to_string(image.height);
-}
-
 // The failure map: the first image as grey (its display luminance, dimmed to
 // 80 % so that white areas stay distinguishable from marks), failing pixels
 // in pure red, the strongest colour next to grey.

@@ -122,7 +122,8 @@ TEST(CompositorTest, WrongSizesAndCountsAreErrors) {
         composite(pack, Image(3, 1, 3), in);
         FAIL() << "a 3x1 direct image for a 2x1 pack was accepted";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("direct image is 3x1x3"), std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("direct image is 3x1 with 3 channels"),
+                  std::string::npos)
             << e.what();
     }
 }

@@ -158,7 +158,7 @@ TEST(LookupModesTest, AtlasBackgroundIsTheSkyEnvironmentTimesTheSkyScaleWhereNot
     in.terms = kLayerSky;
     pack.sky_environment = Image(2, 2 * kCubeFaces + 1, 3);
     EXPECT_TRUE(has(error_of([&] { composite_atlas(pack, direct, in, f); }),
-                    "the sky environment is 2x13x3, not an RGB cubemap strip"));
+                    "the sky environment is 2x13 with 3 channels, not an RGB cubemap strip"));
     pack.sky_environment.reset();
     EXPECT_FLOAT_EQ(composite_atlas(pack, direct, in, f).at(2, 0, 1), 0.0f);
 }

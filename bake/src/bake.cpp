@@ -278,8 +278,8 @@ std::string sky_environment_problem(const BakeJob& job) {
         // its face size is the script's to choose, so only the shape is checked.
         const Image image = read_image(path);
         if (image.channels < 3 || image.width <= 0 || image.height != 6 * image.width)
-            return std::string(kSkyEnvironmentPath) + ": " + std::to_string(image.width) + "x" +
-                   std::to_string(image.height) + ", not a cubemap strip of six square faces";
+            return std::string(kSkyEnvironmentPath) + ": " + size_text(image) +
+                   ", not a cubemap strip of six square faces";
     } catch (const std::exception& e) {
         return std::string(kSkyEnvironmentPath) + ": unreadable (" + e.what() + ")";
     }

@@ -150,6 +150,14 @@ void round_to_half(Image& image) {
     for (float& v : image.pixels) v = half_rounded(v);
 }
 
+std::string size_text(int width, int height) {
+    return std::to_string(width) + "x" + std::to_string(height);
+}
+
+std::string size_and_channels_text(const Image& image) {
+    return size_text(image) + " with " + std::to_string(image.channels) + " channels";
+}
+
 Image::Image(int w, int h, int c, float fill)
     : width(w), height(h), channels(c), pixels(std::size_t(w) * std::size_t(h) * c, fill) {}
 
@@ -208,9 +216,8 @@ std::string check_exr(const fs::path& path, int expected_width, int expected_hei
         Imf::InputFile file(path.c_str());
         const Extent e = extent_of(file.header());
         if (e.width != expected_width || e.height != expected_height)
-            return "size " + std::to_string(e.width) + "x" + std::to_string(e.height) +
-                   ", expected " + std::to_string(expected_width) + "x" +
-                   std::to_string(expected_height);
+            return "size " + size_text(e) + ", expected " +
+                   size_text(expected_width, expected_height);
         bool grey = false;
         if (channels_in(file.header().channels(), &grey) == 0 || grey)
             return "missing R, G, B channels";
@@ -297,8 +304,7 @@ ExrPartsFile read_exr_parts(const fs::path& path, std::size_t max_pixels_per_par
             if (e.width <= 0 || e.height <= 0 ||
                 std::size_t(e.width) * std::size_t(e.height) > max_pixels_per_part)
                 throw Error(path.string() + ": part " + std::to_string(p) + " claims " +
-                            std::to_string(e.width) + "x" + std::to_string(e.height) +
-                            " pixels, refusing to allocate");
+                            size_text(e) + " pixels, refusing to allocate");
             bool grey = false;
             const int channels = channels_in(header.channels(), &grey);
             if (channels == 0)

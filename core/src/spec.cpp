@@ -171,8 +171,7 @@ void check_atlas_scene(const SpecReader& r, const BakeSpec& spec) {
                format_number(*spec.atlas_texels_per_meter) + " texels per metre over the scene's " +
                    format_number(std::round(area_m2 * 10) / 10) +
                    " m^2 of surface needs at least " + format_number(std::round(needed)) +
-                   " texels, more than the " + std::to_string(spec.width) + "x" +
-                   std::to_string(spec.height) + " atlas holds; at most " +
+                   " texels, more than the " + size_text(spec) + " atlas holds; at most " +
                    format_number(std::floor(std::sqrt(texels / area_m2) * 100) / 100) +
                    " texels per metre could fit (before padding)");
 }
@@ -275,7 +274,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
             r.fail("image",
                    "mode \"cubemap\" needs square faces (width = height = the face size "
                    "N), got " +
-                       std::to_string(spec.width) + "x" + std::to_string(spec.height));
+                       size_text(spec));
         if (kCubeFaces * spec.width > kMaxImageSide)
             r.fail("image.width",
                    "mode \"cubemap\" stores a strip of 6 faces, so the face size "
@@ -309,8 +308,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     if (spec.renderer == "blender" &&
         (spec.width < kBlenderMinPixels || spec.height < kBlenderMinPixels))
         r.fail("image", "Blender renders at least " + std::to_string(kBlenderMinPixels) + " x " +
-                            std::to_string(kBlenderMinPixels) + " pixels, got " +
-                            std::to_string(spec.width) + "x" + std::to_string(spec.height));
+                            std::to_string(kBlenderMinPixels) + " pixels, got " + size_text(spec));
     // Only the Blender script bakes atlases (Cycles' texture bake, bake_scripts/blender_atlas.py).
     if (spec.mode == "atlas" && spec.renderer != "blender")
         r.fail("render.renderer",

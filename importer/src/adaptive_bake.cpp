@@ -105,9 +105,7 @@ const MiddleFrameJudge::LoadedFrame& MiddleFrameJudge::load(int t) {
         Image noise = read_image(dir_ / entry.noise);
         if (noise.width != f.indirect.width || noise.height != f.indirect.height)
             throw Error("bake --adaptive: " + where + ": " + entry.noise + " is " +
-                        std::to_string(noise.width) + "x" + std::to_string(noise.height) +
-                        ", the frame " + std::to_string(f.indirect.width) + "x" +
-                        std::to_string(f.indirect.height));
+                        size_text(noise) + ", the frame " + size_text(f.indirect));
         if (denoise_) {
             // Guided as the import will be (its screen features or atlas
             // charts): unguided, the filter blurs the indirect light across

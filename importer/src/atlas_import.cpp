@@ -86,8 +86,8 @@ std::optional<Image> atlas_sky_environment(const fs::path& bake_dir) {
     if (!fs::exists(path, ec)) return std::nullopt;
     Image image = read_image(path);
     if (image.channels < 3 || image.width <= 0 || image.height != 6 * image.width)
-        throw Error(path.string() + ": " + std::to_string(image.width) + "x" +
-                    std::to_string(image.height) + " with " + std::to_string(image.channels) +
+        throw Error(path.string() + ": " + size_text(image) + " with " +
+                    std::to_string(image.channels) +
                     " channels, not an RGB cubemap strip of six square faces (N x 6N)");
     Image rgb(image.width, image.height, 3);
     for (int y = 0; y < image.height; ++y)
@@ -124,9 +124,8 @@ constexpr std::pair<int, int> kFourNeighbours[4] = {{1, 0}, {-1, 0}, {0, 1}, {0,
 
 AtlasCharts atlas_chart_ids(const GltfScene& scene, int width, int height, int margin_texels) {
     if (width <= 0 || height <= 0 || margin_texels < 0)
-        throw Error("atlas_chart_ids: impossible atlas " + std::to_string(width) + "x" +
-                    std::to_string(height) + " with a margin of " + std::to_string(margin_texels) +
-                    " texels");
+        throw Error("atlas_chart_ids: impossible atlas " + size_text(width, height) +
+                    " with a margin of " + std::to_string(margin_texels) + " texels");
     std::vector<std::size_t> first_vertex;
     std::size_t vertices = 0;
     for (const GltfMesh& mesh : scene.meshes) {

@@ -86,9 +86,8 @@ Image read_checked(const fs::path& dir, const std::string& relative, const std::
 
 IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::string& where) {
     if (!gi.same_size(direct) || gi.channels != 3 || direct.channels != 3)
-        throw Error(where + ": GI is " + std::to_string(gi.width) + "x" +
-                    std::to_string(gi.height) + ", direct is " + std::to_string(direct.width) +
-                    "x" + std::to_string(direct.height) + " (both must be the same size, RGB)");
+        throw Error(where + ": GI is " + size_text(gi) + ", direct is " + size_text(direct) +
+                    " (both must be the same size, RGB)");
     IndirectFrame out;
     out.image = Image(gi.width, gi.height, 3);
     for (std::size_t i = 0; i < gi.pixels.size(); ++i) {

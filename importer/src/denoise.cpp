@@ -24,11 +24,6 @@ constexpr int kVarianceRadius = 2;
 // comes back as it was. Far below any float difference of light values.
 constexpr float kEpsilon = 1e-20f;
 
-std::string size_text(const Image& image) {
-    return std::to_string(image.width) + "x" + std::to_string(image.height) + " with " +
-           std::to_string(image.channels) + " channels";
-}
-
 struct Rows {
     int first, end;  // [first, end)
 };
@@ -281,8 +276,8 @@ void check_guide(const DenoiseGuide& guide, const Image& frame) {
         const DenoiseFeature& feature = guide.features[i];
         const std::string name = "denoise: guide feature " + std::to_string(i);
         if (!feature.image.same_size(frame))
-            throw Error(name + " is " + size_text(feature.image) + " but the frame is " +
-                        size_text(frame));
+            throw Error(name + " is " + size_and_channels_text(feature.image) +
+                        " but the frame is " + size_and_channels_text(frame));
         const int c = feature.image.channels;
         if (c != 1 && c != 3 && c != 4)
             throw Error(name + " has " + std::to_string(c) + " channels, not 1, 3 or 4");
@@ -292,7 +287,7 @@ void check_guide(const DenoiseGuide& guide, const Image& frame) {
     if (!guide.regions.empty() && guide.regions.size() != frame.pixel_count())
         throw Error("denoise: guide regions has " + std::to_string(guide.regions.size()) +
                     " ids but the frame has " + std::to_string(frame.pixel_count()) + " pixels (" +
-                    std::to_string(frame.width) + "x" + std::to_string(frame.height) + ")");
+                    size_text(frame) + ")");
 }
 
 // The band a row belongs to.
@@ -360,8 +355,8 @@ DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
 DenoisedFrame denoise_frame(const Image& indirect, const Image& noise,
                             const DenoiseOptions& options, const DenoiseGuide& guide) {
     if (!indirect.same_size(noise) || indirect.channels != noise.channels)
-        throw Error("denoise: the indirect image is " + size_text(indirect) +
-                    " but its noise image is " + size_text(noise));
+        throw Error("denoise: the indirect image is " + size_and_channels_text(indirect) +
+                    " but its noise image is " + size_and_channels_text(noise));
     check_options(options);
     if (options.tile_height > 0 && indirect.height % options.tile_height != 0)
         throw Error("denoise: tile_height " + std::to_string(options.tile_height) +

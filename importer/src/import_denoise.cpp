@@ -131,9 +131,8 @@ DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest
         const std::filesystem::path path = dir / file;
         Image image = read_image(path);
         if (image.width != m.width || image.height != m.height)
-            throw Error(path.string() + ": the feature image is " + std::to_string(image.width) +
-                        "x" + std::to_string(image.height) + ", the bake's frames " +
-                        std::to_string(m.width) + "x" + std::to_string(m.height));
+            throw Error(path.string() + ": the feature image is " + size_text(image) +
+                        ", the bake's frames " + size_text(m));
         guide.features.push_back({std::move(image), sigma});
     }
     return guide;

@@ -262,10 +262,10 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
         "<style>body{font-family:sans-serif;max-width:1000px;margin:2em "
         "auto}img{display:block;margin:1em 0}</style>\n"
         "</head><body>\n<h1>sunlapse import report</h1>\n<p>Bake: " +
-        r.bake_dir + " (" + std::to_string(r.width) + "x" + std::to_string(r.height) + ")<br>\n" +
-        std::to_string(r.components) + " components, " + std::to_string(r.keyframes) +
-        " keyframes; pack " + std::to_string(r.pack_bytes) + " bytes, raw " +
-        std::to_string(r.raw_bytes) + " bytes (" + summary_ratio(r) + ")<br>\n" +
+        r.bake_dir + " (" + size_text(r) + ")<br>\n" + std::to_string(r.components) +
+        " components, " + std::to_string(r.keyframes) + " keyframes; pack " +
+        std::to_string(r.pack_bytes) + " bytes, raw " + std::to_string(r.raw_bytes) + " bytes (" +
+        summary_ratio(r) + ")<br>\n" +
         (r.all_pass ? "Every judged frame passes."
                     : "<b>Some frames remain visibly different.</b>") +
         "<br>\nReference: " + r.noise.reason + "</p>\n" +

@@ -164,10 +164,6 @@ namespace {
 
 using namespace pdiff;
 
-std::string size_text(const Image& image) {
-    return std::to_string(image.width) + "x" + std::to_string(image.height);
-}
-
 // Adobe RGB (1998), D65, linear RGB -> XYZ: the matrix the reference uses
 // (Lindbloom's published values, to its six digits).
 constexpr float kRgbToXyz[3][3] = {{0.576700f, 0.185556f, 0.188212f},

@@ -11,16 +11,11 @@
 namespace sunlapse {
 namespace {
 
-std::string size_text(const Image& image) {
-    return std::to_string(image.width) + "x" + std::to_string(image.height) + "x" +
-           std::to_string(image.channels);
-}
-
 // out += scale * term, for an RGB `out` and an RGB(A) `term` of the same size.
 void add_scaled(Image& out, const Image& term, float scale, const std::string& what) {
     if (!term.same_size(out) || term.channels < 3)
-        throw Error("composite: the " + what + " image is " + size_text(term) + ", expected " +
-                    std::to_string(out.width) + "x" + std::to_string(out.height) + " RGB");
+        throw Error("composite: the " + what + " image is " + size_and_channels_text(term) +
+                    ", expected " + size_text(out) + " RGB");
     for (std::size_t p = 0; p < out.pixel_count(); ++p)
         for (int c = 0; c < 3; ++c)
             out.pixels[p * 3 + c] += scale * term.pixels[p * std::size_t(term.channels) + c];
@@ -46,8 +41,8 @@ template <class Lookup>
 Image composite_by_lookup(const Pack& pack, const Image& direct, const FrameInputs& inputs,
                           std::size_t pixels, const Lookup& sky_and_indirect) {
     if (direct.pixel_count() != pixels || direct.channels < 3)
-        throw Error("composite: the direct image is " + size_text(direct) + ", expected " +
-                    std::to_string(pixels) + " RGB pixels (one per lookup)");
+        throw Error("composite: the direct image is " + size_and_channels_text(direct) +
+                    ", expected " + std::to_string(pixels) + " RGB pixels (one per lookup)");
     Image out(direct.width, direct.height, 3, 0.0f);
     if (inputs.terms & kLayerDirect) add_scaled(out, direct, 1.0f, "direct");
     const Image raw = inputs.terms & kLayerIndirect ? raw_indirect(pack, inputs) : Image();
@@ -80,7 +75,7 @@ Image composite_atlas(const Pack& pack, const Image& direct, const FrameInputs& 
     if (const auto& strip = pack.sky_environment;
         strip && (strip->width <= 0 || strip->height != kCubeFaces * strip->width ||
                   strip->channels < 3))
-        throw Error("composite_atlas: the sky environment is " + size_text(*strip) +
+        throw Error("composite_atlas: the sky environment is " + size_and_channels_text(*strip) +
                     ", not an RGB cubemap strip (N x 6N)");
     return composite_by_lookup(
         pack, direct, inputs, fragments.size(), [&](std::size_t p, const Image& raw) {
@@ -107,8 +102,8 @@ Image composite(const Pack& pack, const Image& direct, const FrameInputs& inputs
         check_weights(pack, inputs);
         for (const Image& b : pack.basis)
             if (!b.same_size(out) || b.channels != 3)
-                throw Error("composite: a basis image is " + size_text(b) + ", the pack is " +
-                            std::to_string(pack.width) + "x" + std::to_string(pack.height));
+                throw Error("composite: a basis image is " + size_and_channels_text(b) +
+                            ", the pack is " + size_text(pack));
         add_scaled(out, indirect_from_weights(pack, inputs.weights), 1.0f, "indirect");
     }
     return out;

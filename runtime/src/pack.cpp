@@ -123,9 +123,7 @@ int whole_minute(float value, const std::string& where, const std::string& name)
 void check_image(const Image& image, const Pack& pack, const std::string& where,
                  const std::string& name) {
     if (image.width != pack.width || image.height != pack.height)
-        fail(where, name + " is " + std::to_string(image.width) + "x" +
-                        std::to_string(image.height) + ", the header says " +
-                        std::to_string(pack.width) + "x" + std::to_string(pack.height));
+        fail(where, name + " is " + size_text(image) + ", the header says " + size_text(pack));
     if (image.channels != 3)
         fail(where, name + " has " + std::to_string(image.channels) + " channels, expected RGB");
     if (image.pixels.size() != image.pixel_count() * 3)
@@ -183,10 +181,9 @@ void validate_pack(const Pack& pack, const std::string& where) {
         fail(where, "mode '" + pack.mode + "' is not screen, cubemap or atlas");
     if (pack.width <= 0 || pack.height <= 0 ||
         std::size_t(pack.width) * std::size_t(pack.height) > kMaxPackPixels)
-        fail(where, "image size " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
-                        " is absurd");
+        fail(where, "image size " + size_text(pack) + " is absurd");
     if (pack.mode == "cubemap" && pack.height != kCubeFaces * pack.width)
-        fail(where, "image size " + std::to_string(pack.width) + "x" + std::to_string(pack.height) +
+        fail(where, "image size " + size_text(pack) +
                         " is not a cubemap strip of six square faces (N x 6N)");
     const std::size_t K = pack.basis.size();
     const std::size_t T = pack.keyframe_minutes.size();
@@ -242,8 +239,7 @@ void validate_pack(const Pack& pack, const std::string& where) {
         if (pack.mode != "atlas")
             fail(where, "part 'sky_environment' in a " + pack.mode + " pack (atlas packs only)");
         if (environment->width <= 0 || environment->height != strip.height)
-            fail(where, "part 'sky_environment' is " + std::to_string(environment->width) + "x" +
-                            std::to_string(environment->height) +
+            fail(where, "part 'sky_environment' is " + size_text(*environment) +
                             ", not a cubemap strip of six square faces (N x 6N)");
         check_image(*environment, strip, where, "sky_environment");
     }

@@ -35,6 +35,15 @@ struct Image {
     bool same_size(const Image& o) const { return width == o.width && height == o.height; }
 };
 
+// A size in messages: "200x150", of anything with a width and a height (an
+// Image, a Pack, a Spec), and "200x150 with 3 channels".
+std::string size_text(int width, int height);
+template <typename Sized>
+std::string size_text(const Sized& sized) {
+    return size_text(sized.width, sized.height);
+}
+std::string size_and_channels_text(const Image& image);
+
 // Reads .exr (R, G, B and optional A channels; Y alone is read as grey) or
 // .png (8-bit or 16-bit, grey/RGB, with or without alpha). Throws Error naming
 // the file on anything unreadable.

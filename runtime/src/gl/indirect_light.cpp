@@ -76,8 +76,8 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     : impl_(std::make_unique<Impl>()) {
     if (pack.width <= 0 || pack.height <= 0) throw Error("the pack has no image size");
     if (pack.mode == "cubemap" && pack.height != kCubeFaces * pack.width)
-        throw Error("the cubemap pack is " + std::to_string(pack.width) + "x" +
-                    std::to_string(pack.height) + "; a cubemap strip is N x 6N (six N x N faces)");
+        throw Error("the cubemap pack is " + size_text(pack) +
+                    "; a cubemap strip is N x 6N (six N x N faces)");
     Impl& m = *impl_;
     // Cubemap and atlas packs share ScreenPca's packed basis; only the texel
     // the shader computes differs.
@@ -158,8 +158,7 @@ IndirectLight::IndirectLight(const Pack& pack, IndirectLookup lookup)
     m.uniforms.lookup = int(lookup);
     if (const GLenum e = glGetError(); e != GL_NO_ERROR)
         throw Error("uploading the pack to the GPU failed (GL error " + std::to_string(e) + "; " +
-                    std::to_string(pack.width) + "x" + std::to_string(pack.height) + " x " +
-                    std::to_string(m.basis_layers) + " layers)");
+                    size_text(pack) + " x " + std::to_string(m.basis_layers) + " layers)");
     set_minute(pack.keyframe_minutes.empty() ? 0.0 : pack.keyframe_minutes.front());
 }
 

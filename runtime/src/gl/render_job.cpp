@@ -52,10 +52,9 @@ RenderResult run_render_job(const RenderJob& job,
     const double aspect = double(size.width) / size.height;
     const double pack_aspect = double(pack.width) / pack.height;
     if (!mode_allows_any_aspect(pack.mode) && std::abs(aspect / pack_aspect - 1.0) > 0.01)
-        throw Error("--size " + std::to_string(size.width) + "x" + std::to_string(size.height) +
-                    " does not keep the pack's aspect (" + std::to_string(pack.width) + "x" +
-                    std::to_string(pack.height) + "): its images are renders of camera '" +
-                    pack.camera + "' at that shape");
+        throw Error("--size " + size_text(size) + " does not keep the pack's aspect (" +
+                    size_text(pack) + "): its images are renders of camera '" + pack.camera +
+                    "' at that shape");
 
     if (const fs::path folder = job.output.parent_path(); !folder.empty()) {
         std::error_code ec;

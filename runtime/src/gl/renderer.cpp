@@ -471,13 +471,13 @@ void Renderer::add_object(const DynamicObject& object) {
 
 void Renderer::set_output_size(int width, int height) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        throw Error("output size " + std::to_string(width) + "x" + std::to_string(height) +
+        throw Error("output size " + size_text(width, height) +
                     " is not between 1x1 and 16384x16384");
     const float aspect = float(width) / float(height);
     const bool screen = impl_->indirect.lookup() == IndirectLookup::ScreenPca ||
                         impl_->indirect.lookup() == IndirectLookup::ScreenTwoFrame;
     if (screen && std::abs(aspect / impl_->aspect - 1.0f) > 0.01f)
-        throw Error("output size " + std::to_string(width) + "x" + std::to_string(height) +
+        throw Error("output size " + size_text(width, height) +
                     " does not keep the pack's aspect " + std::to_string(impl_->aspect) +
                     ": screen-mode images are renders of that camera");
     if (width != impl_->width || height != impl_->height) impl_->make_targets(width, height);
