@@ -93,6 +93,25 @@ TEST(Pca, TilesAndThreadsDoNotChangeTheResult) {
             EXPECT_NEAR(a.basis[k][r], b.basis[k][r], 1e-4) << "component " << k << ", row " << r;
 }
 
+// The stored basis: each image at a peak |value| of 1, its scale in the
+// coefficients, so the product, and with it the reconstruction, is unchanged.
+TEST(Pca, UnitPeakBasisMovesTheScaleIntoTheCoefficients) {
+    TemporalBasis basis;
+    basis.components = 2;
+    basis.frames = 3;
+    basis.basis = {{0.5f, -4.0f, 2.0f, 1.0f, 0.0f, 3.0f},  // peak |-4|
+                   std::vector<float>(6, 0.0f)};           // all zero: scale 1
+    basis.coefficients = {1.0f, 2.0f, -1.0f, 5.0f, 6.0f, 7.0f};
+    const UnitPeakBasis stored = unit_peak_basis(basis, 2, 1);
+    ASSERT_EQ(stored.images.size(), 2u);
+    EXPECT_EQ(stored.images[0].width, 2);
+    EXPECT_EQ(stored.images[0].height, 1);
+    EXPECT_EQ(stored.images[0].pixels,
+              (std::vector<float>{0.125f, -1.0f, 0.5f, 0.25f, 0.0f, 0.75f}));
+    EXPECT_EQ(stored.coefficients, (std::vector<float>{4.0f, 8.0f, -4.0f, 5.0f, 6.0f, 7.0f}));
+    EXPECT_EQ(stored.images[1].pixels, std::vector<float>(6, 0.0f));
+}
+
 TEST(Pca, ComponentsForVarianceFraction) {
     TemporalSpectrum s;
     s.frames = 4;

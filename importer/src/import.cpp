@@ -250,7 +250,6 @@ std::vector<double> Importer::basis_weights(const TemporalSpectrum& plain,
 
 Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spectrum, int K) const {
     Pack pack = base_;
-    const int T = int(keys.size());
     for (int t : keys) pack.keyframe_minutes.push_back(minute(t));
     for (double l : spectrum.eigenvalues) pack.variance.push_back(float(l));
     if (K == 0) return pack;
@@ -258,21 +257,9 @@ Pack Importer::build(const std::vector<int>& keys, const TemporalSpectrum& spect
     for (int t : keys) columns.push_back(&bake_.indirect[t]);
     const TemporalBasis basis =
         temporal_basis(spectrum, K, image_columns(columns), options_.streaming);
-    pack.coefficients.resize(std::size_t(K) * T);
-    for (int k = 0; k < K; ++k) {
-        // Unit peak per basis image keeps half's range safe whatever the scene's
-        // units; the scale moves into the (32-bit) coefficients.
-        float peak = 0;
-        for (float v : basis.basis[k]) peak = std::max(peak, std::abs(v));
-        const float scale = peak > 0 ? peak : 1.0f;
-        Image image(pack.width, pack.height, 3);
-        for (std::size_t i = 0; i < image.pixels.size(); ++i)
-            image.pixels[i] = basis.basis[k][i] / scale;
-        pack.basis.push_back(std::move(image));
-        for (int t = 0; t < T; ++t)
-            pack.coefficients[std::size_t(k) * T + t] =
-                basis.coefficients[std::size_t(k) * T + t] * scale;
-    }
+    UnitPeakBasis stored = unit_peak_basis(basis, pack.width, pack.height);
+    pack.basis = std::move(stored.images);
+    pack.coefficients = std::move(stored.coefficients);
     return pack;
 }
 

@@ -74,21 +74,9 @@ PackProbes compress_probes(const ProbeDay& day, const std::vector<int>& keys,
         temporal_spectrum(rows, T, image_columns(columns), /*centre=*/false, streaming);
     const int K = std::clamp(spectrum.components_for(kProbeVarianceCaptured), 1, T);
     const TemporalBasis basis = temporal_basis(spectrum, K, image_columns(columns), streaming);
-    out.coefficients.resize(std::size_t(K) * std::size_t(T));
-    for (int k = 0; k < K; ++k) {
-        // Unit peak per basis image, as for the pack's images: half's range
-        // stays safe, the scale moves into the 32-bit coefficients.
-        float peak = 0;
-        for (float v : basis.basis[std::size_t(k)]) peak = std::max(peak, std::abs(v));
-        const float scale = peak > 0 ? peak : 1.0f;
-        Image image(kProbeShCoefficients, day.grid.count(), 3);
-        for (std::size_t i = 0; i < image.pixels.size(); ++i)
-            image.pixels[i] = basis.basis[std::size_t(k)][i] / scale;
-        out.basis.push_back(std::move(image));
-        for (int t = 0; t < T; ++t)
-            out.coefficients[std::size_t(k) * std::size_t(T) + std::size_t(t)] =
-                basis.coefficients[std::size_t(k) * std::size_t(T) + std::size_t(t)] * scale;
-    }
+    UnitPeakBasis stored = unit_peak_basis(basis, kProbeShCoefficients, day.grid.count());
+    out.basis = std::move(stored.images);
+    out.coefficients = std::move(stored.coefficients);
     return out;
 }
 

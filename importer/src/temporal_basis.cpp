@@ -289,4 +289,24 @@ TileSource image_columns(std::vector<const Image*> frames) {
     };
 }
 
+UnitPeakBasis unit_peak_basis(const TemporalBasis& basis, int width, int height) {
+    const std::size_t T = std::size_t(basis.frames);
+    UnitPeakBasis out;
+    out.coefficients.resize(std::size_t(basis.components) * T);
+    for (int k = 0; k < basis.components; ++k) {
+        const std::vector<float>& b = basis.basis[std::size_t(k)];
+        float peak = 0;
+        for (const float v : b) peak = std::max(peak, std::abs(v));
+        const float scale = peak > 0 ? peak : 1.0f;
+        Image image(width, height, 3);
+        assert(image.pixels.size() == b.size() && "unit_peak_basis: width x height x 3 must be N");
+        for (std::size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = b[i] / scale;
+        out.images.push_back(std::move(image));
+        for (std::size_t t = 0; t < T; ++t)
+            out.coefficients[std::size_t(k) * T + t] =
+                basis.coefficients[std::size_t(k) * T + t] * scale;
+    }
+    return out;
+}
+
 }  // namespace sunlapse

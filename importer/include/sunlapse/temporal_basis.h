@@ -110,4 +110,15 @@ namespace sunlapse {
 // The images must outlive the source.
 TileSource image_columns(std::vector<const Image*> frames);
 
+// The basis as RGB images of width x height pixels (width x height x 3 ==
+// N), each divided by its peak |value| so that half's range stays safe
+// whatever the scene's units; the peaks move into the K x T coefficients
+// returned beside them (a basis image that is all zero keeps scale 1). The
+// pack's images and the irradiance probes' strips are stored this way.
+struct UnitPeakBasis {
+    std::vector<Image> images;
+    std::vector<float> coefficients;  // [k * T + t]
+};
+UnitPeakBasis unit_peak_basis(const TemporalBasis& basis, int width, int height);
+
 }  // namespace sunlapse
