@@ -81,8 +81,10 @@ TEST(AtlasSun, FramesThatAreNotThePlannedSunAreKeptAsTheyAre) {
     const std::vector<PackSunSample> kept = exact_sun_table(m, frames);
     ASSERT_EQ(kept.size(), frames.size());
     EXPECT_EQ(kept[1].direction, glm::vec3(0, 1, 0));
-    m.date = "";  // no date: nothing to compute the sun from
-    EXPECT_EQ(exact_sun_table(m, frame_suns(m)).size(), 2u);
+    for (const char* date : {"", "2026-13-01", "21/06/2026"}) {  // no date to compute the sun from
+        m.date = date;
+        EXPECT_EQ(exact_sun_table(m, frame_suns(m)).size(), 2u) << date;
+    }
 }
 
 }  // namespace

@@ -13,16 +13,21 @@
 
 namespace sunlapse {
 
-ManifestFrame plan_frame(const BakeSpec& spec, int index, int minute) {
-    const SunPosition sun = sun_position(spec.location, spec.year, spec.month, spec.day, minute);
+ManifestFrame planned_sun(const Location& where, const CivilDate& date, int minute) {
+    const SunPosition sun = sun_position(where, date.year, date.month, date.day, minute);
     ManifestFrame f;
-    f.index = index;
     f.minute = minute;
     f.sun_elevation_deg = sun.elevation_deg;
     f.sun_azimuth_deg = sun.azimuth_deg;
     f.sun_direction = sun.direction;
     f.sun_irradiance = direct_normal_irradiance_w_m2(sun.elevation_deg);
     f.sky_scale = sky_scale(sun.elevation_deg);
+    return f;
+}
+
+ManifestFrame plan_frame(const BakeSpec& spec, int index, int minute) {
+    ManifestFrame f = planned_sun(spec.location, {spec.year, spec.month, spec.day}, minute);
+    f.index = index;
     return f;
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstdio>
 #include <glm/geometric.hpp>
 #include <limits>
 #include <numeric>
@@ -14,6 +13,8 @@
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/image.h"
+#include "sunlapse/plan.h"
+#include "sunlapse/spec.h"
 #include "sunlapse/sun.h"
 
 namespace sunlapse {
@@ -40,31 +41,28 @@ fs::path atlas_pack_scene(const fs::path& bake_dir, const Manifest& manifest) {
     return scene;
 }
 
-namespace {
-
-PackSunSample sun_sample(const Location& where, int year, int month, int day, int minute) {
-    const SunPosition sun = sun_position(where, year, month, day, minute);
+PackSunSample pack_sun_sample(const ManifestFrame& frame) {
     PackSunSample s;
-    s.minute = minute;
-    s.direction = glm::vec3(sun.direction);
-    s.irradiance = glm::vec3(direct_normal_irradiance_w_m2(sun.elevation_deg));
-    s.sky_scale = float(sky_scale(sun.elevation_deg));
+    s.minute = frame.minute;
+    const double length = glm::length(frame.sun_direction);
+    s.direction = length > 0 ? glm::vec3(frame.sun_direction / length) : glm::vec3(0, 1, 0);
+    s.irradiance = glm::vec3(frame.sun_irradiance);
+    s.sky_scale = float(frame.sky_scale);
     return s;
 }
 
-}  // namespace
-
 std::vector<PackSunSample> exact_sun_table(const Manifest& manifest,
                                            const std::vector<PackSunSample>& frame_suns) {
-    int year = 0, month = 0, day = 0;
-    if (frame_suns.empty() ||
-        std::sscanf(manifest.date.c_str(), "%d-%d-%d", &year, &month, &day) != 3)
-        return frame_suns;
+    CivilDate date;
+    if (frame_suns.empty() || !civil_date_problem(manifest.date, date).empty()) return frame_suns;
+    const auto sun_sample = [&](int minute) {
+        return pack_sun_sample(planned_sun(manifest.location, date, minute));
+    };
     // Only a bake whose frames are the planned sun: the table must agree
     // with them exactly where they are (1e-4: float rounding of the stored
     // direction, 1e-3 relative of the irradiance).
     for (const PackSunSample& f : frame_suns) {
-        const PackSunSample s = sun_sample(manifest.location, year, month, day, f.minute);
+        const PackSunSample s = sun_sample(f.minute);
         const float scale = std::max(1.0f, std::max(f.irradiance.x, f.irradiance.y));
         if (glm::length(s.direction - f.direction) > 1e-4f ||
             glm::length(s.irradiance - f.irradiance) > 1e-3f * scale ||
@@ -76,7 +74,7 @@ std::vector<PackSunSample> exact_sun_table(const Manifest& manifest,
     const int first = *minutes.begin(), last = *minutes.rbegin();
     for (int m = first; m < last; m += kSunTableStepMinutes) minutes.insert(m);
     std::vector<PackSunSample> table;
-    for (int m : minutes) table.push_back(sun_sample(manifest.location, year, month, day, m));
+    for (int m : minutes) table.push_back(sun_sample(m));
     return table;
 }
 

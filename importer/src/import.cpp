@@ -215,16 +215,7 @@ Pack Importer::base_pack() const {
     std::error_code ec;
     if (!m.scene.empty() && fs::is_regular_file(m.scene, ec)) pack.scene_hash = file_hash(m.scene);
     pack.sky = bake_.sky;
-    for (const ManifestFrame& f : m.frames) {
-        PackSunSample s;
-        s.minute = f.minute;
-        const glm::dvec3 d = f.sun_direction;
-        const double length = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-        s.direction = length > 0 ? glm::vec3(d / length) : glm::vec3(0, 1, 0);
-        s.irradiance = glm::vec3(f.sun_irradiance);
-        s.sky_scale = float(f.sky_scale);
-        pack.sun.push_back(s);
-    }
+    for (const ManifestFrame& f : m.frames) pack.sun.push_back(pack_sun_sample(f));
     // A free camera's minutes lie anywhere between frames (docs/atlas.md).
     if (pack.mode == "atlas") {
         pack.sun = exact_sun_table(m, pack.sun);

@@ -13,6 +13,12 @@
 
 namespace sunlapse {
 
+// The sun at a local clock minute of a date at a place: a manifest frame's
+// sun fields (elevation, azimuth, direction, irradiance, sky scale; index 0,
+// no files). The only place that turns a minute into the planned sun: the
+// planner's frames and the importer's exact sun table (atlas_import.h).
+ManifestFrame planned_sun(const Location& where, const CivilDate& date, int minute);
+
 // The sun for one frame at a local clock minute of the spec's date.
 ManifestFrame plan_frame(const BakeSpec& spec, int index, int minute);
 

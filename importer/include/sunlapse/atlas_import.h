@@ -22,6 +22,10 @@ namespace sunlapse {
 std::filesystem::path atlas_pack_scene(const std::filesystem::path& bake_dir,
                                        const Manifest& manifest);
 
+// A manifest frame's sun as the pack stores it: the direction normalised
+// (the manifest's is rounded by its JSON text), irradiance and sky scale.
+PackSunSample pack_sun_sample(const ManifestFrame& frame);
+
 // The pack's sun table for an atlas bake: the sun (direction, irradiance,
 // sky scale) every kSunTableStepMinutes and at every baked frame's minute,
 // from the first frame to the last, as `plan` computes it from the
