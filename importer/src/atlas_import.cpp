@@ -13,6 +13,7 @@
 #include "sunlapse/error.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/image.h"
+#include "sunlapse/lookup_modes.h"
 #include "sunlapse/plan.h"
 #include "sunlapse/spec.h"
 #include "sunlapse/sun.h"
@@ -21,7 +22,7 @@ namespace sunlapse {
 
 namespace fs = std::filesystem;
 
-fs::path atlas_pack_scene(const fs::path& bake_dir, const Manifest& manifest) {
+AtlasPackScene atlas_pack_scene(const fs::path& bake_dir, const Manifest& manifest) {
     const std::string where = (bake_dir / "manifest.json").string();
     if (manifest.atlas_scene.empty())
         throw Error(where +
@@ -33,12 +34,9 @@ fs::path atlas_pack_scene(const fs::path& bake_dir, const Manifest& manifest) {
         throw Error(scene.string() +
                     ": missing: the atlas scene the frames were baked through (manifest "
                     "atlas_scene); rerun sunlapse bake to bake it again");
-    const GltfScene gltf = load_gltf(scene, /*geometry=*/true);
-    for (const GltfMesh& mesh : gltf.meshes)
-        if (mesh.uv1.empty())
-            throw Error(scene.string() + ": mesh \"" + mesh.name +
-                        "\" has no TEXCOORD_1 (lightmap UVs), so the atlas cannot be drawn on it");
-    return scene;
+    AtlasPackScene out{scene, load_gltf(scene, /*geometry=*/true)};
+    check_scene_for_mode("atlas", out.scene, scene.string());
+    return out;
 }
 
 PackSunSample pack_sun_sample(const ManifestFrame& frame) {
@@ -232,11 +230,9 @@ AtlasCharts atlas_chart_ids(const GltfScene& scene, int width, int height, int m
     return out;
 }
 
-DenoiseGuide atlas_denoise_guide(const fs::path& bake_dir, const Manifest& manifest) {
+DenoiseGuide atlas_denoise_guide(const GltfScene& atlas_scene, const Manifest& manifest) {
     DenoiseGuide guide;
-    guide.regions = atlas_chart_ids(load_gltf(atlas_pack_scene(bake_dir, manifest)), manifest.width,
-                                    manifest.height)
-                        .ids;
+    guide.regions = atlas_chart_ids(atlas_scene, manifest.width, manifest.height).ids;
     return guide;
 }
 

@@ -694,6 +694,7 @@ Pack Importer::sparse_pack(const Pack& pack) {
 
 ImportResult Importer::run() {
     // Stage 1-2: read, check, subtract.
+    std::optional<AtlasPackScene> atlas_scene;  // loaded once, for the denoiser's charts
     {
         const fs::path manifest_path = dir_ / "manifest.json";
         // Frame count for the bar; read_bake re-reads and checks it properly.
@@ -709,8 +710,10 @@ ImportResult Importer::run() {
         for (const std::string& n : bake_.notes) note(n);
         // Atlas mode: the pack is drawn with the scene the atlas was baked
         // through (its TEXCOORD_1), not the spec's; its path and hash go in the pack.
-        if (bake_.manifest.mode == "atlas")
-            bake_.manifest.scene = atlas_pack_scene(dir_, bake_.manifest).string();
+        if (bake_.manifest.mode == "atlas") {
+            atlas_scene = atlas_pack_scene(dir_, bake_.manifest);
+            bake_.manifest.scene = atlas_scene->path.string();
+        }
     }
     // Irradiance probes (docs/probes.md): read and checked now, compressed on
     // the final keyframes below.
@@ -747,10 +750,13 @@ ImportResult Importer::run() {
             // From here on the judge's noise band reads each frame's band-
             // equivalent noise: the denoised noise is smooth, not pixel-
             // independent (import_denoise.h).
-            denoise_bake_frames(bake_, usable_frames, denoise.options, [&](int t, double rms) {
-                report_.frames[t].noise_rms_denoised = rms;
-                advance(1);
-            });
+            const DenoiseGuide guide = atlas_scene ? atlas_denoise_guide(atlas_scene->scene, m)
+                                                   : bake_denoise_guide(bake_);
+            denoise_bake_frames(bake_, usable_frames, denoise.options, guide,
+                                [&](int t, double rms) {
+                                    report_.frames[t].noise_rms_denoised = rms;
+                                    advance(1);
+                                });
             end();
         }
         report_.denoised = denoise.apply;

@@ -123,7 +123,7 @@ DenoiseGuide bake_denoise_guide(const Bake& bake) {
 
 DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest& m) {
     // An atlas is denoised within each chart (docs/atlas.md "Denoising").
-    if (m.mode == "atlas") return atlas_denoise_guide(dir, m);
+    if (m.mode == "atlas") return atlas_denoise_guide(atlas_pack_scene(dir, m).scene, m);
     DenoiseGuide guide;
     if (m.mode != "screen" || m.features_normal.empty()) return guide;
     for (const auto& [file, sigma] : {std::pair{m.features_normal, kFeatureNormalSigma},
@@ -149,7 +149,12 @@ DenoisedFrame denoise_for_judging(const Image& indirect, const Image& noise,
 
 void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
                          const std::function<void(int t, double noise_rms)>& on_frame) {
-    const DenoiseGuide guide = bake_denoise_guide(bake);
+    denoise_bake_frames(bake, frames, options, bake_denoise_guide(bake), on_frame);
+}
+
+void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
+                         const DenoiseGuide& guide,
+                         const std::function<void(int t, double noise_rms)>& on_frame) {
     for (int t : frames) {
         double noise_rms = 0;
         DenoisedFrame d =

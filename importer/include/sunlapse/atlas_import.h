@@ -15,12 +15,16 @@
 
 namespace sunlapse {
 
-// The absolute path of an atlas bake's scene (bake_dir / manifest.atlas_scene),
+// An atlas bake's scene (bake_dir / manifest.atlas_scene), loaded once and
 // checked: named by the manifest, present, a glTF whose every mesh has
-// TEXCOORD_1. Throws Error naming the file and, for a mesh without lightmap
+// TEXCOORD_1 (check_scene_for_mode(), as the runtime checks it). `path` is
+// absolute. Throws Error naming the file and, for a mesh without lightmap
 // UVs, the mesh.
-std::filesystem::path atlas_pack_scene(const std::filesystem::path& bake_dir,
-                                       const Manifest& manifest);
+struct AtlasPackScene {
+    std::filesystem::path path;
+    GltfScene scene;
+};
+AtlasPackScene atlas_pack_scene(const std::filesystem::path& bake_dir, const Manifest& manifest);
 
 // A manifest frame's sun as the pack stores it: the direction normalised
 // (the manifest's is rounded by its JSON text), irradiance and sky scale.
@@ -82,8 +86,8 @@ AtlasCharts atlas_chart_ids(const GltfScene& scene, int width, int height,
 // The denoiser's guide for an atlas bake: regions = atlas_chart_ids() of
 // the bake's atlas scene (atlas_pack_scene()) at the manifest's size, so
 // candidates and patches come only from a texel's own chart (no new bake
-// output: existing atlas bakes denoise too). Throws what atlas_pack_scene()
-// and atlas_chart_ids() throw.
-DenoiseGuide atlas_denoise_guide(const std::filesystem::path& bake_dir, const Manifest& manifest);
+// output: existing atlas bakes denoise too). Throws what atlas_chart_ids()
+// throws.
+DenoiseGuide atlas_denoise_guide(const GltfScene& atlas_scene, const Manifest& manifest);
 
 }  // namespace sunlapse

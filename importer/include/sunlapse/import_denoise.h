@@ -59,6 +59,11 @@ DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest
 // each finishes. What `sunlapse import` and `bake --adaptive` judge.
 void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
                          const std::function<void(int t, double noise_rms)>& on_frame);
+// The same with the guide given (the importer's, built from the atlas scene
+// it has already loaded).
+void denoise_bake_frames(Bake& bake, const std::vector<int>& frames, const DenoiseOptions& options,
+                         const DenoiseGuide& guide,
+                         const std::function<void(int t, double noise_rms)>& on_frame);
 
 // The noise image that the judge's noise band (composite_judge.h) should read
 // for a frame whose noise is NOT independent from pixel to pixel, such as a
