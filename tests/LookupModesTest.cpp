@@ -225,5 +225,20 @@ TEST(LookupModesTest, LookupAndSizePerMode) {
     EXPECT_FALSE(mode_allows_any_aspect("screen"));
 }
 
+// The one rule render's --size and Renderer::set_output_size() both apply.
+TEST(LookupModesTest, OutputSizeKeepsAScreenPacksAspectWithinOnePercent) {
+    EXPECT_EQ(output_size_problem("screen", 200, 150, 400, 300), "");
+    EXPECT_EQ(output_size_problem("screen", 200, 150, 401, 300), "");  // 0.25 % off
+    EXPECT_EQ(output_size_problem("screen", 200, 150, 640, 360),
+              "640x360 does not keep the pack's aspect (200x150): screen-mode images are "
+              "renders of its camera at that shape");
+    EXPECT_EQ(output_size_problem("cubemap", 32, 192, 640, 360), "");
+    EXPECT_EQ(output_size_problem("atlas", 64, 64, 1280, 720), "");
+    for (const auto& [w, h] : {std::pair{0, 10}, std::pair{10, -1}, std::pair{16385, 10}})
+        EXPECT_TRUE(has(output_size_problem("atlas", 64, 64, w, h),
+                        "is not between 1x1 and 16384x16384"))
+            << w << "x" << h;
+}
+
 }  // namespace
 }  // namespace sunlapse

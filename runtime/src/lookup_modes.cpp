@@ -126,6 +126,20 @@ bool mode_allows_any_aspect(const std::string& mode) {
     return mode == "cubemap" || mode == "atlas";
 }
 
+std::string output_size_problem(const std::string& mode, int pack_width, int pack_height, int width,
+                                int height) {
+    constexpr int kLargest = 16384;
+    if (width <= 0 || height <= 0 || width > kLargest || height > kLargest)
+        return size_text(width, height) + " is not between 1x1 and " +
+               size_text(kLargest, kLargest);
+    const double aspect = double(width) / height, pack_aspect = double(pack_width) / pack_height;
+    if (!mode_allows_any_aspect(mode) && std::abs(aspect / pack_aspect - 1.0) > 0.01)
+        return size_text(width, height) + " does not keep the pack's aspect (" +
+               size_text(pack_width, pack_height) +
+               "): screen-mode images are renders of its camera at that shape";
+    return "";
+}
+
 CubeFacePosition cube_face_position(const glm::vec3& d, int face_size) {
     const glm::vec3 a = glm::abs(d);
     CubeFacePosition out;

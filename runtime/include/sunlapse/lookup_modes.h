@@ -68,6 +68,14 @@ struct OutputSize {
 OutputSize default_output_size(const Pack& pack);
 // Whether the output may have another aspect than the pack's images.
 bool mode_allows_any_aspect(const std::string& mode);
+// Why a frame of width x height cannot be drawn from a pack of this mode and
+// image size, or "" when it can: it must be 1x1 to 16384x16384, and a screen
+// pack's within 1 % of the pack's aspect (its images are renders of its
+// camera at that shape). The text follows the size: "640x360 does not keep
+// the pack's aspect (200x150)..." (render's --size and Renderer's
+// set_output_size() both say it).
+std::string output_size_problem(const std::string& mode, int pack_width, int pack_height, int width,
+                                int height);
 
 // ---- The cubemap strip: the faces are sunlapse/cubemap.h's (the contract in
 // code, shared with the bake); this is the inverse the lookup needs ----

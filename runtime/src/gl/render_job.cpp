@@ -49,12 +49,10 @@ RenderResult run_render_job(const RenderJob& job,
     const OutputSize fallback = default_output_size(pack);
     const PixelSize size =
         job.size.width > 0 ? job.size : PixelSize{fallback.width, fallback.height};
-    const double aspect = double(size.width) / size.height;
-    const double pack_aspect = double(pack.width) / pack.height;
-    if (!mode_allows_any_aspect(pack.mode) && std::abs(aspect / pack_aspect - 1.0) > 0.01)
-        throw Error("--size " + size_text(size) + " does not keep the pack's aspect (" +
-                    size_text(pack) + "): its images are renders of camera '" + pack.camera +
-                    "' at that shape");
+    if (const std::string problem =
+            output_size_problem(pack.mode, pack.width, pack.height, size.width, size.height);
+        !problem.empty())
+        throw Error("--size " + problem + " ('" + pack.camera + "')");
 
     if (const fs::path folder = job.output.parent_path(); !folder.empty()) {
         std::error_code ec;

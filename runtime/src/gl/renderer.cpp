@@ -68,7 +68,6 @@ std::vector<glm::vec3> face_normals(const GltfMesh& mesh) {
 
 struct Renderer::Impl {
     RendererSettings settings;
-    float aspect = 1.0f;
     int pack_width = 0, pack_height = 0;
     GltfCamera camera;
     // The view drawn: the named camera's (its own matrix, roll and all) unless
@@ -319,10 +318,8 @@ struct Renderer::Impl {
 
     // Screen packs are drawn at their images' aspect; the other modes at the frame's.
     float view_aspect() const {
-        return indirect.lookup() == IndirectLookup::Cubemap ||
-                       indirect.lookup() == IndirectLookup::Atlas
-                   ? float(width) / float(height)
-                   : aspect;
+        return mode_allows_any_aspect(mode) ? float(width) / float(height)
+                                            : float(pack_width) / float(pack_height);
     }
 
     glm::mat4 view_projection() const {
@@ -424,7 +421,6 @@ Renderer::Renderer(const Pack& pack, const GltfScene& scene, const GltfCamera& c
     m.view_world = camera.world;
     m.mode = pack.mode;
     check_scene_for_mode(pack.mode, scene, "the scene");
-    m.aspect = float(pack.width) / float(pack.height);
     m.pack_width = pack.width;
     m.pack_height = pack.height;
     m.scene_program = gl::make_program(gl::build_program("scene.vert", "scene.frag"));
@@ -470,16 +466,10 @@ void Renderer::add_object(const DynamicObject& object) {
 }
 
 void Renderer::set_output_size(int width, int height) {
-    if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
-        throw Error("output size " + size_text(width, height) +
-                    " is not between 1x1 and 16384x16384");
-    const float aspect = float(width) / float(height);
-    const bool screen = impl_->indirect.lookup() == IndirectLookup::ScreenPca ||
-                        impl_->indirect.lookup() == IndirectLookup::ScreenTwoFrame;
-    if (screen && std::abs(aspect / impl_->aspect - 1.0f) > 0.01f)
-        throw Error("output size " + size_text(width, height) +
-                    " does not keep the pack's aspect " + std::to_string(impl_->aspect) +
-                    ": screen-mode images are renders of that camera");
+    if (const std::string problem =
+            output_size_problem(impl_->mode, impl_->pack_width, impl_->pack_height, width, height);
+        !problem.empty())
+        throw Error("output size " + problem);
     if (width != impl_->width || height != impl_->height) impl_->make_targets(width, height);
     impl_->indirect.set_linear_filtering(width != impl_->pack_width ||
                                          height != impl_->pack_height);
