@@ -603,6 +603,43 @@ TEST_F(RendererGLTest, AddedObjectCastsShadowAndTakesScreenIndirect) {
         EXPECT_FLOAT_EQ(indirect_after.at(top.x, top.y, c), indirect_before.at(top.x, top.y, c));
 }
 
+// The shadow map is kept while the sun and the geometry stay as they were,
+// and drawn again when an object is added: here the second box lies inside
+// the first one's bounds, so the sun's fitted projection does not change and
+// only the added geometry says the map is stale.
+TEST_F(RendererGLTest, AnObjectAddedBetweenFramesCastsItsShadowAtTheSameMinute) {
+    const int w = 64, h = 48;
+    const Pack pack = random_pack(w, h, 2, 19);
+    const GltfCamera cam = top_camera();
+    RendererSettings settings;
+    settings.shadow_map_size = 1024;
+    Renderer renderer(pack, floor_scene({0.8f, 0.8f, 0.8f, 1}), cam, settings);
+    auto box_at = [](glm::vec3 position) {
+        DynamicObject object;
+        object.scene.materials.push_back({});
+        object.scene.meshes.push_back(box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, 0));
+        object.position_m = position;  // spans 1..2 m up
+        return object;
+    };
+    renderer.add_object(box_at({3.0f, 1.0f, 3.0f}));
+    FrameInputs in = frame_inputs_at(pack, 700.0, kLayerDirect);
+    in.sun_direction = glm::normalize(glm::vec3(1, 1, 0));
+    renderer.render(in);
+    const Image before = renderer.read_linear();
+    renderer.render(in);  // the same minute again: the map as it was
+    const Image again = renderer.read_linear();
+    renderer.add_object(box_at({0.0f, 1.0f, 0.0f}));
+    renderer.render(in);
+    const Image after = renderer.read_linear();
+
+    const glm::ivec2 shadow = pixel_of(cam, w, h, {-1.5f, 0, 0});  // the second box's umbra
+    EXPECT_GT(before.at(shadow.x, shadow.y, 0), 100.0f);
+    EXPECT_EQ(again.pixels, before.pixels);
+    // As AddedObjectCastsShadowAndTakesScreenIndirect: 1 % of the lit value
+    // tells a shadow from a leak (a stale map leaves it fully lit).
+    EXPECT_LT(after.at(shadow.x, shadow.y, 0), 0.01f * before.at(shadow.x, shadow.y, 0));
+}
+
 // The demo hall through load_gltf: drawn from its own camera, sunlit where
 // the sun gets in, and never brighter than a white surface facing the sun.
 TEST_F(RendererGLTest, DrawsTheDemoHall) {

@@ -9,6 +9,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "gl/atlas_background.h"
@@ -89,6 +90,15 @@ struct Renderer::Impl {
     gl::GlName scene_program, shadow_program, screen_light_program, tonemap_program;
     gl::GlName cubemap_light_program, atlas_light_program;  // the other modes' light passes
     gl::GlName vao, vbo, ibo, empty_vao;
+    bool geometry_uploaded = false;  // vertices, indices and draws are on the GPU
+    // What the shadow map holds: the sun's projection it was drawn with, and
+    // whether it was drawn at all (no direct light: cleared). Reset by
+    // add_meshes(); the map depends on nothing else.
+    struct ShadowDrawn {
+        glm::mat4 light_view_projection;
+        bool sun_lit = false;
+    };
+    std::optional<ShadowDrawn> shadow_drawn;
     gl::GlName frame_ubo, draw_ubo;
     GLint draw_stride = 0;
     gl::GlName shadow_texture, shadow_fbo, shadow_compare_sampler, shadow_raw_sampler,
@@ -143,7 +153,11 @@ struct Renderer::Impl {
             indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
             draws.push_back(item);
         }
-        upload_geometry();
+        // Uploaded once, at the next draw: a job that adds N objects uploads
+        // the scene once, not N + 1 times. The shadow map no longer holds
+        // every occluder.
+        geometry_uploaded = false;
+        shadow_drawn.reset();
     }
 
     void upload_albedo(const Image& image) {
@@ -386,6 +400,10 @@ struct Renderer::Impl {
     }
 
     void draw_geometry(bool with_materials) {
+        if (!geometry_uploaded) {
+            upload_geometry();
+            geometry_uploaded = true;
+        }
         glBindVertexArray(vao.get());
         for (std::size_t i = 0; i < draws.size(); ++i) {
             const DrawItem& d = draws[i];
@@ -533,17 +551,23 @@ void Renderer::render(const FrameInputs& inputs) {
 
     const bool sun_lit =
         (inputs.terms & kLayerDirect) && glm::dot(inputs.sun_irradiance, glm::vec3(1.0f)) > 0.0f;
-    glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo.get());
-    glViewport(0, 0, m.settings.shadow_map_size, m.settings.shadow_map_size);
-    glClearDepth(1.0);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    if (sun_lit) {
-        glDepthFunc(GL_LESS);
-        glEnable(GL_POLYGON_OFFSET_FILL);
-        glPolygonOffset(1.5f, 2.0f);  // slope-scaled, on top of the shader's normal offset
-        glUseProgram(m.shadow_program.get());
-        m.draw_geometry(false);
-        glDisable(GL_POLYGON_OFFSET_FILL);
+    // The shadow map is drawn again only when the sun moved or the geometry
+    // changed: not for a paused clock, a turning camera or a still's passes.
+    if (!m.shadow_drawn || m.shadow_drawn->sun_lit != sun_lit ||
+        m.shadow_drawn->light_view_projection != u.light_view_projection) {
+        glBindFramebuffer(GL_FRAMEBUFFER, m.shadow_fbo.get());
+        glViewport(0, 0, m.settings.shadow_map_size, m.settings.shadow_map_size);
+        glClearDepth(1.0);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        if (sun_lit) {
+            glDepthFunc(GL_LESS);
+            glEnable(GL_POLYGON_OFFSET_FILL);
+            glPolygonOffset(1.5f, 2.0f);  // slope-scaled, on top of the shader's normal offset
+            glUseProgram(m.shadow_program.get());
+            m.draw_geometry(false);
+            glDisable(GL_POLYGON_OFFSET_FILL);
+        }
+        m.shadow_drawn = Impl::ShadowDrawn{u.light_view_projection, sun_lit};
     }
 
     // Supersampled only when there is direct light (or an atlas pack's light,
