@@ -125,6 +125,22 @@ GltfScene floor_scene(glm::vec4 albedo) {
     return s;
 }
 
+// The added-object tests: a 1 m box whose origin is its bottom's centre, put
+// at `position`, and a light grey floor under a 1024^2 shadow map.
+DynamicObject box_object(glm::vec3 position) {
+    DynamicObject object;
+    object.scene.materials.push_back({});
+    object.scene.meshes.push_back(box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, 0));
+    object.position_m = position;
+    object.scale = 1.0f;
+    return object;
+}
+Renderer floor_with_shadows(const Pack& pack, const GltfCamera& camera) {
+    RendererSettings settings;
+    settings.shadow_map_size = 1024;
+    return Renderer(pack, floor_scene({0.8f, 0.8f, 0.8f, 1}), camera, settings);
+}
+
 struct Stats {
     double max = 0, mean = 0;
 };
@@ -567,9 +583,7 @@ TEST_F(RendererGLTest, AddedObjectCastsShadowAndTakesScreenIndirect) {
     const int w = 64, h = 48;
     const Pack pack = random_pack(w, h, 2, 19);
     const GltfCamera cam = top_camera();
-    RendererSettings settings;
-    settings.shadow_map_size = 1024;
-    Renderer renderer(pack, floor_scene({0.8f, 0.8f, 0.8f, 1}), cam, settings);
+    Renderer renderer = floor_with_shadows(pack, cam);
     FrameInputs in = frame_inputs_at(pack, 700.0);
     in.sun_direction = glm::normalize(glm::vec3(1, 1, 0));
     in.terms = kLayerDirect;
@@ -579,12 +593,7 @@ TEST_F(RendererGLTest, AddedObjectCastsShadowAndTakesScreenIndirect) {
     renderer.render(in);
     const Image indirect_before = renderer.read_linear();
 
-    DynamicObject object;
-    object.scene.materials.push_back({});
-    object.scene.meshes.push_back(box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, 0));
-    object.position_m = {0.0f, 1.0f, 0.0f};  // origin at the box's bottom: spans 1..2 m
-    object.scale = 1.0f;
-    renderer.add_object(object);
+    renderer.add_object(box_object({0.0f, 1.0f, 0.0f}));  // spans 1..2 m up
     in.terms = kLayerDirect;
     renderer.render(in);
     const Image after = renderer.read_linear();
@@ -611,24 +620,15 @@ TEST_F(RendererGLTest, AnObjectAddedBetweenFramesCastsItsShadowAtTheSameMinute) 
     const int w = 64, h = 48;
     const Pack pack = random_pack(w, h, 2, 19);
     const GltfCamera cam = top_camera();
-    RendererSettings settings;
-    settings.shadow_map_size = 1024;
-    Renderer renderer(pack, floor_scene({0.8f, 0.8f, 0.8f, 1}), cam, settings);
-    auto box_at = [](glm::vec3 position) {
-        DynamicObject object;
-        object.scene.materials.push_back({});
-        object.scene.meshes.push_back(box({-0.5f, 0, -0.5f}, {0.5f, 1, 0.5f}, 0));
-        object.position_m = position;  // spans 1..2 m up
-        return object;
-    };
-    renderer.add_object(box_at({3.0f, 1.0f, 3.0f}));
+    Renderer renderer = floor_with_shadows(pack, cam);
+    renderer.add_object(box_object({3.0f, 1.0f, 3.0f}));  // spans 1..2 m up
     FrameInputs in = frame_inputs_at(pack, 700.0, kLayerDirect);
     in.sun_direction = glm::normalize(glm::vec3(1, 1, 0));
     renderer.render(in);
     const Image before = renderer.read_linear();
     renderer.render(in);  // the same minute again: the map as it was
     const Image again = renderer.read_linear();
-    renderer.add_object(box_at({0.0f, 1.0f, 0.0f}));
+    renderer.add_object(box_object({0.0f, 1.0f, 0.0f}));
     renderer.render(in);
     const Image after = renderer.read_linear();
 
