@@ -131,6 +131,7 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
             throw Error(manifest_path.string() +
                         ": frames: minutes are not strictly increasing at " +
                         frame_label(m.frames[f]));
+    if (options.on_manifest) options.on_manifest(int(m.frames.size()));
     bake.sky = read_checked(dir, m.sky, "sky", "sky", m, options, bake);
     int unrendered = 0;
     for (const ManifestFrame& frame : m.frames) {

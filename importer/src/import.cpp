@@ -696,16 +696,10 @@ ImportResult Importer::run() {
     // Stage 1-2: read, check, subtract.
     std::optional<AtlasPackScene> atlas_scene;  // loaded once, for the denoiser's charts
     {
-        const fs::path manifest_path = dir_ / "manifest.json";
-        // Frame count for the bar; read_bake re-reads and checks it properly.
-        int frames = 0;
-        try {
-            frames = int(read_manifest(manifest_path).frames.size());
-        } catch (const Error&) {
-            frames = 0;  // read_bake() reports it with the right message
-        }
-        begin("read", frames);
-        bake_ = read_bake(dir_, BakeReadOptions{options_.fix_nonfinite}, [&](int) { advance(1); });
+        BakeReadOptions read;
+        read.fix_nonfinite = options_.fix_nonfinite;
+        read.on_manifest = [&](int frames) { begin("read", frames); };
+        bake_ = read_bake(dir_, read, [&](int) { advance(1); });
         end();
         for (const std::string& n : bake_.notes) note(n);
         // Atlas mode: the pack is drawn with the scene the atlas was baked

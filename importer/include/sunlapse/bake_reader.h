@@ -35,6 +35,9 @@ IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::s
 
 struct BakeReadOptions {
     bool fix_nonfinite = false;  // zero non-finite pixels instead of refusing
+    // Called once the manifest is read and checked, with its frame count,
+    // before any image is read (a progress bar's total).
+    std::function<void(int frames)> on_manifest;
 };
 
 // A frame whose manifest entry names neither a direct nor a GI file was not
