@@ -175,7 +175,16 @@ void write_failure_maps(const fs::path& dir, int t, const CompositeJudge& judge,
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]\n           "
+    "[--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]\n           "
+    "[--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]] [--table=FILE]\n           "
+    "[--write-predicted=DIR]\n(what it measures: the head of bench/bench_adaptive.cpp; its "
+    "figures: docs/)\n";
+
 int main(int argc, char** argv) try {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
                                              middle_margin, pack_text, table_text, predicted_text;
     bool print_intervals = false, denoise = false;

@@ -25,6 +25,7 @@
 #include <string>
 
 #include "../tests/support/atlas_view.h"
+#include "bench_args.h"
 
 namespace {
 
@@ -37,7 +38,13 @@ glm::vec3 parse_point(const std::string& text) {
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_atlas_view SCENE.glb EYE TARGET YFOV_DEG RUNTIME RUNTIME_X4|- CYCLES0 "
+    "CYCLES1\n(what it measures: the head of bench/bench_atlas_view.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     using namespace sunlapse;
     if (argc != 9) {
         std::fprintf(stderr,

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "../tests/synthetic_bake.h"
+#include "bench_args.h"
 #include "sunlapse/import.h"
 #include "sunlapse/import_report.h"
 #include "sunlapse/pack_writer.h"
@@ -21,14 +22,18 @@
 namespace fs = std::filesystem;
 using namespace sunlapse;
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_import [--width 200] [--height 150] [--frames 288]\n(what it measures: the head "
+    "of bench/bench_import.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     int width = 200, height = 150, frames = 288;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        const std::string flag = argv[i];
-        if (flag == "--width") width = std::atoi(argv[i + 1]);
-        if (flag == "--height") height = std::atoi(argv[i + 1]);
-        if (flag == "--frames") frames = std::atoi(argv[i + 1]);
-    }
+    if (!sunlapse::bench::parse_count_flags(
+            argc, argv, {{"--width", &width}, {"--height", &height}, {"--frames", &frames}},
+            kUsage))
+        return 2;
     const fs::path dir = fs::temp_directory_path() / ("sunlapse-bench-import-" + std::to_string(::getpid()));
     test::SyntheticDay day;
     day.width = width;

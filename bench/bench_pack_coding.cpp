@@ -84,7 +84,13 @@ std::uintmax_t xz_bytes(const fs::path& path) {
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_pack_coding PACK.exr... [--reads=N] [--raw-bytes=B]\n(what it measures: the head "
+    "of bench/bench_pack_coding.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     int reads = 5;
     double raw_bytes = 0;
     std::vector<fs::path> packs;

@@ -28,6 +28,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_args.h"
 #include "sunlapse/temporal_basis.h"
 
 namespace fs = std::filesystem;
@@ -110,20 +111,19 @@ double measured_peak_gflops(int cores) {
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_pca [--frames 288] [--width 800] [--height 600] [--components 20]\n(what it "
+    "measures: the head of bench/bench_pca.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     int T = 288, width = 800, height = 600, K = 20;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        const std::string flag = argv[i];
-        const int value = std::atoi(argv[i + 1]);
-        if (flag == "--frames")
-            T = value;
-        else if (flag == "--width")
-            width = value;
-        else if (flag == "--height")
-            height = value;
-        else if (flag == "--components")
-            K = value;
-    }
+    if (!sunlapse::bench::parse_count_flags(
+            argc, argv,
+            {{"--frames", &T}, {"--width", &width}, {"--height", &height}, {"--components", &K}},
+            kUsage))
+        return 2;
     const std::size_t N = std::size_t(width) * height * 3;
     const int cores = int(std::thread::hardware_concurrency());
     StreamingOptions streaming;

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_args.h"
 #include "sunlapse/image.h"
 #include "sunlapse/pdiff.h"
 
@@ -132,7 +133,14 @@ void print_summary() {
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_pdiff                 (Google Benchmark table + summary)\n       bench_pdiff "
+    "--benchmark_filter=none   (summary only)\n(what it measures: the head of "
+    "bench/bench_pdiff.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     benchmark::RunSpecifiedBenchmarks();

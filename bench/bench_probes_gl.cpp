@@ -21,6 +21,7 @@
 #include <exception>
 #include <string>
 
+#include "bench_args.h"
 #include "sunlapse/error.h"
 #include "sunlapse/gl_context.h"
 #include "sunlapse/pack_scene.h"
@@ -74,7 +75,13 @@ Image minus(const Image& a, const Image& b) {
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_probes_gl LABEL PACK MINUTE OBJ.glb@X,Y,Z[,SCALE] REFERENCE.exr [OUT_DIR]\n(what "
+    "it measures: the head of bench/bench_probes_gl.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     if (argc < 6 || argc > 7) {
         std::fprintf(stderr,
                      "usage: bench_probes_gl LABEL PACK MINUTE OBJ.glb@X,Y,Z[,SCALE] "

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "../tests/support/runtime_quality.h"
+#include "bench_args.h"
 #include "sunlapse/bake_reader.h"
 #include "sunlapse/denoise.h"
 #include "sunlapse/image.h"
@@ -127,7 +128,15 @@ int edge_mask(char** argv) {
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_quality [--mask=MASK.exr] LABEL IMAGE REFERENCE [F [EXPOSURE_FROM]]\n       "
+    "bench_quality --denoise BAKE FRAME OUT.exr [FEATURE.exr=SIGMA]...\n       bench_quality "
+    "--edge-mask FEATURE.exr RADIUS OUT.exr\n(what it measures: the head of "
+    "bench/bench_quality.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     if (argc == 5 && std::string(argv[1]) == "--edge-mask") return edge_mask(argv);
     if (argc > 1 && std::string(argv[1]) == "--denoise") {
         try {

@@ -118,7 +118,15 @@ using sunlapse::bench::parse_flag;
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_runtime_gl [--size=1280x720] [--components=8,16] [--keyframes=96]\n           "
+    "[--shadow-map=2048] [--supersampling=S] [--jitter-passes=P] [--rounds=15]\n           "
+    "[benchmark flags]\n(what it measures: the head of bench/bench_runtime_gl.cpp; its figures: "
+    "docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     std::vector<char*> rest = {argv[0]};
     for (int i = 1; i < argc; ++i) {
         std::string v;

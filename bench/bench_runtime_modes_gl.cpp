@@ -67,7 +67,14 @@ using sunlapse::bench::parse_flag;
 
 }  // namespace
 
+// --help (bench_args.h): the usage lines of this file's head comment.
+constexpr const char* kUsage =
+    "usage: bench_runtime_modes_gl [--size=1280x720] [--components=8,16] [--face=512]\n           "
+    "[--atlas=1024x1024] [--rounds=9]\n(what it measures: the head of "
+    "bench/bench_runtime_modes_gl.cpp; its figures: docs/)\n";
+
 int main(int argc, char** argv) {
+    if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     for (int i = 1; i < argc; ++i) {
         std::string v;
         if (parse_flag(argv[i], "--size", v)) {

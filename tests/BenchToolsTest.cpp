@@ -197,6 +197,14 @@ TEST_F(BenchTools, ATableInAMissingFolderIsRefusedBeforeJudging) {
     EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
 }
 
+// --help prints the usage and does nothing else: the bake is not read.
+TEST_F(BenchTools, HelpPrintsTheUsageBeforeAnyWork) {
+    const test::RunResult r = bench_adaptive("--help");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output.rfind("usage: bench_adaptive --uniform=DIR", 0), 0u) << r.output;
+    EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
+}
+
 TEST_F(BenchTools, ThePredictedBakeIsWrittenAsABakeFolderWithTheSkippedFramesNotRendered) {
     const fs::path predicted = dir / "predicted";
     const test::RunResult r = bench_adaptive("--write-predicted=" + quoted(predicted));
