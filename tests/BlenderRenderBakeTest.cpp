@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -314,6 +315,12 @@ TEST_F(BlenderRender, SunlitPatchMovesFromWestToEastOverTheDay) {
     // left of it in the afternoon, and only the morning lights the red wall.
     const LitStats morning = lit_stats(direct(kMorning));
     const LitStats afternoon = lit_stats(direct(kAfternoon));
+    const int red_morning = red_wall_lit_pixels(direct(kMorning));
+    std::printf("lit pixels: morning %d (red wall %d), afternoon %d\n", morning.count, red_morning,
+                afternoon.count);
+    // Measured 733 and 742 lit pixels of 3072, 131 on the red wall
+    // (2026-12-14). 20 and 10 below only say a patch is there at all (a black
+    // or misplaced render has none); the centroids carry the test.
     ASSERT_GT(morning.count, 20);
     ASSERT_GT(afternoon.count, 20);
     // The hall is mirror-symmetric but for the red wall, so the two centroids
@@ -321,7 +328,7 @@ TEST_F(BlenderRender, SunlitPatchMovesFromWestToEastOverTheDay) {
     // the order; 0.15 of the image width also catches a sun that barely moves.
     EXPECT_GT(morning.centroid_x, afternoon.centroid_x + 0.15)
         << "morning " << morning.centroid_x << ", afternoon " << afternoon.centroid_x;
-    EXPECT_GT(red_wall_lit_pixels(direct(kMorning)), 10);
+    EXPECT_GT(red_morning, 10);
     EXPECT_EQ(red_wall_lit_pixels(direct(kAfternoon)), 0);
 }
 

@@ -93,9 +93,10 @@ TEST_F(NoiseBake, EveryFrameHasANoiseImageThatMeasuresItsNoiseAndResumesAlone) {
                     index, noise_rms, rms(light), noise_blocks, light_blocks);
         EXPECT_GT(noise_rms, 0.0);
         // 16 samples of a closed hall lit through windows: per pixel the noise
-        // is large (measured 0.57 and 0.66 of the indirect light's rms), but
-        // below the light...
-        EXPECT_LT(noise_rms, rms(light));
+        // is large (measured 0.57 and 0.66 of the indirect light's rms, again
+        // on 2026-12-14), but well below the light: 0.8 leaves room for
+        // another Cycles build's sampling...
+        EXPECT_LT(noise_rms, 0.8 * rms(light));
         // ...and independent from pixel to pixel, so over 8 x 8 blocks it
         // averages down ~8-fold while the light does not: far below it there
         // (expected ~0.6 / 8 = 0.08 of the light; 0.2 would mean correlated

@@ -666,6 +666,11 @@ TEST_F(RendererGLTest, DrawsTheDemoHall) {
             brightest = std::max(brightest, img.at(x, y, 0));
             lit += img.at(x, y, 0) > 1.0f;
         }
+    std::printf("sunlit pixels: %d of %d, brightest %.1f\n", lit, img.width * img.height,
+                brightest);
+    // Measured 198 of 4800 pixels (2026-12-14): the patches on the floor
+    // and the walls. 20 says the sun gets in at all (a shadow map that
+    // shadows everything leaves 0); the bound below checks the shading.
     EXPECT_GT(lit, 20) << "no sunlit pixel in the hall";
     // Lambert's upper bound, E/pi, plus float rounding.
     EXPECT_LE(brightest, 800.0f / kPi * 1.0001f);
