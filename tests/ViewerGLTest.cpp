@@ -63,6 +63,31 @@ TEST(ViewerGLTest, ScreenshotsAreNotBlankAndFollowTheMinute) {
     EXPECT_GT(change, 1.0 / 255.0);
 }
 
+// Without --exposure the viewer exposes for the day's brightest minute, as
+// a time-lapse does: opened at dusk it does not brighten dusk to noon's level,
+// so the exposure it prints is the same whatever minute it opens at.
+TEST(ViewerGLTest, TheAutomaticExposureIsTheDaysNotTheStartMinutes) {
+    if (!test::have_program("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian: xvfb)";
+    const fs::path dir = test::scratch_dir();
+    test::write_tiny_scene(dir / "scene.gltf");
+    write_pack(dir / "scene.pack.exr", test::tiny_pack(32, 24, 3, dir / "scene.gltf"));
+    std::string printed[2];
+    const int minutes[2] = {610, 830};
+    for (int i = 0; i < 2; ++i) {
+        const std::string command =
+            "xvfb-run -a -s '-screen 0 1280x1024x24' '" + std::string(SUNLAPSE_CLI) + "' view " +
+            q(dir / "scene.pack.exr") + " --minute " + std::to_string(minutes[i]) +
+            " --screenshot-after 2 --screenshot " + q(dir / "shot.png");
+        const test::RunResult r = test::run_command(command);
+        ASSERT_EQ(r.exit_code, 0) << command << "\n" << r.output;
+        const std::size_t at = r.output.find("exposure ");
+        ASSERT_NE(at, std::string::npos) << r.output;
+        printed[i] = r.output.substr(at, r.output.find('\n', at) - at);
+    }
+    EXPECT_EQ(printed[0], printed[1]);
+    EXPECT_NE(printed[0].find("for the day's brightest minute"), std::string::npos) << printed[0];
+}
+
 struct ViewRun {
     Image shot;
     glm::vec3 eye{0.0f};

@@ -91,8 +91,11 @@ void run_viewer(const ViewerOptions& o) {
         // The whole day's exposure, as `render --timelapse` and the importer's
         // judge expose it: scrubbing to noon does not clip, dusk reads as dusk.
         const std::vector<double> day = sun_table_minutes(pack);
-        renderer.render(frame_inputs_at(pack, day.empty() ? minute : brightest_minute(pack, day)));
+        const double brightest = day.empty() ? minute : brightest_minute(pack, day);
+        renderer.render(frame_inputs_at(pack, brightest));
         exposure = auto_exposure(renderer.read_linear());
+        std::printf("exposure %g, for the day's brightest minute %s (--exposure sets another)\n",
+                    double(exposure), clock_text(brightest).c_str());
     }
     float log_exposure = std::log10(exposure);
     KeyEdges keys;
