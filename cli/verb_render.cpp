@@ -8,6 +8,8 @@
 // EXR output is linear radiance; PNG is tone-mapped (docs/runtime.md).
 // Built only with the GL runtime (SUNLAPSE_BUILD_GL).
 #if SUNLAPSE_HAVE_GL
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -88,14 +90,24 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
 
     // A time-lapse shows a bar as its frames are written, then names its
     // first and last; a single image is named.
-    std::optional<Progress> progress;
-    if (job.timelapse) progress.emplace("render", int(job.minutes.size()));
+    // On a terminal a still shows one too, over its direct-light passes: a
+    // large, heavily supersampled frame takes minutes on a software GL
+    // (1600x1200 at --supersampling 8 --jitter-passes 8: 4m50s on llvmpipe).
+    std::optional<Progress> frames, passes_bar;
+    if (job.timelapse) frames.emplace("render", int(job.minutes.size()));
+    const bool still_bar = !job.timelapse && ::isatty(STDERR_FILENO) != 0;
     const RenderResult r = run_render_job(
         job, [](const std::string& w) { std::cerr << "sunlapse: warning: " << w << "\n"; },
         [&](const fs::path&) {
-            if (progress) progress->advance();
+            if (frames) frames->advance();
+        },
+        [&](int, int passes) {
+            if (!still_bar || passes < 2) return;
+            if (!passes_bar) passes_bar.emplace("render (direct-light passes)", passes, true);
+            passes_bar->advance();
         });
-    if (progress) progress->finish();
+    if (frames) frames->finish();
+    if (passes_bar) passes_bar->finish();
     if (r.written.size() == 1)
         std::printf("wrote %s\n", r.written[0].string().c_str());
     else if (!r.written.empty())

@@ -84,6 +84,24 @@ TEST_F(RenderCliGLTest, RendersExrAndPng) {
     EXPECT_GT(dhi - dlo, 0.2f) << "the PNG is flat";
 }
 
+// A still on a terminal shows a bar over its direct-light passes (a large,
+// heavily supersampled still takes minutes on llvmpipe); in a log it stays
+// the one "wrote" line. util-linux's script(1) gives the child a terminal.
+TEST_F(RenderCliGLTest, AStillOnATerminalShowsItsPasses) {
+    if (!test::have_program("script"))
+        GTEST_SKIP() << "script(1) is not installed (Debian: util-linux)";
+    const std::string args =
+        "render " + q(pack) + " --minute 700 --jitter-passes 4 -o " + q(dir / "still.exr");
+    const test::RunResult tty = test::run_command("script -qfec \"'" + std::string(SUNLAPSE_CLI) +
+                                                  "' " + args + "\" /dev/null");
+    ASSERT_EQ(tty.exit_code, 0) << tty.output;
+    EXPECT_TRUE(contains(tty.output, "render (direct-light passes) [")) << tty.output;
+    EXPECT_TRUE(contains(tty.output, "] 4/4")) << tty.output;
+    const test::RunResult log = run_cli(args);
+    ASSERT_EQ(log.exit_code, 0) << log.output;
+    EXPECT_FALSE(contains(log.output, "direct-light passes")) << log.output;
+}
+
 TEST_F(RenderCliGLTest, OnlySelectsTerms) {
     ASSERT_EQ(run_cli("render " + q(pack) + " --minute 700 --only sky -o " + q(dir / "sky.exr"))
                   .exit_code,

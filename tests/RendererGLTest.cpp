@@ -640,6 +640,29 @@ TEST_F(RendererGLTest, AnObjectAddedBetweenFramesCastsItsShadowAtTheSameMinute) 
     EXPECT_LT(after.at(shadow.x, shadow.y, 0), 0.01f * before.at(shadow.x, shadow.y, 0));
 }
 
+// render()'s pass callback (render's progress bar for slow stills): once per
+// direct-light pass, in order, after the GPU finished it; the frame is the
+// one drawn without it.
+TEST_F(RendererGLTest, ThePassCallbackCountsTheDirectLightPasses) {
+    const Pack pack = random_pack(32, 24, 2, 19);
+    RendererSettings settings;
+    settings.supersampling = 2;
+    settings.jitter_passes = 4;
+    Renderer renderer(pack, floor_scene({0.8f, 0.8f, 0.8f, 1}), top_camera(), settings);
+    const FrameInputs in = frame_inputs_at(pack, 700.0);
+    renderer.render(in);
+    const Image quiet = renderer.read_linear();
+    std::vector<std::pair<int, int>> calls;
+    renderer.render(in, [&](int done, int passes) { calls.emplace_back(done, passes); });
+    EXPECT_EQ(calls, (std::vector<std::pair<int, int>>{{1, 4}, {2, 4}, {3, 4}, {4, 4}}));
+    EXPECT_EQ(renderer.read_linear().pixels, quiet.pixels);
+    // No direct light, nothing to supersample: one pass.
+    calls.clear();
+    renderer.render(frame_inputs_at(pack, 700.0, kLayerIndirect),
+                    [&](int done, int passes) { calls.emplace_back(done, passes); });
+    EXPECT_EQ(calls, (std::vector<std::pair<int, int>>{{1, 1}}));
+}
+
 // The demo hall through load_gltf: drawn from its own camera, sunlit where
 // the sun gets in, and never brighter than a white surface facing the sun.
 TEST_F(RendererGLTest, DrawsTheDemoHall) {

@@ -53,9 +53,12 @@ struct RenderResult {
 // scene, camera, size, the view and the scene's lightmap UVs against the
 // pack's mode), then renders. Every problem is one Error; warnings
 // (a scene that is not the baked one) go to warn(). written(path), when
-// given, is called as each output is written (a time-lapse's progress).
+// given, is called as each output is written (a time-lapse's progress);
+// still_pass(done, passes) after each direct-light pass of a still (a single
+// minute: Renderer::render's on_pass), for a still that takes minutes.
 RenderResult run_render_job(
     const RenderJob& job, const std::function<void(const std::string&)>& warn,
-    const std::function<void(const std::filesystem::path&)>& written = nullptr);
+    const std::function<void(const std::filesystem::path&)>& written = nullptr,
+    const std::function<void(int done, int passes)>& still_pass = nullptr);
 
 }  // namespace sunlapse

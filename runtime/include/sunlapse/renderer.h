@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -139,8 +140,14 @@ class Renderer {
     void set_view(const CameraView& view);
     const CameraView& view() const;
 
-    // Draws the frame into the renderer's linear HDR framebuffer.
-    void render(const FrameInputs& inputs);
+    // Draws the frame into the renderer's linear HDR framebuffer. on_pass,
+    // when given, is called after each of the frame's direct-light passes
+    // (RendererSettings::jitter_passes) has finished on the GPU, with the
+    // passes done and their count: a progress bar for stills that take
+    // minutes (the wait for the GPU costs a frame in flight, so a viewer
+    // passes none).
+    void render(const FrameInputs& inputs,
+                const std::function<void(int done, int passes)>& on_pass = nullptr);
     // The last frame: linear RGB radiance, row 0 at the top.
     Image read_linear() const;
     // The last frame tone-mapped on the GPU (exposure, ACES fit, 1/2.2), RGB in [0, 1].

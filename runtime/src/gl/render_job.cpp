@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 RenderResult run_render_job(const RenderJob& job,
                             const std::function<void(const std::string&)>& warn,
-                            const std::function<void(const fs::path&)>& written) {
+                            const std::function<void(const fs::path&)>& written,
+                            const std::function<void(int done, int passes)>& still_pass) {
     const std::string ext = lower_extension(job.output);
     if (ext != ".exr" && ext != ".png")
         throw Error("-o " + job.output.string() +
@@ -80,13 +81,15 @@ RenderResult run_render_job(const RenderJob& job,
         // flicker: the brightest minute's, as the importer exposes its day
         // (a night or dusk minute in the middle would overexpose the rest).
         rendered = brightest_minute(pack, job.minutes);
-        renderer.render(frame_inputs_at(pack, *rendered, job.terms));
+        renderer.render(frame_inputs_at(pack, *rendered, job.terms),
+                        job.timelapse ? nullptr : still_pass);
         result.exposure = auto_exposure(renderer.read_linear());
     }
     for (std::size_t i = 0; i < job.minutes.size(); ++i) {
         // A still is its own brightest minute: rendered once, not twice.
         if (rendered != job.minutes[i])
-            renderer.render(frame_inputs_at(pack, job.minutes[i], job.terms));
+            renderer.render(frame_inputs_at(pack, job.minutes[i], job.terms),
+                            job.timelapse ? nullptr : still_pass);
         rendered.reset();
         const fs::path out = job.timelapse ? timelapse_frame_path(job.output, int(i)) : job.output;
         if (png)

@@ -518,7 +518,8 @@ int Renderer::height() const {
     return impl_->height;
 }
 
-void Renderer::render(const FrameInputs& inputs) {
+void Renderer::render(const FrameInputs& inputs,
+                      const std::function<void(int done, int passes)>& on_pass) {
     Impl& m = *impl_;
     m.indirect.set_inputs(inputs);
     m.probes.set_inputs(inputs);
@@ -616,6 +617,10 @@ void Renderer::render(const FrameInputs& inputs) {
             resolve.weight = 1.0f / float(passes);
             resolve.accumulate = pass > 0;
             m.pixel_filter->resolve(m.ss_color.get(), ss, m.fbo.get(), m.width, m.height, resolve);
+        }
+        if (on_pass) {
+            glFinish();
+            on_pass(pass + 1, passes);
         }
     }
     if (passes > 1)
