@@ -4,6 +4,7 @@
 
 #include "sunlapse/clock.h"
 #include "sunlapse/error.h"
+#include "sunlapse/keyframes.h"
 
 namespace sunlapse {
 
@@ -172,23 +173,19 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
     // with none on a side (the run's first or last frame not rendered) has
     // nothing to interpolate from, and the day would show no indirect light
     // there: an unfinished bake (`bake --frames`), not an adaptive one.
+    std::vector<bool> sunlit(m.frames.size());
+    for (std::size_t f = 0; f < m.frames.size(); ++f) sunlit[f] = m.frames[f].sun_up();
     int skipped_sunlit = 0;
-    for (std::size_t begin = 0; begin < m.frames.size();) {
-        if (!m.frames[begin].sun_up()) {
-            ++begin;
-            continue;
-        }
-        std::size_t end = begin;
-        while (end < m.frames.size() && m.frames[end].sun_up()) ++end;
-        for (const std::size_t edge : {begin, end - 1})
-            if (!bake.rendered[edge])
-                throw Error(manifest_path.string() + ": " + frame_label(m.frames[edge]) +
+    for (const auto& [first, last] : usable_runs(sunlit)) {
+        for (const int edge : {first, last})
+            if (!bake.rendered[std::size_t(edge)])
+                throw Error(manifest_path.string() + ": " +
+                            frame_label(m.frames[std::size_t(edge)]) +
                             ": the sun is up but the frame is not rendered, and it " +
-                            (edge == begin ? "begins" : "ends") +
+                            (edge == first ? "begins" : "ends") +
                             " its sunlit run, so nothing is there to interpolate it from "
                             "(an unfinished bake? rerun sunlapse bake)");
-        for (std::size_t f = begin; f < end; ++f) skipped_sunlit += !bake.rendered[f];
-        begin = end;
+        for (int f = first; f <= last; ++f) skipped_sunlit += !bake.rendered[std::size_t(f)];
     }
     if (skipped_sunlit > 0)
         bake.notes.push_back(
