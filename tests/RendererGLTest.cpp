@@ -529,6 +529,35 @@ TEST_F(RendererGLTest, TwoFramePathFadesAtTheNightAsOursDoes) {
     }
 }
 
+// The GPU fades a mean-centred pack's mean as the CPU does (its slot weight
+// is FrameInputs::mean_weight), and draws its night black.
+TEST_F(RendererGLTest, AMeanCentredPackFadesItsMeanAtTheNight) {
+    const int w = 32, h = 24;
+    Pack pack = random_pack(w, h, 3, 13);  // with a mean in [0, 1]
+    PackSunSample dark = pack.sun.back();
+    dark.irradiance = glm::vec3(0.0f);
+    dark.sky_scale = 0.0f;
+    dark.minute = 840;  // 780 is the last keyframe
+    pack.sun.push_back(dark);
+    Renderer renderer(pack, floor_scene({0.5f, 0.5f, 0.5f, 1}), top_camera(0.6f));
+    for (const double minute : {800.0, 840.0}) {
+        const FrameInputs in = frame_inputs_at(pack, minute, kLayerIndirect);
+        renderer.render(in);
+        // As TermsToggleIndependently: both sum the same half-exact values in
+        // float32, a few ulp of values below ~3; 1e-4 leaves room, and a mean
+        // at weight 1 in place of 0.5 is off by up to 0.5.
+        EXPECT_LT(abs_diff(renderer.read_linear(),
+                           indirect_from_weights(pack, in.weights, true, in.mean_weight))
+                      .max,
+                  1e-4)
+            << minute;
+    }
+    renderer.render(frame_inputs_at(pack, 840.0, kLayerIndirect));
+    double brightest = 0;
+    for (const float v : renderer.read_linear().pixels) brightest = std::max(brightest, double(v));
+    EXPECT_EQ(brightest, 0.0) << "the mean lit the night";
+}
+
 // At a frame size other than the pack's, the packed (integer, unfiltered)
 // images are interpolated by hand in the shader: bilinear, texel centres at
 // half-integers, edges clamped, the clamp at zero after interpolating.

@@ -3,6 +3,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "sunlapse/frame_inputs.h"
+#include "sunlapse/reconstruct.h"
 #include "sunlapse/weights.h"
 
 namespace sunlapse {
@@ -120,6 +122,7 @@ TEST(KeyframeBlend, NamesTheEndsAndTheFraction) {
     EXPECT_EQ(inside.before, 1);
     EXPECT_EQ(inside.after, 2);
     EXPECT_DOUBLE_EQ(inside.a, 0.25);
+    EXPECT_DOUBLE_EQ(inside.keyframe_share(), 1.0);
     const KeyframeBlend at = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 420.0);
     EXPECT_EQ(at.before, 1);
     EXPECT_DOUBLE_EQ(at.a, 0.0);
@@ -128,19 +131,36 @@ TEST(KeyframeBlend, NamesTheEndsAndTheFraction) {
     EXPECT_EQ(rising.before, -1);
     EXPECT_EQ(rising.after, 0);
     EXPECT_DOUBLE_EQ(rising.a, 0.5);
+    EXPECT_DOUBLE_EQ(rising.keyframe_share(), 0.5);  // the mean's weight
     // Between the last keyframe and the dusk's first dark sample (605).
     const KeyframeBlend setting = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 601.0);
     EXPECT_EQ(setting.before, 2);
     EXPECT_EQ(setting.after, -1);
     EXPECT_DOUBLE_EQ(setting.a, 0.2);
+    EXPECT_DOUBLE_EQ(setting.keyframe_share(), 0.8);
     // Deep in the night, and beyond a table that has no night: no ends.
     const KeyframeBlend night = keyframe_blend_at(pack.keyframe_minutes, pack.sun, 1000.0);
     EXPECT_EQ(night.before, -1);
     EXPECT_EQ(night.after, -1);
+    EXPECT_DOUBLE_EQ(night.keyframe_share(), 0.0);
     const KeyframeBlend unknown =
         keyframe_blend_at(pack.keyframe_minutes, sun_table(360, 600, 0, 1440), 359.0);
     EXPECT_EQ(unknown.before, -1);
     EXPECT_EQ(unknown.after, -1);
+}
+
+// A mean-centred pack is the interpolation of its keyframes too: beside a
+// night its mean fades with the coefficients, and in the night it is dark.
+TEST(KeyframeBlend, AMeanCentredPacksNightIsDark) {
+    Pack pack = three_keyframe_pack();
+    pack.sun = sun_table(300, 700, 360, 600);
+    pack.mean = Image(1, 1, 3, 10.0f);  // keyframe 0's light: 10 + 1 + 0.5 = 11.5
+    EXPECT_FLOAT_EQ(indirect_at(pack, 360.0).pixels[0], 11.5f);
+    EXPECT_FLOAT_EQ(indirect_at(pack, 357.5).pixels[0], 0.5f * 11.5f);  // halfway from 355
+    for (const double night : {300.0, 355.0, 1000.0})
+        EXPECT_EQ(indirect_at(pack, night).pixels[0], 0.0f) << night;
+    EXPECT_FLOAT_EQ(frame_inputs_at(pack, 357.5).mean_weight, 0.5f);
+    EXPECT_FLOAT_EQ(frame_inputs_at(pack, 465.0).mean_weight, 1.0f);
 }
 
 TEST(Weights, SingleKeyframeOnlyAtItsMinute) {

@@ -32,7 +32,7 @@ void check_weights(const Pack& pack, const FrameInputs& inputs) {
 // interpolate before clamping (as the shader does).
 Image raw_indirect(const Pack& pack, const FrameInputs& inputs) {
     check_weights(pack, inputs);
-    return indirect_from_weights(pack, inputs.weights, false);
+    return indirect_from_weights(pack, inputs.weights, false, inputs.mean_weight);
 }
 
 // The direct term, and the sky and indirect terms per output pixel from
@@ -104,7 +104,8 @@ Image composite(const Pack& pack, const Image& direct, const FrameInputs& inputs
             if (!b.same_size(out) || b.channels != 3)
                 throw Error("composite: a basis image is " + size_and_channels_text(b) +
                             ", the pack is " + size_text(pack));
-        add_scaled(out, indirect_from_weights(pack, inputs.weights), 1.0f, "indirect");
+        add_scaled(out, indirect_from_weights(pack, inputs.weights, true, inputs.mean_weight), 1.0f,
+                   "indirect");
     }
     return out;
 }

@@ -15,6 +15,8 @@ FrameInputs frame_inputs_at(const Pack& pack, double minute, int terms) {
     in.sun_irradiance = sun.irradiance;
     in.sky_scale = sun.sky_scale;
     in.weights = weights_at(pack, minute);
+    in.mean_weight =
+        float(keyframe_blend_at(pack.keyframe_minutes, pack.sun, minute).keyframe_share());
     in.terms = terms;
     return in;
 }

@@ -10,10 +10,12 @@
 namespace sunlapse {
 
 Image indirect_from_weights(const Pack& pack, const std::vector<float>& weights,
-                            bool clamp_negative) {
+                            bool clamp_negative, float mean_weight) {
     assert(weights.size() == pack.basis.size() &&
            "indirect_from_weights: one weight per basis image");
     Image out = pack.mean ? *pack.mean : Image(pack.width, pack.height, 3, 0.0f);
+    if (pack.mean && mean_weight != 1.0f)
+        for (float& v : out.pixels) v *= mean_weight;
     for (std::size_t k = 0; k < pack.basis.size(); ++k) {
         const float w = weights[k];
         if (w == 0.0f) continue;
@@ -57,7 +59,9 @@ glm::vec3 atlas_sample(const Image& atlas, const glm::vec2& uv1) {
 }
 
 Image indirect_at(const Pack& pack, double minute) {
-    return indirect_from_weights(pack, weights_at(pack, minute));
+    return indirect_from_weights(
+        pack, weights_at(pack, minute), true,
+        float(keyframe_blend_at(pack.keyframe_minutes, pack.sun, minute).keyframe_share()));
 }
 
 }  // namespace sunlapse

@@ -17,6 +17,7 @@ struct FrameInputs {
     glm::vec3 sun_irradiance{0};       // linear RGB W/m^2 on a surface facing the sun
     float sky_scale = 0;               // s(t), the factor on the pack's sky image
     std::vector<float> weights;        // c_k(t), one per basis image (K)
+    float mean_weight = 1;             // the mean image's (KeyframeBlend::keyframe_share())
     int terms = kLayerAll;             // LayerBits: which terms are drawn
 };
 

@@ -5,7 +5,8 @@
 //     I(p, minute) = max(0, mean(p) + sum_k w_k(minute) * basis[k](p))
 //
 // with w_k from weights_at() (zero at night and where the bake did not reach) and the mean
-// term only when the pack has one. Linear RGB, the bake's units.
+// term only when the pack has one, fading with them (KeyframeBlend::keyframe_share()).
+// Linear RGB, the bake's units.
 #pragma once
 
 #include <glm/vec2.hpp>
@@ -19,10 +20,11 @@ namespace sunlapse {
 // The clamped sum above, an RGB image of pack.width x pack.height.
 Image indirect_at(const Pack& pack, double minute);
 
-// The same sum for given weights (K of them), unclamped when clamp_negative
-// is false (the importer measures the raw reconstruction error).
+// The same sum for given weights (K of them) and the mean's weight (1 at
+// and between keyframes; FrameInputs::mean_weight), unclamped when
+// clamp_negative is false (the importer measures the raw reconstruction error).
 Image indirect_from_weights(const Pack& pack, const std::vector<float>& weights,
-                            bool clamp_negative = true);
+                            bool clamp_negative = true, float mean_weight = 1.0f);
 
 // ---- Lookups of the cubemap and atlas modes (what the shader does per
 // fragment, docs/runtime-modes.md), on the CPU for the GPU = CPU tests ----

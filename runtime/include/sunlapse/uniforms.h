@@ -67,7 +67,7 @@ enum LayerBits : std::int32_t {
 
 struct SunlapseIndirectUniforms {
     // The weight of each packed slot j = 3 l + c (see kHalvesPerTexel): c_l(t)
-    // of its layer l, 1 for the mean layer; in slot_weights[j / 4][j % 4].
+    // of its layer l, the mean's weight for the mean layer; in slot_weights[j / 4][j % 4].
     glm::vec4 slot_weights[kMaxIndirectSlots / 4];
     // RGB layers (K, +1 with a mean; T in the two-frame path; 0: no indirect
     // light at this minute), the IndirectLookup, the two keyframes of the

@@ -50,6 +50,11 @@ struct KeyframeBlend {
     int before = -1;
     int after = -1;
     double a = 0.0;
+    // The share of the two ends that are keyframes: 1 between keyframes,
+    // (1 - a) or a beside a dark sample, 0 where the bake did not reach. A
+    // mean-centred pack's mean image takes this weight, so that its night is
+    // dark as the interpolation of its keyframes is.
+    double keyframe_share() const { return (before >= 0 ? 1.0 - a : 0.0) + (after >= 0 ? a : 0.0); }
 };
 KeyframeBlend keyframe_blend_at(const std::vector<int>& keyframe_minutes,
                                 const std::vector<PackSunSample>& sun, double minute);

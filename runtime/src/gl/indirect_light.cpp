@@ -180,10 +180,11 @@ void IndirectLight::set_inputs(const FrameInputs& inputs) {
         if (int(inputs.weights.size()) != K)
             throw Error("IndirectLight: " + std::to_string(inputs.weights.size()) +
                         " weights for a pack of " + std::to_string(K) + " components");
-        // The mean is one more layer, always at weight 1 (as indirect_from_weights).
+        // The mean is one more layer, at the mean's weight (as indirect_from_weights).
         for (int j = 0; j < 3 * m.basis_layers; ++j) {
             const int l = j / 3;
-            u.slot_weights[j / 4][j % 4] = l < K ? inputs.weights[std::size_t(l)] : 1.0f;
+            u.slot_weights[j / 4][j % 4] =
+                l < K ? inputs.weights[std::size_t(l)] : inputs.mean_weight;
         }
         u.layer_count = m.basis_layers;
         u.packed_layers = m.packed_layers;
