@@ -14,9 +14,10 @@ FrameInputs frame_inputs_at(const Pack& pack, double minute, int terms) {
     in.sun_direction = sun.direction;
     in.sun_irradiance = sun.irradiance;
     in.sky_scale = sun.sky_scale;
-    in.weights = weights_at(pack, minute);
-    in.mean_weight =
-        float(keyframe_blend_at(pack.keyframe_minutes, pack.sun, minute).keyframe_share());
+    // One search for the keyframes around the minute, for both weights.
+    const KeyframeBlend blend = keyframe_blend_at(pack.keyframe_minutes, pack.sun, minute);
+    in.weights = weights_from(blend, pack.coefficients, pack.components(), pack.keyframes());
+    in.mean_weight = float(blend.keyframe_share());
     in.terms = terms;
     return in;
 }

@@ -59,9 +59,10 @@ glm::vec3 atlas_sample(const Image& atlas, const glm::vec2& uv1) {
 }
 
 Image indirect_at(const Pack& pack, double minute) {
+    const KeyframeBlend blend = keyframe_blend_at(pack.keyframe_minutes, pack.sun, minute);
     return indirect_from_weights(
-        pack, weights_at(pack, minute), true,
-        float(keyframe_blend_at(pack.keyframe_minutes, pack.sun, minute).keyframe_share()));
+        pack, weights_from(blend, pack.coefficients, pack.components(), pack.keyframes()), true,
+        float(blend.keyframe_share()));
 }
 
 }  // namespace sunlapse

@@ -112,20 +112,25 @@ KeyframeBlend keyframe_blend_at(const std::vector<int>& keys, const std::vector<
     return blend;
 }
 
-std::vector<float> weights_at(const std::vector<int>& keys, const std::vector<float>& coefficients,
-                              int K, const std::vector<PackSunSample>& sun, double minute) {
-    const std::size_t T = keys.size();
-    assert(coefficients.size() == std::size_t(K) * T && "weights_at: coefficients must be K x T");
+std::vector<float> weights_from(const KeyframeBlend& blend, const std::vector<float>& coefficients,
+                                int K, int T) {
+    assert(coefficients.size() == std::size_t(K) * std::size_t(T) &&
+           "weights_from: coefficients must be K x T");
     std::vector<float> weights(std::size_t(K), 0.0f);
-    const KeyframeBlend blend = keyframe_blend_at(keys, sun, minute);
     const auto coefficient = [&](int keyframe, int k) {
-        return keyframe < 0 ? 0.0
-                            : double(coefficients[std::size_t(k) * T + std::size_t(keyframe)]);
+        return keyframe < 0
+                   ? 0.0
+                   : double(coefficients[std::size_t(k) * std::size_t(T) + std::size_t(keyframe)]);
     };
     for (int k = 0; k < K; ++k)
         weights[std::size_t(k)] = float((1.0 - blend.a) * coefficient(blend.before, k) +
                                         blend.a * coefficient(blend.after, k));
     return weights;
+}
+
+std::vector<float> weights_at(const std::vector<int>& keys, const std::vector<float>& coefficients,
+                              int K, const std::vector<PackSunSample>& sun, double minute) {
+    return weights_from(keyframe_blend_at(keys, sun, minute), coefficients, K, int(keys.size()));
 }
 
 PackSunSample sun_at(const Pack& pack, double minute) {

@@ -58,6 +58,10 @@ struct KeyframeBlend {
 };
 KeyframeBlend keyframe_blend_at(const std::vector<int>& keyframe_minutes,
                                 const std::vector<PackSunSample>& sun, double minute);
+// weights_at()'s K weights for an interpolation already found, over K x T
+// coefficients: (1 - a) c_k(before) + a c_k(after), a dark end's c_k = 0.
+std::vector<float> weights_from(const KeyframeBlend& blend, const std::vector<float>& coefficients,
+                                int K, int T);
 
 // The sun at `minute`, interpolated from pack.sun (see above). An empty table
 // gives the default PackSunSample (no sun) with `minute` rounded.

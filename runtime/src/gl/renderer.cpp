@@ -154,8 +154,8 @@ struct Renderer::Impl {
             draws.push_back(item);
         }
         // Uploaded once, at the next draw: a job that adds N objects uploads
-        // the scene once, not N + 1 times. The shadow map no longer holds
-        // every occluder.
+        // the scene once, not N + 1 times. The shadow map lacks the new
+        // geometry: drawn again at the next render.
         geometry_uploaded = false;
         shadow_drawn.reset();
     }
