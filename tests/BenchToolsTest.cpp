@@ -205,6 +205,31 @@ TEST_F(BenchTools, HelpPrintsTheUsageBeforeAnyWork) {
     EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
 }
 
+// bench_pca and bench_import took any argument they did not know for
+// nothing and ran their whole benchmark (bench_pca: 1.7 GB). Now a flag they
+// do not know, or one without a positive count, is named with the usage
+// before any work, and --help prints the usage alone.
+TEST(BenchCounts, UnknownFlagsAreNamedBeforeAnyWork) {
+    for (const char* program : {SUNLAPSE_BENCH_PCA, SUNLAPSE_BENCH_IMPORT}) {
+        if (std::string(program).empty())
+            GTEST_SKIP() << "the benchmark programs are not built (SUNLAPSE_BUILD_BENCHMARKS=OFF)";
+        const std::string name = fs::path(program).filename().string();
+        for (const std::string& args :
+             {std::string("--frame 10"), std::string("--frames 0"), std::string("--width")}) {
+            const test::RunResult r = test::run_command(quoted(program) + " " + args);
+            EXPECT_EQ(r.exit_code, 2) << name << " " << args << ": " << r.output;
+            const std::string flag = args.substr(0, args.find(' '));
+            EXPECT_NE(r.output.find(name + ": " + flag + ": not one of the options below"),
+                      std::string::npos)
+                << r.output;
+            EXPECT_NE(r.output.find("usage: " + name), std::string::npos) << r.output;
+        }
+        const test::RunResult help = test::run_command(quoted(program) + " --help");
+        EXPECT_EQ(help.exit_code, 0) << help.output;
+        EXPECT_EQ(help.output.rfind("usage: " + name, 0), 0u) << help.output;
+    }
+}
+
 TEST_F(BenchTools, ThePredictedBakeIsWrittenAsABakeFolderWithTheSkippedFramesNotRendered) {
     const fs::path predicted = dir / "predicted";
     const test::RunResult r = bench_adaptive("--write-predicted=" + quoted(predicted));

@@ -57,4 +57,6 @@ endforeach()
 # BenchToolsTest runs bench_adaptive and bench/adaptive_rules.py; without the
 # benchmark programs (SUNLAPSE_BUILD_BENCHMARKS=OFF) it skips, saying so.
 target_compile_definitions(BenchToolsTest PRIVATE
-  SUNLAPSE_BENCH_ADAPTIVE="$<$<TARGET_EXISTS:bench_adaptive>:$<TARGET_FILE:bench_adaptive>>")
+  SUNLAPSE_BENCH_ADAPTIVE="$<$<TARGET_EXISTS:bench_adaptive>:$<TARGET_FILE:bench_adaptive>>"
+  SUNLAPSE_BENCH_PCA="$<$<TARGET_EXISTS:bench_pca>:$<TARGET_FILE:bench_pca>>"
+  SUNLAPSE_BENCH_IMPORT="$<$<TARGET_EXISTS:bench_import>:$<TARGET_FILE:bench_import>>")
