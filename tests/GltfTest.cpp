@@ -322,5 +322,30 @@ TEST(Gltf, FileHashFollowsTheBytes) {
     EXPECT_THROW(file_hash(dir / "absent"), Error);
 }
 
+// load_gltf() reads the file once and hashes those bytes: the scene's hash is
+// file_hash()'s, and a .gltf named by a relative path still finds its .bin and
+// its texture beside it.
+TEST(Gltf, SceneCarriesTheHashOfTheBytesItParsed) {
+    const fs::path gltf = write_hierarchy_scene(test::scratch_dir());
+    const GltfScene scene = load_gltf(gltf);
+    EXPECT_EQ(scene.file_hash, file_hash(gltf));
+
+    const fs::path before = fs::current_path();
+    fs::current_path(gltf.parent_path().parent_path());
+    GltfScene relative;
+    try {
+        relative = load_gltf(gltf.parent_path().filename() / gltf.filename());
+    } catch (...) {
+        fs::current_path(before);
+        throw;
+    }
+    fs::current_path(before);
+    EXPECT_EQ(relative.file_hash, scene.file_hash);
+    ASSERT_EQ(relative.meshes.size(), scene.meshes.size());
+    EXPECT_EQ(relative.meshes[0].positions, scene.meshes[0].positions);
+    ASSERT_EQ(relative.textures.size(), 1u);
+    EXPECT_EQ(relative.textures[0].pixels, scene.textures[0].pixels);
+}
+
 }  // namespace
 }  // namespace sunlapse

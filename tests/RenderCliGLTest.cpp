@@ -64,6 +64,8 @@ bool contains(const std::string& text, const std::string& part) {
 TEST_F(RenderCliGLTest, RendersExrAndPng) {
     const auto exr = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "out.exr"));
     ASSERT_EQ(exr.exit_code, 0) << exr.output;
+    // The pack's own scene: its hash matches, so no warning.
+    EXPECT_FALSE(contains(exr.output, "warning")) << exr.output;
     const Image linear = read_image(dir / "out.exr");
     EXPECT_EQ(linear.width, 32);
     EXPECT_EQ(linear.height, 24);

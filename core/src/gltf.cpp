@@ -335,25 +335,34 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
     if (!geometry) loader.SetImageLoader(&skip_image_decoding, nullptr);
     tinygltf::Model model;
     std::string err, warn;
-    std::ifstream probe(path, std::ios::binary);
-    char magic[4] = {};
-    probe.read(magic, 4);
-    const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
-    if (probe.gcount() == 0) throw Error(path.string() + ": empty file, not a glTF file");
+    // The file is read once: its bytes are parsed from memory and hashed.
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error(path.string() + ": cannot open the glTF file");
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (bytes.empty()) throw Error(path.string() + ": empty file, not a glTF file");
+    const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
     if (!binary) {
         // A .gltf is JSON: its first character past white space opens an object.
-        probe.clear();
-        probe.seekg(0);
-        char first = ' ';
-        while (probe.get(first) && std::isspace(static_cast<unsigned char>(first))) {
-        }
-        if (first != '{')
+        const auto first = std::find_if_not(bytes.begin(), bytes.end(), [](char c) {
+            return std::isspace(static_cast<unsigned char>(c));
+        });
+        if (first == bytes.end() || *first != '{')
             throw Error(path.string() +
                         ": not a glTF file (neither binary glTF, which starts with \"glTF\", "
                         "nor glTF JSON)");
     }
-    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
-                           : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+    if (bytes.size() > std::numeric_limits<unsigned int>::max())
+        throw Error(path.string() + ": " + std::to_string(bytes.size()) +
+                    " bytes, more than a glTF loader reads");
+    // Images and .bin buffers are looked up beside the file, as the loader's
+    // own file functions do.
+    const std::string base_dir = path.parent_path().string();
+    const auto length = static_cast<unsigned int>(bytes.size());
+    const bool ok =
+        binary ? loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                             reinterpret_cast<const unsigned char*>(bytes.data()),
+                                             length, base_dir)
+               : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), length, base_dir);
     if (!ok) {
         std::string message = err.empty() ? "unknown error" : err;
         std::replace(message.begin(), message.end(), '\n', ' ');
@@ -362,6 +371,7 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
     }
 
     GltfScene scene;
+    scene.file_hash = fnv1a64_hex(bytes.data(), bytes.size());
     const ModelReader reader(model, path);
     if (geometry) {
         for (const tinygltf::Material& m : model.materials) {

@@ -22,7 +22,7 @@ PackScene load_pack_scene(const Pack& pack, const fs::path& pack_path, const fs:
     }
     out.scene = load_gltf(out.path);
     if (!pack.scene_hash.empty()) {
-        const std::string hash = file_hash(out.path);
+        const std::string& hash = out.scene.file_hash;
         if (hash != pack.scene_hash)
             warn("scene " + out.path.string() + " is not the file the pack was baked from (hash " +
                  hash + ", the pack has " + pack.scene_hash +

@@ -47,6 +47,7 @@ struct GltfScene {
     std::vector<Image> textures;       // decoded 8-bit images, values / 255 (sRGB-encoded)
     std::vector<GltfCamera> cameras;
     glm::vec3 bounds_min{0.0f}, bounds_max{0.0f};
+    std::string file_hash;  // file_hash() of the file it was loaded from, from the same read
 
     const GltfCamera* find_camera(const std::string& name) const;
 };
