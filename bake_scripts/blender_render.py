@@ -180,6 +180,12 @@ def require(table, key, kind, where):
 
 
 def read_manifest(path, want_frames, want_sky):
+    """check_manifest() of the manifest at `path`."""
+    return check_manifest(load_manifest(path), path, want_frames, want_sky)
+
+
+def load_manifest(path):
+    """The manifest's JSON object, or a RenderError naming the file."""
     try:
         with open(path) as f:
             manifest = json.load(f)
@@ -189,6 +195,12 @@ def read_manifest(path, want_frames, want_sky):
         raise RenderError(f"{path}: not JSON: {error}")
     if not isinstance(manifest, dict):
         raise RenderError(f"{path}: expected a JSON object")
+    return manifest
+
+
+def check_manifest(manifest, path, want_frames, want_sky):
+    """The render settings of a loaded manifest and its frames `want_frames`,
+    each checked, or a RenderError naming `path` and the key."""
     settings = {
         "scene": require(manifest, "scene", str, path),
         "camera": require(manifest, "camera", str, path),

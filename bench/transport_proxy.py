@@ -28,7 +28,6 @@ neither proxy was measured to place spans better than the bisection does.
 """
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -51,9 +50,8 @@ def read_manifest(path, ray_cast):
     """The manifest, checked as blender_render.py checks it (the sun of every
     frame too when this ray casts), or its RenderError naming the file and
     the key."""
-    blender_render.read_manifest(path, [], want_sky=False)  # the file, its JSON, its settings
-    with open(path) as f:
-        manifest = json.load(f)
+    manifest = blender_render.load_manifest(path)
+    blender_render.check_manifest(manifest, path, [], want_sky=False)  # its settings
     for frame in manifest["frames"]:
         where = f"{path}: frame {frame['index']}"
         blender_render.require(frame, "minute", int, where)
