@@ -48,7 +48,8 @@
 // the bisection skips not rendered (no files, as `bake --adaptive` leaves
 // them), every other entry of the uniform folder linked (symbolic links to
 // the same files: the frames a real adaptive bake would render are the
-// uniform bake's, same seeds). Refused where DIR already holds a manifest.
+// uniform bake's, same seeds), and the record `bake --adaptive` writes
+// (adaptive.json, adaptive.svg). Refused where DIR already holds a manifest.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -267,6 +268,7 @@ int main(int argc, char** argv) try {
                             i.middle, i.pixels_failed, i.passed ? "" : " (split)");
         if (!predicted_text.empty()) {
             write_predicted_bake(predicted_text, uniform_dir, um, adaptive_rendered);
+            write_adaptive_record(predicted_text, um, predicted);  // as the bake leaves it
             std::printf("wrote the predicted bake to %s\n", predicted_text.c_str());
         }
     } else {

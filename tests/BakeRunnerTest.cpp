@@ -402,6 +402,24 @@ TEST_F(FakeBlenderBake, AnAdaptiveRerunRendersOnlyWhatIsMissing) {
     ASSERT_EQ(frames, (std::vector<int>{0, 1, 3}));
     EXPECT_EQ(manifest()["frames"][2]["gi"], "");
     const auto frame0_time = mtime(out_ / "gi" / "0000.exr");
+    // What it decided is kept beside the manifest: one interval, 0-3, judged
+    // at its middle frame 1 and accepted, and a picture of it.
+    const auto record = nlohmann::json::parse(read_text(out_ / "adaptive.json"));
+    EXPECT_EQ(record["rendered"], (std::vector<int>{0, 1, 3}));
+    EXPECT_EQ(record["frames"], 4);
+    ASSERT_EQ(record["intervals"].size(), 1u) << record.dump(2);
+    const auto& interval = record["intervals"][0];
+    EXPECT_EQ(interval["first"], 0);
+    EXPECT_EQ(interval["middle"], 1);
+    EXPECT_EQ(interval["last"], 3);
+    EXPECT_EQ(interval["minutes"][1], manifest()["frames"][1]["minute"]);
+    EXPECT_EQ(interval["failing_pixels"], 0);
+    EXPECT_TRUE(interval["accepted"].get<bool>());
+    EXPECT_GT(interval["exposure"].get<double>(), 0.0);
+    const std::string picture = read_text(out_ / "adaptive.svg");
+    EXPECT_CONTAINS(picture, "Middle frames judged by bake --adaptive");
+    EXPECT_CONTAINS(picture, "Frames rendered per hour");
+    EXPECT_CONTAINS(r.output, "its decisions are in");
 
     r = bake("--adaptive");
     ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -415,6 +433,9 @@ TEST_F(FakeBlenderBake, AnAdaptiveRerunRendersOnlyWhatIsMissing) {
     EXPECT_EQ(mtime(out_ / "gi" / "0000.exr"), frame0_time);
     EXPECT_EQ(manifest()["frames"][1]["gi"], gi_image_path(1));
     EXPECT_EQ(manifest()["frames"][2]["gi"], "");
+    // The rerun decided the same and wrote its record again.
+    EXPECT_EQ(nlohmann::json::parse(read_text(out_ / "adaptive.json"))["rendered"],
+              (std::vector<int>{0, 1, 3}));
 }
 
 TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {

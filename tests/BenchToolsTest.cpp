@@ -8,10 +8,12 @@
 
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
 
 #include "sunlapse/bake_reader.h"
+#include "sunlapse/files.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
 
@@ -261,6 +263,11 @@ TEST_F(BenchTools, ThePredictedBakeIsWrittenAsABakeFolderWithTheSkippedFramesNot
     EXPECT_NE(r.output.find("frames rendered: " + std::to_string(rendered) + " of"),
               std::string::npos)
         << r.output;
+    // With the record a real adaptive bake leaves beside its manifest.
+    const auto record = nlohmann::json::parse(read_text_file(predicted / "adaptive.json"));
+    EXPECT_EQ(record["rendered"].size(), std::size_t(rendered));
+    EXPECT_FALSE(record["intervals"].empty());
+    EXPECT_TRUE(fs::exists(predicted / "adaptive.svg"));
     // A folder that holds a bake is not written over, nor is a real
     // adaptive bake's prediction asked for.
     const test::RunResult again = bench_adaptive("--write-predicted=" + quoted(predicted));

@@ -332,5 +332,22 @@ TEST(SvgPlot, LogAxisLegendAndGapsInTheData) {
     EXPECT_THROW(write_svg_file(test::scratch_dir() / "plot.png", svg), Error);
 }
 
+TEST(SvgPlot, AScatterHasDotsAndNoLine) {
+    SvgPlot p = day_plot("Middles", "pixels");
+    SvgSeries dots{"accepted", "#2ca02c", {360, 720, 1080}, {1, 5, 2}};
+    dots.markers = true;
+    dots.line = false;
+    p.add(dots);
+    const std::string svg = p.svg();
+    EXPECT_EQ(svg.find("<path d=\""), std::string::npos) << "a scatter drew a line";
+    // Three dots, and a fourth in the legend where a line series has a stroke.
+    std::size_t circles = 0;
+    for (auto at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1))
+        ++circles;
+    EXPECT_EQ(circles, 4u);
+    EXPECT_NE(svg.find(">12:00<"), std::string::npos) << "day_plot() ticks as HH:MM";
+    EXPECT_NE(svg.find(">local time<"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace sunlapse

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
 
@@ -170,7 +171,7 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
                      << "\" r=\"2.5\" fill=\"" << escape(s.color) << "\"/>\n";
         }
         o << "<g>";
-        if (!path.empty())
+        if (!path.empty() && s.line)
             o << "<path d=\"" << path << "\" fill=\"none\" stroke=\"" << escape(s.color)
               << "\" stroke-width=\"2\"" << (s.dashed ? " stroke-dasharray=\"6 4\"" : "") << "/>";
         o << dots.str() << "</g>\n";
@@ -178,15 +179,29 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
     // Legend to the right of the plot.
     for (std::size_t i = 0; i < series_.size(); ++i) {
         const double lx = left + ml + pw + 12, ly = top + mt + 12 + 18 * double(i);
-        o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(lx + 24)
-          << "\" y2=\"" << num(ly) << "\" stroke=\"" << escape(series_[i].color)
-          << "\" stroke-width=\"2\"" << (series_[i].dashed ? " stroke-dasharray=\"6 4\"" : "")
-          << "/>\n";
+        if (series_[i].line)
+            o << "<line x1=\"" << num(lx) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(lx + 24)
+              << "\" y2=\"" << num(ly) << "\" stroke=\"" << escape(series_[i].color)
+              << "\" stroke-width=\"2\"" << (series_[i].dashed ? " stroke-dasharray=\"6 4\"" : "")
+              << "/>\n";
+        else
+            o << "<circle cx=\"" << num(lx + 12) << "\" cy=\"" << num(ly) << "\" r=\"3\" fill=\""
+              << escape(series_[i].color) << "\"/>\n";
         o << "<text x=\"" << num(lx + 30) << "\" y=\"" << num(ly + 4) << "\">"
           << escape(series_[i].label) << "</text>\n";
     }
     o << "</g>\n";
     return o.str();
+}
+
+SvgPlot day_plot(const std::string& title, const std::string& y_label) {
+    SvgPlot plot;
+    plot.title = title;
+    plot.x_label = "local time";
+    plot.y_label = y_label;
+    plot.x_tick_step = 120;
+    plot.x_tick_format = clock_text;
+    return plot;
 }
 
 std::string SvgPlot::svg(int width, int height) const {

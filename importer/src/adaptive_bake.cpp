@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/import_denoise.h"
 #include "sunlapse/keyframes.h"
 #include "sunlapse/progress.h"
 #include "sunlapse/spec.h"
+#include "sunlapse/svg_plot.h"
 
 namespace sunlapse {
 
@@ -274,7 +277,8 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     };
     const auto middle_ok = [&](int a, int mid, int b) {
         const PdiffResult r = judge->judge(a, mid, b);
-        summary.intervals.push_back({a, mid, b, r.pixels_failed, judge->passes(r)});
+        summary.intervals.push_back(
+            {a, mid, b, r.pixels_failed, judge->passes(r), judge->exposure()});
         return judge->passes(r);
     };
 
@@ -290,7 +294,84 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
               << std::count_if(summary.intervals.begin(), summary.intervals.end(),
                                [](const JudgedInterval& i) { return i.passed; })
               << " accepted\n";
+    write_adaptive_record(job.bake_dir, job.manifest, summary);
+    std::cerr << "sunlapse bake --adaptive: its decisions are in "
+              << (job.bake_dir / kAdaptiveRecordName).string() << " and, drawn, "
+              << (job.bake_dir / kAdaptivePlotName).string() << "\n";
     return summary;
+}
+
+void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
+                           const AdaptiveBakeSummary& summary) {
+    const auto minute = [&](int t) { return manifest.frames.at(std::size_t(t)).minute; };
+    nlohmann::json intervals = nlohmann::json::array();
+    for (const JudgedInterval& i : summary.intervals)
+        intervals.push_back({{"first", i.first},
+                             {"middle", i.middle},
+                             {"last", i.last},
+                             {"minutes", {minute(i.first), minute(i.middle), minute(i.last)}},
+                             {"failing_pixels", i.pixels_failed},
+                             {"exposure", i.exposure},
+                             {"accepted", i.passed}});
+    const long sunlit = std::count_if(manifest.frames.begin(), manifest.frames.end(),
+                                      [](const ManifestFrame& f) { return f.sun_up(); });
+    const nlohmann::json record = {
+        {"frames", manifest.frames.size()},
+        {"sunlit_frames", sunlit},
+        {"rendered", summary.rendered},
+        {"allowance_pixels", summary.allowance_pixels},
+        {"middle_allowance_pixels", summary.middle_allowance_pixels},
+        {"exposure", summary.exposure},
+        {"denoised", summary.denoised},
+        {"intervals", intervals},
+    };
+    write_text_file(bake_dir / kAdaptiveRecordName, record.dump(2) + "\n");
+
+    // The middles: failing pixels clamped to the top of a chart four times the
+    // allowance tall, where the decision is (a middle far over splits all the same).
+    const long top = std::max(4 * summary.middle_allowance_pixels, 10L);
+    SvgPlot middles = day_plot("Middle frames judged by bake --adaptive (over " +
+                                   std::to_string(top) + " drawn at " + std::to_string(top) + ")",
+                               "failing pixels");
+    middles.x_min = 0;
+    middles.x_max = 1440;
+    middles.y_max = double(top);
+    SvgSeries accepted{"accepted", "#2ca02c"}, split{"split", "#d62728"};
+    accepted.markers = split.markers = true;
+    accepted.line = split.line = false;
+    for (const JudgedInterval& i : summary.intervals) {
+        SvgSeries& s = i.passed ? accepted : split;
+        s.x.push_back(minute(i.middle));
+        s.y.push_back(double(i.pixels_failed));
+    }
+    SvgSeries allowance{"allowance", "#7f7f7f"};
+    allowance.dashed = true;
+    allowance.x = {0.0, 1440.0};
+    allowance.y = {double(summary.middle_allowance_pixels),
+                   double(summary.middle_allowance_pixels)};
+    middles.add(accepted);
+    middles.add(split);
+    middles.add(allowance);
+
+    SvgPlot per_hour = day_plot("Frames rendered per hour", "frames");
+    per_hour.x_min = 0;
+    per_hour.x_max = 1440;
+    std::vector<int> rendered(24, 0), lit(24, 0);
+    for (int t : summary.rendered) ++rendered[std::clamp(minute(t) / 60, 0, 23)];
+    for (const ManifestFrame& f : manifest.frames)
+        if (f.sun_up()) ++lit[std::clamp(f.minute / 60, 0, 23)];
+    SvgSeries rendered_series{"rendered", "#1f77b4"}, lit_series{"sunlit", "#7f7f7f"};
+    rendered_series.markers = true;
+    lit_series.dashed = true;
+    for (int h = 0; h < 24; ++h) {
+        rendered_series.x.push_back(h * 60.0 + 30.0);
+        rendered_series.y.push_back(rendered[std::size_t(h)]);
+        lit_series.x.push_back(h * 60.0 + 30.0);
+        lit_series.y.push_back(lit[std::size_t(h)]);
+    }
+    per_hour.add(rendered_series);
+    per_hour.add(lit_series);
+    write_svg_file(bake_dir / kAdaptivePlotName, svg_document({middles, per_hour}));
 }
 
 }  // namespace sunlapse

@@ -24,16 +24,6 @@ json finite_or_null(double v) {
     return std::isfinite(v) ? json(v) : json(nullptr);
 }
 
-SvgPlot day_plot(const std::string& title, const std::string& y_label) {
-    SvgPlot plot;
-    plot.title = title;
-    plot.x_label = "local time";
-    plot.y_label = y_label;
-    plot.x_tick_step = 120;
-    plot.x_tick_format = clock_text;
-    return plot;
-}
-
 // Three display images side by side with a 4-pixel grey gap.
 Image side_by_side(const Image& a, const Image& b, const Image& c) {
     const int gap = 4;

@@ -19,6 +19,7 @@ struct SvgSeries {
         y;  // same length; non-finite y (or y <= 0 on a log axis) breaks the line
     bool dashed = false;
     bool markers = false;  // a dot at every point
+    bool line = true;      // false: the dots alone (with markers), a scatter
 };
 
 class SvgPlot {
@@ -45,6 +46,10 @@ class SvgPlot {
   private:
     std::vector<SvgSeries> series_;
 };
+
+// A chart over a day's minutes: x labelled "local time", ticks every two
+// hours as HH:MM.
+SvgPlot day_plot(const std::string& title, const std::string& y_label);
 
 // Charts stacked vertically in one SVG document, each panel_height px tall.
 std::string svg_document(const std::vector<SvgPlot>& charts, int width = 800,

@@ -142,6 +142,7 @@ struct JudgedInterval {
     int first = 0, middle = 0, last = 0;  // frame indices
     long pixels_failed = 0;
     bool passed = false;
+    float exposure = 0.0f;  // the judge's then (it follows the frames rendered)
 };
 
 struct AdaptiveBakeSummary {
@@ -162,6 +163,21 @@ struct AdaptiveBakeSummary {
 // meet (default: the import's default); the middle frames are judged with
 // `middle_margin_pixels` fewer (unset: default_middle_margin_pixels()). Both
 // are checked against the spec's image size before anything is rendered.
+// What the bake decided, written beside its manifest when it ends (and
+// rewritten by a run that resumes it):
+// - adaptive.json: the judge's allowances and final exposure, the frames
+//   rendered, and every interval judged, in order, with its frames, their
+//   minutes, the middle frame's failing pixels, the exposure then and whether
+//   it was accepted;
+// - adaptive.svg: the judged middle frames over the day against their
+//   allowance (accepted and split), and the frames rendered per hour against
+//   the sunlit frames, to see where the renders went.
+// Both written to a temporary and renamed.
+inline constexpr const char* kAdaptiveRecordName = "adaptive.json";
+inline constexpr const char* kAdaptivePlotName = "adaptive.svg";
+void write_adaptive_record(const std::filesystem::path& bake_dir, const Manifest& manifest,
+                           const AdaptiveBakeSummary& summary);
+
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options,
                                       const MaxFailing& max_failing = {},
                                       DenoiseMode denoise = DenoiseMode::Auto,
