@@ -59,7 +59,8 @@ TEST(AdaptiveBake, RendersFewerFramesAndImportsTheRest) {
         << baked.output;
 
     const fs::path pack = dir / "hall.pack.exr";
-    const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack));
+    const RunResult imported = run_cli("import " + quoted(bake) + " -o " + quoted(pack) +
+                                       " --report " + quoted(dir / "report"));
     ASSERT_EQ(imported.exit_code, 0) << imported.output;
     EXPECT_NE(imported.output.find(std::to_string(9 - rendered) +
                                    " sunlit frames were not rendered (an adaptive bake)"),
@@ -68,6 +69,13 @@ TEST(AdaptiveBake, RendersFewerFramesAndImportsTheRest) {
     const Pack p = read_pack(pack);
     EXPECT_EQ(p.sun.size(), 9u);
     EXPECT_LE(p.keyframes(), rendered);
+    // The bake's record of its decisions, and the import report shows its picture.
+    const auto record = nlohmann::json::parse(read_text(bake / "adaptive.json"));
+    EXPECT_EQ(record["rendered"].size(), std::size_t(rendered));
+    EXPECT_EQ(record["intervals"][0]["middle"], 4);
+    EXPECT_NE(read_text(dir / "report" / "index.html").find("<h2>The adaptive bake</h2>"),
+              std::string::npos);
+    EXPECT_EQ(read_text(dir / "report" / "adaptive_bake.svg"), read_text(bake / "adaptive.svg"));
 }
 
 }  // namespace

@@ -394,6 +394,9 @@ TEST_F(ImportCli, ReportHasEveryPart) {
     }
     EXPECT_FALSE(j.at("per_component").empty());
     EXPECT_EQ(j.at("skipped_frames_judged"), 0);  // a uniform bake skips none
+    // Nor has it an adaptive bake's picture to show.
+    EXPECT_FALSE(fs::exists(report / "adaptive_bake.svg"));
+    EXPECT_EQ(read_bytes(report / "index.html").find("The adaptive bake"), std::string::npos);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "sunlapse/adaptive_bake.h"  // kAdaptivePlotName, kAdaptiveRecordName
 #include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
@@ -246,6 +247,18 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
                         "<img src=\"basis_tiles.png\" alt=\"components per tile\" "
                         "style=\"image-rendering: pixelated; width: 400px\">\n";
     }
+    // An adaptive bake's picture of its decisions (adaptive_bake.h), beside
+    // the import's own.
+    std::string adaptive_html;
+    const fs::path adaptive_plot = fs::path(r.bake_dir) / kAdaptivePlotName;
+    if (std::error_code ec; fs::is_regular_file(adaptive_plot, ec)) {
+        write_text_file(dir / "adaptive_bake.svg", read_text_file(adaptive_plot));
+        adaptive_html =
+            "<h2>The adaptive bake</h2>\n<p>What <code>bake --adaptive</code> rendered and "
+            "judged (" +
+            std::string(kAdaptivePlotName) + " and " + kAdaptiveRecordName +
+            " in the bake).</p>\n<img src=\"adaptive_bake.svg\" alt=\"the adaptive bake\">\n";
+    }
     std::string html =
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>sunlapse import "
         "report</title>\n"
@@ -258,7 +271,7 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
         summary_ratio(r) + ")<br>\n" +
         (r.all_pass ? "Every judged frame passes."
                     : "<b>Some frames remain visibly different.</b>") +
-        "<br>\nReference: " + r.noise.reason + "</p>\n" +
+        "<br>\nReference: " + r.noise.reason + "</p>\n" + adaptive_html +
         "<h2>Variance spectrum</h2>\n<img src=\"variance.svg\" alt=\"variance spectrum\">\n"
         "<h2>Keyframes per hour</h2>\n<img src=\"keyframes_per_hour.svg\" alt=\"keyframes per "
         "hour\">\n"
