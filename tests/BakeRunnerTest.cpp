@@ -436,6 +436,14 @@ TEST_F(FakeBlenderBake, AnAdaptiveRerunRendersOnlyWhatIsMissing) {
     // The rerun decided the same and wrote its record again.
     EXPECT_EQ(nlohmann::json::parse(read_text(out_ / "adaptive.json"))["rendered"],
               (std::vector<int>{0, 1, 3}));
+
+    // A plain bake of the same folder renders the frame the bisection
+    // skipped; the adaptive record no longer tells of the folder, and goes.
+    r = bake();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(rendered().back(), 2);
+    EXPECT_FALSE(fs::exists(out_ / "adaptive.json"));
+    EXPECT_FALSE(fs::exists(out_ / "adaptive.svg"));
 }
 
 TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {

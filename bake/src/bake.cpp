@@ -765,6 +765,12 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
         }
         job.manifest.renderer_version = renderer_version(job);
     }
+    for (const char* name : {kAdaptiveRecordName, kAdaptivePlotName}) {
+        fs::remove(job.bake_dir / name, ec);
+        if (ec)
+            throw Error((job.bake_dir / name).string() +
+                        ": cannot remove an earlier run's record: " + ec.message());
+    }
     frames_to_render(job, {});
     save_manifest(job);
     return job;

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "sunlapse/adaptive_bake.h"  // kAdaptivePlotName, kAdaptiveRecordName
+#include "sunlapse/bake.h"  // kAdaptivePlotName, kAdaptiveRecordName
 #include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"

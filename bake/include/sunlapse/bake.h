@@ -197,10 +197,18 @@ struct BakeSummary {
     bool complete = false;     // every frame and the sky valid
 };
 
+// `bake --adaptive`'s record of what it decided, beside the manifest
+// (adaptive_bake.h write_adaptive_record(), written when the adaptive bake
+// ends).
+inline constexpr const char* kAdaptiveRecordName = "adaptive.json";
+inline constexpr const char* kAdaptivePlotName = "adaptive.svg";
+
 // Plans the day, locks DIR, checks DIR/manifest.json against the spec
 // (refusing a changed spec or renderer unless options.force, which discards
-// the old outputs), carries over what the old manifest knew, completes the
-// manifest from the images on disk and writes it. with_programs: resolve
+// the old outputs), carries over what the old manifest knew, removes an
+// earlier run's adaptive record (it tells of that run; this one may render
+// other frames, and an adaptive run writes its own when it ends), completes
+// the manifest from the images on disk and writes it. with_programs: resolve
 // the renderer's programs to absolute paths (an Error naming the Debian
 // package when missing) and ask the renderer its version.
 BakeJob prepare_bake(const BakeOptions& options, bool with_programs);

@@ -172,9 +172,8 @@ struct AdaptiveBakeSummary {
 // - adaptive.svg: the judged middle frames over the day against their
 //   allowance (accepted and split), and the frames rendered per hour against
 //   the sunlit frames, to see where the renders went.
-// Both written to a temporary and renamed.
-inline constexpr const char* kAdaptiveRecordName = "adaptive.json";
-inline constexpr const char* kAdaptivePlotName = "adaptive.svg";
+// Both written to a temporary and renamed (file names kAdaptiveRecordName and
+// kAdaptivePlotName, bake.h).
 void write_adaptive_record(const std::filesystem::path& bake_dir, const Manifest& manifest,
                            const AdaptiveBakeSummary& summary);
 
