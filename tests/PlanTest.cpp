@@ -6,6 +6,7 @@
 #include <fstream>
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <sstream>
 
 #include "mini_gltf.h"
@@ -347,6 +348,18 @@ TEST(SvgPlot, AScatterHasDotsAndNoLine) {
     EXPECT_EQ(circles, 4u);
     EXPECT_NE(svg.find(">12:00<"), std::string::npos) << "day_plot() ticks as HH:MM";
     EXPECT_NE(svg.find(">local time<"), std::string::npos);
+}
+
+TEST(SvgPlot, HourlyCountsClampTheDaysEnds) {
+    // 23:59 and 24:00 (a day's last sample) both count in the last hour.
+    const SvgSeries s = hourly_counts("frames", "#000", {0, 59, 60, 725, 1439, 1440});
+    ASSERT_EQ(s.x.size(), 24u);
+    EXPECT_EQ(s.x[0], 30.0);  // the hour's middle
+    EXPECT_EQ(s.y[0], 2.0);
+    EXPECT_EQ(s.y[1], 1.0);
+    EXPECT_EQ(s.y[12], 1.0);
+    EXPECT_EQ(s.y[23], 2.0);
+    EXPECT_EQ(std::accumulate(s.y.begin(), s.y.end(), 0.0), 6.0);
 }
 
 }  // namespace

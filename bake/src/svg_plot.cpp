@@ -204,6 +204,17 @@ SvgPlot day_plot(const std::string& title, const std::string& y_label) {
     return plot;
 }
 
+SvgSeries hourly_counts(std::string label, std::string color, const std::vector<int>& minutes) {
+    SvgSeries series{std::move(label), std::move(color)};
+    std::vector<int> counts(24, 0);
+    for (int m : minutes) ++counts[std::size_t(std::clamp(m / 60, 0, 23))];
+    for (int h = 0; h < 24; ++h) {
+        series.x.push_back(h * 60.0 + 30.0);
+        series.y.push_back(counts[std::size_t(h)]);
+    }
+    return series;
+}
+
 std::string SvgPlot::svg(int width, int height) const {
     return svg_document({*this}, width, height);
 }

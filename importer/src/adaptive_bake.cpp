@@ -356,19 +356,14 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
     SvgPlot per_hour = day_plot("Frames rendered per hour", "frames");
     per_hour.x_min = 0;
     per_hour.x_max = 1440;
-    std::vector<int> rendered(24, 0), lit(24, 0);
-    for (int t : summary.rendered) ++rendered[std::clamp(minute(t) / 60, 0, 23)];
+    std::vector<int> rendered_minutes, sunlit_minutes;
+    for (int t : summary.rendered) rendered_minutes.push_back(minute(t));
     for (const ManifestFrame& f : manifest.frames)
-        if (f.sun_up()) ++lit[std::clamp(f.minute / 60, 0, 23)];
-    SvgSeries rendered_series{"rendered", "#1f77b4"}, lit_series{"sunlit", "#7f7f7f"};
+        if (f.sun_up()) sunlit_minutes.push_back(f.minute);
+    SvgSeries rendered_series = hourly_counts("rendered", "#1f77b4", rendered_minutes);
+    SvgSeries lit_series = hourly_counts("sunlit", "#7f7f7f", sunlit_minutes);
     rendered_series.markers = true;
     lit_series.dashed = true;
-    for (int h = 0; h < 24; ++h) {
-        rendered_series.x.push_back(h * 60.0 + 30.0);
-        rendered_series.y.push_back(rendered[std::size_t(h)]);
-        lit_series.x.push_back(h * 60.0 + 30.0);
-        lit_series.y.push_back(lit[std::size_t(h)]);
-    }
     per_hour.add(rendered_series);
     per_hour.add(lit_series);
     write_svg_file(bake_dir / kAdaptivePlotName, svg_document({middles, per_hour}));

@@ -179,15 +179,11 @@ void write_import_report(const fs::path& dir, const ImportReport& r) {
     SvgPlot per_hour = day_plot("Keyframes per hour (paper Fig. 6)", "keyframes");
     per_hour.x_min = 0;
     per_hour.x_max = 1440;
-    SvgSeries hours{"keyframes in the hour", "#2ca02c"};
-    hours.markers = true;
-    std::vector<int> counts(24, 0);
+    std::vector<int> keyframe_minutes;
     for (const FrameReport& f : r.frames)
-        if (f.keyframe) ++counts[std::clamp(f.minute / 60, 0, 23)];
-    for (int h = 0; h < 24; ++h) {
-        hours.x.push_back(h * 60.0 + 30.0);
-        hours.y.push_back(counts[h]);
-    }
+        if (f.keyframe) keyframe_minutes.push_back(f.minute);
+    SvgSeries hours = hourly_counts("keyframes in the hour", "#2ca02c", keyframe_minutes);
+    hours.markers = true;
     per_hour.add(hours);
     write_svg_file(dir / "keyframes_per_hour.svg", per_hour.svg());
 

@@ -51,6 +51,10 @@ class SvgPlot {
 // hours as HH:MM.
 SvgPlot day_plot(const std::string& title, const std::string& y_label);
 
+// How many of `minutes` fall in each hour of the day (minute / 60, clamped
+// to 0..23), as 24 points at the hours' middles for a day_plot().
+SvgSeries hourly_counts(std::string label, std::string color, const std::vector<int>& minutes);
+
 // Charts stacked vertically in one SVG document, each panel_height px tall.
 std::string svg_document(const std::vector<SvgPlot>& charts, int width = 800,
                          int panel_height = 300);
