@@ -313,11 +313,13 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
                              {"failing_pixels", i.pixels_failed},
                              {"exposure", i.exposure},
                              {"accepted", i.passed}});
-    const long sunlit = std::count_if(manifest.frames.begin(), manifest.frames.end(),
-                                      [](const ManifestFrame& f) { return f.sun_up(); });
+    std::vector<int> rendered_minutes, sunlit_minutes;
+    for (int t : summary.rendered) rendered_minutes.push_back(minute(t));
+    for (const ManifestFrame& f : manifest.frames)
+        if (f.sun_up()) sunlit_minutes.push_back(f.minute);
     const nlohmann::json record = {
         {"frames", manifest.frames.size()},
-        {"sunlit_frames", sunlit},
+        {"sunlit_frames", sunlit_minutes.size()},
         {"rendered", summary.rendered},
         {"allowance_pixels", summary.allowance_pixels},
         {"middle_allowance_pixels", summary.middle_allowance_pixels},
@@ -356,10 +358,6 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
     SvgPlot per_hour = day_plot("Frames rendered per hour", "frames");
     per_hour.x_min = 0;
     per_hour.x_max = 1440;
-    std::vector<int> rendered_minutes, sunlit_minutes;
-    for (int t : summary.rendered) rendered_minutes.push_back(minute(t));
-    for (const ManifestFrame& f : manifest.frames)
-        if (f.sun_up()) sunlit_minutes.push_back(f.minute);
     SvgSeries rendered_series = hourly_counts("rendered", "#1f77b4", rendered_minutes);
     SvgSeries lit_series = hourly_counts("sunlit", "#7f7f7f", sunlit_minutes);
     rendered_series.markers = true;
