@@ -311,6 +311,33 @@ TEST(Gltf, BadFilesAreErrorsNamingTheFile) {
     }
 }
 
+// An accessor's count is the file's word, not the buffer's: one far larger
+// than its buffer view holds is refused before anything is sized by it. The
+// first count is 2^64 / 3 rounded up, whose 3 floats an element and 12-byte
+// stride wrap size_t to a 2-float vector and an 8-byte extent (a heap
+// overflow before the check came first and was made wrap-proof); the second
+// asked for 12 TB.
+TEST(Gltf, AnAccessorLargerThanItsBufferIsRefusedNamingTheFile) {
+    const fs::path dir = test::scratch_dir();
+    for (const unsigned long long count : {6148914691236517206ull, 1000000000000ull}) {
+        GltfWriter w;
+        const int pos =
+            w.accessor(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, kFloat, "VEC3", 3);
+        w.doc["accessors"][pos]["count"] = count;
+        w.doc["meshes"] =
+            json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", pos}}}}})}}});
+        w.doc["nodes"] = json::array({{{"name", "Floor"}, {"mesh", 0}}});
+        w.doc["scenes"] = json::array({{{"nodes", {0}}}});
+        const fs::path path = dir / ("count" + std::to_string(count) + ".gltf");
+        w.write(path);
+        EXPECT_EQ(test::error_of([&] { load_gltf(path); }),
+                  path.string() +
+                      ": mesh 0 primitive 0 POSITION: accessor runs past the end of "
+                      "its buffer")
+            << count;
+    }
+}
+
 TEST(Gltf, FileHashFollowsTheBytes) {
     const fs::path dir = test::scratch_dir();
     std::ofstream(dir / "a") << "sunlapse";

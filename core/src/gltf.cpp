@@ -61,8 +61,8 @@ class ModelReader {
         const tinygltf::Accessor& a = accessor(accessor_index, what);
         if (tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type)) != components)
             fail(what + ": expected " + std::to_string(components) + " components per element");
+        const auto [base, stride] = element_bytes(a, what);  // before sizing anything by count
         std::vector<float> out(a.count * components);
-        const auto [base, stride] = element_bytes(a, what);
         for (std::size_t i = 0; i < a.count; ++i) {
             const unsigned char* e = base + i * stride;
             for (int c = 0; c < components; ++c) out[i * components + c] = component(a, e, c, what);
@@ -73,8 +73,8 @@ class ModelReader {
     std::vector<unsigned> indices(int accessor_index, const std::string& what) const {
         const tinygltf::Accessor& a = accessor(accessor_index, what);
         if (a.type != TINYGLTF_TYPE_SCALAR) fail(what + ": indices must be scalars");
-        std::vector<unsigned> out(a.count);
         const auto [base, stride] = element_bytes(a, what);
+        std::vector<unsigned> out(a.count);
         for (std::size_t i = 0; i < a.count; ++i) {
             const unsigned char* e = base + i * stride;
             switch (a.componentType) {
@@ -118,15 +118,25 @@ class ModelReader {
         const tinygltf::Buffer& buffer = model_.buffers[view.buffer];
         const int stride = a.ByteStride(view);
         if (stride <= 0) fail(what + ": invalid byte stride");
-        const std::size_t element_size =
-            std::size_t(tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType))) *
-            tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-        const std::size_t start = view.byteOffset + a.byteOffset;
-        const std::size_t end =
-            a.count == 0 ? start : start + (a.count - 1) * stride + element_size;
-        if (end > buffer.data.size() || end > view.byteOffset + view.byteLength)
-            fail(what + ": accessor runs past the end of its buffer");
-        return {buffer.data.data() + start, std::size_t(stride)};
+        const int component_size =
+            tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+        const int component_count = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
+        if (component_size <= 0 || component_count <= 0)
+            fail(what + ": unsupported component type " + std::to_string(a.componentType) +
+                 " or type " + std::to_string(a.type));
+        const std::size_t element_size = std::size_t(component_size) * component_count;
+        // Every bound below is a subtraction of a smaller from a larger size,
+        // so a file's byte offsets and counts, however large, cannot wrap
+        // them: an element count that would is refused, not allocated.
+        const std::size_t size = buffer.data.size();
+        if (view.byteOffset > size) fail(what + ": accessor runs past the end of its buffer");
+        const std::size_t view_size = std::min(view.byteLength, size - view.byteOffset);
+        const bool fits =
+            a.byteOffset <= view_size &&
+            (a.count == 0 || (element_size <= view_size - a.byteOffset &&
+                              a.count - 1 <= (view_size - a.byteOffset - element_size) / stride));
+        if (!fits) fail(what + ": accessor runs past the end of its buffer");
+        return {buffer.data.data() + view.byteOffset + a.byteOffset, std::size_t(stride)};
     }
 
     float component(const tinygltf::Accessor& a, const unsigned char* element, int c,
@@ -446,8 +456,9 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
         if (node.mesh >= 0 && node.mesh < int(model.meshes.size())) {
             const tinygltf::Mesh& mesh = model.meshes[node.mesh];
             for (std::size_t p = 0; p < mesh.primitives.size(); ++p) {
-                const std::string what =
-                    "mesh \"" + mesh.name + "\" primitive " + std::to_string(p);
+                const std::string what = (mesh.name.empty() ? "mesh " + std::to_string(node.mesh)
+                                                            : "mesh \"" + mesh.name + "\"") +
+                                         " primitive " + std::to_string(p);
                 if (geometry) {
                     add_primitive(reader, mesh.primitives[p], world,
                                   name.empty() ? mesh.name : name, what, scene);
