@@ -63,9 +63,16 @@ def antialias_depth(samples):
     return max(1, min(5, math.ceil(math.log2(max(samples, 2)) / 2)))
 
 
-def global_settings(manifest, radiosity):
+def global_settings(manifest, radiosity, sky=False):
     text = "global_settings {\n  assumed_gamma 1.0\n  max_trace_level 10\n  ambient_light 0\n"
     if radiosity:
+        # Radiosity's levels are gathers. The sun is a light source, whose
+        # direct light POV-Ray computes without them, so `bounces` levels are
+        # its first `bounces` bounces. The sky lights the scene only through
+        # radiosity: its first level is the sky's direct light, and it needs
+        # one level more for as many bounces (Cycles' max_bounces counts the
+        # sky's direct light as none). POV-Ray allows 20 levels at most.
+        levels = max(1, min(20, manifest["bounces"] + (1 if sky else 0)))
         count = max(35, 4 * manifest["samples"])
         # Pretrace down to about two pixels: finer costs time, coarser blotches.
         pretrace_end = max(0.001, min(0.08, 2.0 / manifest["width"]))
@@ -73,7 +80,7 @@ def global_settings(manifest, radiosity):
             "  radiosity {\n"
             f"    count {count}\n"
             "    error_bound 0.5\n"
-            f"    recursion_limit {max(1, min(20, manifest['bounces']))}\n"
+            f"    recursion_limit {levels}\n"
             "    nearest_count 10\n"
             "    low_error_factor 0.5\n"
             "    gray_threshold 0\n"
@@ -91,7 +98,7 @@ def global_settings(manifest, radiosity):
 
 
 def frame_pov(manifest, scene, frame=None, radiosity=False, sky=False):
-    text = "#version 3.7;\n" + global_settings(manifest, radiosity)
+    text = "#version 3.7;\n" + global_settings(manifest, radiosity, sky)
     text += '#include "scene.inc"\ncamera { SL_Camera }\nbackground { rgb 0 }\n'
     if frame is not None and any(e > 0 for e in frame["sun_irradiance"]):
         text += gltf_to_pov.sun_light(scene, frame["sun_direction"], frame["sun_irradiance"])

@@ -179,13 +179,14 @@ TEST_F(RendererAgreement, GiAndSkyImagesAgreeOnAverage) {
     const double gi_ratio = mean_luminance(povray_->gi) / mean_luminance(blender_->gi);
     const double sky_ratio = mean_luminance(povray_->sky) / mean_luminance(blender_->sky);
     std::printf("mean luminance POV-Ray / Cycles: GI %.3f, sky %.3f\n", gi_ratio, sky_ratio);
-    // 15%: the image means average out Cycles' noise (<1% over 12288
-    // pixels), but POV-Ray's radiosity interpolates a sparse irradiance
-    // cache (error_bound 0.5), which is biased by several per cent. Missing
-    // bounces, a sky that lights nothing but itself, or a wrong pi would be
-    // off by 40% or more.
-    EXPECT_NEAR(gi_ratio, 1.0, 0.15);
-    EXPECT_NEAR(sky_ratio, 1.0, 0.15);
+    // 3%: the image means average out Cycles' noise (<1% over 12288
+    // pixels), and POV-Ray's sparse irradiance cache (error_bound 0.5) left
+    // both means within 1.2% of Cycles' here (GI 1.006-1.011, sky 1.007).
+    // One bounce fewer or more is 5% in this hall at 2 bounces (the sky's
+    // radiosity once had a level too few: 0.953), and a sky that lights
+    // nothing but itself or a wrong pi would be off by 40% or more.
+    EXPECT_NEAR(gi_ratio, 1.0, 0.03);
+    EXPECT_NEAR(sky_ratio, 1.0, 0.03);
 }
 
 }  // namespace

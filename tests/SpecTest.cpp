@@ -191,10 +191,11 @@ TEST(Spec, ANumberTooLargeForADoubleIsNamedWithItsPlace) {
 TEST(Spec, EachRenderersLimitsAreNamed) {
     json povray = good_spec();
     povray["render"]["renderer"] = "povray";
-    povray["render"]["bounces"] = 21;
-    EXPECT_EQ(test::error_of([&] { parse_bake_spec(povray.dump(), ".", "spec.json", false); }),
-              "spec.json: render.bounces: POV-Ray's radiosity follows at most 20 bounces, got 21");
     povray["render"]["bounces"] = 20;
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(povray.dump(), ".", "spec.json", false); }),
+              "spec.json: render.bounces: POV-Ray's radiosity follows at most 19 bounces of the "
+              "sky, got 20");
+    povray["render"]["bounces"] = 19;
     povray["image"] = {{"width", 1}, {"height", 1}};  // POV-Ray renders a single pixel
     EXPECT_NO_THROW(parse_bake_spec(povray.dump(), ".", "spec.json", false));
 }

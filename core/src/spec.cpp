@@ -25,7 +25,9 @@ using nlohmann::json;
 namespace {
 
 constexpr int kMaxImageSide = 16384;
-constexpr int kPovrayMaxBounces = 20;
+// POV-Ray's radiosity has at most 20 levels (its recursion_limit), and the
+// sky's light spends the first on its direct light (povray_render.py).
+constexpr int kPovrayMaxBounces = 19;
 constexpr int kBlenderMinPixels = 4;
 constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
 
@@ -299,11 +301,10 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         spec.atlas_texels_per_meter = t;
     }
     if (root.contains("jobs")) spec.jobs = r.integer_in(root, "", "jobs", 1, 256);
-    // POV-Ray's radiosity follows at most 20 bounces (its recursion_limit).
     if (spec.renderer == "povray" && spec.bounces > kPovrayMaxBounces)
         r.fail("render.bounces", "POV-Ray's radiosity follows at most " +
-                                     std::to_string(kPovrayMaxBounces) + " bounces, got " +
-                                     std::to_string(spec.bounces));
+                                     std::to_string(kPovrayMaxBounces) +
+                                     " bounces of the sky, got " + std::to_string(spec.bounces));
     // Cycles renders no image smaller than 4 x 4 pixels (a cubemap face alike).
     if (spec.renderer == "blender" &&
         (spec.width < kBlenderMinPixels || spec.height < kBlenderMinPixels))
