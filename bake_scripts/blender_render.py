@@ -294,6 +294,14 @@ def make_lambert(material):
     if not material.use_nodes:
         material.use_nodes = True
     tree = material.node_tree
+    # glTF multiplies COLOR_0 into the base colour, and the importer wires a
+    # Color Attribute node into that product; sunlapse's other renderers and
+    # its runtime use the base colour alone (docs/materials.md), so the
+    # vertex colour is replaced by white, the product's identity.
+    for node in [n for n in tree.nodes if n.type == "VERTEX_COLOR"]:
+        for link in list(node.outputs["Color"].links):
+            link.to_socket.default_value = (1.0, 1.0, 1.0, 1.0)
+            tree.links.remove(link)
     principled = next((n for n in tree.nodes if n.type == "BSDF_PRINCIPLED"), None)
     output = next((n for n in tree.nodes if n.type == "OUTPUT_MATERIAL" and n.is_active_output), None)
     if output is None:

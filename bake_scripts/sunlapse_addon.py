@@ -157,7 +157,8 @@ def write_spec(context):
     temporary_scene = scene_path + ".tmp.glb"
     result = bpy.ops.export_scene.gltf(
         filepath=temporary_scene, export_format="GLB", export_yup=True, export_apply=True,
-        export_normals=True, export_cameras=True, export_lights=False, use_selection=False)
+        export_normals=True, export_cameras=True, export_lights=False, use_selection=False,
+        export_colors=False)  # the bake and the runtime use the base colour alone
     if "FINISHED" not in result:
         raise SpecError(f"exporting the scene to {scene_path} failed")
     os.replace(temporary_scene, scene_path)

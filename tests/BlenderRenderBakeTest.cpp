@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "mini_gltf.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/image.h"
 #include "sunlapse/manifest.h"
@@ -428,6 +429,40 @@ TEST(BlenderRenderSeeds, TheSkysSeedIsNoFramesAndNotTheReferencesDefault) {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("apart"), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("clash"), std::string::npos) << r.output;
+}
+
+// glTF multiplies COLOR_0 into the base colour; the runtime's direct light,
+// POV-Ray and the atlas's irradiance x albedo use the base colour alone, so
+// the bake must too (docs/materials.md). A floor of albedo (0.8, 0.6, 0.4)
+// carrying a COLOR_0 of 0.25, under a sun straight up with irradiance pi:
+// its direct radiance is the albedo, where Blender's importer, left alone,
+// made it a quarter of that.
+TEST(BlenderRenderVertexColours, AreNotPartOfTheAlbedo) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not installed (apt-get install blender)";
+    const fs::path dir = test::scratch_dir();
+    std::vector<test::AtlasQuad> floor = {test::atlas_test_quads()[0]};
+    floor[0].vertex_color = glm::vec3(0.25f);
+    test::write_atlas_gltf(dir / "floor.gltf", floor, "Top", {0, 3, 0.01f}, {0, 0, 0});
+    Manifest m = hall_manifest();
+    m.scene = (dir / "floor.gltf").string();
+    m.camera = "Top";
+    m.bounces = 0;
+    m.sky_irradiance = glm::dvec3(0);
+    m.frames.resize(1);
+    m.frames[0].sun_elevation_deg = 90;
+    m.frames[0].sun_direction = glm::dvec3(0, 1, 0);
+    m.frames[0].sun_irradiance = glm::dvec3(M_PI);
+    write_manifest(dir / "manifest.json", m);
+    const auto r = run_blender_render(dir / "manifest.json", dir, "--frames 0");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Image direct = read_image(dir / "direct/0000.exr");
+    const glm::vec3 albedo = floor[0].albedo;
+    // 1%: a flat floor under one parallel sun has no shadow and no edge in
+    // view; what is left is Cycles' sampling of the sun's disc. A vertex
+    // colour kept in the albedo would be 75 % off.
+    for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(channel_mean(direct, c), albedo[c], 0.01 * albedo[c]) << "channel " << c;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,9 @@ struct AtlasQuad {
     glm::vec2 uv1_origin, uv1_a, uv1_b;
     glm::vec3 albedo;  // linear baseColorFactor
     bool has_uv1 = true;
+    // When set, a COLOR_0 of this colour at every corner: glTF multiplies it
+    // into the base colour, which sunlapse's renderers do not.
+    std::optional<glm::vec3> vertex_color;
 };
 
 // Two charts: a 4 x 4 m floor (y = 0) in the atlas's left half and a
@@ -62,7 +66,8 @@ inline std::vector<AtlasQuad> atlas_test_quads() {
 }
 
 // Writes the quads as a .gltf with a .bin beside it, one mesh node per quad
-// (named as the quad; TEXCOORD_1 unless has_uv1 is false) and a camera node
+// (named as the quad; TEXCOORD_1 unless has_uv1 is false, COLOR_0 where
+// vertex_color is set) and a camera node
 // `camera_name` at `eye` looking at `target` (up +Y), yfov 0.9 rad.
 inline void write_atlas_gltf(const std::filesystem::path& path, const std::vector<AtlasQuad>& quads,
                              const std::string& camera_name, glm::vec3 eye, glm::vec3 target) {
@@ -104,7 +109,16 @@ inline void write_atlas_gltf(const std::filesystem::path& path, const std::vecto
         json attributes = {{"POSITION", add(pos, "VEC3", 4, true)},
                            {"NORMAL", add(nrm, "VEC3", 4, false)}};
         if (q.has_uv1) attributes["TEXCOORD_1"] = add(uv, "VEC2", 4, false);
-        const unsigned short index[6] = {0, 1, 2, 0, 2, 3};
+        if (q.vertex_color) {
+            std::vector<float> colors;
+            for (int corner = 0; corner < 4; ++corner)
+                colors.insert(colors.end(),
+                              {q.vertex_color->x, q.vertex_color->y, q.vertex_color->z});
+            attributes["COLOR_0"] = add(colors, "VEC3", 4, false);
+        }
+        // Wound counter-clockwise about n, as glTF's front faces are: (a, b)
+        // is clockwise about b x a.
+        const unsigned short index[6] = {0, 2, 1, 0, 3, 2};
         const std::size_t offset = bytes.size();
         bytes.resize(offset + sizeof index + 2);  // padded to 4 bytes for the next view
         std::memcpy(bytes.data() + offset, index, sizeof index);
