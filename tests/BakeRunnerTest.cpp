@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -521,6 +522,54 @@ TEST_F(FakeBlenderBake, ChangedRendererIsRefused) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_CONTAINS(r.output, "was baked with blender, not povray");
     EXPECT_CONTAINS(r.output, "--force");
+}
+
+// The spec refuses a renderer that cannot bake it; a renderer named on the
+// command line is held to the same rules, before the folder is made. Before,
+// POV-Ray baked a cubemap spec as one stretched camera view and said
+// "complete", and a spec with probes failed only after every frame.
+TEST_F(FakeBlenderBake, ARendererNamedOnTheCommandLineMustBeAbleToBakeTheSpec) {
+    const auto spec_with = [&](const std::function<void(nlohmann::json&)>& change) {
+        nlohmann::json spec = nlohmann::json::parse(read_text(spec_));
+        change(spec);
+        std::ofstream(spec_) << spec.dump(1);
+    };
+    const std::string prefix = "sunlapse: error: --renderer povray: " + spec_.string() + ": ";
+    spec_with([](nlohmann::json& s) {
+        s["mode"] = "cubemap";
+        s["image"] = {{"width", 16}, {"height", 16}};
+    });
+    RunResult r = bake("--renderer povray");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, prefix +
+                                  "render.renderer: mode \"cubemap\" is baked by "
+                                  "\"blender\" only, got \"povray\"\n");
+    spec_with([](nlohmann::json& s) {
+        s["mode"] = "screen";
+        s["probes"] = {{"spacing_m", 2.0}};
+    });
+    r = bake("--renderer povray");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(
+        r.output, prefix + "probes: only the \"blender\" renderer bakes probes, got \"povray\"\n");
+    spec_with([](nlohmann::json& s) {
+        s.erase("probes");
+        s["render"]["bounces"] = 20;
+    });
+    r = bake("--renderer povray");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, prefix +
+                                  "render.bounces: POV-Ray's radiosity follows at most 19 "
+                                  "bounces of the sky, got 20\n");
+    spec_with([](nlohmann::json& s) {
+        s["render"] = {{"renderer", "povray"}, {"samples", 16}, {"bounces", 3}};
+        s["image"] = {{"width", 3}, {"height", 2}};
+    });
+    r = bake("--renderer blender");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "sunlapse: error: --renderer blender: " + spec_.string() +
+                                  ": image: Blender renders at least 4 x 4 pixels, got 3x2\n");
+    EXPECT_FALSE(fs::exists(out_)) << "a refused renderer touches no folder";
 }
 
 TEST_F(FakeBlenderBake, FailingRendererNamesTheFrameAndTheLogTail) {

@@ -709,9 +709,12 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
     job.threads = options.threads;
     job.manifest = plan_day(spec);
     job.manifest.renderer = renderer_name(job.renderer);
-    if (job.manifest.mode == "atlas" && job.renderer != Renderer::blender)
-        throw Error(std::string("--renderer ") + renderer_name(job.renderer) +
-                    ": mode \"atlas\" is baked by blender only (Cycles' texture bake)");
+    // The spec checked its own renderer; one named on the command line is
+    // checked against the spec here, before the folder is touched.
+    if (options.renderer)
+        if (const auto refusal = renderer_refusal(spec, renderer_name(job.renderer)))
+            throw Error(std::string("--renderer ") + renderer_name(job.renderer) + ": " +
+                        options.spec_path.string() + ": " + refusal->key + ": " + refusal->reason);
     job.bake_dir = fs::absolute(options.out_dir).lexically_normal();
     // A bad --frames is refused before the folder is made or touched.
     if (!options.frames.empty()) parse_frame_range(options.frames, int(job.manifest.frames.size()));

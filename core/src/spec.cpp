@@ -202,6 +202,30 @@ std::string civil_date_problem(const std::string& text, CivilDate& date) {
     return {};
 }
 
+std::optional<RendererRefusal> renderer_refusal(const BakeSpec& spec, const std::string& renderer) {
+    const std::string got = ", got \"" + renderer + "\"";
+    // Only the Blender scripts render cube faces, bake atlases (Cycles'
+    // texture bake) and bake probes (blender_cubemap.py, blender_atlas.py,
+    // blender_probes.py).
+    if ((spec.mode == "cubemap" || spec.mode == "atlas") && renderer != "blender")
+        return RendererRefusal{"render.renderer",
+                               "mode \"" + spec.mode + "\" is baked by \"blender\" only" + got};
+    if (spec.probe_spacing_m && renderer != "blender")
+        return RendererRefusal{"probes", "only the \"blender\" renderer bakes probes" + got};
+    if (renderer == "povray" && spec.bounces > kPovrayMaxBounces)
+        return RendererRefusal{"render.bounces", "POV-Ray's radiosity follows at most " +
+                                                     std::to_string(kPovrayMaxBounces) +
+                                                     " bounces of the sky, got " +
+                                                     std::to_string(spec.bounces)};
+    // Cycles renders no image smaller than 4 x 4 pixels (a cubemap face alike).
+    if (renderer == "blender" &&
+        (spec.width < kBlenderMinPixels || spec.height < kBlenderMinPixels))
+        return RendererRefusal{
+            "image", "Blender renders at least " + std::to_string(kBlenderMinPixels) + " x " +
+                         std::to_string(kBlenderMinPixels) + " pixels, got " + size_text(spec)};
+    return std::nullopt;
+}
+
 BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                          const std::string& where, bool check_scene) {
     const json root = parse_json_text(json_text, where);
@@ -283,10 +307,6 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                    "must be <= " +
                        std::to_string(kMaxImageSide / kCubeFaces) + ", got " +
                        std::to_string(spec.width));
-        // Only the Blender script renders cube faces (bake_scripts/blender_cubemap.py).
-        if (spec.renderer != "blender")
-            r.fail("render.renderer",
-                   "mode \"cubemap\" is baked by \"blender\" only, got \"" + spec.renderer + "\"");
     }
 
     if (root.contains("atlas")) {
@@ -301,19 +321,6 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         spec.atlas_texels_per_meter = t;
     }
     if (root.contains("jobs")) spec.jobs = r.integer_in(root, "", "jobs", 1, 256);
-    if (spec.renderer == "povray" && spec.bounces > kPovrayMaxBounces)
-        r.fail("render.bounces", "POV-Ray's radiosity follows at most " +
-                                     std::to_string(kPovrayMaxBounces) +
-                                     " bounces of the sky, got " + std::to_string(spec.bounces));
-    // Cycles renders no image smaller than 4 x 4 pixels (a cubemap face alike).
-    if (spec.renderer == "blender" &&
-        (spec.width < kBlenderMinPixels || spec.height < kBlenderMinPixels))
-        r.fail("image", "Blender renders at least " + std::to_string(kBlenderMinPixels) + " x " +
-                            std::to_string(kBlenderMinPixels) + " pixels, got " + size_text(spec));
-    // Only the Blender script bakes atlases (Cycles' texture bake, bake_scripts/blender_atlas.py).
-    if (spec.mode == "atlas" && spec.renderer != "blender")
-        r.fail("render.renderer",
-               "mode \"atlas\" is baked by \"blender\" only, got \"" + spec.renderer + "\"");
     if (root.contains("probes")) {
         const json& probes = r.object(root, "", "probes");
         r.check_keys(probes, "probes", {"spacing_m"}, {"spacing_m"});
@@ -321,12 +328,10 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         if (!(spacing >= 0.05 && spacing <= 1000))
             r.fail("probes.spacing_m",
                    "must be in [0.05, 1000] metres, got " + format_number(spacing));
-        // Only the Blender script bakes probes (bake_scripts/blender_probes.py).
-        if (spec.renderer != "blender")
-            r.fail("probes",
-                   "only the \"blender\" renderer bakes probes, got \"" + spec.renderer + "\"");
         spec.probe_spacing_m = spacing;
     }
+    if (const auto refusal = renderer_refusal(spec, spec.renderer))
+        r.fail(refusal->key, refusal->reason);
 
     if (check_scene) {
         std::error_code ec;

@@ -59,6 +59,15 @@ struct CivilDate {
 };
 std::string civil_date_problem(const std::string& text, CivilDate& date);
 
+// What keeps `renderer` ("blender" or "povray") from baking the spec: its
+// mode, its probes, its bounces or its image size, as the spec key at fault
+// and why; nullopt when nothing does. parse_bake_spec() refuses the spec's
+// own renderer with it, and `bake --renderer` the one it names.
+struct RendererRefusal {
+    std::string key, reason;
+};
+std::optional<RendererRefusal> renderer_refusal(const BakeSpec& spec, const std::string& renderer);
+
 // Reads, validates and resolves a spec file, including that the scene file
 // exists and holds the named camera.
 BakeSpec read_bake_spec(const std::filesystem::path& spec_path);
