@@ -645,6 +645,31 @@ TEST_F(FakeBlenderBake, EmittedJobsNeverReplaceTheSpecOrTheManifest) {
     EXPECT_TRUE(rendered().empty());
 }
 
+// A job list that cannot be written is refused before the folder is touched:
+// before, --force had discarded every image, and a plain run had removed the
+// adaptive record, by the time the path was found to be a folder.
+TEST_F(FakeBlenderBake, AnUnwritableJobListTouchesNoFolder) {
+    ASSERT_EQ(bake().exit_code, 0);
+    const std::string old_hash = manifest()["spec_hash"];
+    write_text_file(out_ / "adaptive.json", "{}");
+    fs::create_directories(dir_ / "a-folder");
+    const std::string refusal = "sunlapse: error: --emit-jobs " + (dir_ / "a-folder").string() +
+                                ": is a folder, not a file\n";
+    RunResult r = bake("--emit-jobs " + quoted(dir_ / "a-folder"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, refusal);
+    EXPECT_TRUE(fs::exists(out_ / "adaptive.json"));
+    TinySpec changed;
+    changed.samples = 32;
+    write_tiny_spec(dir_, changed);
+    r = bake("--force --emit-jobs " + quoted(dir_ / "a-folder"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, refusal);
+    EXPECT_EQ(r.output.find("discarding"), std::string::npos) << r.output;
+    EXPECT_EQ(manifest()["spec_hash"], old_hash);
+    EXPECT_TRUE(fs::exists(out_ / "gi" / "0003.exr"));
+}
+
 TEST_F(FakeBlenderBake, EmittedJobsRunElsewhereThenBakeOnlyVerifies) {
     const fs::path jobs = dir_ / "jobs.sh";
     RunResult r = bake("--emit-jobs " + quoted(jobs));

@@ -45,17 +45,19 @@ class SlurmFarmBake : public ::testing::Test {
         return o;
     }
 
-    // A Blender that answers --version and fails every render, saying why;
+    // A Blender that answers --version and fails every render after
+    // `seconds`, saying why;
     // returns a PATH that finds it first (sbatch passes this process's
     // environment on to the tasks).
-    std::string fake_failing_blender(const std::string& why) const {
+    std::string fake_failing_blender(const std::string& why, int seconds = 1) const {
         const fs::path bin = dir_ / "bin";
         fs::create_directories(bin);
         write_text_file(bin / "blender",
                         "#!/bin/sh\n"
                         "if [ \"$1\" = --version ]; then echo 'Blender 9.9 (fake)'; exit 0; fi\n"
-                        "sleep 1; echo 'fake blender: " +
-                            why + "' >&2; exit 1\n");
+                        "sleep " +
+                            std::to_string(seconds) + "; echo 'fake blender: " + why +
+                            "' >&2; exit 1\n");
         fs::permissions(bin / "blender", fs::perms::owner_all);
         return bin.string() + ":" + std::getenv("PATH");
     }
@@ -290,4 +292,52 @@ TEST_F(SlurmFarmBake, CommandLineSubmitsWithoutWaitingAndReportsStatus) {
     EXPECT_CONTAINS(r.output, "failed: frame 0 (Slurm array task " + record.job_id + "_1, FAILED");
     EXPECT_CONTAINS(r.output, "fake blender: gave up");
     EXPECT_CONTAINS(r.output, "0 of 1 frames done, sky missing");
+}
+
+// --status knows a POV-Ray bake's frames have no noise image: before, it read
+// the manifest as a Blender bake's, called every frame failed and exited 1
+// on a complete bake forever.
+TEST_F(SlurmFarmBake, StatusOfACompletePovrayBakeIsComplete) {
+    if (!test::have_program("povray"))
+        GTEST_SKIP() << "povray is not on PATH (Debian package povray)";
+    test::TinySpec spec;
+    spec.renderer = "povray";
+    spec.first_minute = spec.last_minute = 720;
+    const std::string bake = "bake " + test::quoted(test::write_tiny_spec(dir_, spec)) + " -o " +
+                             test::quoted(dir_ / "pov") + " --farm slurm";
+    test::RunResult r = test::run_cli(bake);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = test::run_cli(bake + " --status");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "1 of 1 frames done and the sky");
+    EXPECT_EQ(r.output.find("failed"), std::string::npos) << r.output;
+}
+
+// A rerun while an earlier job is live is refused before anything is
+// discarded: before, --force deleted the folder's images and rewrote its
+// manifest first, and the live job's tasks then delivered frames of the old
+// spec into the new bake.
+TEST_F(SlurmFarmBake, ALiveJobIsRefusedBeforeForceDiscardsAnything) {
+    test::TinySpec spec = three_frames();
+    const fs::path spec_path = test::write_tiny_spec(dir_, spec);
+    const std::string bake =
+        "bake " + test::quoted(spec_path) + " -o " + test::quoted(dir_ / "farm");
+    test::RunResult r = test::run_cli(bake + " --frames 0:0");  // frame 0 and the sky, here
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::string hash = read_manifest(dir_ / "farm" / "manifest.json").spec_hash;
+    {
+        const test::ScopedEnv path("PATH", fake_failing_blender("too slow", 120));
+        r = test::run_cli(bake + " --farm slurm --no-wait");
+        ASSERT_EQ(r.exit_code, 0) << r.output;
+    }
+    const SlurmSubmission live = read_submission(dir_ / "farm");
+    spec.samples = 32;
+    test::write_tiny_spec(dir_, spec);
+    r = test::run_cli(bake + " --farm slurm --force");
+    test::run_command("scancel " + live.job_id);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_CONTAINS(r.output, "Slurm job " + live.job_id + " of an earlier bake still has");
+    EXPECT_EQ(r.output.find("discarding"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir_ / "farm" / "gi" / "0000.exr"));
+    EXPECT_EQ(read_manifest(dir_ / "farm" / "manifest.json").spec_hash, hash);
 }

@@ -808,6 +808,13 @@ ExistingPlan check_existing_plan(const fs::path& dir, const Manifest& planned,
 
 BakeSummary run_bake(const BakeOptions& options) {
     const bool emit = !options.emit_jobs.empty();
+    // A job list that cannot be written is refused before prepare_bake()
+    // touches the folder (--force discards its images there); that it
+    // replaces none of the bake's files is checked once they are known.
+    if (emit)
+        check_output_path(options.emit_jobs, "--emit-jobs", {},
+                          {{options.spec_path, "the spec"},
+                           {options.out_dir / "manifest.json", "the bake's manifest"}});
     // Plan and compare first, without the renderer: a folder that needs
     // nothing can be verified on a machine that has none.
     BakeJob job = prepare_bake(options, false);

@@ -69,6 +69,20 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     } catch (const Error&) {
         renderer_here = false;
     }
+    // A live job of an earlier submission is refused before prepare_bake():
+    // with --force it would discard the folder's images, and that job's
+    // tasks would then deliver frames of the old spec into the new bake.
+    const fs::path dir = fs::absolute(options.bake.out_dir).lexically_normal();
+    if (fs::exists(submission_record_path(dir))) {
+        const SlurmSubmission earlier = read_submission(dir);
+        const SlurmProgress progress = query_slurm_progress(earlier);
+        if (progress.live())
+            throw Error(dir.string() + ": Slurm job " + earlier.job_id +
+                        " of an earlier bake still has " +
+                        std::to_string(progress.queued + progress.running) +
+                        " tasks queued or running; watch it with --status, or scancel " +
+                        earlier.job_id + " before resubmitting");
+    }
     BakeJob job = prepare_bake(options.bake, renderer_here);
     // Each node finds its own renderer on its PATH.
     job.blender_program = "blender";
@@ -76,16 +90,6 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
 
     FarmBakeSummary summary;
     summary.bake_dir = job.bake_dir;
-    if (fs::exists(submission_record_path(job.bake_dir))) {
-        const SlurmSubmission earlier = read_submission(job.bake_dir);
-        const SlurmProgress progress = query_slurm_progress(earlier);
-        if (progress.live())
-            throw Error(job.bake_dir.string() + ": Slurm job " + earlier.job_id +
-                        " of an earlier bake still has " +
-                        std::to_string(progress.queued + progress.running) +
-                        " tasks queued or running; watch it with --status, or scancel " +
-                        earlier.job_id + " before resubmitting");
-    }
 
     const int frame_count = static_cast<int>(job.manifest.frames.size());
     const std::vector<int> selected = options.bake.frames.empty()
@@ -152,6 +156,7 @@ FarmBakeSummary slurm_bake_status(const FarmBakeOptions& options) {
     BakeJob job;
     job.bake_dir = dir;
     job.manifest = read_manifest(dir / "manifest.json");
+    job.renderer = parse_renderer(job.manifest.renderer);  // which images a frame has
     FarmBakeSummary summary;
     summary.bake_dir = dir;
     summary.job_id = submission.job_id;
