@@ -9,9 +9,11 @@
 #include <vector>
 
 #include "atlas_scene.h"
+#include "bake_fixture.h"  // EXPECT_CONTAINS
 #include "mini_gltf.h"
 #include "sunlapse/error.h"
 #include "sunlapse/files.h"
+#include "sunlapse/manifest.h"
 #include "sunlapse/spec.h"
 #include "test_support.h"
 #include "tiny_scene.h"
@@ -296,6 +298,44 @@ TEST(Spec, PlanRefusesToOrphanTheFramesOfAnotherSpec) {
         << r.output;
     EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
     EXPECT_EQ(read_text_file(f.manifest), baked);
+}
+
+// Frames an --emit-jobs farm rendered are on disk before any manifest names
+// them (the verifying bake does). A plan of another spec over them, or over
+// a manifest that does not read, is refused all the same: before, it
+// replaced the manifest, and the next bake took the old images for its own.
+TEST(Spec, PlanRefusesImagesOnDiskThatNoManifestNamesYet) {
+    const Folder f = prepare(good_spec().dump(2));
+    ASSERT_EQ(test::run_cli(plan_args(f)).exit_code, 0);
+    fs::create_directories(f.out / "gi");
+    std::ofstream(f.out / "gi" / "0002.exr") << "rendered elsewhere";
+    const std::string planned = read_text_file(f.manifest);
+    json other = good_spec();
+    other["render"]["samples"] = 16;
+    std::ofstream(f.spec) << other.dump(2);
+    auto r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "sunlapse: error: " + f.manifest.string() +
+                                  " was planned from another spec (spec hash ");
+    EXPECT_CONTAINS(r.output, ", and " + f.out.string() +
+                                  " holds 1 rendered image that a bake of " + f.spec.string() +
+                                  " would take for its own; plan into another folder, or run "
+                                  "`sunlapse bake` with --force");
+    EXPECT_EQ(read_text_file(f.manifest), planned);
+
+    std::ofstream(f.manifest) << "{ torn";
+    r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "sunlapse: error: " + f.manifest.string());
+    EXPECT_CONTAINS(r.output, "(whose spec cannot be told), and " + f.out.string() +
+                                  " holds 1 rendered image that");
+    EXPECT_EQ(read_text_file(f.manifest), "{ torn");
+
+    // Without images a manifest that does not read is replaced.
+    fs::remove_all(f.out / "gi");
+    r = test::run_cli(plan_args(f));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NO_THROW(read_manifest(f.manifest));
 }
 
 TEST(Spec, PlanReplacesAPlanOfAnotherSpecWithNothingRendered) {

@@ -779,6 +779,25 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
     return job;
 }
 
+namespace {
+
+// The images a bake has left in DIR, named by its manifest or not: what
+// discard_outputs() would remove, temporaries aside.
+std::size_t bake_images_on_disk(const fs::path& dir) {
+    std::size_t count = 0;
+    std::error_code ec;
+    for (const char* sub : {"direct", "gi", "noise", "probes"}) {
+        if (!fs::is_directory(dir / sub, ec)) continue;
+        for (auto it = fs::recursive_directory_iterator(dir / sub, ec);
+             !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+            count += it->is_regular_file(ec) && lower_extension(it->path()) == ".exr" &&
+                     it->path().filename().string().rfind(".tmp-", 0) != 0;
+    }
+    return count + (fs::is_regular_file(dir / kSkyImagePath, ec) ? 1 : 0);
+}
+
+}  // namespace
+
 ExistingPlan check_existing_plan(const fs::path& dir, const Manifest& planned,
                                  const fs::path& spec_path) {
     const fs::path path = dir / "manifest.json";
@@ -786,23 +805,36 @@ ExistingPlan check_existing_plan(const fs::path& dir, const Manifest& planned,
     if (!fs::exists(path)) return plan;
     plan.lock = lock_bake_folder(dir);
     std::optional<Manifest> old;
+    std::string unreadable;
     try {
         old = read_manifest(path);
-    } catch (const Error&) {
-        return plan;  // nothing bake could resume from; the new plan lets it verify the images
+    } catch (const Error& e) {
+        unreadable = e.what();
     }
-    const std::size_t rendered = manifest_files(*old).size();
-    if (old->spec_hash == planned.spec_hash) {
+    const std::size_t rendered = old ? manifest_files(*old).size() : 0;
+    if (old && old->spec_hash == planned.spec_hash) {
         plan.keep = true;
         plan.rendered_files = rendered;
         return plan;
     }
+    const std::string remedy =
+        "; plan into another folder, or run `sunlapse bake` with --force to discard them and "
+        "re-bake";
+    const std::string hashes = old ? "(spec hash " + old->spec_hash + " there, " +
+                                         planned.spec_hash + " for " + spec_path.string() + ")"
+                                   : "";
     if (rendered > 0)
         throw Error(path.string() + " names " + std::to_string(rendered) +
-                    " rendered files of another spec (spec hash " + old->spec_hash + " there, " +
-                    planned.spec_hash + " for " + spec_path.string() +
-                    "); plan into another folder, or run `sunlapse bake` with --force to "
-                    "discard them and re-bake");
+                    " rendered files of another spec " + hashes + remedy);
+    // Images the manifest does not name yet (an --emit-jobs farm's, which a
+    // bake verifies) are a bake's all the same.
+    const std::size_t on_disk = bake_images_on_disk(dir);
+    if (on_disk > 0)
+        throw Error((old ? path.string() + " was planned from another spec " + hashes
+                         : unreadable + " (whose spec cannot be told)") +
+                    ", and " + dir.string() + " holds " + std::to_string(on_disk) +
+                    (on_disk == 1 ? " rendered image" : " rendered images") + " that a bake of " +
+                    spec_path.string() + " would take for its own" + remedy);
     return plan;
 }
 

@@ -218,11 +218,13 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs);
 // renders into it):
 // - Keep it, when it was planned from the same spec: its rendered frames
 //   stay named, and bake resumes from them.
-// - Refuse (Error), when it names rendered files of another spec: a new plan
-//   would orphan them, and a bake would then take them for the new spec's.
-//   That is what `bake --force` is for.
-// - Otherwise (no manifest, nothing rendered yet, or a manifest that does
-//   not read, which bake would refuse to resume from) plan writes its own.
+// - Refuse (Error), when it names rendered files of another spec, or when it
+//   is another spec's or does not read and the folder holds images all the
+//   same (an --emit-jobs farm's, not yet verified): a new plan would orphan
+//   them, and a bake would then take them for the new spec's. That is what
+//   `bake --force` is for.
+// - Otherwise (no manifest, or one of another spec or unreadable over a
+//   folder without images) plan writes its own.
 struct ExistingPlan {
     bool keep = false;
     std::size_t rendered_files = 0;    // that the kept manifest names
