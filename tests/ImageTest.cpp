@@ -62,6 +62,32 @@ TEST(ImageTest, PngRoundTripQuantizesTo8Bits) {
         ASSERT_FLOAT_EQ(back.pixels[i], std::round(image.pixels[i] * 255.0f) / 255.0f);
 }
 
+// A 16-bit PNG of 128 x 257 (no gAMA chunk) reads as 128 / 255, as the 8-bit
+// file of 128 does. Before, libpng took 16-bit samples for linear light and
+// gamma-encoded them (0.729), so `diff` failed two copies of one picture on
+// every pixel. Written by Python's zlib, as a tool writes one.
+TEST(ImageTest, SixteenBitPngHoldsTheSameDisplayValues) {
+    if (!test::have_program("python3")) GTEST_SKIP() << "python3 is not on PATH";
+    const fs::path dir = test::scratch_dir();
+    const fs::path path = dir / "grey16.png";
+    std::ofstream(dir / "write.py") << R"PY(
+import struct, sys, zlib
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+row = b"\0" + struct.pack(">HHH", 32896, 32896, 32896) * 4
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 4, 2, 16, 2, 0, 0, 0))
+png += chunk(b"IDAT", zlib.compress(row * 2)) + chunk(b"IEND", b"")
+open(sys.argv[1], "wb").write(png)
+)PY";
+    const test::RunResult r =
+        test::run_command("python3 '" + (dir / "write.py").string() + "' '" + path.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Image image = read_image(path);
+    ASSERT_EQ(image.width, 4);
+    ASSERT_EQ(image.channels, 3);
+    for (const float v : image.pixels) ASSERT_FLOAT_EQ(v, 128.0f / 255.0f);
+}
+
 TEST(ImageTest, MultiPartExrKeepsPartsAndAttributes) {
     const fs::path path = test::scratch_dir() / "parts.exr";
     std::vector<ExrPart> parts = {{"basis0", ramp(8, 6, 3)}, {"sky", ramp(8, 6, 3)}};

@@ -15,6 +15,9 @@ Image read_png(const std::filesystem::path& path) {
     png.version = PNG_IMAGE_VERSION;
     if (!png_image_begin_read_from_file(&png, path.c_str()))
         throw Error(path.string() + ": not a readable PNG (" + png.message + ")");
+    // A 16-bit file holds display values as an 8-bit one does; libpng's own
+    // default takes it for linear light and would gamma-encode it.
+    png.flags |= PNG_IMAGE_FLAG_16BIT_sRGB;
     const bool alpha = (png.format & PNG_FORMAT_FLAG_ALPHA) != 0;
     // Grey files are expanded to RGB so callers see one layout.
     const int channels = alpha ? 4 : 3;

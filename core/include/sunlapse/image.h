@@ -3,7 +3,10 @@
 // Pixels are interleaved float channels, row 0 at the top, x to the right.
 // EXR files hold linear, scene-referred values; PNG files hold 8-bit display
 // values, which read_image() returns divided by 255 and otherwise untouched
-// (no sRGB decoding: callers decide what the numbers mean).
+// (no sRGB decoding: callers decide what the numbers mean). A 16-bit PNG is
+// read as display values too, rounded to 8 bits; one whose gAMA, sRGB or
+// iCCP chunk says it holds other values (a linear PNG, gAMA 1.0) is
+// converted to sRGB display values by libpng.
 #pragma once
 
 #include <cstddef>
