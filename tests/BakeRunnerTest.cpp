@@ -602,6 +602,28 @@ TEST_F(FakeBlenderBake, ExitZeroWithoutOutputIsAFailure) {
                     "frame 1 failed: blender exited with status 0 (direct/0001.exr: missing)");
 }
 
+// A batch's log gathers every run's; a failure is told in the latest run's
+// words only. Before, a renderer that failed without a word was blamed with
+// the previous run's last lines.
+TEST_F(FakeBlenderBake, AFailureQuotesOnlyTheLatestRunsLog) {
+    {
+        // Twice: the first run also renders the sky, into a log of its own.
+        ScopedEnv fail("FAKE_FAIL_FRAME", "0");
+        for (int run = 0; run < 2; ++run) {
+            const RunResult r = bake();
+            ASSERT_EQ(r.exit_code, 2);
+            ASSERT_NE(r.output.find("fake: exploding on frame 0"), std::string::npos) << r.output;
+        }
+    }
+    ScopedEnv skip("FAKE_SKIP_FRAME", "0");
+    const RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output,
+                    "frame 0 failed: blender exited with status 0 "
+                    "(direct/0000.exr: missing); log ");
+    EXPECT_EQ(r.output.find("exploding"), std::string::npos) << r.output;
+}
+
 TEST_F(FakeBlenderBake, MissingBlenderNamesThePackage) {
     ScopedEnv path("PATH", "/nonexistent");
     const RunResult r = bake();

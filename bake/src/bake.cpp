@@ -341,6 +341,8 @@ void mark_frame_done(BakeJob& job, int index, double seconds) {
     frame.probe_indirect = job.manifest.probes ? probe_indirect_path(index) : "";
 }
 
+constexpr const char* kLogHeader = "# sunlapse bake, ";
+
 void append_log_header(const fs::path& log_path, const RenderCommand& command) {
     std::error_code ec;
     fs::create_directories(log_path.parent_path(), ec);
@@ -348,7 +350,19 @@ void append_log_header(const fs::path& log_path, const RenderCommand& command) {
     const std::time_t now = std::time(nullptr);
     char when[64];
     std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", std::gmtime(&now));
-    log << "# sunlapse bake, " << when << ": " << shell_command(command.argv) << "\n";
+    log << kLogHeader << when << ": " << shell_command(command.argv) << "\n";
+}
+
+// The last `count` lines of `log` that the latest run wrote: those after the
+// latest append_log_header(). A batch's log gathers every run's, so a run
+// that fails silently must not be blamed with an earlier run's words.
+std::vector<std::string> latest_run_tail(const fs::path& log, std::size_t count) {
+    std::vector<std::string> tail = log_tail(log, count);
+    const auto header = std::find_if(tail.rbegin(), tail.rend(), [](const std::string& line) {
+        return line.rfind(kLogHeader, 0) == 0;
+    });
+    tail.erase(tail.begin(), header.base());
+    return tail;
 }
 
 // Render seconds by frame from every log in DIR/logs, later lines winning.
@@ -383,10 +397,8 @@ struct RunningBatch {
 };
 
 std::string log_tail_text(const fs::path& log) {
-    const std::vector<std::string> tail = log_tail(log, 6);
     std::string text;
-    for (const std::string& line : tail) {
-        if (line.rfind("# sunlapse bake", 0) == 0) continue;  // our own header
+    for (const std::string& line : latest_run_tail(log, 6)) {
         if (!text.empty()) text += " | ";
         text += line;
     }
@@ -649,7 +661,7 @@ void forget_frames_without_atlas_scene(BakeJob& job) {
 // The script's own one-line reason ("<marker>..." in the log), else the log's tail.
 std::string failure_reason(const fs::path& log_path, const std::string& marker) {
     std::string reason;
-    for (const std::string& line : log_tail(log_path, 40))
+    for (const std::string& line : latest_run_tail(log_path, 40))
         if (const auto at = line.find(marker); at != std::string::npos)
             reason = line.substr(at + marker.size());
     return reason.empty() ? log_tail_text(log_path) : reason;
