@@ -624,6 +624,19 @@ TEST_F(FakeBlenderBake, AFailureQuotesOnlyTheLatestRunsLog) {
     EXPECT_EQ(r.output.find("exploding"), std::string::npos) << r.output;
 }
 
+// A parent can hand SIGCHLD = SIG_IGN down through exec; the kernel then
+// reaps the renderers unseen. Before, the bake rendered every frame and then
+// waited for its renderer forever (here: until timeout's 30 s).
+TEST_F(FakeBlenderBake, ABakeStartedWithSigchldIgnoredSeesItsRenderersEnd) {
+    const RunResult r = run_command(
+        "timeout 30 python3 -c 'import os, signal, sys; "
+        "signal.signal(signal.SIGCHLD, signal.SIG_IGN); os.execv(sys.argv[1], sys.argv[1:])' "
+        "'" SUNLAPSE_CLI "' bake " +
+        quoted(spec_) + " -o " + quoted(out_));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "4 of 4 frames done and the sky");
+}
+
 TEST_F(FakeBlenderBake, MissingBlenderNamesThePackage) {
     ScopedEnv path("PATH", "/nonexistent");
     const RunResult r = bake();

@@ -111,6 +111,15 @@ struct ExecPlan {
     ::_exit(127);
 }
 
+// SIGCHLD ignored (a disposition a parent can hand down through exec) has
+// the kernel reap children unseen: waitpid() would never report them, and
+// the runner would wait for its renderers forever.
+void see_children_exit() {
+    struct sigaction action {};
+    if (::sigaction(SIGCHLD, nullptr, &action) == 0 && action.sa_handler == SIG_IGN)
+        ::signal(SIGCHLD, SIG_DFL);
+}
+
 }  // namespace
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const fs::path& log_path,
@@ -126,6 +135,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const fs::path&
     const ExecPlan plan(argv);
     const std::string dir = working_dir.string();
     const pid_t parent = ::getpid();
+    see_children_exit();
     pid_ = ::fork();
     if (pid_ == 0) exec_child(plan, log_fd, dir.empty() ? nullptr : dir.c_str(), parent);
     const int fork_errno = errno;
@@ -153,7 +163,10 @@ bool ChildProcess::poll() {
     if (exited_) return true;
     int status = 0;
     const pid_t r = ::waitpid(pid_, &status, WNOHANG);
-    if (r == pid_) record_status(status);
+    if (r == pid_)
+        record_status(status);
+    else if (r < 0 && errno != EINTR)
+        record_lost_child();
     return exited_;
 }
 
@@ -164,8 +177,15 @@ void ChildProcess::wait() {
         if (r == pid_)
             record_status(status);
         else if (r < 0 && errno != EINTR)
-            exited_ = true;
+            record_lost_child();
     }
+}
+
+void ChildProcess::record_lost_child() {
+    // Gone, but not reported to us (reaped elsewhere): its status is not
+    // known, so it did not succeed.
+    exited_ = true;
+    exit_status_ = -1;
 }
 
 void ChildProcess::kill(double grace_seconds) {
@@ -188,6 +208,7 @@ std::string ChildProcess::describe_exit() const {
         return "killed by signal " + std::to_string(signal_) +
                (name ? std::string(" (") + name + ")" : "");
     }
+    if (exit_status_ < 0) return "ended with a status that could not be read";
     return "exited with status " + std::to_string(exit_status_);
 }
 
@@ -197,6 +218,7 @@ CapturedRun run_and_capture(const std::vector<std::string>& argv) {
     if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(argv[0] + ": cannot create a pipe");
     const ExecPlan plan(argv);
     const pid_t parent = ::getpid();
+    see_children_exit();
     const pid_t pid = ::fork();
     if (pid == 0) {
         ::close(fds[0]);

@@ -54,11 +54,12 @@ class ChildProcess {
 
   private:
     void record_status(int status);
+    void record_lost_child();
 
     pid_t pid_ = -1;
     bool exited_ = false;
     bool signalled_ = false;
-    int exit_status_ = 0;
+    int exit_status_ = 0;  // -1: ended, status not known
     int signal_ = 0;
     std::filesystem::path log_path_;
 };
