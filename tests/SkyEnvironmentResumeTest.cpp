@@ -9,10 +9,15 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <thread>
+
+#include <signal.h>
+#include <unistd.h>
 
 #include "sunlapse/bake.h"
 #include "sunlapse/error.h"
 #include "sunlapse/image.h"
+#include "sunlapse/process.h"
 #include "test_support.h"
 
 namespace sunlapse {
@@ -138,6 +143,32 @@ TEST(SkyWork, TheEnvironmentsProcessRunsAndItsFailuresAreNamed) {
     job.blender_program = fake_blender(scratch, "exit 0").string();
     message = test::error_of([&] { render_sky_environment(job); });
     EXPECT_NE(message.find("sky_environment.exr: missing"), std::string::npos) << message;
+}
+
+// After run_bake() installs its interrupt handlers a SIGINT only sets a
+// flag; the environment's own process must look at it. Before, the bake
+// waited the renderer out, wrote the image and exited 0.
+TEST(SkyWork, AnInterruptStopsTheEnvironmentsProcess) {
+    const fs::path scratch = test::scratch_dir();
+    const fs::path dir = scratch / "bake";
+    fs::create_directories(dir);
+    BakeJob job = atlas_job(dir);
+    job.blender_program = fake_blender(scratch, "sleep 30").string();
+    install_interrupt_handlers();
+    std::thread interrupt([] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        ::kill(::getpid(), SIGINT);
+    });
+    const auto start = std::chrono::steady_clock::now();
+    const std::string message = test::error_of([&] { render_sky_environment(job); });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    interrupt.join();
+    clear_interrupt_request();
+    EXPECT_EQ(message.rfind("interrupted: the sky environment was not finished", 0), 0u) << message;
+    // 10 s: the interrupt comes at 0.5 s and the renderer gets 2 s to stop
+    // before it is killed; waiting it out would take 30.
+    EXPECT_LT(seconds, 10.0);
 }
 
 }  // namespace

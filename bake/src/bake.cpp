@@ -700,7 +700,18 @@ void render_sky_environment(const BakeJob& job) {
               << (job.bake_dir / kSkyEnvironmentPath).string()
               << " (the sky was rendered before it existed)\n";
     ChildProcess process(command.argv, command.log_path, command.working_dir);
-    process.wait();
+    // The bake's interrupt handlers are in place here (run_bake): a SIGINT
+    // only sets a flag, which this loop must look at, as the Runner does.
+    while (!process.poll()) {
+        if (interrupt_requested()) {
+            process.kill();
+            throw Error(
+                "interrupted: the sky environment was not finished; the frames and the "
+                "sky are kept in " +
+                job.bake_dir.string() + "; rerun the same command to render it");
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
     const std::string problem = sky_environment_problem(job);
     if (process.succeeded() && problem.empty()) return;
     throw Error(std::string("the sky environment failed: ") + renderer_name(job.renderer) + " " +
