@@ -276,7 +276,10 @@ def gltf_camera_yfov(scene_path, camera_name):
 
 def import_scene(scene_path):
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    result = bpy.ops.import_scene.gltf(filepath=scene_path)
+    try:
+        result = bpy.ops.import_scene.gltf(filepath=scene_path)
+    except RuntimeError as error:  # the importer's own words: "Error: Bad GLB: ..."
+        raise RenderError(f"{scene_path}: the glTF importer failed: {error}".rstrip())
     if "FINISHED" not in result:
         raise RenderError(f"{scene_path}: the glTF importer failed")
     # The sun is the only light: lights that came with the scene would add

@@ -13,7 +13,7 @@ on the first failure. `sunlapse bake` runs this; see docs/bake.md.
 Quality settings (documented in docs/materials.md, POV-Ray section):
   antialiasing: adaptive (method 2), threshold 0.01, depth from samples
   radiosity: count = max(35, 4 x samples), error_bound 0.5,
-  recursion_limit = bounces, nearest_count 10, pretrace from 0.08 to
+  recursion_limit = bounces (the sky: bounces + 1), nearest_count 10, pretrace from 0.08 to
   2 pixels, brightness 1 (so indirect light keeps the sun's units).
 """
 
@@ -130,10 +130,56 @@ def render(manifest, work, name, pov_text, threads):
     return output, seconds
 
 
+class ManifestError(Exception):
+    pass
+
+
+def read_manifest(path):
+    """The manifest's render settings, checked: a ManifestError naming the
+    file and the key otherwise. Only the screen mode without probes is
+    POV-Ray's to bake (sunlapse bake refuses the rest; this is for a
+    command run by hand or by a farm)."""
+    try:
+        with open(path) as f:
+            manifest = json.load(f)
+    except OSError as error:
+        raise ManifestError(f"{path}: cannot read: {error.strerror}")
+    except ValueError as error:
+        raise ManifestError(f"{path}: not JSON: {error}")
+    if not isinstance(manifest, dict):
+        raise ManifestError(f"{path}: expected a JSON object")
+    kinds = {str: "a string", int: "an integer", list: "a list"}
+    for key, kind in (("scene", str), ("camera", str), ("width", int), ("height", int),
+                      ("samples", int), ("bounces", int), ("frames", list)):
+        if key not in manifest:
+            raise ManifestError(f"{path}: missing key '{key}'")
+        if not isinstance(manifest[key], kind) or isinstance(manifest[key], bool):
+            raise ManifestError(f"{path}: key '{key}' must be {kinds[kind]}, "
+                                f"got {manifest[key]!r}")
+    for key in ("width", "height", "samples"):
+        if manifest[key] <= 0:
+            raise ManifestError(f"{path}: key '{key}' must be positive, got {manifest[key]}")
+    if manifest["bounces"] < 0:
+        raise ManifestError(f"{path}: key 'bounces' must be >= 0, got {manifest['bounces']}")
+    mode = manifest.get("mode", "screen")
+    if mode != "screen":
+        raise ManifestError(f"{path}: mode \"{mode}\" is baked by blender only")
+    if manifest.get("probes"):
+        raise ManifestError(f"{path}: probes are baked by blender only")
+    return manifest
+
+
 def main():
     args = parse_args()
-    with open(args.manifest) as f:
-        manifest = json.load(f)
+    if not args.frame_list and not args.sky:
+        print("povray_render: error: nothing to render: give --frames and/or --sky",
+              file=sys.stderr, flush=True)
+        return 1
+    try:
+        manifest = read_manifest(args.manifest)
+    except ManifestError as e:
+        print(f"povray_render: error: {e}", file=sys.stderr, flush=True)
+        return 1
     out = os.path.abspath(args.out)
     work = os.path.join(out, "povray", "work-%d" % os.getpid())
     os.makedirs(work, exist_ok=True)
@@ -170,8 +216,11 @@ def main():
                                    args.threads)
             os.replace(path, os.path.join(out, "sky.exr"))
             print(f"sunlapse: done sky {seconds:.2f}", flush=True)
-    except (gltf_to_pov.ConversionError, RuntimeError, OSError, KeyError, ValueError) as e:
-        print(f"povray_render: error: {e}", flush=True)
+    except KeyError as e:
+        print(f"povray_render: error: {args.manifest}: missing key {e}", file=sys.stderr, flush=True)
+        return 1
+    except (gltf_to_pov.ConversionError, RuntimeError, OSError, ValueError, TypeError) as e:
+        print(f"povray_render: error: {e}", file=sys.stderr, flush=True)
         return 1
     finally:
         shutil.rmtree(work, ignore_errors=True)

@@ -379,6 +379,22 @@ TEST_F(BlenderRenderBadInput, SceneFileMissing) {
     EXPECT_NE(r.output.find("absent.glb: cannot read scene"), std::string::npos) << r.output;
 }
 
+// A scene the importer cannot read is named in the script's one error line
+// (docs/bake-blender.md), which is all `sunlapse bake` quotes; before, the
+// line was the importer's "RuntimeError: Error: Bad GLB: ..." alone.
+TEST_F(BlenderRenderBadInput, TruncatedSceneIsNamed) {
+    const std::string hall = read_text((test::source_root() / "scenes/hall.glb").string());
+    std::ofstream(dir_ / "torn.glb", std::ios::binary) << hall.substr(0, hall.size() / 2);
+    Manifest m = hall_manifest();
+    m.scene = (dir_ / "torn.glb").string();
+    const auto r = run_with(m, "1");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("blender_render: error: " + (dir_ / "torn.glb").string() +
+                            ": the glTF importer failed: "),
+              std::string::npos)
+        << r.output;
+}
+
 }  // namespace
 
 namespace {

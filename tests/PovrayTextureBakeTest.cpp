@@ -6,8 +6,12 @@
 // v flip not mattering along u, and east staying on the image's right.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "bake_fixture.h"
 #include "sunlapse/image.h"
@@ -105,6 +109,55 @@ TEST(PovrayTexture, BaseColourTextureIsTheLambertAlbedo) {
     EXPECT_NEAR(mean_rgb(3, 15, 1), 0.0, 0.02 * albedo);
     EXPECT_NEAR(mean_rgb(33, 45, 1), albedo, 0.02 * albedo) << "east (image right) must be green";
     EXPECT_NEAR(mean_rgb(33, 45, 0), 0.0, 0.02 * albedo);
+}
+
+// povray_render.py run by hand or by a farm: each bad manifest is one line
+// on stderr naming the file and the key, exit status 1, no traceback.
+// Before, a manifest that was not JSON or not there gave a traceback, a
+// missing key printed only its name, a cubemap was rendered as one camera
+// view, and nothing to render exited 0.
+TEST(PovrayRenderBadInput, EachIsOneLineNamingTheFileAndTheKey) {
+    if (!have_program("python3")) GTEST_SKIP() << "python3 is not on PATH (Debian package python3)";
+    const fs::path dir = scratch_dir();
+    const fs::path manifest = dir / "manifest.json";
+    const std::string good = R"({"scene": "/nowhere.glb", "camera": "Top", "width": 8,
+ "height": 8, "samples": 4, "bounces": 1, "frames": []})";
+    const auto run = [&](const std::string& text, const std::string& args = "--sky") {
+        std::ofstream(manifest) << text;
+        // stderr alone: the one line must be there, not on stdout.
+        return run_command("(python3 " +
+                           quoted(source_root() / "bake_scripts" / "povray_render.py") +
+                           " --manifest " + quoted(manifest) + " --out " + quoted(dir / "out") +
+                           " " + args + " 2>&1 >/dev/null)");
+    };
+    const std::string at = "povray_render: error: " + manifest.string() + ": ";
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"{ torn", at + "not JSON: "},
+        {R"({"camera": "Top"})", at + "missing key 'scene'\n"},
+        {std::string(good).replace(good.find("\"width\": 8"), 10, "\"width\": \"8\""),
+         at + "key 'width' must be an integer, got '8'\n"},
+        {std::string(good).replace(good.find("\"samples\": 4"), 12, "\"samples\": 0"),
+         at + "key 'samples' must be positive, got 0\n"},
+        {std::string(good).insert(1, R"("mode": "cubemap", )"),
+         at + "mode \"cubemap\" is baked by blender only\n"},
+        {std::string(good).insert(1, R"("probes": {"spacing_m": 2}, )"),
+         at + "probes are baked by blender only\n"},
+    };
+    for (const auto& [text, message] : cases) {
+        const RunResult r = run(text);
+        EXPECT_EQ(r.exit_code, 1) << text;
+        EXPECT_EQ(r.output.rfind(message, 0), 0u) << r.output;
+        EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+    }
+    fs::remove(manifest);
+    RunResult r = run_command(
+        "(python3 " + quoted(source_root() / "bake_scripts" / "povray_render.py") + " --manifest " +
+        quoted(manifest) + " --out " + quoted(dir) + " --sky 2>&1 >/dev/null)");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.output.rfind(at + "cannot read: No such file or directory\n", 0), 0u) << r.output;
+    r = run(good, "");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.output, "povray_render: error: nothing to render: give --frames and/or --sky\n");
 }
 
 }  // namespace
