@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -77,6 +78,39 @@ TEST(ManifestFeatures, BadValuesAreRefusedNamingTheKey) {
     message = message_for({{"normal", "../elsewhere/n.exr"}, {"albedo", "features_albedo.exr"}});
     EXPECT_NE(message.find("features.normal"), std::string::npos) << message;
     EXPECT_NE(message.find("inside the bake folder"), std::string::npos) << message;
+}
+
+// Every file a manifest names is read (and resumed into) as DIR / name, so
+// each must stay inside the bake folder: a frame's images, its probes, the
+// sky. Before, only the atlas scene and the features were checked, and a
+// frame's "gi": "../../elsewhere.exr" was read from outside.
+TEST(ManifestFeatures, EveryFileItNamesStaysInsideTheBakeFolder) {
+    const fs::path dir = test::scratch_dir();
+    write_manifest(dir / "good.json", one_frame());
+    const nlohmann::json good = json_of(dir / "good.json");
+    const fs::path path = dir / "bad.json";
+    const auto message_for = [&](const std::function<void(nlohmann::json&)>& change) {
+        nlohmann::json j = good;
+        change(j);
+        std::ofstream(path) << j.dump(2);
+        return test::error_of([&] { read_manifest(path); });
+    };
+    EXPECT_EQ(
+        message_for([](nlohmann::json& j) { j["frames"][0]["gi"] = "../elsewhere.exr"; }),
+        path.string() +
+            ": frames[0].gi: must be a path inside the bake folder, got \"../elsewhere.exr\"");
+    EXPECT_EQ(
+        message_for([](nlohmann::json& j) { j["frames"][0]["direct"] = "direct/../../x.exr"; }),
+        path.string() +
+            ": frames[0].direct: must be a path inside the bake folder, got "
+            "\"direct/../../x.exr\"");
+    EXPECT_EQ(
+        message_for([](nlohmann::json& j) { j["frames"][0]["noise"] = "/tmp/noise.exr"; }),
+        path.string() +
+            ": frames[0].noise: must be a path inside the bake folder, got \"/tmp/noise.exr\"");
+    EXPECT_EQ(message_for([](nlohmann::json& j) { j["sky"] = "/etc/sky.exr"; }),
+              path.string() + ": sky: must be a path inside the bake folder, got \"/etc/sky.exr\"");
+    EXPECT_NO_THROW(read_manifest(dir / "good.json"));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // Reading checks every field's presence, type and range and names the file
 // and the key on failure; keys it does not know are ignored, so a newer
 // writer's additions do not break an older reader of the same format_version.
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -39,6 +40,21 @@ class ManifestReader {
         const json& v = field(o, path, key);
         if (!v.is_string()) fail(path + key, "must be a string");
         return v.get<std::string>();
+    }
+
+    // A file the bake wrote, as a path relative to the bake folder that
+    // stays inside it ("gi/0003.exr"), or "" (not rendered): the importer
+    // and the bake read DIR / it, so "../" or an absolute path would read
+    // or overwrite files elsewhere.
+    std::string bake_file(const json& o, const std::string& path, const std::string& key) const {
+        const std::string name = string(o, path, key);
+        const fs::path file(name);
+        const bool escapes =
+            file.is_absolute() || std::any_of(file.begin(), file.end(),
+                                              [](const fs::path& part) { return part == ".."; });
+        if (escapes)
+            fail(path + key, "must be a path inside the bake folder, got \"" + name + "\"");
+        return name;
     }
 
     double number(const json& o, const std::string& path, const std::string& key) const {
@@ -213,7 +229,7 @@ Manifest read_manifest(const fs::path& path) {
     if (m.sky_irradiance.x < 0 || m.sky_irradiance.y < 0 || m.sky_irradiance.z < 0)
         r.fail("sky_irradiance", "must be >= 0");
     m.renderer_version = r.string(j, "", "renderer_version");
-    m.sky = r.string(j, "", "sky");
+    m.sky = r.bake_file(j, "", "sky");
     if (j.contains("atlas_scene")) {
         m.atlas_scene = r.string(j, "", "atlas_scene");
         const fs::path atlas_scene(m.atlas_scene);
@@ -240,7 +256,7 @@ Manifest read_manifest(const fs::path& path) {
         }
     }
     if (j.contains("probes")) m.probes = read_probe_grid(r, r.field(j, "", "probes"));
-    if (j.contains("probe_sky")) m.probe_sky = r.string(j, "", "probe_sky");
+    if (j.contains("probe_sky")) m.probe_sky = r.bake_file(j, "", "probe_sky");
     const json& frames = r.field(j, "", "frames");
     if (!frames.is_array()) r.fail("frames", "must be an array");
     int previous_minute = -1;
@@ -273,12 +289,12 @@ Manifest read_manifest(const fs::path& path) {
         if (f.sun_irradiance.x < 0 || f.sun_irradiance.y < 0 || f.sun_irradiance.z < 0)
             r.fail(p + "sun_irradiance", "must be >= 0");
         f.sky_scale = r.non_negative(fj, p, "sky_scale");
-        f.direct = r.string(fj, p, "direct");
-        f.gi = r.string(fj, p, "gi");
+        f.direct = r.bake_file(fj, p, "direct");
+        f.gi = r.bake_file(fj, p, "gi");
         f.render_seconds = r.non_negative(fj, p, "render_seconds");
-        if (fj.contains("noise")) f.noise = r.string(fj, p, "noise");
+        if (fj.contains("noise")) f.noise = r.bake_file(fj, p, "noise");
         if (fj.contains("probe_indirect")) {
-            f.probe_indirect = r.string(fj, p, "probe_indirect");
+            f.probe_indirect = r.bake_file(fj, p, "probe_indirect");
             if (!m.probes) r.fail(p + "probe_indirect", "needs a top-level 'probes' grid");
         }
         m.frames.push_back(std::move(f));
