@@ -613,10 +613,13 @@ std::shared_ptr<const void> lock_bake_folder(const fs::path& dir) {
     return lock;
 }
 
+// The folders of a bake's images (the sky aside, a file of its own).
+constexpr const char* kImageFolders[] = {"direct", "gi", "noise", "probes"};
+
 void discard_outputs(const fs::path& dir) {
     std::error_code ec;
-    for (const char* sub : {"direct", "gi", "noise", "probes", "logs", "povray"})
-        fs::remove_all(dir / sub, ec);
+    for (const char* sub : kImageFolders) fs::remove_all(dir / sub, ec);
+    for (const char* sub : {"logs", "povray"}) fs::remove_all(dir / sub, ec);
     fs::remove(dir / kSkyImagePath, ec);
     fs::remove(dir / kAtlasScenePath, ec);  // a changed spec may change the lightmap UVs
 }
@@ -809,7 +812,7 @@ namespace {
 std::size_t bake_images_on_disk(const fs::path& dir) {
     std::size_t count = 0;
     std::error_code ec;
-    for (const char* sub : {"direct", "gi", "noise", "probes"}) {
+    for (const char* sub : kImageFolders) {
         if (!fs::is_directory(dir / sub, ec)) continue;
         for (auto it = fs::recursive_directory_iterator(dir / sub, ec);
              !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
