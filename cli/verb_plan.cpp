@@ -66,10 +66,7 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
 }
 
 void run_plan(const PlanOptions& o) {
-    if (!o.plot.empty()) {
-        check_sun_plot_path(o.plot);
-        check_output_path(o.plot, "--plot", ".svg", {{o.spec, "the spec"}});
-    }
+    if (!o.plot.empty()) check_output_path(o.plot, "--plot", ".svg", {{o.spec, "the spec"}});
     const BakeSpec spec = read_bake_spec(o.spec);
     const Manifest manifest = plan_day(spec);
     const fs::path manifest_path = fs::path(o.out_dir) / "manifest.json";

@@ -306,9 +306,17 @@ TEST(Plan, CliRefusesAPlotItCannotWriteBeforeWritingAnything) {
     const auto r =
         test::run_cli("plan '" + (dir / "day.json").string() + "' -o '" + (dir / "out").string() +
                       "' --plot '" + (dir / "sun.png").string() + "'");
-    EXPECT_NE(r.exit_code, 0);
-    EXPECT_NE(r.output.find("--plot: "), std::string::npos) << r.output;
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output,
+              "sunlapse: error: --plot " + (dir / "sun.png").string() + ": must be a .svg file\n");
     EXPECT_FALSE(fs::exists(dir / "out"));
+    // The extension's case is the user's: SUN.SVG is an SVG file. It was
+    // refused by two case-sensitive copies of the check.
+    const auto upper =
+        test::run_cli("plan '" + (dir / "day.json").string() + "' -o '" + (dir / "out").string() +
+                      "' --plot '" + (dir / "SUN.SVG").string() + "'");
+    EXPECT_EQ(upper.exit_code, 0) << upper.output;
+    EXPECT_NE(read_text_file(dir / "SUN.SVG").find("<svg"), std::string::npos);
 }
 
 TEST(SvgPlot, LogAxisLegendAndGapsInTheData) {

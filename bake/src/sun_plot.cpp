@@ -9,12 +9,6 @@
 
 namespace sunlapse {
 
-void check_sun_plot_path(const std::filesystem::path& path) {
-    if (path.extension() != ".svg")
-        throw Error("--plot: " + path.string() +
-                    ": only SVG plots are written; name the file *.svg");
-}
-
 std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest) {
     std::vector<double> minutes, elevation, red, green, blue, sky;
     for (const ManifestFrame& f : manifest.frames) {
@@ -57,7 +51,6 @@ std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest) {
 
 void write_sun_plot(const std::filesystem::path& path, const BakeSpec& spec,
                     const Manifest& manifest) {
-    check_sun_plot_path(path);
     write_svg_file(path, sun_plot_svg(spec, manifest));
 }
 

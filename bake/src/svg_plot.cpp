@@ -233,7 +233,7 @@ std::string svg_document(const std::vector<SvgPlot>& charts, int width, int pane
 }
 
 void write_svg_file(const std::filesystem::path& path, const std::string& svg_text) {
-    if (path.extension() != ".svg")
+    if (lower_extension(path) != ".svg")
         throw Error(path.string() + ": plots are written as SVG; name the file *.svg");
     write_text_file(path, svg_text);
 }

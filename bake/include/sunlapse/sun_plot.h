@@ -10,9 +10,6 @@
 
 namespace sunlapse {
 
-// Throws Error (naming --plot) unless the path is one we can write: .svg.
-void check_sun_plot_path(const std::filesystem::path& path);
-
 // Three stacked charts over local time: sun elevation (deg), direct-normal
 // irradiance per channel (W/m^2), sky scale.
 std::string sun_plot_svg(const BakeSpec& spec, const Manifest& manifest);
