@@ -113,4 +113,17 @@ TEST(ManifestFeatures, EveryFileItNamesStaysInsideTheBakeFolder) {
     EXPECT_NO_THROW(read_manifest(dir / "good.json"));
 }
 
+// An integer beyond a long long is quoted as written: read as one,
+// 18446744073709551615 was -1.
+TEST(ManifestFeatures, AnIntegerOutOfRangeIsQuotedAsWritten) {
+    const fs::path dir = test::scratch_dir();
+    write_manifest(dir / "good.json", one_frame());
+    nlohmann::json j = json_of(dir / "good.json");
+    j["width"] = 18446744073709551615ull;
+    const fs::path path = dir / "bad.json";
+    std::ofstream(path) << j.dump(2);
+    EXPECT_EQ(test::error_of([&] { read_manifest(path); }),
+              path.string() + ": width: out of range, got 18446744073709551615");
+}
+
 }  // namespace

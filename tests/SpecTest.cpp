@@ -105,6 +105,11 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"MissingStep", "/minutes/step", std::nullopt, "minutes.step: missing key"},
         BadSpec{"MissingRender", "/render", std::nullopt, "render: missing key"},
         BadSpec{"WidthIsAString", "/image/width", json("64"), "image.width: must be an integer"},
+        // Quoted as written: read as a long long, 2^64 - 1 was -1 and 2^63 negative.
+        BadSpec{"WidthBeyondSigned64Bits", "/image/width", json(18446744073709551615ull),
+                "image.width: integer out of range, got 18446744073709551615"},
+        BadSpec{"StepOf2To63", "/minutes/step", json(9223372036854775808ull),
+                "minutes.step: integer out of range, got 9223372036854775808"},
         BadSpec{"StepIsFractional", "/minutes/step", json(2.5), "minutes.step: must be an integer"},
         BadSpec{"LatitudeIsAString", "/location/latitude", json("55"),
                 "location.latitude: must be a number"},

@@ -74,4 +74,15 @@ json parse_json_text(const std::string& text, const std::string& where) {
     }
 }
 
+std::optional<int> json_int(const nlohmann::json& v) {
+    constexpr long long kLimit = 1000000000LL;
+    if (!v.is_number_integer()) return std::nullopt;
+    if (v.is_number_unsigned())
+        return v.get<unsigned long long>() <= static_cast<unsigned long long>(kLimit)
+                   ? std::optional<int>(int(v.get<unsigned long long>()))
+                   : std::nullopt;
+    const long long i = v.get<long long>();
+    return i >= -kLimit && i <= kLimit ? std::optional<int>(int(i)) : std::nullopt;
+}
+
 }  // namespace sunlapse

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 namespace sunlapse {
@@ -13,5 +14,10 @@ namespace sunlapse {
 // number too large for a double ("number overflow parsing '1e400'"), and
 // "WHERE: key \"mode\" is given twice in one object".
 nlohmann::json parse_json_text(const std::string& text, const std::string& where);
+
+// The integer a JSON number holds when it is one within [-1e9, 1e9] (what
+// the readers take as an int), else nullopt. Unsigned numbers are compared
+// as unsigned: 18446744073709551615 read as a long long is -1.
+std::optional<int> json_int(const nlohmann::json& v);
 
 }  // namespace sunlapse

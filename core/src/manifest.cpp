@@ -74,9 +74,9 @@ class ManifestReader {
     int integer(const json& o, const std::string& path, const std::string& key) const {
         const json& v = field(o, path, key);
         if (!v.is_number_integer()) fail(path + key, "must be an integer");
-        const auto i = v.get<long long>();
-        if (i < -1000000000LL || i > 1000000000LL) fail(path + key, "out of range");
-        return int(i);
+        const std::optional<int> i = json_int(v);
+        if (!i) fail(path + key, "out of range, got " + v.dump());
+        return *i;
     }
 
     glm::dvec3 vec3(const json& o, const std::string& path, const std::string& key) const {

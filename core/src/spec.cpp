@@ -81,10 +81,9 @@ class SpecReader {
         const json& v = parent.at(key);
         if (!v.is_number_integer())
             fail(join(path, key), "must be an integer, got " + type_name(v));
-        const auto i = v.get<long long>();
-        if (i < -1000000000LL || i > 1000000000LL)
-            fail(join(path, key), "integer out of range, got " + std::to_string(i));
-        return int(i);
+        const std::optional<int> i = json_int(v);
+        if (!i) fail(join(path, key), "integer out of range, got " + v.dump());
+        return *i;
     }
 
     double number_in(const json& parent, const std::string& path, const std::string& key, double lo,
