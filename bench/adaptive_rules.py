@@ -52,6 +52,7 @@ class Day:
         head = lines[0].split() if lines else []
         if len(head) != 4 or head[0] != "frames" or head[2] != "allowance":
             sys.exit(f"adaptive_rules: {table_path}: not a bench_adaptive --table file")
+        number = 1  # the header's line, for an error in it
         try:
             n, self.allowance = int(head[1]), int(head[3])
             self.usable = numpy.zeros(n, bool)
@@ -69,6 +70,11 @@ class Day:
                     raise ValueError(f"{len(values)} numbers")
         except (ValueError, IndexError) as error:
             sys.exit(f"adaptive_rules: {table_path}: line {number} (not counting comments): {error}")
+        if len(lines) - 1 < n:
+            sys.exit(f"adaptive_rules: {table_path}: the table ends after {len(lines) - 1} of its "
+                     f"{n} frame lines")
+        if not self.usable.any():
+            sys.exit(f"adaptive_rules: {table_path}: no frame is usable (sunlit and rendered)")
 
     def failing_pixels(self, a, t, b):
         """Frame t from a and b; a span beyond the table fails."""

@@ -302,6 +302,14 @@ TEST_F(BenchTools, AdaptiveRulesNamesTheFileAndLineOfABadTable) {
     expect_refused("other.table", "{\"not\": \"a table\"}\n", "not a bench_adaptive --table file");
     expect_refused("bad.table", "# a comment\nframes 2 allowance 0\n0 1 600\n1 x 610\n",
                    "line 3 (not counting comments)");
+    // The header itself, a table cut short, a day without a usable frame:
+    // before, a crash (UnboundLocalError), silence and a division by zero.
+    expect_refused("header.table", "frames x allowance 5\n",
+                   "line 1 (not counting comments): invalid literal");
+    expect_refused("short.table", "frames 3 allowance 5\n0 1 600\n",
+                   "the table ends after 1 of its 3 frame lines");
+    expect_refused("dark.table", "frames 2 allowance 5\n0 0 600\n1 0 610\n",
+                   "no frame is usable (sunlit and rendered)");
 }
 
 }  // namespace
