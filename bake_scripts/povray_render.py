@@ -169,17 +169,20 @@ def read_manifest(path):
     return manifest
 
 
+def failed(what):
+    """The script's one error line, on stderr; the exit status to return."""
+    print(f"povray_render: error: {what}", file=sys.stderr, flush=True)
+    return 1
+
+
 def main():
     args = parse_args()
     if not args.frame_list and not args.sky:
-        print("povray_render: error: nothing to render: give --frames and/or --sky",
-              file=sys.stderr, flush=True)
-        return 1
+        return failed("nothing to render: give --frames and/or --sky")
     try:
         manifest = read_manifest(args.manifest)
     except ManifestError as e:
-        print(f"povray_render: error: {e}", file=sys.stderr, flush=True)
-        return 1
+        return failed(e)
     out = os.path.abspath(args.out)
     work = os.path.join(out, "povray", "work-%d" % os.getpid())
     os.makedirs(work, exist_ok=True)
@@ -217,11 +220,9 @@ def main():
             os.replace(path, os.path.join(out, "sky.exr"))
             print(f"sunlapse: done sky {seconds:.2f}", flush=True)
     except KeyError as e:
-        print(f"povray_render: error: {args.manifest}: missing key {e}", file=sys.stderr, flush=True)
-        return 1
+        return failed(f"{args.manifest}: missing key {e}")
     except (gltf_to_pov.ConversionError, RuntimeError, OSError, ValueError, TypeError) as e:
-        print(f"povray_render: error: {e}", file=sys.stderr, flush=True)
-        return 1
+        return failed(e)
     finally:
         shutil.rmtree(work, ignore_errors=True)
         try:
