@@ -4,8 +4,11 @@
 // sunlapse binary with that spec and follow its progress lines.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -100,6 +103,35 @@ TEST_F(Addon, WriteSpecRefusesAnImpossibleDate) {
     EXPECT_NE(r.output.find("date: '2023-02-29' is not a real date"), std::string::npos)
         << r.output;
     EXPECT_FALSE(fs::exists(spec_path()));
+}
+
+// The JSON chunk of a binary glTF.
+nlohmann::json glb_json(const fs::path& path) {
+    const std::string bytes = read_text(path);
+    if (bytes.size() < 20 || bytes.compare(0, 4, "glTF") != 0) return {};
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, sizeof length);
+    return nlohmann::json::parse(bytes.substr(20, length));
+}
+
+// glTF's COLOR_0 multiplies the base colour, and Blender's importer would
+// have the bake's Cycles renders use it, where the runtime and POV-Ray take
+// the base colour alone (docs/materials.md). So the scene the add-on writes
+// has no vertex colours, even where the open scene's meshes have them.
+TEST_F(Addon, WriteSpecExportsNoVertexColours) {
+    const auto r = drive("--vertex-colours");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_NE(r.output.find("addon_driver: write_spec FINISHED"), std::string::npos) << r.output;
+    const nlohmann::json gltf = glb_json(dir_ / "spec" / "day.glb");
+    ASSERT_TRUE(gltf.contains("meshes")) << "not a .glb with meshes";
+    std::size_t primitives = 0;
+    for (const auto& mesh : gltf["meshes"])
+        for (const auto& primitive : mesh["primitives"]) {
+            ++primitives;
+            EXPECT_FALSE(primitive["attributes"].contains("COLOR_0"))
+                << mesh.value("name", "a mesh") << " has vertex colours";
+        }
+    EXPECT_GT(primitives, 0u);
 }
 
 TEST_F(Addon, BakeRunsTheBinaryAndFollowsItsProgress) {

@@ -2,7 +2,7 @@
 
     blender -b --factory-startup -noaudio -P tests/data/addon_driver.py -- \
         --scene hall.glb --spec DIR/day.json --bake-dir DIR/bake [--date D]
-        [--binary PATH] [--bake]
+        [--binary PATH] [--bake] [--vertex-colours]
 
 Imports the scene, enables the add-on the way Blender's preferences do, sets
 the panel's properties, runs "Write spec" (and "Bake" with --bake) and prints
@@ -28,11 +28,18 @@ parser.add_argument("--bake-dir", required=True)
 parser.add_argument("--date", default="2024-06-21")
 parser.add_argument("--binary", default="")
 parser.add_argument("--bake", action="store_true")
+parser.add_argument("--vertex-colours", action="store_true",
+                    help="give every mesh a vertex colour layer before writing the spec")
 args = parser.parse_args(argv)
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.import_scene.gltf(filepath=args.scene)
 camera = bpy.data.objects["ViewCamera"]
+if args.vertex_colours:
+    for mesh in bpy.data.meshes:
+        layer = mesh.vertex_colors.new(name="Col")
+        for colour in layer.data:
+            colour.color = (0.25, 0.25, 0.25, 1.0)
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "bake_scripts"))
 addon_utils.enable("sunlapse_addon", default_set=True, handle_error=None)
