@@ -208,6 +208,21 @@ TEST(Process, CaptureAndQuoting) {
     EXPECT_EQ(run_and_capture({"/bin/sh", "-c", shell_command(argv)}).output, "a b|it's|$HOME|");
 }
 
+// SIGCHLD ignored, as a parent can hand it down through exec: the kernel
+// then reaps the child unseen, and waitpid() reports no status. Before,
+// run_and_capture() read that as exit status 0, so a failing `--version`
+// query passed for a working one.
+TEST(Process, CaptureSeesTheExitStatusWithSigchldIgnored) {
+    ::signal(SIGCHLD, SIG_IGN);
+    const CapturedRun run = run_and_capture({"/bin/sh", "-c", "echo hello; exit 4"});
+    struct sigaction after {};
+    ::sigaction(SIGCHLD, nullptr, &after);
+    ::signal(SIGCHLD, SIG_DFL);
+    EXPECT_EQ(run.exit_code, 4);
+    EXPECT_EQ(run.output, "hello\n");
+    EXPECT_EQ(after.sa_handler, SIG_DFL) << "the disposition was not restored";
+}
+
 // --- progress -----------------------------------------------------------
 
 TEST(Progress, PlainLinesWhenNotATerminal) {

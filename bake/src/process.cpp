@@ -240,9 +240,13 @@ CapturedRun run_and_capture(const std::vector<std::string>& argv) {
     }
     ::close(fds[0]);
     int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    pid_t waited;
+    while ((waited = ::waitpid(pid, &status, 0)) < 0 && errno == EINTR) {
     }
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    // A child reaped elsewhere has no known status, so it did not succeed
+    // (exit_code stays -1), as ChildProcess::record_lost_child() decides.
+    if (waited == pid)
+        result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     return result;
 }
 

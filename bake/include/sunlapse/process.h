@@ -65,7 +65,7 @@ class ChildProcess {
 };
 
 struct CapturedRun {
-    int exit_code = -1;  // 128 + signal when killed
+    int exit_code = -1;  // 128 + signal when killed; -1 when its status is not known
     std::string output;  // stdout and stderr together
 };
 
