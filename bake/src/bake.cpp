@@ -643,6 +643,18 @@ std::string renderer_version(const BakeJob& job) {
     return first.empty() ? "unknown" : first;
 }
 
+// The renderer's programs as absolute paths (an Error naming the Debian
+// package when one is missing), and its version into the manifest.
+void find_renderer(BakeJob& job) {
+    if (job.renderer == Renderer::blender) {
+        job.blender_program = find_program("blender").string();
+    } else {
+        job.python_program = find_program("python3").string();
+        find_program("povray");  // the script runs it; name the package here
+    }
+    job.manifest.renderer_version = renderer_version(job);
+}
+
 // Atlas mode: frames are only as good as the lightmap UVs they were baked
 // through. When the atlas scene is gone, a regenerated one need not match,
 // so frames and sky baked before are discarded (and baked again).
@@ -785,15 +797,7 @@ BakeJob prepare_bake(const BakeOptions& options, bool with_programs) {
             if (!old->sky.empty()) job.manifest.sky_samples = old->sky_samples;
         }
     }
-    if (with_programs) {
-        if (job.renderer == Renderer::blender) {
-            job.blender_program = find_program("blender").string();
-        } else {
-            job.python_program = find_program("python3").string();
-            find_program("povray");  // the script runs it; name the package here
-        }
-        job.manifest.renderer_version = renderer_version(job);
-    }
+    if (with_programs) find_renderer(job);
     for (const char* name : {kAdaptiveRecordName, kAdaptivePlotName}) {
         fs::remove(job.bake_dir / name, ec);
         if (ec)
@@ -919,13 +923,7 @@ BakeSummary run_bake(const BakeOptions& options) {
     }
 
     if (!todo.empty() || sky || environment_alone) {
-        if (job.renderer == Renderer::blender) {
-            job.blender_program = find_program("blender").string();
-        } else {
-            job.python_program = find_program("python3").string();
-            find_program("povray");
-        }
-        job.manifest.renderer_version = renderer_version(job);
+        find_renderer(job);
         save_manifest(job);
         const int per_process = threads_per_process(job.threads, job.jobs);
         std::cerr << "bake: " << job.bake_dir.string() << ": " << summary.frames_skipped << " of "
