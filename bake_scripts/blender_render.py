@@ -68,6 +68,9 @@ from mathutils import Vector
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_exr  # noqa: E402  (needs the path above)
 import blender_sky  # noqa: E402
+# The manifest's checks are povray_render.py's too; require and
+# load_manifest are used from here by the scripts that import this one.
+from bake_manifest import ManifestError, load_manifest, render_settings, require  # noqa: E402,F401
 
 # Debian's Blender 3.4 glTF add-on still calls numpy.bool, which numpy 1.24 removed.
 if "bool" not in numpy.__dict__:  # (hasattr would print numpy's FutureWarning)
@@ -87,19 +90,20 @@ class RenderError(Exception):
 
 
 def run_script(main, name, on_failure=None):
-    """main() as a -P script: a RenderError in one line `NAME: error: ...`,
-    anything else with its traceback too, and exit status 1 either way
-    (Blender would otherwise print the traceback and exit 0). on_failure()
-    runs first (removing a failed run's temporaries)."""
+    """main() as a -P script: a RenderError or a ManifestError in one line
+    `NAME: error: ...`, anything else with its traceback too, and exit
+    status 1 either way (Blender would otherwise print the traceback and
+    exit 0). on_failure() runs first (removing a failed run's temporaries)."""
     try:
         main()
     except Exception as error:
-        if not isinstance(error, RenderError):
+        one_line = isinstance(error, (RenderError, ManifestError))
+        if not one_line:
             import traceback
             traceback.print_exc()
         if on_failure:
             on_failure()
-        what = str(error) if isinstance(error, RenderError) else f"{type(error).__name__}: {error}"
+        what = str(error) if one_line else f"{type(error).__name__}: {error}"
         print(f"{name}: error: {what}", file=sys.stderr, flush=True)
         sys.exit(1)
 
@@ -157,69 +161,21 @@ def parse_args():
 
 # ---------------------------------------------------------------- manifest
 
-def require(table, key, kind, where):
-    if key not in table:
-        raise RenderError(f"{where}: missing key '{key}'")
-    value = table[key]
-    if kind == "rgb":
-        if (not isinstance(value, list) or len(value) != 3
-                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
-            raise RenderError(f"{where}: key '{key}' must be an array of 3 numbers")
-        if not all(math.isfinite(v) for v in value):
-            raise RenderError(f"{where}: key '{key}' must be finite")
-        return [float(v) for v in value]
-    if kind is float:
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    elif kind is int:
-        ok = isinstance(value, int) and not isinstance(value, bool)
-    else:
-        ok = isinstance(value, kind)
-    if not ok:
-        raise RenderError(f"{where}: key '{key}' has the wrong type")
-    return value
-
-
 def read_manifest(path, want_frames, want_sky):
     """check_manifest() of the manifest at `path`."""
     return check_manifest(load_manifest(path), path, want_frames, want_sky)
 
 
-def load_manifest(path):
-    """The manifest's JSON object, or a RenderError naming the file."""
-    try:
-        with open(path) as f:
-            manifest = json.load(f)
-    except OSError as error:
-        raise RenderError(f"{path}: cannot read: {error.strerror}")
-    except json.JSONDecodeError as error:
-        raise RenderError(f"{path}: not JSON: {error}")
-    if not isinstance(manifest, dict):
-        raise RenderError(f"{path}: expected a JSON object")
-    return manifest
-
-
 def check_manifest(manifest, path, want_frames, want_sky):
     """The render settings of a loaded manifest and its frames `want_frames`,
-    each checked, or a RenderError naming `path` and the key."""
-    settings = {
-        "scene": require(manifest, "scene", str, path),
-        "camera": require(manifest, "camera", str, path),
-        "width": require(manifest, "width", int, path),
-        "height": require(manifest, "height", int, path),
-        "samples": require(manifest, "samples", int, path),
-        "bounces": require(manifest, "bounces", int, path),
-    }
-    for key in ("width", "height", "samples"):
-        if settings[key] <= 0:
-            raise RenderError(f"{path}: key '{key}' must be positive, got {settings[key]}")
-    if settings["bounces"] < 0:
-        raise RenderError(f"{path}: key 'bounces' must be >= 0, got {settings['bounces']}")
+    each checked, or a ManifestError naming `path` and the key."""
+    settings = render_settings(manifest, path)
     # The sky image's own samples (spec render.sky_samples); manifests from
     # before the key rendered it with the frames' samples.
     settings["sky_samples"] = manifest.get("sky_samples", settings["samples"])
     if isinstance(settings["sky_samples"], bool) or not isinstance(settings["sky_samples"], int) \
             or settings["sky_samples"] <= 0:
-        raise RenderError(f"{path}: key 'sky_samples' must be a positive integer, "
+        raise ManifestError(f"{path}: key 'sky_samples' must be a positive integer, "
                           f"got {settings['sky_samples']!r}")
     if want_sky:
         settings["sky_irradiance"] = require(manifest, "sky_irradiance", "rgb", path)
@@ -227,13 +183,13 @@ def check_manifest(manifest, path, want_frames, want_sky):
     for i, frame in enumerate(require(manifest, "frames", list, path)):
         where = f"{path}: frames[{i}]"
         if not isinstance(frame, dict):
-            raise RenderError(f"{where}: expected an object")
+            raise ManifestError(f"{where}: expected an object")
         index = require(frame, "index", int, where)
         frames[index] = frame
     selected = []
     for index in want_frames:
         if index not in frames:
-            raise RenderError(f"{path}: no frame with index {index}")
+            raise ManifestError(f"{path}: no frame with index {index}")
         where = f"{path}: frame {index}"
         frame = frames[index]
         selected.append({

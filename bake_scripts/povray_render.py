@@ -19,7 +19,6 @@ Quality settings (documented in docs/materials.md, POV-Ray section):
 
 import argparse
 import ctypes
-import json
 import math
 import os
 import shutil
@@ -30,6 +29,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gltf_to_pov  # noqa: E402
+from bake_manifest import ManifestError, load_manifest, render_settings, require  # noqa: E402
 
 PR_SET_PDEATHSIG = 1
 
@@ -130,37 +130,15 @@ def render(manifest, work, name, pov_text, threads):
     return output, seconds
 
 
-class ManifestError(Exception):
-    pass
-
-
 def read_manifest(path):
-    """The manifest's render settings, checked: a ManifestError naming the
-    file and the key otherwise. Only the screen mode without probes is
-    POV-Ray's to bake (sunlapse bake refuses the rest; this is for a
-    command run by hand or by a farm)."""
-    try:
-        with open(path) as f:
-            manifest = json.load(f)
-    except OSError as error:
-        raise ManifestError(f"{path}: cannot read: {error.strerror}")
-    except ValueError as error:
-        raise ManifestError(f"{path}: not JSON: {error}")
-    if not isinstance(manifest, dict):
-        raise ManifestError(f"{path}: expected a JSON object")
-    kinds = {str: "a string", int: "an integer", list: "a list"}
-    for key, kind in (("scene", str), ("camera", str), ("width", int), ("height", int),
-                      ("samples", int), ("bounces", int), ("frames", list)):
-        if key not in manifest:
-            raise ManifestError(f"{path}: missing key '{key}'")
-        if not isinstance(manifest[key], kind) or isinstance(manifest[key], bool):
-            raise ManifestError(f"{path}: key '{key}' must be {kinds[kind]}, "
-                                f"got {manifest[key]!r}")
-    for key in ("width", "height", "samples"):
-        if manifest[key] <= 0:
-            raise ManifestError(f"{path}: key '{key}' must be positive, got {manifest[key]}")
-    if manifest["bounces"] < 0:
-        raise ManifestError(f"{path}: key 'bounces' must be >= 0, got {manifest['bounces']}")
+    """The manifest, its render settings checked (bake_manifest.py, as
+    blender_render.py checks them): a ManifestError naming the file and the
+    key otherwise. Only the screen mode without probes is POV-Ray's to bake
+    (sunlapse bake refuses the rest; this is for a command run by hand or by
+    a farm)."""
+    manifest = load_manifest(path)
+    render_settings(manifest, path)
+    require(manifest, "frames", list, path)
     mode = manifest.get("mode", "screen")
     if mode != "screen":
         raise ManifestError(f"{path}: mode \"{mode}\" is baked by blender only")

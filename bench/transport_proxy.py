@@ -48,7 +48,7 @@ EPSILON = 1e-3  # m: ray origins off their surface
 
 def read_manifest(path, ray_cast):
     """The manifest, checked as blender_render.py checks it (the sun of every
-    frame too when this ray casts), or its RenderError naming the file and
+    frame too when this ray casts), or a ManifestError naming the file and
     the key."""
     manifest = blender_render.load_manifest(path)
     blender_render.check_manifest(manifest, path, [], want_sky=False)  # its settings
