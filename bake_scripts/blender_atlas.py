@@ -57,6 +57,7 @@ from bpy_extras import bmesh_utils
 import blender_exr
 import blender_sky
 import blender_sky_environment
+import temporaries
 
 DEFAULT_ATLAS_SCENE = "scene_atlas.glb"
 # Texels of dilated margin around every chart (so 2x this between two charts):
@@ -332,7 +333,7 @@ def prepare_atlas_scene(scene_path, out_dir, atlas, settings):
         fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, or the process dies
         if os.path.isfile(target):
             return "kept"  # another process made it while we waited
-        temporary = os.path.join(out_dir, f".tmp-{os.getpid()}-{atlas['atlas_scene']}")
+        temporary = os.path.join(out_dir, f".tmp-{temporaries.owner()}-{atlas['atlas_scene']}")
         if not temporary.endswith(".glb"):
             temporary += ".glb"
 

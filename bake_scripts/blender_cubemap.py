@@ -39,6 +39,8 @@ import bpy
 import numpy
 from mathutils import Matrix, Vector
 
+import temporaries  # blender_render.py puts this folder on sys.path
+
 # Strip order, (forward, up) in glTF world axes: the contract of docs/cubemap.md
 # and core/include/sunlapse/cubemap.h.
 FACES = (
@@ -52,7 +54,7 @@ FACES = (
 
 # What render_frames / render_sky write, per face, below the work folder.
 FRAME_IMAGES = ("direct", "gi", "noise")
-WORK_FOLDER = ".cubemap-faces-"  # + pid, in the bake folder
+WORK_FOLDER = ".cubemap-faces-"  # + HOST-PID (temporaries.py), in the bake folder
 
 
 def manifest_is_cubemap(path):
@@ -81,20 +83,12 @@ def face_rotation(face):
 
 
 def remove_dead_work_folders(out_dir):
-    """Work folders of processes that no longer run (a render killed
-    mid-frame); a live process's folder is its own business."""
+    """Work folders of this machine's processes that no longer run (a render
+    killed mid-frame); a live process's folder is its own business, and so is
+    another machine's on a shared folder."""
     for path in glob.glob(os.path.join(out_dir, WORK_FOLDER + "*")):
-        try:
-            pid = int(os.path.basename(path)[len(WORK_FOLDER):])
-            os.kill(pid, 0)
-            continue  # still running
-        except ValueError:
-            continue  # not ours
-        except ProcessLookupError:
-            pass
-        except PermissionError:
-            continue
-        shutil.rmtree(path, ignore_errors=True)
+        if temporaries.is_stale(os.path.basename(path)[len(WORK_FOLDER):]):
+            shutil.rmtree(path, ignore_errors=True)
 
 
 class CubeFaces:
@@ -139,7 +133,7 @@ class CubeFaces:
             self.camera = bpy.data.objects.new("sunlapse_cube_face", data)
             scene.collection.objects.link(self.camera)
         centre = named.matrix_world.translation.copy()
-        work_dir = os.path.join(renderer.out_dir, f"{WORK_FOLDER}{os.getpid()}")
+        work_dir = os.path.join(renderer.out_dir, f"{WORK_FOLDER}{temporaries.owner()}")
         for sub in FRAME_IMAGES:
             os.makedirs(os.path.join(work_dir, sub), exist_ok=True)
         base_path = renderer.files.base_path

@@ -10,7 +10,7 @@ a scanline EXR (FLOAT B, G, R channels, ZIP compression, 16 lines a block)
 with numpy and zlib, because Blender's own image saving applies the scene's
 colour management to some formats and keeps alpha we do not want; here the
 bytes are exactly the array's. The file is written under a temporary name in
-the same folder (`.tmp-PID-write.exr`) and renamed into place, so a killed
+the same folder (`.tmp-HOST-PID-write.exr`) and renamed into place, so a killed
 process never leaves a partial PATH.
 
 Both take and give row 0 at the TOP (image order, as every sunlapse reader
@@ -23,6 +23,8 @@ import zlib
 
 import numpy
 
+import temporaries  # the scripts' folder is on sys.path wherever this is imported
+
 # EXR constants (OpenEXR file layout, "Technical Introduction").
 _MAGIC = 20000630
 _PIXEL_TYPE_FLOAT = 2
@@ -33,8 +35,8 @@ _LINES_PER_ZIP_BLOCK = 16
 def temporary_path(path):
     """The temporary write_rgb writes before renaming to path: this process's,
     in path's folder, so a rename is atomic and a crash leaves only a
-    recognisable `.tmp-PID-write.exr`."""
-    return os.path.join(os.path.dirname(os.path.abspath(path)), f".tmp-{os.getpid()}-write.exr")
+    recognisable `.tmp-HOST-PID-write.exr` (temporaries.py)."""
+    return os.path.join(os.path.dirname(os.path.abspath(path)), f".tmp-{temporaries.owner()}-write.exr")
 
 
 def read_rgb(path):

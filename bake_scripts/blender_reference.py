@@ -219,7 +219,7 @@ def render_object_mask(scene, added, out):
 def write_render(scene, out):
     """Renders the Combined pass into `out` through a temporary beside it."""
     os.makedirs(os.path.dirname(out), exist_ok=True)
-    temporary = os.path.join(os.path.dirname(out), f".tmp-{os.getpid()}-reference.exr")
+    temporary = os.path.join(os.path.dirname(out), f".tmp-{bake.temporaries.owner()}-reference.exr")
     scene.render.filepath = temporary
     scene.render.use_file_extension = False
     try:

@@ -68,6 +68,7 @@ from mathutils import Vector
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_exr  # noqa: E402  (needs the path above)
 import blender_sky  # noqa: E402
+import temporaries  # noqa: E402
 # The manifest's checks are povray_render.py's too; require and
 # load_manifest are used from here by the scripts that import this one.
 from bake_manifest import ManifestError, load_manifest, render_settings, require  # noqa: E402,F401
@@ -80,8 +81,9 @@ SUN_ANGULAR_DIAMETER_DEG = 0.53  # the real sun's, for its soft shadow edges
 
 
 # Renderer.tag + slot (see Renderer.render_slots), blender_exr.write_rgb's, and
-# `-black` from earlier versions of this script (a folder baked by one may resume).
-TEMPORARY_NAME = re.compile(r"\.tmp-(\d+)-(?:direct-\d+|gi-\d+|black|write)\.exr")
+# `-black` from earlier versions of this script (a folder baked by one may
+# resume), each after its owner, HOST-PID (temporaries.py).
+TEMPORARY_NAME = re.compile(r"\.tmp-(.+-\d+)-(?:direct-\d+|gi-\d+|black|write)\.exr")
 OUTPUT_FOLDERS = ("direct", "gi", "noise")
 
 
@@ -422,7 +424,7 @@ class Renderer:
         self.settings = settings
         self.out_dir = out_dir
         self.files = files_node
-        self.tag = f".tmp-{os.getpid()}"
+        self.tag = f".tmp-{temporaries.owner()}"
 
     def render_slots(self):
         """Renders once; returns the temporary (direct, gi) files written by
@@ -596,38 +598,31 @@ def add_features_to_manifest(path):
     with open(path) as f:
         manifest = json.load(f)
     manifest["features"] = dict(FEATURE_FILES)
-    temporary = f"{path}.tmp-{os.getpid()}-features"
+    temporary = os.path.join(os.path.dirname(os.path.abspath(path)),
+                             f".tmp-{temporaries.owner()}-manifest.json")
     with open(temporary, "w") as f:
         json.dump(manifest, f, indent=2)
     os.replace(temporary, path)
 
 
-def remove_temporaries(out_dir, only_pid=None):
-    """Removes this script's temporaries (`.tmp-PID-direct-*`, `-gi-*`,
-    `-write.exr` in direct/, gi/ and noise/) left by this process (only_pid) or by
-    processes that no longer run (a render killed mid-frame); a live
-    process's files are its own business."""
+def remove_temporaries(out_dir, only_own=False):
+    """Removes this script's temporaries (`.tmp-HOST-PID-direct-*`, `-gi-*`,
+    `-write.exr` in direct/, gi/ and noise/) left by this process (only_own)
+    or by processes of this machine that no longer run (a render killed
+    mid-frame). A live process's files are its own business, and so are
+    another machine's on a shared folder (temporaries.py)."""
+    own = temporaries.owner()
     for sub in OUTPUT_FOLDERS:
         for path in glob.glob(os.path.join(out_dir, sub, ".tmp-*")):
             match = TEMPORARY_NAME.fullmatch(os.path.basename(path))
             if not match:
                 continue
-            pid = int(match.group(1))
-            if only_pid is not None:
-                if pid != only_pid:
-                    continue
-            else:
+            writer = match.group(1)
+            if writer == own if only_own else temporaries.is_stale(writer):
                 try:
-                    os.kill(pid, 0)
-                    continue  # still running
-                except ProcessLookupError:
+                    os.remove(path)
+                except OSError:
                     pass
-                except PermissionError:
-                    continue  # someone else's live process
-            try:
-                os.remove(path)
-            except OSError:
-                pass
 
 
 def manifest_is_atlas(path):
@@ -706,7 +701,7 @@ def main():
 def cleanup_after_failure():
     args = [a for a in sys.argv[sys.argv.index("--") + 1:]] if "--" in sys.argv else []
     if "--out" in args and args.index("--out") + 1 < len(args):
-        remove_temporaries(os.path.abspath(args[args.index("--out") + 1]), only_pid=os.getpid())
+        remove_temporaries(os.path.abspath(args[args.index("--out") + 1]), only_own=True)
 
 
 # Blender runs a -P script as __main__; blender_reference.py imports this

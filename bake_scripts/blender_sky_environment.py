@@ -36,6 +36,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import blender_cubemap  # noqa: E402  (the face contract's rotations)
 import blender_exr  # noqa: E402
 import blender_sky  # noqa: E402
+import temporaries  # noqa: E402
 
 FILE_NAME = "sky_environment.exr"
 # Texels per face side: the bake's sky is uniform, and a sky with a gradient
@@ -64,7 +65,7 @@ def render_environment(scene, sun, world_background, sky_irradiance, out_dir):
              "mode": render.image_settings.color_mode,
              "codec": render.image_settings.exr_codec}
     hidden = {o.name: o.hide_render for o in bpy.data.objects if o is not camera}
-    temporary = os.path.join(out_dir, f".tmp-{os.getpid()}-sky-environment-face.exr")
+    temporary = os.path.join(out_dir, f".tmp-{temporaries.owner()}-sky-environment-face.exr")
     faces = []
     try:
         with blender_sky.sky_only(scene, sun, world_background, sky_irradiance, SAMPLES):

@@ -29,6 +29,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gltf_to_pov  # noqa: E402
+import temporaries  # noqa: E402
 from bake_manifest import ManifestError, load_manifest, render_settings, require  # noqa: E402
 
 PR_SET_PDEATHSIG = 1
@@ -162,7 +163,7 @@ def main():
     except ManifestError as e:
         return failed(e)
     out = os.path.abspath(args.out)
-    work = os.path.join(out, "povray", "work-%d" % os.getpid())
+    work = os.path.join(out, "povray", "work-" + temporaries.owner())
     os.makedirs(work, exist_ok=True)
     os.makedirs(os.path.join(out, "direct"), exist_ok=True)
     os.makedirs(os.path.join(out, "gi"), exist_ok=True)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -287,6 +288,69 @@ TEST(Progress, RedrawnBarOnATerminal) {
     EXPECT_EQ(format_duration(7800), "2h 10m");
 }
 
+// What killed writers leave in a bake folder, by name: the scripts'
+// `.tmp-HOST-PID-...` (bake_scripts/temporaries.py), temporary_sibling()'s,
+// and the two work folders. Images, logs and look-alikes stay, and a link
+// is neither followed nor removed.
+TEST(LeftoverTemporaries, OnlyTemporariesGoAndLinksAreNotFollowed) {
+    EXPECT_TRUE(is_temporary_sibling_name(temporary_sibling("bake/sky.exr").filename().string()));
+    EXPECT_TRUE(is_temporary_sibling_name("manifest.tmp-12-3.json"));
+    EXPECT_TRUE(is_temporary_sibling_name("README.tmp-12-0"));
+    EXPECT_FALSE(is_temporary_sibling_name("sky.tmp-12.exr"));
+    EXPECT_FALSE(is_temporary_sibling_name("sky.tmp-12-x.exr"));
+    EXPECT_FALSE(is_temporary_sibling_name("sky.tmp--3.exr"));
+    EXPECT_FALSE(is_temporary_sibling_name("0001.exr"));
+
+    const fs::path dir = scratch_dir() / "bake";
+    const fs::path outside = scratch_dir() / "outside";
+    fs::create_directories(outside / ".cubemap-faces-elsewhere-1");
+    std::ofstream(outside / ".tmp-host-1-write.exr") << "not the bake's";
+    const std::vector<fs::path> leftovers = {
+        dir / "direct/.tmp-node-12-345-direct-0001.exr",
+        dir / "gi/.tmp-node-12-345-gi-0001.exr",
+        dir / "noise/.tmp-99-write.exr",  // an older script's, PID alone
+        dir / ".tmp-node-3-4-atlas.glb",
+        dir / "sky.tmp-77-0.exr",
+        dir / "manifest.tmp-77-1.json",
+        dir / "povray/work-node-5-6/scene.inc",
+        dir / ".cubemap-faces-node-7-8/direct/x.exr",
+    };
+    const std::vector<fs::path> kept = {
+        dir / "direct/0001.exr",         dir / "gi/0001.exr",   dir / "sky.exr",
+        dir / "logs/frame-0001.log",     dir / "notes.tmp.txt", dir / "direct/0001.tmp-x.exr",
+        dir / "work-node-5-6/scene.inc",  // a work folder only below povray/
+    };
+    for (const auto& paths : {leftovers, kept})
+        for (const fs::path& p : paths) {
+            fs::create_directories(p.parent_path());
+            std::ofstream(p) << "x";
+        }
+    fs::create_directory_symlink(outside, dir / "linked");
+    fs::create_symlink(outside / ".tmp-host-1-write.exr", dir / ".tmp-link-2-write.exr");
+
+    std::ostringstream said;
+    std::streambuf* const old = std::cerr.rdbuf(said.rdbuf());
+    const std::size_t removed = remove_leftover_temporaries(dir);
+    std::cerr.rdbuf(old);
+    // Six files and two work folders, each folder one temporary.
+    EXPECT_EQ(removed, 8u);
+    EXPECT_CONTAINS(said.str(), "bake: " + dir.string() +
+                                    ": removed 8 temporaries that interrupted renders left");
+    for (const fs::path& p : leftovers) EXPECT_FALSE(fs::exists(p)) << p;
+    EXPECT_FALSE(fs::exists(dir / "povray/work-node-5-6"));
+    EXPECT_FALSE(fs::exists(dir / ".cubemap-faces-node-7-8"));
+    for (const fs::path& p : kept) EXPECT_TRUE(fs::exists(p)) << p;
+    EXPECT_TRUE(fs::is_symlink(dir / ".tmp-link-2-write.exr")) << "a link is not removed";
+    EXPECT_TRUE(fs::exists(outside / ".tmp-host-1-write.exr")) << "a link is not followed";
+    EXPECT_TRUE(fs::exists(outside / ".cubemap-faces-elsewhere-1"));
+
+    said.str("");
+    std::cerr.rdbuf(said.rdbuf());
+    EXPECT_EQ(remove_leftover_temporaries(dir), 0u);
+    std::cerr.rdbuf(old);
+    EXPECT_EQ(said.str(), "") << "nothing removed, nothing said";
+}
+
 // --- `sunlapse bake` against a fake Blender -------------------------------
 
 // Copies $FAKE_TEMPLATE into each frame's images the way the real script
@@ -460,6 +524,36 @@ TEST_F(FakeBlenderBake, AnAdaptiveRerunRendersOnlyWhatIsMissing) {
     EXPECT_EQ(rendered().back(), 2);
     EXPECT_FALSE(fs::exists(out_ / "adaptive.json"));
     EXPECT_FALSE(fs::exists(out_ / "adaptive.svg"));
+}
+
+// A renderer killed mid-write leaves a temporary that no later run of the
+// same script may remove when another machine wrote it (a farm's shared
+// folder). The bake removes them once it is complete, and not before: an
+// incomplete folder may still have renderers writing into it.
+TEST_F(FakeBlenderBake, LeftoverTemporariesGoOnceTheBakeIsComplete) {
+    ScopedEnv skip("FAKE_SKIP_FRAME", "2");
+    RunResult r = bake();
+    ASSERT_NE(r.exit_code, 0) << "frame 2 was never written: " << r.output;
+    const std::vector<fs::path> leftovers = {out_ / "direct/.tmp-othernode-41-direct-0002.exr",
+                                             out_ / "sky.tmp-41-0.exr",
+                                             out_ / "povray/work-othernode-41/scene.inc"};
+    for (const fs::path& p : leftovers) {
+        fs::create_directories(p.parent_path());
+        std::ofstream(p) << "partial";
+    }
+    r = bake("--frames 0:1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    for (const fs::path& p : leftovers)
+        EXPECT_TRUE(fs::exists(p)) << "removed while incomplete: " << p;
+
+    ::unsetenv("FAKE_SKIP_FRAME");
+    r = bake();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output, "removed 3 temporaries that interrupted renders left");
+    EXPECT_CONTAINS(r.output, "4 of 4 frames done and the sky; complete");
+    for (const fs::path& p : leftovers) EXPECT_FALSE(fs::exists(p)) << p;
+    EXPECT_FALSE(fs::exists(out_ / "povray/work-othernode-41"));
+    EXPECT_TRUE(fs::exists(out_ / "gi/0002.exr"));
 }
 
 TEST_F(FakeBlenderBake, KilledWithSigkillAndRerunEndsComplete) {

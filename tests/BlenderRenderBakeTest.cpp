@@ -399,6 +399,38 @@ TEST_F(BlenderRenderBadInput, TruncatedSceneIsNamed) {
 
 namespace {
 
+// This machine's name as the bake scripts write it into their temporaries
+// (bake_scripts/temporaries.py: `.tmp-HOST-PID-...`).
+std::string scripts_host_name() {
+    const auto r =
+        test::run_command("python3 -c \"import sys; sys.path.insert(0, '" +
+                          (test::source_root() / "bake_scripts").string() +
+                          "'); import temporaries; print(temporaries.owner().rsplit('-', 1)[0])\"");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return r.output.substr(0, r.output.find('\n'));
+}
+
+// The owner tags themselves, in plain Python: a host name may hold hyphens
+// and digits, and only this machine's dead processes are stale.
+TEST(BlenderRenderTemporaries, OwnerTagsNameTheMachineAndTheProcess) {
+    const std::string host = scripts_host_name();
+    ASSERT_FALSE(host.empty());
+    const std::string check =
+        "import os, sys; sys.path.insert(0, '" + (test::source_root() / "bake_scripts").string() +
+        "'); import temporaries as t; "
+        "print(t.parse_owner('node-12-345'), t.parse_owner('345'), t.parse_owner('a/b-1'), "
+        "t.parse_owner(t.owner()) == ('" +
+        host +
+        "', os.getpid()), "
+        "t.is_stale('" +
+        host + "-99999999'), t.is_stale('" + host +
+        "-%d' % os.getpid()), "
+        "t.is_stale('othermachine-99999999'), t.is_stale('notapid'))";
+    const auto r = test::run_command("python3 -c \"" + check + "\" 2>&1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(r.output, "('node-12', 345) None None True True False False False\n");
+}
+
 TEST(BlenderRenderTemporaries, LeftoversOfDeadRendersAreRemovedLiveOnesKept) {
     if (!test::have_program("blender"))
         GTEST_SKIP() << "blender is not installed (apt-get install blender)";
@@ -407,14 +439,20 @@ TEST(BlenderRenderTemporaries, LeftoversOfDeadRendersAreRemovedLiveOnesKept) {
     fs::create_directories(dir / "gi");
     // A pid far above Linux's pid_max (4194304) belongs to no process: a
     // render killed mid-frame. This test's own pid is alive: a render still
-    // running in parallel, whose files must stay.
+    // running in parallel, whose files must stay. So must another machine's
+    // on a shared farm folder, whose process this machine cannot see, and an
+    // older script's PID-only names, which `sunlapse bake` removes once the
+    // bake is complete (BakeRunnerTest, LeftoverTemporaries).
+    const std::string host = scripts_host_name();
     const std::string live = std::to_string(::getpid());
-    const std::vector<fs::path> dead = {dir / "direct/.tmp-99999999-direct-0001.exr",
-                                        dir / "gi/.tmp-99999999-gi-0001.exr",
-                                        dir / "direct/.tmp-99999999-black.exr"};
-    const std::vector<fs::path> kept = {dir / ("direct/.tmp-" + live + "-direct-0001.exr"),
-                                        dir / "direct/.tmp-notapid-direct-0001.exr",
-                                        dir / "gi/unrelated.txt"};
+    const std::vector<fs::path> dead = {dir / ("direct/.tmp-" + host + "-99999999-direct-0001.exr"),
+                                        dir / ("gi/.tmp-" + host + "-99999999-gi-0001.exr"),
+                                        dir / ("direct/.tmp-" + host + "-99999999-black.exr")};
+    const std::vector<fs::path> kept = {
+        dir / ("direct/.tmp-" + host + "-" + live + "-direct-0001.exr"),
+        dir / "direct/.tmp-othermachine-99999999-direct-0001.exr",
+        dir / "direct/.tmp-99999999-direct-0001.exr", dir / "direct/.tmp-notapid-direct-0001.exr",
+        dir / "gi/unrelated.txt"};
     for (const auto& p : dead) std::ofstream(p) << "partial";
     for (const auto& p : kept) std::ofstream(p) << "partial";
     write_manifest(dir / "manifest.json", hall_manifest());

@@ -5,6 +5,7 @@
 // cannot start at all (not installed, not root); any other start failure fails.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <map>
 #include <memory>
 
@@ -148,10 +149,14 @@ TEST_F(SlurmFarmBake, BakesTheFramesTheLocalRunnerBakes) {
     for (int i = 0; i < 4; ++i)
         EXPECT_TRUE(fs::exists(task_log_path(dir_ / "farm", record.job_id, i))) << i;
 
-    // Nothing left to do: a rerun submits nothing.
+    // Nothing left to do: a rerun submits nothing, and removes what a task
+    // killed on another node would have left (docs/farm.md).
+    const fs::path leftover = dir_ / "farm" / "gi" / ".tmp-othernode-41-gi-0001.exr";
+    std::ofstream(leftover) << "partial";
     const FarmBakeSummary again = bake_on_slurm(farm);
     EXPECT_EQ(again.tasks_submitted, 0);
     EXPECT_TRUE(again.complete());
+    EXPECT_FALSE(fs::exists(leftover));
 }
 
 TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
@@ -204,10 +209,15 @@ TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
     ASSERT_EQ(before.size(), 5u);  // frames 0 and 2 (direct, gi) and the sky
     ASSERT_EQ(before.count(direct_image_path(1)), 0u);
 
+    // What the cancelled task would have left had it run on another node:
+    // no task may remove it, the bake does once the job has ended complete.
+    const fs::path leftover = farm.bake.out_dir / "direct" / ".tmp-othernode-41-direct-0001.exr";
+    std::ofstream(leftover) << "partial";
     farm.wait = true;
     const FarmBakeSummary rerun = bake_on_slurm(farm);
     EXPECT_EQ(rerun.tasks_submitted, 1);
     EXPECT_TRUE(rerun.complete());
+    EXPECT_FALSE(fs::exists(leftover));
     const SlurmSubmission second = read_submission(farm.bake.out_dir);
     ASSERT_EQ(second.tasks.size(), 1u);
     EXPECT_EQ(second.tasks[0].frame_index, 1);

@@ -826,7 +826,34 @@ std::size_t bake_images_on_disk(const fs::path& dir) {
     return count + (fs::is_regular_file(dir / kSkyImagePath, ec) ? 1 : 0);
 }
 
+bool is_temporary(const fs::directory_entry& entry) {
+    const std::string name = entry.path().filename().string();
+    std::error_code ec;
+    if (entry.is_directory(ec))
+        return name.rfind(".cubemap-faces-", 0) == 0 ||
+               (name.rfind("work-", 0) == 0 && entry.path().parent_path().filename() == "povray");
+    return name.rfind(".tmp-", 0) == 0 || is_temporary_sibling_name(name);
+}
+
 }  // namespace
+
+std::size_t remove_leftover_temporaries(const fs::path& dir) {
+    std::vector<fs::path> leftovers;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(dir, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (it->is_symlink(ec) || !is_temporary(*it)) continue;
+        leftovers.push_back(it->path());
+        it.disable_recursion_pending();  // a work folder goes whole
+    }
+    std::size_t removed = 0;
+    for (const fs::path& path : leftovers) removed += fs::remove_all(path, ec) > 0 && !ec;
+    if (removed > 0)
+        std::cerr << "bake: " << dir.string() << ": removed " << removed
+                  << (removed == 1 ? " temporary" : " temporaries")
+                  << " that interrupted renders left\n";
+    return removed;
+}
 
 ExistingPlan check_existing_plan(const fs::path& dir, const Manifest& planned,
                                  const fs::path& spec_path) {
@@ -951,6 +978,7 @@ BakeSummary run_bake(const BakeOptions& options) {
     const std::vector<int> missing = frames_to_render(job, {});
     save_manifest(job);
     summary.complete = missing.empty() && !job.manifest.sky.empty();
+    if (summary.complete) remove_leftover_temporaries(job.bake_dir);
     std::cerr << "bake: " << job.bake_dir.string() << ": " << (frame_count - int(missing.size()))
               << " of " << frame_count << " frames done"
               << (job.manifest.sky.empty() ? ", sky missing" : " and the sky")

@@ -112,6 +112,7 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     if (tasks.empty()) {
         count_valid(job, summary);
         write_manifest(job.bake_dir / "manifest.json", job.manifest);
+        if (summary.complete()) remove_leftover_temporaries(job.bake_dir);
         std::cerr << "bake: nothing to submit to Slurm\n" << done_line(summary) << "\n";
         return summary;
     }
@@ -135,6 +136,7 @@ FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
     const SlurmProgress ended = query_slurm_progress(submission);
     count_valid(job, summary);
     write_manifest(job.bake_dir / "manifest.json", job.manifest);
+    if (summary.complete() && !ended.live()) remove_leftover_temporaries(job.bake_dir);
     summary.failures =
         failed_task_reports(job.bake_dir, submission, ended,
                             [&](const FarmTask& task) { return output_problem(job, task); });

@@ -23,6 +23,23 @@ fs::path temporary_sibling(const fs::path& target) {
     return temp;
 }
 
+bool is_temporary_sibling_name(const std::string& file_name) {
+    const auto digits = [&](std::size_t& at) {
+        const std::size_t from = at;
+        while (at < file_name.size() && std::isdigit(static_cast<unsigned char>(file_name[at])))
+            ++at;
+        return at > from;
+    };
+    for (std::size_t mark = file_name.find(".tmp-"); mark != std::string::npos;
+         mark = file_name.find(".tmp-", mark + 1)) {
+        std::size_t at = mark + 5;
+        if (!digits(at) || at >= file_name.size() || file_name[at] != '-') continue;
+        ++at;
+        if (digits(at) && (at == file_name.size() || file_name[at] == '.')) return true;
+    }
+    return false;
+}
+
 void write_atomically(const fs::path& target, const std::function<void(const fs::path&)>& write) {
     if (target.has_parent_path()) {
         std::error_code ec;

@@ -295,6 +295,7 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
                                [](const JudgedInterval& i) { return i.passed; })
               << " accepted\n";
     write_adaptive_record(job.bake_dir, job.manifest, summary);
+    remove_leftover_temporaries(job.bake_dir);  // every frame it asked for is there
     std::cerr << "sunlapse bake --adaptive: its decisions are in "
               << (job.bake_dir / kAdaptiveRecordName).string() << " and, drawn, "
               << (job.bake_dir / kAdaptivePlotName).string() << "\n";

@@ -234,8 +234,20 @@ ExistingPlan check_existing_plan(const std::filesystem::path& dir, const Manifes
                                  const std::filesystem::path& spec_path);
 
 // The whole verb: plan, check the folder against the spec, render what is
-// missing (or emit the commands), complete the manifest. Messages go to stderr.
+// missing (or emit the commands), complete the manifest, and once the bake is
+// complete remove the temporaries that killed renders left. Messages go to
+// stderr.
 BakeSummary run_bake(const BakeOptions& options);
+
+// Removes every temporary in DIR and below: the bake scripts' `.tmp-...`
+// files (bake_scripts/temporaries.py), temporary_sibling()'s, and the work
+// folders `povray/work-...` and `.cubemap-faces-...`. A script removes only
+// the temporaries of its own machine's dead processes; on a shared farm
+// folder the rest stay until this runs, which the bakes do once every frame
+// they asked for is there and no renderer of theirs is left (the folder's
+// lock is held, no Slurm job of it is live). Symbolic links are not
+// followed. Returns how many were removed; says so in one line when any were.
+std::size_t remove_leftover_temporaries(const std::filesystem::path& dir);
 
 // The bake's frames still to render, after completing job.manifest from
 // what is on disk (valid images, render seconds from DIR/logs): the ones

@@ -12,6 +12,10 @@ namespace sunlapse {
 // the extension so libraries that look at it still work).
 std::filesystem::path temporary_sibling(const std::filesystem::path& target);
 
+// Whether a file name is one of temporary_sibling()'s: "name.tmp-<pid>-<n>"
+// and any extension after it.
+bool is_temporary_sibling_name(const std::string& file_name);
+
 // Calls write(temp) and then renames temp onto target; on any exception the
 // temporary is removed and the exception propagates, leaving target as it was.
 void write_atomically(const std::filesystem::path& target,
