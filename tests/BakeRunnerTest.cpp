@@ -526,6 +526,25 @@ TEST_F(FakeBlenderBake, AnAdaptiveRerunRendersOnlyWhatIsMissing) {
     EXPECT_FALSE(fs::exists(out_ / "adaptive.svg"));
 }
 
+// A run remembers the images it found valid (so that its three checks
+// decode each once, docs/bake.md "Resume"), but an image replaced since,
+// as any writer replaces one (a rename), is checked again: here a frame
+// rewritten at the wrong size, and another truncated in place.
+TEST_F(FakeBlenderBake, AnImageReplacedAfterItsCheckIsCheckedAgain) {
+    ASSERT_EQ(bake().exit_code, 0);
+    BakeOptions options;
+    options.spec_path = spec_;
+    options.out_dir = out_;
+    BakeJob job = prepare_bake(options, /*with_programs=*/false);
+    EXPECT_TRUE(frames_to_render(job, {}).empty());
+    write_exr(out_ / "gi" / "0001.exr", Image(32, 24, 3, 0.25f));
+    const std::uintmax_t size = fs::file_size(out_ / "direct" / "0002.exr");
+    fs::resize_file(out_ / "direct" / "0002.exr", size / 2);
+    EXPECT_EQ(frames_to_render(job, {}), (std::vector<int>{1, 2}));
+    EXPECT_EQ(job.manifest.frames[1].gi, "");
+    EXPECT_EQ(frame_problem(job, 1), "gi/0001.exr: size 32x24, expected 64x48");
+}
+
 // A renderer killed mid-write leaves a temporary that no later run of the
 // same script may remove when another machine wrote it (a farm's shared
 // folder). The bake removes them once it is complete, and not before: an

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -15,6 +16,8 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -207,14 +210,69 @@ bool renderer_writes_noise(const BakeJob& job) {
     return job.renderer == Renderer::blender;
 }
 
+// A run checks every image before it renders (what is missing), again for
+// its selection and once more after (what is done), and decoding dominates
+// those checks: about 90 ms an 800 x 600 image here, 77 s to verify a
+// complete day of 288 frames three times over (docs/bake.md, "Resume").
+// So an image found valid is remembered with its size and modification time
+// and taken as valid while both are the same: whatever writes a new image
+// renames it into place, which gives it another modification time.
+struct ValidImages {
+    struct Stamp {
+        std::uintmax_t size = 0;
+        fs::file_time_type modified;
+        int width = 0, height = 0;
+    };
+    std::mutex mutex;
+    std::map<fs::path, Stamp> stamps;
+};
+
+namespace {
+
+std::optional<ValidImages::Stamp> stamp_of(const fs::path& path, int width, int height) {
+    std::error_code ec;
+    ValidImages::Stamp stamp;
+    stamp.size = fs::file_size(path, ec);
+    if (ec) return std::nullopt;
+    stamp.modified = fs::last_write_time(path, ec);
+    if (ec) return std::nullopt;
+    stamp.width = width;
+    stamp.height = height;
+    return stamp;
+}
+
+bool same_stamp(const ValidImages::Stamp& a, const ValidImages::Stamp& b) {
+    return a.size == b.size && a.modified == b.modified && a.width == b.width &&
+           a.height == b.height;
+}
+
+// check_exr() of one of the bake's images, remembered for the run.
+std::string check_bake_image(const BakeJob& job, const fs::path& relative, int width, int height) {
+    const fs::path path = job.bake_dir / relative;
+    const std::optional<ValidImages::Stamp> stamp = stamp_of(path, width, height);
+    ValidImages* const valid = job.valid_images.get();
+    if (valid && stamp) {
+        const std::lock_guard<std::mutex> hold(valid->mutex);
+        const auto it = valid->stamps.find(path);
+        if (it != valid->stamps.end() && same_stamp(it->second, *stamp)) return {};
+    }
+    std::string problem = check_exr(path, width, height);
+    if (valid && stamp && problem.empty()) {
+        const std::lock_guard<std::mutex> hold(valid->mutex);
+        valid->stamps[path] = *stamp;
+    }
+    return problem;
+}
+
+}  // namespace
+
 // With a probe grid in the manifest (docs/probes.md) a frame or the sky is
 // done only once its probe tile strips are valid too.
 static std::string probe_strip_problem(const BakeJob& job, const std::vector<std::string>& strips) {
     if (!job.manifest.probes) return {};
     for (const std::string& relative : strips) {
-        const std::string problem =
-            check_exr(job.bake_dir / relative, job.manifest.probes->strip_width(),
-                      job.manifest.probes->strip_height());
+        const std::string problem = check_bake_image(
+            job, relative, job.manifest.probes->strip_width(), job.manifest.probes->strip_height());
         if (!problem.empty()) return relative + ": " + problem;
     }
     return {};
@@ -227,7 +285,7 @@ std::string frame_problem(const BakeJob& job, int frame_index) {
     if (renderer_writes_noise(job)) images.push_back(noise_image_path(frame_index));
     for (const std::string& relative : images) {
         const std::string problem =
-            check_exr(job.bake_dir / relative, job.manifest.width, job.manifest.height);
+            check_bake_image(job, relative, job.manifest.width, job.manifest.height);
         if (!problem.empty()) return relative + ": " + problem;
     }
     return probe_strip_problem(job, {probe_indirect_path(frame_index)});
@@ -244,7 +302,7 @@ bool renderer_writes_features(const BakeJob& job) {
 static std::string features_problem(const BakeJob& job) {
     for (const char* relative : {kFeaturesNormalPath, kFeaturesAlbedoPath}) {
         const std::string problem =
-            check_exr(job.bake_dir / relative, job.manifest.width, job.manifest.height);
+            check_bake_image(job, relative, job.manifest.width, job.manifest.height);
         if (!problem.empty()) return std::string(relative) + ": " + problem;
     }
     return {};
@@ -259,7 +317,7 @@ static void record_features(BakeJob& job) {
 
 std::string sky_problem(const BakeJob& job) {
     const std::string problem =
-        check_exr(job.bake_dir / kSkyImagePath, job.manifest.width, job.manifest.height);
+        check_bake_image(job, kSkyImagePath, job.manifest.width, job.manifest.height);
     if (!problem.empty()) return std::string(kSkyImagePath) + ": " + problem;
     return probe_strip_problem(job, {kProbeSkyPath});
 }
@@ -551,12 +609,47 @@ void render_frames(BakeJob& job, const std::vector<int>& frame_indices, bool sky
     Runner(job, progress).run(frame_indices, sky);
 }
 
+namespace {
+
+// frame_problem() of every frame of the manifest, on every core: decoding
+// the images is what a verify run spends its time on.
+std::vector<std::string> frame_problems(const BakeJob& job) {
+    const std::size_t count = job.manifest.frames.size();
+    std::vector<std::string> problems(count);
+    std::atomic<std::size_t> next{0};
+    std::mutex failure_mutex;
+    std::exception_ptr failure;
+    const auto check = [&] {
+        try {
+            for (std::size_t i; (i = next++) < count;)
+                problems[i] = frame_problem(job, job.manifest.frames[i].index);
+        } catch (...) {
+            const std::lock_guard<std::mutex> hold(failure_mutex);
+            if (!failure) failure = std::current_exception();
+            next = count;
+        }
+    };
+    const std::size_t workers =
+        std::min<std::size_t>(count, std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::thread> threads;
+    for (std::size_t w = 1; w < workers; ++w) threads.emplace_back(check);
+    check();
+    for (std::thread& t : threads) t.join();
+    if (failure) std::rethrow_exception(failure);
+    return problems;
+}
+
+}  // namespace
+
 std::vector<int> frames_to_render(BakeJob& job, const std::vector<int>& selected) {
+    if (!job.valid_images) job.valid_images = std::make_shared<ValidImages>();
+    const std::vector<std::string> problems = frame_problems(job);
     std::map<int, double> logged;
     bool logs_read = false;
     std::vector<int> todo;
-    for (ManifestFrame& frame : job.manifest.frames) {
-        if (frame_problem(job, frame.index).empty()) {
+    for (std::size_t i = 0; i < job.manifest.frames.size(); ++i) {
+        ManifestFrame& frame = job.manifest.frames[i];
+        if (problems[i].empty()) {
             double seconds = frame.render_seconds;
             if (seconds <= 0) {
                 if (!logs_read) logged = render_seconds_from_logs(job.bake_dir), logs_read = true;

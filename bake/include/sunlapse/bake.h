@@ -44,6 +44,8 @@ const char* renderer_name(Renderer renderer);
 std::filesystem::path default_scripts_dir();
 
 // Everything needed to render frames of one bake.
+struct ValidImages;  // bake.cpp
+
 struct BakeJob {
     std::filesystem::path bake_dir;  // absolute
     Manifest manifest;               // as in bake_dir/manifest.json
@@ -62,6 +64,9 @@ struct BakeJob {
     // Held while this job may write into bake_dir: an flock on DIR/.lock, so
     // two bakes cannot render into one folder at once (freed even on SIGKILL).
     std::shared_ptr<const void> folder_lock;
+    // The images this run has found valid (bake.cpp, check_bake_image()),
+    // so that a run decodes each image once and not at each of its checks.
+    std::shared_ptr<ValidImages> valid_images;
 };
 
 // The frames (and possibly the sky) that one renderer process renders.
