@@ -157,6 +157,21 @@ INSTANTIATE_TEST_SUITE_P(
                 "image: Blender renders at least 4 x 4 pixels, got 3x2"},
         BadSpec{"CameraNotInScene", "/camera", json("Balcony"),
                 "camera: no camera node \"Balcony\""},
+        BadSpec{"CameraEmpty", "/camera", json(""), "camera: must not be empty"},
+        BadSpec{"CameraANumber", "/camera", json(5),
+                "camera: must be a string, got an integer (5)"},
+        BadSpec{"SceneEmpty", "/scene", json(""), "scene: must not be empty"},
+        BadSpec{"SceneNotARegularFile", "/scene", json("/dev/null"),
+                "scene: not a regular file: /dev/null"},
+        // Blender cuts a longer node name on import, and the bake would then
+        // not find the camera (POV-Ray has no such limit: below).
+        BadSpec{"CameraNameLongerThanBlenderKeeps", "/camera", json(std::string(64, 'C')),
+                "camera: Blender keeps 63 bytes of a name, and \"" + std::string(64, 'C') +
+                    "\" has 64: give the camera node a shorter name"},
+        BadSpec{"YearBeforeTheSunsMeasuredRange", "/date", json("1899-06-21"),
+                "date: year must be in [1900, 2100], got 1899-06-21"},
+        BadSpec{"YearAfterTheSunsMeasuredRange", "/date", json("2101-06-21"),
+                "date: year must be in [1900, 2100], got 2101-06-21"},
         BadSpec{"AtlasWithUnknownKey", "/atlas", json({{"texels", 4}}),
                 "atlas.texels: unknown key"},
         BadSpec{"AtlasOutsideAtlasMode", "/atlas", json({{"texels_per_meter", 4}}),
@@ -204,6 +219,51 @@ TEST(Spec, EachRenderersLimitsAreNamed) {
               "sky, got 20");
     povray["render"]["bounces"] = 19;
     povray["image"] = {{"width", 1}, {"height", 1}};  // POV-Ray renders a single pixel
+    EXPECT_NO_THROW(parse_bake_spec(povray.dump(), ".", "spec.json", false));
+}
+
+// A camera the renderers cannot render through is refused by plan, before
+// a bake starts Blender or POV-Ray to find out: an orthographic one, and an
+// unnamed camera node that the runtime names after its parent
+// (core/src/gltf.cpp) but the renderers look up by its own name.
+TEST(Spec, ACameraTheRenderersCannotRenderThroughIsNamed) {
+    const auto plan_with = [](const std::string& nodes, const std::string& camera) {
+        Folder f = prepare(good_spec().dump(2));
+        std::ofstream(f.dir / "room.gltf")
+            << R"({"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": )"
+            << nodes << R"(, "cameras": [)" << camera << "]}";
+        return std::make_pair(f, test::run_cli(plan_args(f)));
+    };
+    const std::string perspective =
+        R"({"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}})";
+    const auto [ortho, r] = plan_with(
+        R"([{"name": "ViewCamera", "camera": 0}])",
+        R"({"type": "orthographic", "orthographic": {"xmag": 1, "ymag": 1, "znear": 0.1, "zfar": 9}})");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_CONTAINS(r.output, "spec.json: camera: \"ViewCamera\" in " +
+                                  (ortho.dir / "room.gltf").string() +
+                                  " is not a perspective camera with a yfov");
+    EXPECT_FALSE(fs::exists(ortho.out));
+
+    const auto [child, c] =
+        plan_with(R"([{"name": "ViewCamera", "children": [1]}, {"camera": 0}])", perspective);
+    EXPECT_EQ(c.exit_code, 2) << c.output;
+    EXPECT_CONTAINS(c.output, "spec.json: camera: the camera node under \"ViewCamera\" in " +
+                                  (child.dir / "room.gltf").string() + " has no name of its own");
+    EXPECT_FALSE(fs::exists(child.out));
+
+    const auto [named, n] = plan_with(R"([{"name": "ViewCamera", "camera": 0}])", perspective);
+    EXPECT_EQ(n.exit_code, 0) << n.output;
+}
+
+// The name limit is Blender's: a POV-Ray spec keeps a long camera name.
+TEST(Spec, OnlyBlenderLimitsTheCameraNamesLength) {
+    json povray = good_spec();
+    povray["render"]["renderer"] = "povray";
+    povray["camera"] = std::string(64, 'C');
+    EXPECT_NO_THROW(parse_bake_spec(povray.dump(), ".", "spec.json", false));
+    povray["camera"] = std::string(63, 'C');
+    povray["render"]["renderer"] = "blender";
     EXPECT_NO_THROW(parse_bake_spec(povray.dump(), ".", "spec.json", false));
 }
 

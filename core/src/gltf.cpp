@@ -448,8 +448,9 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
             c.name = !node.name.empty()          ? node.name
                      : !item.parent_name.empty() ? item.parent_name
                                                  : cam.name;
-            if (cam.type == "perspective" && cam.perspective.yfov > 0)
-                c.yfov_radians = float(cam.perspective.yfov);
+            c.named_by_parent = node.name.empty() && !item.parent_name.empty();
+            c.perspective = cam.type == "perspective" && cam.perspective.yfov > 0;
+            if (c.perspective) c.yfov_radians = float(cam.perspective.yfov);
             c.world = glm::mat4(world);
             scene.cameras.push_back(c);
         }

@@ -29,6 +29,10 @@ constexpr int kMaxImageSide = 16384;
 // sky's light spends the first on its direct light (povray_render.py).
 constexpr int kPovrayMaxBounces = 19;
 constexpr int kBlenderMinPixels = 4;
+// Blender keeps at most this many bytes of an object's name (MAX_NAME less
+// its terminator) and cuts a longer glTF node name on import, where
+// blender_render.py then cannot find the camera by the spec's name.
+constexpr std::size_t kBlenderMaxNameBytes = 63;
 constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
 
 // Walks the JSON tree with the key path at hand, so each failure names it.
@@ -216,6 +220,11 @@ std::optional<RendererRefusal> renderer_refusal(const BakeSpec& spec, const std:
                                                      std::to_string(kPovrayMaxBounces) +
                                                      " bounces of the sky, got " +
                                                      std::to_string(spec.bounces)};
+    if (renderer == "blender" && spec.mode != "atlas" && spec.camera.size() > kBlenderMaxNameBytes)
+        return RendererRefusal{"camera", "Blender keeps " + std::to_string(kBlenderMaxNameBytes) +
+                                             " bytes of a name, and \"" + spec.camera + "\" has " +
+                                             std::to_string(spec.camera.size()) +
+                                             ": give the camera node a shorter name"};
     // Cycles renders no image smaller than 4 x 4 pixels (a cubemap face alike).
     if (renderer == "blender" &&
         (spec.width < kBlenderMinPixels || spec.height < kBlenderMinPixels))
@@ -352,12 +361,27 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
                 r.fail("probes.spacing_m", e.what());
             }
         }
-        if (!scene.find_camera(spec.camera)) {
+        const GltfCamera* camera = scene.find_camera(spec.camera);
+        if (!camera) {
             std::string names;
             for (const auto& c : scene.cameras) names += (names.empty() ? "" : ", ") + c.name;
             r.fail("camera", "no camera node \"" + spec.camera + "\" in " + spec.scene.string() +
                                  " (cameras: " + (names.empty() ? "none" : names) + ")");
         }
+        // Both renderers look the camera up by its own node's name and render
+        // through its vertical field of view (blender_render.py
+        // gltf_camera_yfov(), gltf_to_pov.py convert()); the atlas renders no
+        // view. Refused here, before a bake starts the renderer to find out.
+        if (spec.mode != "atlas" && camera->named_by_parent)
+            r.fail("camera", "the camera node under \"" + spec.camera + "\" in " +
+                                 spec.scene.string() +
+                                 " has no name of its own, and the renderers look a camera up "
+                                 "by its node's name: name the camera node \"" +
+                                 spec.camera + "\"");
+        if (spec.mode != "atlas" && !camera->perspective)
+            r.fail("camera", "\"" + spec.camera + "\" in " + spec.scene.string() +
+                                 " is not a perspective camera with a yfov; the bake renders "
+                                 "through a perspective camera");
     }
     if (check_scene && spec.mode == "atlas") check_atlas_scene(r, spec);
     return spec;

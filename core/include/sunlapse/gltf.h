@@ -19,6 +19,8 @@ namespace sunlapse {
 struct GltfCamera {
     std::string name;      // the node's name
     float yfov_radians = 0.8f;
+    bool perspective = true;       // false: orthographic, or a perspective one without a yfov
+    bool named_by_parent = false;  // an unnamed node, named here after its parent
     glm::mat4 world{1.0f}; // camera-to-world; the camera looks down its local -Z
     glm::vec3 position() const { return glm::vec3(world[3]); }
 };
