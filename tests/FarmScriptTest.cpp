@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "bake_fixture.h"
 #include "sunlapse/error.h"
 #include "sunlapse/farm.h"
 #include "sunlapse/files.h"
@@ -245,4 +246,61 @@ TEST(FarmScript, ProgressLineCountsEndedRunningQueued) {
     progress.running = 1;
     progress.finished = 2;
     EXPECT_EQ(progress_line(progress, 8), "[####----] 2/4 ended, 1 running, 1 queued");
+}
+
+// A machine without Slurm's client tools is told so before the bake folder
+// is planned. Before, the folder and its manifest were written first.
+TEST(FarmScript, AMachineWithoutSlurmIsToldBeforeTheFolderIsTouched) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path spec = test::write_tiny_spec(dir, test::TinySpec{});
+    const test::RunResult r =
+        test::run_command("PATH=/nonexistent '" SUNLAPSE_CLI "' bake '" + spec.string() + "' -o '" +
+                          (dir / "bake").string() + "' --farm slurm");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(r.output,
+              "sunlapse: error: sbatch: not found on PATH; install Slurm's client tools (Debian "
+              "package slurm-client)\n");
+    EXPECT_FALSE(fs::exists(dir / "bake"));
+}
+
+// Slurm's tools answer in several lines; a refusal quotes them in one.
+TEST(FarmScript, WhatSqueueSaysIsQuotedInOneLine) {
+    const fs::path dir = test::scratch_dir();
+    fs::create_directories(dir / "bin");
+    std::ofstream(dir / "bin" / "squeue") << "#!/bin/sh\n"
+                                             "echo 'squeue: error: no controller' >&2\n"
+                                             "echo '' >&2\n"
+                                             "echo 'squeue: fatal: no configuration' >&2\n"
+                                             "exit 1\n";
+    fs::permissions(dir / "bin" / "squeue", fs::perms::owner_all);
+    const test::ScopedEnv path("PATH", (dir / "bin").string() + ":" + std::getenv("PATH"));
+    try {
+        query_slurm_progress(SlurmSubmission{"57", three_tasks(dir)});
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "farm: squeue failed for job 57: squeue: error: no controller | squeue: fatal: "
+                  "no configuration");
+    }
+}
+
+// --status reads the renderer from the bake's manifest; a manifest edited to
+// name another is refused naming the file.
+TEST(FarmScript, StatusNamesTheManifestWhoseRendererItCannotRead) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path spec = test::write_tiny_spec(dir, test::TinySpec{});
+    const fs::path bake = dir / "bake";
+    ASSERT_EQ(test::run_cli("plan " + test::quoted(spec) + " -o " + test::quoted(bake)).exit_code,
+              0);
+    std::string manifest = test::read_text(bake / "manifest.json");
+    const std::string blender = "\"renderer\": \"blender\"";
+    ASSERT_NE(manifest.find(blender), std::string::npos) << manifest;
+    manifest.replace(manifest.find(blender), blender.size(), "\"renderer\": \"cycles\"");
+    write_text_file(bake / "manifest.json", manifest);
+    write_submission(bake, SlurmSubmission{"57", three_tasks(dir)});
+    const test::RunResult r = test::run_cli("bake " + test::quoted(spec) + " -o " +
+                                            test::quoted(bake) + " --farm slurm --status");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(r.output, "sunlapse: error: " + (bake / "manifest.json").string() +
+                            ": renderer: must be blender or povray, got \"cycles\"\n");
 }

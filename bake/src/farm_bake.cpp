@@ -58,6 +58,7 @@ void watch(const SlurmSubmission& submission, const FarmBakeOptions& options) {
 }  // namespace
 
 FarmBakeSummary bake_on_slurm(const FarmBakeOptions& options) {
+    find_slurm_tools();  // a machine without Slurm is told so before DIR is planned
     // The renderer's version is recorded when this machine has the renderer
     // too; the nodes need it, the submitting machine need not.
     bool renderer_here = true;
@@ -158,7 +159,11 @@ FarmBakeSummary slurm_bake_status(const FarmBakeOptions& options) {
     BakeJob job;
     job.bake_dir = dir;
     job.manifest = read_manifest(dir / "manifest.json");
-    job.renderer = parse_renderer(job.manifest.renderer);  // which images a frame has
+    try {
+        job.renderer = parse_renderer(job.manifest.renderer);  // which images a frame has
+    } catch (const Error& e) {
+        throw Error((dir / "manifest.json").string() + ": " + e.what());
+    }
     FarmBakeSummary summary;
     summary.bake_dir = dir;
     summary.job_id = submission.job_id;

@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cassert>
+#include <cctype>
 #include <chrono>
 #include <sstream>
 #include <thread>
@@ -109,15 +110,31 @@ std::string slurm_log_tail(const fs::path& log) {
 
 // Slurm's client tools through the process door; a missing one is named
 // with its Debian package (the door knows only the renderers').
-CapturedRun run_slurm_tool(std::vector<std::string> command) {
+fs::path find_slurm_tool(const std::string& name) {
     try {
-        command.front() = find_program(command.front()).string();
+        return find_program(name);
     } catch (const Error&) {
-        throw Error(
-            command.front() +
-            ": not found on PATH; install Slurm's client tools (Debian package slurm-client)");
+        throw Error(name +
+                    ": not found on PATH; install Slurm's client tools (Debian package "
+                    "slurm-client)");
     }
+}
+
+CapturedRun run_slurm_tool(std::vector<std::string> command) {
+    command.front() = find_slurm_tool(command.front()).string();
     return run_and_capture(command);
+}
+
+// A tool's output in one line, for a message: its lines joined by " | ".
+std::string one_line(const std::string& output) {
+    std::istringstream lines(output);
+    std::string joined;
+    for (std::string line; std::getline(lines, line);) {
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
+            line.pop_back();
+        if (!line.empty()) joined += (joined.empty() ? "" : " | ") + line;
+    }
+    return joined;
 }
 
 // sacct and scontrol only refine what squeue says; a cluster without them
@@ -321,10 +338,14 @@ SlurmSubmission submit_slurm_array(const fs::path& bake_dir, const std::vector<F
 
     const CapturedRun result = run_slurm_tool(sbatch_command(script, options));
     if (result.exit_code != 0)
-        throw Error("farm: sbatch refused " + script.string() + ": " + result.output);
+        throw Error("farm: sbatch refused " + script.string() + ": " + one_line(result.output));
     SlurmSubmission submission{parse_sbatch_job_id(result.output), tasks};
     write_submission(bake_dir, submission);
     return submission;
+}
+
+void find_slurm_tools() {
+    for (const char* tool : {"sbatch", "squeue"}) find_slurm_tool(tool);
 }
 
 SlurmProgress query_slurm_progress(const SlurmSubmission& submission) {
@@ -332,7 +353,7 @@ SlurmProgress query_slurm_progress(const SlurmSubmission& submission) {
     const CapturedRun squeue = run_slurm_tool({"squeue", "-h", "-r", "-j", job, "-o", "%i %T"});
     // A job that left the controller's memory is "Invalid job id": nothing queued.
     if (squeue.exit_code != 0 && squeue.output.find("Invalid job id") == std::string::npos)
-        throw Error("farm: squeue failed for job " + job + ": " + squeue.output);
+        throw Error("farm: squeue failed for job " + job + ": " + one_line(squeue.output));
     SlurmProgress progress;
     progress.states = parse_squeue_states(squeue.exit_code == 0 ? squeue.output : "", job);
 

@@ -98,6 +98,11 @@ std::filesystem::path task_log_path(const std::filesystem::path& bake_dir,
 
 // --- Talking to Slurm (sbatch, squeue, scontrol, sacct, scancel) ---------
 
+// Throws an Error naming the Debian package when sbatch or squeue, which
+// every submission needs, is not on PATH; called before the bake folder is
+// touched.
+void find_slurm_tools();
+
 // Writes the script and the record, submits, returns the job id. Throws
 // Error with sbatch's own message when it refuses, or naming the Debian
 // package when sbatch is missing.
