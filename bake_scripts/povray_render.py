@@ -168,8 +168,15 @@ def main():
     os.makedirs(os.path.join(out, "direct"), exist_ok=True)
     os.makedirs(os.path.join(out, "gi"), exist_ok=True)
     try:
-        scene = gltf_to_pov.convert(manifest["scene"], manifest["camera"], manifest["width"],
-                                    manifest["height"], texture_dir=work)
+        try:
+            scene = gltf_to_pov.convert(manifest["scene"], manifest["camera"], manifest["width"],
+                                        manifest["height"], texture_dir=work)
+        except OSError as e:
+            if e.filename != manifest["scene"]:
+                raise
+            # A farm node that does not see the scene at the manifest's path.
+            raise RuntimeError(f"{args.manifest}: scene: cannot read {manifest['scene']}: "
+                               f"{e.strerror}")
         for warning in scene.warnings:
             print(f"povray_render: warning: {warning}")
         with open(os.path.join(work, "scene.inc"), "w") as f:

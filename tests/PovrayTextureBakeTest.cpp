@@ -142,6 +142,8 @@ TEST(PovrayRenderBadInput, EachIsOneLineNamingTheFileAndTheKey) {
          at + "mode \"cubemap\" is baked by blender only\n"},
         {std::string(good).insert(1, R"("probes": {"spacing_m": 2}, )"),
          at + "probes are baked by blender only\n"},
+        // A farm node that does not see the scene at the manifest's path.
+        {good, at + "scene: cannot read /nowhere.glb: No such file or directory\n"},
     };
     for (const auto& [text, message] : cases) {
         const RunResult r = run(text);
