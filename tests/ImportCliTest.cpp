@@ -128,11 +128,28 @@ TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
              {"date", "21/06/2024", "date: must be YYYY-MM-DD, got \"21/06/2024\""},
              {"samples", -3, "samples: must be >= 1, got -3"},
              {"bounces", -1, "bounces: must be >= 0, got -1"},
-             {"mode", "cubemap",
-              "height: a cubemap bake's images are strips of six square faces"}}) {
+             {"mode", "cubemap", "height: a cubemap bake's images are strips of six square faces"},
+             {"mode", "lightmap", "mode: must be screen, cubemap or atlas, got \"lightmap\""},
+             {"width", 0, "width: must be > 0"},
+             {"/location/latitude_deg", 91, "location.latitude_deg: outside [-90, 90]"},
+             {"/location/longitude_deg", -181, "location.longitude_deg: outside [-180, 180]"},
+             {"/frames/0/minute", -5, "frames[0].minute: outside [0, 1440)"},
+             {"/frames/0/sun_elevation_deg", 95, "frames[0].sun_elevation_deg: outside [-91, 91]"},
+             {"/frames/0/sun_azimuth_deg", 360, "frames[0].sun_azimuth_deg: outside [0, 360)"},
+             {"/frames/0/sky_scale", -0.5, "frames[0].sky_scale: must be >= 0"},
+             {"/frames/0/sky_scale", "0.5", "frames[0].sky_scale: must be a number"},
+             {"/frames/0/render_seconds", -1, "frames[0].render_seconds: must be >= 0"},
+             {"sky_irradiance", {1, -1, 0}, "sky_irradiance: must be >= 0"},
+             {"scene", 5, "scene: must be a string"},
+             {"location", 3, "location: must be an object"},
+             {"frames", nlohmann::json::object(), "frames: must be an array"},
+             {"/frames/3", 7, "frames[3]: must be an object"},
+             {"atlas_texels_per_meter", 0, "atlas_texels_per_meter: must be > 0"},
+             {"", nlohmann::json::array(), "(top level): must be a JSON object"}}) {
         SCOPED_TRACE(key);
         nlohmann::json j = good;
-        j[key] = value;
+        // A plain key, or a JSON pointer into the manifest ("" the whole of it).
+        j[nlohmann::json::json_pointer(key.empty() || key[0] == '/' ? key : "/" + key)] = value;
         write_bytes(bake / "manifest.json", j.dump());
         expect_refused("manifest.json: " + expected);
     }
