@@ -355,7 +355,8 @@ TEST(LeftoverTemporaries, OnlyTemporariesGoAndLinksAreNotFollowed) {
 
 // Copies $FAKE_TEMPLATE into each frame's images the way the real script
 // does (temporary + rename), logs which frames it rendered, and fails on
-// request: FAKE_FAIL_FRAME exits 1 there, FAKE_SKIP_FRAME exits 0 without it.
+// request: FAKE_FAIL_FRAME exits 1 there, FAKE_SKIP_FRAME exits 0 without it,
+// FAKE_NO_SKY writes no sky, FAKE_EXIT exits with that status after writing all.
 constexpr const char* kFakeBlender = R"PY(#!/usr/bin/env python3
 import os, shutil, sys, time
 if "--version" in sys.argv:
@@ -372,7 +373,7 @@ def put(relative):
     temp = final + ".tmp-%d.exr" % os.getpid()
     shutil.copy(template, temp)
     os.replace(temp, final)
-if "--sky" in a:
+if "--sky" in a and not os.environ.get("FAKE_NO_SKY"):
     put("sky.exr")
 for f in frames:
     if str(f) == os.environ.get("FAKE_FAIL_FRAME"):
@@ -387,6 +388,7 @@ for f in frames:
     with open(os.path.join(out, "fake-rendered.txt"), "a") as log:
         log.write("%d\n" % f)
     print("sunlapse: done frame %d direct+gi 0.5" % f, flush=True)
+sys.exit(int(os.environ.get("FAKE_EXIT", "0")))
 )PY";
 
 class FakeBlenderBake : public ::testing::Test {
@@ -399,16 +401,16 @@ class FakeBlenderBake : public ::testing::Test {
         write_exr(dir_ / "template.exr", Image(64, 48, 3, 0.25f));
         path_.emplace("PATH", (dir_ / "bin").string() + ":" + std::getenv("PATH"));
         template_.emplace("FAKE_TEMPLATE", (dir_ / "template.exr").string());
-        ::unsetenv("FAKE_FAIL_FRAME");
-        ::unsetenv("FAKE_SKIP_FRAME");
-        ::unsetenv("FAKE_DELAY");
+        for (const char* name :
+             {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY", "FAKE_EXIT"})
+            ::unsetenv(name);
         spec_ = write_tiny_spec(dir_, TinySpec{});
         out_ = dir_ / "out";
     }
     void TearDown() override {
-        ::unsetenv("FAKE_FAIL_FRAME");
-        ::unsetenv("FAKE_SKIP_FRAME");
-        ::unsetenv("FAKE_DELAY");
+        for (const char* name :
+             {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY", "FAKE_EXIT"})
+            ::unsetenv(name);
     }
 
     RunResult bake(const std::string& extra = "") {
@@ -728,6 +730,62 @@ TEST_F(FakeBlenderBake, ExitZeroWithoutOutputIsAFailure) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_CONTAINS(r.output,
                     "frame 1 failed: blender exited with status 0 (direct/0001.exr: missing)");
+}
+
+// The sky and a whole batch fail in their own words: the sky by name, and a
+// renderer that wrote every image but exited non-zero by its batch (its
+// images are kept: they are valid).
+TEST_F(FakeBlenderBake, ASkyOrABatchThatFailsIsNamed) {
+    {
+        ScopedEnv no_sky("FAKE_NO_SKY", "1");
+        const RunResult r = bake();
+        EXPECT_EQ(r.exit_code, 2);
+        EXPECT_CONTAINS(r.output,
+                        "sunlapse: error: the sky image failed: blender exited with status 0 "
+                        "(sky.exr: missing); log " +
+                            (out_ / "logs" / "frames-0000-0003-sky.log").string() + " ends: ");
+    }
+    ScopedEnv exit_1("FAKE_EXIT", "1");
+    fs::remove_all(out_);
+    const RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output,
+                    "sunlapse: error: frames 0-3 and the sky failed: blender exited "
+                    "with status 1; log " +
+                        (out_ / "logs" / "frames-0000-0003-sky.log").string() + " ends: ");
+    EXPECT_EQ(manifest()["frames"][3]["gi"], "gi/0003.exr");
+}
+
+// A folder whose manifest does not read cannot be resumed: bake refuses it
+// and changes nothing, and with --force says what it discards.
+TEST_F(FakeBlenderBake, AManifestThatDoesNotReadIsRefusedUnlessForced) {
+    fs::create_directories(out_ / "gi");
+    write_text_file(out_ / "manifest.json", "{ torn");
+    write_exr(out_ / "gi" / "0000.exr", Image(64, 48, 3, 0.5f));
+    RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output,
+                    "sunlapse: error: " + (out_ / "manifest.json").string() + ": line 1, column ");
+    EXPECT_CONTAINS(r.output,
+                    "(cannot resume from it); bake into another folder, or pass "
+                    "--force to discard its frames and re-bake");
+    EXPECT_EQ(read_text(out_ / "manifest.json"), "{ torn");
+    EXPECT_TRUE(fs::exists(out_ / "gi" / "0000.exr"));
+
+    r = bake("--force");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_CONTAINS(r.output,
+                    "bake: --force: " + (out_ / "manifest.json").string() + ": line 1, column ");
+    EXPECT_CONTAINS(r.output, "; discarding its images and logs");
+    EXPECT_EQ(rendered().size(), 4u);
+}
+
+TEST_F(FakeBlenderBake, AFolderThatCannotBeMadeIsNamed) {
+    std::ofstream(dir_ / "a-file") << "x";
+    const RunResult r = run_cli("bake " + quoted(spec_) + " -o " + quoted(dir_ / "a-file" / "out"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output, "sunlapse: error: " + (dir_ / "a-file" / "out").string() +
+                            ": cannot create the bake folder: Not a directory\n");
 }
 
 // A batch's log gathers every run's; a failure is told in the latest run's
