@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -377,6 +379,49 @@ TEST_F(BlenderRenderBadInput, SceneFileMissing) {
     const auto r = run_with(m, "1");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.output.find("absent.glb: cannot read scene"), std::string::npos) << r.output;
+}
+
+// Run by hand or by a farm node, the script refuses bad arguments and bad
+// manifests in one line each (after Blender's own banner), exit status 1.
+TEST_F(BlenderRenderBadInput, EachBadArgumentOrManifestIsOneLine) {
+    write_manifest(dir_ / "good.json", hall_manifest());
+    nlohmann::json good = nlohmann::json::parse(read_text((dir_ / "good.json").string()));
+    const auto with = [&](const std::string& name,
+                          const std::function<void(nlohmann::json&)>& edit) {
+        nlohmann::json j = good;
+        edit(j);
+        std::ofstream(dir_ / name) << j.dump();
+        return dir_ / name;
+    };
+    const fs::path frame_not_object = with("frame.json", [](auto& j) { j["frames"][0] = 7; });
+    const fs::path short_sky = with("sky.json", [](auto& j) { j["sky_irradiance"] = {1, 2}; });
+    std::ofstream(dir_ / "list.json") << "[]";
+    const std::string good_path = (dir_ / "good.json").string();
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--manifest " + good_path + " --frames 1,x",
+         "--frames: expected comma-separated frame indices, got '1,x'"},
+        {"--manifest " + good_path, "nothing to render: give --frames and/or --sky"},
+        {"--manifest " + good_path + " --frames 1 --threads -1", "--threads: must be >= 0, got -1"},
+        {"--manifest " + frame_not_object.string() + " --frames 1",
+         frame_not_object.string() + ": frames[0]: expected an object"},
+        {"--manifest " + short_sky.string() + " --sky",
+         short_sky.string() + ": key 'sky_irradiance' must be an array of 3 numbers"},
+        {"--manifest " + (dir_ / "list.json").string() + " --sky",
+         (dir_ / "list.json").string() + ": expected a JSON object"},
+        {"--manifest " + good_path + " --prepare-atlas",
+         good_path + ": --prepare-atlas: the manifest's mode is not atlas"},
+    };
+    const fs::path script = test::source_root() / "bake_scripts/blender_render.py";
+    for (const auto& [args, message] : cases) {
+        SCOPED_TRACE(args);
+        const auto r =
+            test::run_command("blender -b --factory-startup -noaudio -P " + quoted(script) +
+                              " -- " + args + " --out " + quoted(dir_ / "out"));
+        EXPECT_NE(r.exit_code, 0) << r.output;
+        EXPECT_NE(r.output.find("blender_render: error: " + message + "\n"), std::string::npos)
+            << r.output;
+        EXPECT_EQ(r.output.find("Traceback"), std::string::npos) << r.output;
+    }
 }
 
 // A scene the importer cannot read is named in the script's one error line
