@@ -121,6 +121,16 @@ TEST(FarmScript, RefusesAFolderThatAnSbatchLineCannotCarry) {
         EXPECT_NE(std::string(e.what()).find("bake folder '/tmp/a\"b'"), std::string::npos)
             << e.what();
     }
+    SlurmOptions quoted_partition;
+    quoted_partition.partition = "gpu\"x";
+    try {
+        slurm_array_script({{0, "true"}}, "/tmp/ab", quoted_partition);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  "farm: the partition 'gpu\"x' holds a double quote or a newline, which an "
+                  "#SBATCH line cannot carry");
+    }
 }
 
 TEST(FarmScript, SbatchArgsComeBeforeTheScriptSoTheyOverrideItsDirectives) {
@@ -210,6 +220,20 @@ TEST(FarmScript, MissingOrBrokenRecordIsNamed) {
         EXPECT_NE(std::string(e.what()).find("slurm-job.json: not a Slurm submission record"),
                   std::string::npos)
             << e.what();
+    }
+    // A record a later sunlapse wrote.
+    write_submission(dir, SlurmSubmission{"4711", three_tasks(dir)});
+    std::string record = read_text_file(submission_record_path(dir));
+    const std::string version = "\"format_version\": 1";
+    ASSERT_NE(record.find(version), std::string::npos) << record;
+    record.replace(record.find(version), version.size(), "\"format_version\": 2");
+    write_text_file(submission_record_path(dir), record);
+    try {
+        read_submission(dir);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  submission_record_path(dir).string() + ": format_version 2 is not 1");
     }
 }
 

@@ -627,6 +627,23 @@ TEST(Spec, AtlasIsBakedByBlenderOnly) {
               "\"povray\"");
 }
 
+TEST(Spec, AtlasDensityOutOfRangeAndASceneWithoutMeshesAreNamed) {
+    const fs::path dir = test::scratch_dir();
+    json j = atlas_spec(dir, false);
+    for (const int texels : {0, -1, 5000}) {
+        j["atlas"]["texels_per_meter"] = texels;
+        EXPECT_EQ(test::error_of([&] { parse_bake_spec(j.dump(), dir, "spec.json"); }),
+                  "spec.json: atlas.texels_per_meter: must be in (0, 4096], got " +
+                      std::to_string(texels));
+    }
+    // A scene of one camera has nothing to bake lightmaps of.
+    test::write_camera_only_gltf(dir / "room.gltf", "ViewCamera");
+    j["atlas"]["texels_per_meter"] = 8;
+    j["scene"] = "room.gltf";
+    EXPECT_EQ(test::error_of([&] { parse_bake_spec(j.dump(), dir, "spec.json"); }),
+              "spec.json: scene: mode \"atlas\" needs meshes to bake, found none");
+}
+
 TEST(Spec, AtlasWithoutLightmapUvsNeedsADensity) {
     const fs::path dir = test::scratch_dir();
     json j = atlas_spec(dir, false);
