@@ -455,11 +455,7 @@ struct RunningBatch {
 };
 
 std::string log_tail_text(const fs::path& log) {
-    std::string text;
-    for (const std::string& line : latest_run_tail(log, 6)) {
-        if (!text.empty()) text += " | ";
-        text += line;
-    }
+    const std::string text = join_lines(latest_run_tail(log, 6));
     return text.empty() ? "(empty)" : text;
 }
 

@@ -2,7 +2,6 @@
 #include <nlohmann/json.hpp>
 
 #include <cassert>
-#include <cctype>
 #include <chrono>
 #include <sstream>
 #include <thread>
@@ -102,9 +101,7 @@ std::string field_value(const std::string& line, const std::string& key) {
 
 std::string slurm_log_tail(const fs::path& log) {
     if (!fs::exists(log)) return "no Slurm log at " + log.string();
-    std::string joined;
-    for (const auto& line : log_tail(log, kLogTailLines))
-        joined += (joined.empty() ? "" : " | ") + line;
+    const std::string joined = join_lines(log_tail(log, kLogTailLines));
     return joined.empty() ? "its Slurm log " + log.string() + " is empty" : joined;
 }
 
@@ -123,18 +120,6 @@ fs::path find_slurm_tool(const std::string& name) {
 CapturedRun run_slurm_tool(std::vector<std::string> command) {
     command.front() = find_slurm_tool(command.front()).string();
     return run_and_capture(command);
-}
-
-// A tool's output in one line, for a message: its lines joined by " | ".
-std::string one_line(const std::string& output) {
-    std::istringstream lines(output);
-    std::string joined;
-    for (std::string line; std::getline(lines, line);) {
-        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
-            line.pop_back();
-        if (!line.empty()) joined += (joined.empty() ? "" : " | ") + line;
-    }
-    return joined;
 }
 
 // sacct and scontrol only refine what squeue says; a cluster without them
@@ -338,7 +323,8 @@ SlurmSubmission submit_slurm_array(const fs::path& bake_dir, const std::vector<F
 
     const CapturedRun result = run_slurm_tool(sbatch_command(script, options));
     if (result.exit_code != 0)
-        throw Error("farm: sbatch refused " + script.string() + ": " + one_line(result.output));
+        throw Error("farm: sbatch refused " + script.string() + ": " +
+                    output_in_one_line(result.output));
     SlurmSubmission submission{parse_sbatch_job_id(result.output), tasks};
     write_submission(bake_dir, submission);
     return submission;
@@ -353,7 +339,8 @@ SlurmProgress query_slurm_progress(const SlurmSubmission& submission) {
     const CapturedRun squeue = run_slurm_tool({"squeue", "-h", "-r", "-j", job, "-o", "%i %T"});
     // A job that left the controller's memory is "Invalid job id": nothing queued.
     if (squeue.exit_code != 0 && squeue.output.find("Invalid job id") == std::string::npos)
-        throw Error("farm: squeue failed for job " + job + ": " + one_line(squeue.output));
+        throw Error("farm: squeue failed for job " + job + ": " +
+                    output_in_one_line(squeue.output));
     SlurmProgress progress;
     progress.states = parse_squeue_states(squeue.exit_code == 0 ? squeue.output : "", job);
 

@@ -271,6 +271,23 @@ std::vector<std::string> log_tail(const fs::path& log_path, std::size_t count) {
     return lines;
 }
 
+std::string join_lines(const std::vector<std::string>& lines) {
+    std::string joined;
+    for (const std::string& line : lines) joined += (joined.empty() ? "" : " | ") + line;
+    return joined;
+}
+
+std::string output_in_one_line(const std::string& output) {
+    std::istringstream in(output);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) {
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
+            line.pop_back();
+        if (!line.empty()) lines.push_back(line);
+    }
+    return join_lines(lines);
+}
+
 std::string shell_quote(const std::string& argument) {
     if (!argument.empty() &&
         argument.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
