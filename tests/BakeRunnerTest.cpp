@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "atlas_scene.h"
 #include "bake_fixture.h"
 #include "sunlapse/bake.h"
 #include "sunlapse/error.h"
@@ -356,7 +357,8 @@ TEST(LeftoverTemporaries, OnlyTemporariesGoAndLinksAreNotFollowed) {
 // Copies $FAKE_TEMPLATE into each frame's images the way the real script
 // does (temporary + rename), logs which frames it rendered, and fails on
 // request: FAKE_FAIL_FRAME exits 1 there, FAKE_SKIP_FRAME exits 0 without it,
-// FAKE_NO_SKY writes no sky, FAKE_EXIT exits with that status after writing all.
+// FAKE_NO_SKY writes no sky, FAKE_EXIT exits with that status after writing all,
+// FAKE_ATLAS_FAIL fails --prepare-atlas as blender_atlas.py does.
 constexpr const char* kFakeBlender = R"PY(#!/usr/bin/env python3
 import os, shutil, sys, time
 if "--version" in sys.argv:
@@ -367,6 +369,9 @@ opt = lambda name, default="": a[a.index(name) + 1] if name in a else default
 out = opt("--out")
 frames = [int(f) for f in opt("--frames").split(",") if f]
 template = os.environ["FAKE_TEMPLATE"]
+if "--prepare-atlas" in a and os.environ.get("FAKE_ATLAS_FAIL"):
+    print("blender_render: error: atlas.texels_per_meter: the charts do not fit (fake)", flush=True)
+    sys.exit(1)
 def put(relative):
     final = os.path.join(out, relative)
     os.makedirs(os.path.dirname(final), exist_ok=True)
@@ -401,15 +406,15 @@ class FakeBlenderBake : public ::testing::Test {
         write_exr(dir_ / "template.exr", Image(64, 48, 3, 0.25f));
         path_.emplace("PATH", (dir_ / "bin").string() + ":" + std::getenv("PATH"));
         template_.emplace("FAKE_TEMPLATE", (dir_ / "template.exr").string());
-        for (const char* name :
-             {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY", "FAKE_EXIT"})
+        for (const char* name : {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY",
+                                 "FAKE_EXIT", "FAKE_ATLAS_FAIL"})
             ::unsetenv(name);
         spec_ = write_tiny_spec(dir_, TinySpec{});
         out_ = dir_ / "out";
     }
     void TearDown() override {
-        for (const char* name :
-             {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY", "FAKE_EXIT"})
+        for (const char* name : {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY",
+                                 "FAKE_EXIT", "FAKE_ATLAS_FAIL"})
             ::unsetenv(name);
     }
 
@@ -778,6 +783,22 @@ TEST_F(FakeBlenderBake, AManifestThatDoesNotReadIsRefusedUnlessForced) {
                     "bake: --force: " + (out_ / "manifest.json").string() + ": line 1, column ");
     EXPECT_CONTAINS(r.output, "; discarding its images and logs");
     EXPECT_EQ(rendered().size(), 4u);
+}
+
+// An atlas bake makes its lightmap UVs first, in one process; when that
+// fails, the bake stops before any frame with the script's own reason.
+TEST_F(FakeBlenderBake, AnAtlasSceneThatCannotBeMadeStopsTheBakeInOneLine) {
+    write_atlas_scene(dir_ / "court.glb");
+    spec_ = write_atlas_spec(dir_, dir_ / "court.glb", AtlasSpec{});
+    ScopedEnv fail("FAKE_ATLAS_FAIL", "1");
+    const RunResult r = bake();
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_CONTAINS(r.output, "sunlapse: error: the atlas scene " +
+                                  (out_ / "scene_atlas.glb").string() +
+                                  " failed: blender exited with status 1: "
+                                  "atlas.texels_per_meter: the charts do not fit (fake); log " +
+                                  (out_ / "logs" / "atlas-scene.log").string() + "\n");
+    EXPECT_TRUE(rendered().empty()) << "a frame was rendered without its lightmap UVs";
 }
 
 TEST_F(FakeBlenderBake, AFolderThatCannotBeMadeIsNamed) {
