@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <memory>
+#include <sstream>
 
 #include "bake_fixture.h"
 #include "local_slurm.h"
@@ -153,10 +155,16 @@ TEST_F(SlurmFarmBake, BakesTheFramesTheLocalRunnerBakes) {
     // killed on another node would have left (docs/farm.md).
     const fs::path leftover = dir_ / "farm" / "gi" / ".tmp-othernode-41-gi-0001.exr";
     std::ofstream(leftover) << "partial";
+    std::ostringstream said;
+    std::streambuf* const old = std::cerr.rdbuf(said.rdbuf());
     const FarmBakeSummary again = bake_on_slurm(farm);
+    std::cerr.rdbuf(old);
     EXPECT_EQ(again.tasks_submitted, 0);
     EXPECT_TRUE(again.complete());
     EXPECT_FALSE(fs::exists(leftover));
+    EXPECT_CONTAINS(said.str(),
+                    "bake: nothing to submit to Slurm\nbake: " + (dir_ / "farm").string() +
+                        ": 3 of 3 frames done and the sky; complete\n");
 }
 
 TEST_F(SlurmFarmBake, ACancelledTaskAloneIsRenderedAgainOnRerun) {
