@@ -30,8 +30,7 @@ _OWNER = re.compile(r"(?P<host>[A-Za-z0-9._-]+)-(?P<pid>\d+)")
 def _this_host():
     # A host name outside [A-Za-z0-9._-] (rare, but allowed by some
     # resolvers) must not put a separator or a glob character into a file name.
-    name = re.sub(r"[^A-Za-z0-9._-]", "_", socket.gethostname()) or "host"
-    return name
+    return re.sub(r"[^A-Za-z0-9._-]", "_", socket.gethostname()) or "host"
 
 
 def owner():

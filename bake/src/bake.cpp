@@ -720,16 +720,10 @@ std::string renderer_version(const BakeJob& job) {
             ? std::vector<std::string>{job.blender_program, "--version"}
             : std::vector<std::string>{find_program("povray").string(), "--version"};
     const std::string prefix = job.renderer == Renderer::blender ? "Blender " : "POV-Ray ";
-    const CapturedRun run = run_and_capture(argv);
-    std::istringstream lines(run.output);
-    std::string first;
-    for (std::string line; std::getline(lines, line);) {
-        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
-            line.pop_back();
+    const std::vector<std::string> lines = output_lines(run_and_capture(argv).output);
+    for (const std::string& line : lines)
         if (line.rfind(prefix, 0) == 0) return line;
-        if (first.empty() && !line.empty()) first = line;
-    }
-    return first.empty() ? "unknown" : first;
+    return lines.empty() ? "unknown" : lines.front();
 }
 
 // The renderer's programs as absolute paths (an Error naming the Debian

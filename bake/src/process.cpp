@@ -277,7 +277,7 @@ std::string join_lines(const std::vector<std::string>& lines) {
     return joined;
 }
 
-std::string output_in_one_line(const std::string& output) {
+std::vector<std::string> output_lines(const std::string& output) {
     std::istringstream in(output);
     std::vector<std::string> lines;
     for (std::string line; std::getline(in, line);) {
@@ -285,7 +285,11 @@ std::string output_in_one_line(const std::string& output) {
             line.pop_back();
         if (!line.empty()) lines.push_back(line);
     }
-    return join_lines(lines);
+    return lines;
+}
+
+std::string output_in_one_line(const std::string& output) {
+    return join_lines(output_lines(output));
 }
 
 std::string shell_quote(const std::string& argument) {

@@ -77,10 +77,12 @@ CapturedRun run_and_capture(const std::vector<std::string>& argv);
 // each stripped of trailing whitespace and carriage returns.
 std::vector<std::string> log_tail(const std::filesystem::path& log_path, std::size_t count);
 
+// A program's output as its non-empty lines, each stripped of trailing
+// whitespace.
+std::vector<std::string> output_lines(const std::string& output);
 // Lines in one, " | " between them, for a one-line message.
 std::string join_lines(const std::vector<std::string>& lines);
-// A program's output for a one-line message: join_lines() of its non-empty
-// lines, each stripped of trailing whitespace.
+// join_lines() of output_lines(output).
 std::string output_in_one_line(const std::string& output);
 
 // A command line as sh reads it: each argument single-quoted where needed.
