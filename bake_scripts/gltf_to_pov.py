@@ -32,6 +32,8 @@ import os
 import struct
 import sys
 
+import temporaries
+
 GLB_MAGIC = 0x46546C67  # "glTF"
 CHUNK_JSON = 0x4E4F534A
 CHUNK_BIN = 0x004E4942
@@ -370,6 +372,24 @@ def sky_sphere(sky_irradiance_w_m2):
     return "sky_sphere { pigment { rgb %s } }\n" % pov_vector(colour)
 
 
+def write_atomically(path, text):
+    """Write text to path through a temporary beside it, named by this
+    machine and process as the bake's are (temporaries.py), so a killed or
+    failed run leaves the old file whole and no half-written one."""
+    folder, name = os.path.split(os.path.abspath(path))
+    temporary = os.path.join(folder, f".tmp-{temporaries.owner()}-{name}")
+    try:
+        with open(temporary, "w") as f:
+            f.write(text)
+        os.replace(temporary, path)
+    except OSError:
+        try:
+            os.remove(temporary)
+        except OSError:
+            pass
+        raise
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("glb")
@@ -386,10 +406,11 @@ def main():
         return 2
     for warning in scene.warnings:
         print(f"gltf_to_pov: warning: {warning}", file=sys.stderr)
-    temp = args.out + ".tmp-%d" % os.getpid()
-    with open(temp, "w") as f:
-        f.write(scene_include(scene, args.glb))
-    os.replace(temp, args.out)
+    try:
+        write_atomically(args.out, scene_include(scene, args.glb))
+    except OSError as e:
+        print(f"gltf_to_pov: error: {args.out}: cannot write: {e.strerror}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <fstream>
 #include <regex>
+#include <string>
+#include <vector>
 
 #include "bake_fixture.h"
 
@@ -120,6 +122,28 @@ TEST_F(GltfToPov, BadInputIsOneLineNamingTheFile) {
     r = convert(short_file, "ViewCamera", dir_ / "d.inc");
     EXPECT_EQ(r.output,
               "gltf_to_pov: error: " + short_file.string() + ": too short to be a .glb\n");
+}
+
+TEST_F(GltfToPov, AnOutputItCannotWriteIsOneLineAndLeavesNoTemporary) {
+    const fs::path hall = source_root() / "scenes" / "hall.glb";
+    const fs::path missing_folder = dir_ / "no-such-folder" / "a.inc";
+    RunResult r = convert(hall, "ViewCamera", missing_folder);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output, "gltf_to_pov: error: " + missing_folder.string() +
+                            ": cannot write: No such file or directory\n");
+
+    // A folder in the output's place: the temporary is written, the rename
+    // fails, and the temporary must not stay beside the folder.
+    const fs::path folder = dir_ / "taken.inc";
+    fs::create_directory(folder);
+    r = convert(hall, "ViewCamera", folder);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output,
+              "gltf_to_pov: error: " + folder.string() + ": cannot write: Is a directory\n");
+    std::vector<std::string> left;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir_))
+        left.push_back(entry.path().filename().string());
+    EXPECT_EQ(left, std::vector<std::string>{"taken.inc"});
 }
 
 }  // namespace
