@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
@@ -542,6 +543,50 @@ TEST(AtlasBakeOwnUvs, ASceneWithItsOwnLightmapUvsKeepsThem) {
     const double expected = m.frames[0].sun_irradiance[1] * sun.y / M_PI;
     // As in SunLightLandsWhereTheUvsSay: no visibility noise there, 1 %.
     EXPECT_NEAR(texel(direct, test::atlas_scene_floor_uv1(p.x, p.z), 1) / expected, 1.0, 0.01);
+}
+
+// The frames are only as good as the lightmap UVs they were baked through,
+// and UVs made again need not be the same (bake.cpp,
+// forget_frames_without_atlas_scene()): a rerun that finds the atlas scene
+// gone says so, makes it again and bakes every frame and the sky again.
+TEST(AtlasBakeRerun, AnAtlasSceneThatIsGoneIsMadeAgainAndItsFramesBakedAgain) {
+    if (!test::have_program("blender"))
+        GTEST_SKIP() << "blender is not on PATH (Debian package blender)";
+    const fs::path dir = test::scratch_dir();
+    test::write_atlas_scene(dir / "court.glb");
+    AtlasSpec s;
+    s.first_minute = s.last_minute = 720;  // one frame, noon
+    s.samples = 4;
+    const fs::path spec = write_atlas_spec(dir, dir / "court.glb", s);
+    const std::string bake_command =
+        "bake " + quoted(spec) + " -o " + quoted(dir / "bake") + " --threads 2";
+    test::RunResult bake = run_cli(bake_command);
+    ASSERT_EQ(bake.exit_code, 0) << bake.output;
+    const fs::path direct =
+        dir / "bake" / read_manifest(dir / "bake" / "manifest.json").frames.at(0).direct;
+    // Marked, so that a frame baked again is told from one kept: the
+    // renderer writes a new file, never this one's bytes.
+    fs::last_write_time(direct, fs::file_time_type::clock::now() - std::chrono::hours(1));
+    const auto marked = fs::last_write_time(direct);
+    fs::remove(dir / "bake" / kAtlasScenePath);
+
+    bake = run_cli(bake_command);
+    ASSERT_EQ(bake.exit_code, 0) << bake.output;
+    EXPECT_CONTAINS(bake.output, "bake: " + (dir / "bake" / kAtlasScenePath).string() +
+                                     " is missing: the frames baked through its lightmap UVs "
+                                     "are discarded\n");
+    EXPECT_TRUE(fs::is_regular_file(dir / "bake" / kAtlasScenePath));
+    ASSERT_TRUE(fs::is_regular_file(direct));
+    EXPECT_NE(fs::last_write_time(direct), marked);
+    EXPECT_EQ(read_manifest(dir / "bake" / "manifest.json").frames.at(0).direct,
+              fs::relative(direct, dir / "bake").string());
+
+    // With the scene in place, a rerun keeps the frames.
+    const auto baked = fs::last_write_time(direct);
+    bake = run_cli(bake_command);
+    ASSERT_EQ(bake.exit_code, 0) << bake.output;
+    EXPECT_EQ(bake.output.find("is missing"), std::string::npos) << bake.output;
+    EXPECT_EQ(fs::last_write_time(direct), baked);
 }
 
 TEST(AtlasBakeRefusals, ChartsThatDoNotFitAreRefusedBeforeAnyFrame) {
