@@ -956,5 +956,39 @@ TEST_F(FakeBlenderBake, SecondBakeIntoTheSameFolderIsRefusedWhileTheFirstRuns) {
                                   std::to_string(pid) + ")");
 }
 
+// Each file the bake itself writes, found as a folder (a user's mkdir, a
+// sync tool's conflict copy): one line naming it, exit 2, the folder kept.
+TEST_F(FakeBlenderBake, AFileTheBakeWritesThatIsAFolderIsNamed) {
+    struct Case {
+        const char* file;
+        bool after_a_bake;  // the folder is made in a complete bake folder
+        const char* error;
+    };
+    const Case cases[] = {
+        {".lock", false, "cannot create the bake folder's lock file: Is a directory"},
+        {"logs/frames-0000-0003-sky.log", false, "cannot open the log for writing: Is a directory"},
+        {"adaptive.json", true, "cannot remove an earlier run's record: Directory not empty"},
+        // With --force, which discards the folder's frames and writes a new
+        // manifest (a folder is a manifest that cannot be resumed from).
+        {"manifest.json", true, "cannot rename into place: Is a directory"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.file);
+        fs::remove_all(out_);
+        if (c.after_a_bake) {
+            const RunResult first = bake("--jobs 1");
+            ASSERT_EQ(first.exit_code, 0) << first.output;
+            fs::remove(out_ / c.file);
+        }
+        // Not empty, so that removing it cannot succeed by accident.
+        fs::create_directories(out_ / c.file / "kept");
+        const RunResult r = bake("--jobs 1 --force");
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        EXPECT_CONTAINS(r.output,
+                        "sunlapse: error: " + (out_ / c.file).string() + ": " + c.error + "\n");
+        EXPECT_TRUE(fs::is_directory(out_ / c.file / "kept"));
+    }
+}
+
 }  // namespace
 }  // namespace sunlapse
