@@ -60,11 +60,16 @@ std::string verb_names(const CLI::App& app) {
     return names;
 }
 
-// The verb named on the command line, if any: an error's pointer to its --help.
+// The verb named on the command line, if any: an error's pointer to its
+// --help. The verb is the first word that is not an option ("sunlapse help
+// render" names no verb: 'help' is unknown).
 const CLI::App* named_verb(const CLI::App& app, int argc, char** argv) {
-    for (int i = 1; i < argc; ++i)
+    for (int i = 1; i < argc; ++i) {
+        if (argv[i][0] == '-') continue;
         for (const CLI::App* verb : app.get_subcommands({}))
             if (verb->get_name() == argv[i]) return verb;
+        return nullptr;
+    }
     return nullptr;
 }
 

@@ -110,7 +110,8 @@ void run(const DiffVerbOptions& o) {
         j["luminance_only"] = metric.luminance_only;
         j["exposure"] = exposure ? nlohmann::json(*exposure) : nlohmann::json(nullptr);
         j["failure_map"] = o.map.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.map);
-        std::cout << j.dump() << "\n";
+        // File names need not be UTF-8; JSON text must be (U+FFFD for such bytes).
+        std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
         std::cout << verdict << ": " << result.pixels_failed << " of " << result.pixels
                   << " pixels fail (threshold " << metric.threshold_pixels << ")\n";

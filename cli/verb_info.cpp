@@ -59,7 +59,9 @@ void run(const InfoVerbOptions& o) {
                            {"counts", pack.probes->counts},
                            {"components", pack.probes->components()}};
         }
-        std::cout << j.dump(2) << "\n";
+        // A file name or scene path need not be UTF-8 (Linux names are
+        // bytes); JSON text must be, so such bytes print as U+FFFD.
+        std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
         return;
     }
     std::cout << o.pack << "\n"

@@ -72,6 +72,11 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
     if (has_lapse) {
         job.minutes = parse_timelapse(o.timelapse).minutes();
         job.timelapse = true;
+        // The frames are written where -o's name says, numbered: none may
+        // be an input (a pack named like a frame of its own time-lapse).
+        for (std::size_t i = 0; i < job.minutes.size(); ++i)
+            check_output_path(timelapse_frame_path(o.output, int(i)),
+                              "-o (its frame " + std::to_string(i) + ")", {}, inputs);
     }
     if (!o.size.empty()) job.size = parse_size(o.size);
     job.terms = parse_terms(o.only);
@@ -125,11 +130,13 @@ void run_render(const RenderOptions& o, CLI::App* verb) {
             return;
         }
         write_atomically(video, [&](const fs::path& temp) {
-            std::vector<std::string> argv = timelapse_video_command(o.output, temp);
+            std::vector<std::string> argv =
+                timelapse_video_command(o.output, temp, int(r.written.size()));
             argv[0] = ffmpeg;
             const CapturedRun run = run_and_capture(argv);
             if (run.exit_code != 0)
-                throw Error("ffmpeg could not encode " + video.string() + ": " + run.output);
+                throw Error("ffmpeg could not encode " + video.string() + ": " +
+                            output_in_one_line(run.output));
         });
         std::printf("wrote %s\n", video.string().c_str());
     }
@@ -141,7 +148,8 @@ const Registration registration(60, [](CLI::App& app) {
         "render", "Render a pack headless at a minute (or a time-lapse) to EXR (linear) or PNG");
     verb->add_option("pack", o->pack, "The pack (.pack.exr) from `sunlapse import`")->required();
     verb->add_option("--scene", o->scene, "Scene glTF (default: the one the pack was baked from)");
-    verb->add_option("--minute", o->minute, "Minute of the day, 0 to 1439 (fractions allowed)");
+    verb->add_option("--minute", o->minute, "Minute of the day, 0 to 1439 (fractions allowed)")
+        ->check(finite_number(0, kMinutesPerDay - 1));
     verb->add_option("--time", o->time, "Time of day, HH:MM");
     verb->add_option("--timelapse", o->timelapse,
                      "FROM:TO:STEP minutes: numbered frames OUT_0000.ext..., and OUT.mp4 "
@@ -153,9 +161,10 @@ const Registration registration(60, [](CLI::App& app) {
     verb->add_option("--add", o->adds, "Dynamic object OBJ.glb@X,Y,Z[,SCALE] (repeatable)");
     verb->add_option("--exposure", o->exposure,
                      "Exposure for PNG (default: automatic, from the frame with the most sunlight)")
-        ->check(finite_number(0, 1e30));
+        ->check(positive_number(1e30));
     verb->add_option("--shadow-map", o->shadow_map_size,
-                     "Shadow map size in texels (default 2048)");
+                     "Shadow map size in texels, 16 to 16384 (default 2048)")
+        ->check(whole_number(16, 16384));
     verb->add_option("--shadow-filter", o->shadow_filter, "hardware, pcf or pcss (default pcss)");
     verb->add_option("--supersampling", o->supersampling,
                      "Direct light samples per pixel and axis, resolved with Cycles' pixel "
@@ -173,14 +182,16 @@ const Registration registration(60, [](CLI::App& app) {
                      "Camera position X,Y,Z in metres, glTF axes (atlas packs; a cubemap pack's "
                      "camera cannot move)");
     verb->add_option("--target", o->target, "Point X,Y,Z the camera looks at (atlas, cubemap)");
-    verb->add_option(
-        "--yaw", o->yaw_deg,
-        "View direction's yaw in degrees: 0 north (-Z), 90 east (+X) (cubemap, atlas)");
+    verb->add_option("--yaw", o->yaw_deg,
+                     "View direction's yaw in degrees: 0 north (-Z), 90 east (+X) (cubemap, atlas)")
+        ->check(decimal_number());
     verb->add_option("--pitch", o->pitch_deg,
                      "View direction's pitch in degrees, -90..90, up "
-                     "positive (cubemap, atlas)");
+                     "positive (cubemap, atlas)")
+        ->check(decimal_number());
     verb->add_option("--yfov", o->yfov_deg,
-                     "Vertical field of view in degrees (cubemap, atlas; default: the camera's)");
+                     "Vertical field of view in degrees (cubemap, atlas; default: the camera's)")
+        ->check(decimal_number());
     verb->add_option("-o,--output", o->output, "OUT.exr or OUT.png")->required();
     verb->callback([o, verb] { run_render(*o, verb); });
 });

@@ -4,8 +4,10 @@
 // Built only with the GL runtime (SUNLAPSE_BUILD_GL).
 #if SUNLAPSE_HAVE_GL
 #include <memory>
+#include <vector>
 
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/render_options.h"
 #include "sunlapse/viewer.h"
 #include "verbs.h"
@@ -26,10 +28,12 @@ const Registration registration(70, [](CLI::App& app) {
     CLI::App* verb = app.add_subcommand("view", "Look at a pack over its scene in a window");
     verb->add_option("pack", a->pack, "The pack (.pack.exr)")->required();
     verb->add_option("--scene", a->scene, "Scene glTF (default: the one the pack was baked from)");
-    verb->add_option("--minute", a->minute, "Start at this minute of the day (0 to 1439)");
+    verb->add_option("--minute", a->minute, "Start at this minute of the day (0 to 1439)")
+        ->check(finite_number(0, kMinutesPerDay - 1));
     verb->add_option("--time", a->time, "Start at this time of day, HH:MM");
     verb->add_option("--exposure", a->exposure,
-                     "Start exposure (default: automatic, for the day's brightest minute)");
+                     "Start exposure (default: automatic, for the day's brightest minute)")
+        ->check(positive_number(1e30));
     verb->add_option("--screenshot-after", a->screenshot_after,
                      "Scripted: after N frames save --screenshot and close");
     verb->add_option("--screenshot", a->screenshot, "Screenshot file (.png)");
@@ -51,6 +55,11 @@ const Registration registration(70, [](CLI::App& app) {
         if (a->screenshot_after > 0 && a->screenshot.empty())
             throw Error("--screenshot-after needs --screenshot FILE.png");
         o.screenshot_after_frames = a->screenshot_after;
+        if (!a->screenshot.empty()) {
+            std::vector<NamedInput> inputs{{a->pack, "the input pack"}};
+            if (!a->scene.empty()) inputs.push_back({a->scene, "the scene"});
+            check_output_path(a->screenshot, "--screenshot", ".png", inputs);
+        }
         o.screenshot = a->screenshot;
         if (!(a->speed_m_per_s > 0)) throw Error("--speed must be positive (m/s)");
         o.controls.speed_m_per_s = a->speed_m_per_s;

@@ -28,5 +28,7 @@ bool stderr_is_terminal();
 inline constexpr long kNoLimit = 0x7fffffffL;
 CLI::Validator whole_number(long least, long most = kNoLimit);
 CLI::Validator finite_number(double least, double most);
+CLI::Validator positive_number(double most);  // in (0, most]
+CLI::Validator decimal_number();              // any finite number, in decimal
 
 }  // namespace sunlapse::cli

@@ -21,6 +21,13 @@ TEST(Cli, AnUnknownVerbIsNamedWithTheVerbsThereAre) {
     EXPECT_EQ(r.output,
               "sunlapse: error: unknown verb 'frobnicate' (plan, bake, import, info, unpack, "
               "diff, render, view)\n");
+    // A verb's name later on the line is not the verb: this said "pack is
+    // required (see 'sunlapse render --help')".
+    const auto help = run_cli("help render");
+    EXPECT_EQ(help.exit_code, 2);
+    EXPECT_EQ(help.output,
+              "sunlapse: error: unknown verb 'help' (plan, bake, import, info, unpack, "
+              "diff, render, view)\n");
 }
 
 TEST(Cli, VersionIsTheProjects) {
@@ -40,6 +47,13 @@ TEST(Cli, UsageErrorsAreOneLineNamingTheOptionAndTheVerbsHelp) {
         {"unpack p.exr --minute 1440 -o u.exr",
          "--minute: must be a number from 0 to 1439, got '1440'"},
         {"unpack p.exr --minute 750", "--out is required"},
+        // Above an int, the limit is named (">= 1" was true of the value).
+        {"bake spec.json -o out --jobs 3000000000",
+         "--jobs: must be a whole number from 1 to 2147483647, got '3000000000'"},
+        {"bake spec.json -o out --jobs ' 2'", "--jobs: must be a whole number >= 1, got ' 2'"},
+        // strtod reads hexadecimal: this was minute 16.
+        {"unpack p.exr --minute 0x10 -o u.exr",
+         "--minute: must be a number from 0 to 1439, got '0x10'"},
     };
     for (const auto& [args, expected] : cases) {
         SCOPED_TRACE(args);

@@ -148,6 +148,45 @@ TEST_F(RenderCliGLTest, TimelapseWritesNumberedFramesAndVideo) {
     }
 }
 
+// ffmpeg reads every numbered frame there is: a shorter time-lapse into the
+// folder of a longer one put the longer one's last frames into its video.
+TEST_F(RenderCliGLTest, ATimelapsesVideoHoldsOnlyItsOwnFrames) {
+    if (!test::have_program("ffmpeg") || !test::have_program("ffprobe"))
+        GTEST_SKIP() << "ffmpeg is not on PATH (Debian package ffmpeg)";
+    const fs::path lapse = dir / "lapse";
+    auto r = run_cli("render " + q(pack) + " --timelapse 600:750:50 -o " + q(lapse / "day.png"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = run_cli("render " + q(pack) + " --timelapse 600:650:50 -o " + q(lapse / "day.png"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_TRUE(fs::exists(lapse / "day_0003.png"));  // the first run's, left as they were
+    const auto frames = test::run_command(
+        "ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+        "stream=nb_read_frames -of csv=p=0 " +
+        q(lapse / "day.mp4"));
+    ASSERT_EQ(frames.exit_code, 0) << frames.output;
+    EXPECT_EQ(frames.output, "2\n");
+}
+
+// ffmpeg's complaint, however many lines, is told in one.
+TEST_F(RenderCliGLTest, AnFfmpegThatFailsIsOneLine) {
+    const fs::path bin = dir / "bin";
+    fs::create_directories(bin);
+    std::ofstream(bin / "ffmpeg") << "#!/bin/sh\necho 'Unknown encoder libx264'\necho 'second "
+                                     "line'\necho\nexit 1\n";
+    fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+    const fs::path lapse = dir / "lapse";
+    const auto r =
+        run_cli_env("PATH='" + bin.string() + ":'\"$PATH\"",
+                    "render " + q(pack) + " --timelapse 600:650:50 -o " + q(lapse / "day.png"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_TRUE(contains(r.output, "sunlapse: error: ffmpeg could not encode " +
+                                       (lapse / "day.mp4").string() +
+                                       ": Unknown encoder libx264 | second line\n"))
+        << r.output;
+    EXPECT_TRUE(fs::exists(lapse / "day_0001.png"));  // the frames are kept
+    EXPECT_FALSE(fs::exists(lapse / "day.mp4"));
+}
+
 // The video's place is checked before any frame is drawn.
 TEST_F(RenderCliGLTest, ATimelapseWhoseVideoCannotBeWrittenDrawsNothing) {
     const fs::path lapse = dir / "lapse";
@@ -253,7 +292,8 @@ TEST_F(RenderCliGLTest, SizeOfAnotherAspect) {
 TEST_F(RenderCliGLTest, MinuteOutsideTheDay) {
     const auto r = run_cli("render " + q(pack) + " --minute 1440 -o " + q(dir / "o.exr"));
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_TRUE(contains(r.output, "--minute 1440 is outside the day")) << r.output;
+    EXPECT_TRUE(contains(r.output, "--minute: must be a number from 0 to 1439, got '1440'"))
+        << r.output;
     const auto t = run_cli("render " + q(pack) + " --time 24:10 -o " + q(dir / "o.exr"));
     EXPECT_EQ(t.exit_code, 2);
     EXPECT_TRUE(contains(t.output, "--time '24:10': expected HH:MM")) << t.output;
@@ -334,9 +374,93 @@ TEST_F(RenderCliGLTest, ExposureMustBeFinite) {
     const auto r =
         run_cli("render " + q(pack) + " --minute 700 --exposure inf -o " + q(dir / "o.png"));
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_TRUE(contains(r.output, "--exposure: must be a number from 0 to 1e+30, got 'inf'"))
+    EXPECT_TRUE(
+        contains(r.output, "--exposure: must be a number above 0 and at most 1e+30, got 'inf'"))
         << r.output;
     EXPECT_FALSE(fs::exists(dir / "o.png"));
+    // 0 is no exposure at all (a black image); it was refused only after
+    // the GL started, in other words than these.
+    const auto zero =
+        run_cli("render " + q(pack) + " --minute 700 --exposure 0 -o " + q(dir / "o.png"));
+    EXPECT_EQ(zero.exit_code, 2);
+    EXPECT_TRUE(
+        contains(zero.output, "--exposure: must be a number above 0 and at most 1e+30, got '0'"))
+        << zero.output;
+}
+
+// Each of these used to reach the GL, or past it: one line naming the
+// option, before any folder or frame is made.
+TEST_F(RenderCliGLTest, OptionValuesAreRefusedBeforeTheGl) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        // strtod and CLI11 read hexadecimal: minute 16.
+        {"--minute 0x10", "--minute: must be a number from 0 to 1439, got '0x10'"},
+        {"--minute ' 5'", "--minute: must be a number from 0 to 1439, got ' 5'"},
+        {"--time '12: 5'", "--time '12: 5': expected HH:MM between 00:00 and 23:59"},
+        {"--time +9:05", "--time '+9:05': expected HH:MM between 00:00 and 23:59"},
+        {"--minute 700 --shadow-map 0",
+         "--shadow-map: must be a whole number from 16 to 16384, got '0'"},
+        {"--minute 700 --shadow-filter soft",
+         "--shadow-filter 'soft': expected hardware, pcf or pcss"},
+        {"--minute 700 --yaw nan", "--yaw: must be a finite number, got 'nan'"},
+        // FROM + i STEP never passes TO: it looped until memory ran out.
+        {"--timelapse 360:1200:1e-300",
+         "--timelapse '360:1200:1e-300': 8.4e+302 frames, more than 100000; STEP must be at "
+         "least 0.00840008 minutes"},
+    };
+    for (const auto& [args, expected] : cases) {
+        SCOPED_TRACE(args);
+        const fs::path out = dir / "refused" / "o.png";
+        const auto r = run_cli("render " + q(pack) + " " + args + " -o " + q(out));
+        EXPECT_EQ(r.exit_code, 2);
+        EXPECT_TRUE(contains(r.output, "sunlapse: error: " + expected)) << r.output;
+        EXPECT_FALSE(fs::exists(dir / "refused"));
+    }
+}
+
+// A time-lapse's numbered frames are outputs too: a pack named like one of
+// them was overwritten by that frame.
+TEST_F(RenderCliGLTest, ATimelapseFrameNeverReplacesThePack) {
+    const fs::path named_like_a_frame = dir / "d_0001.exr";
+    fs::copy_file(pack, named_like_a_frame);
+    const auto r = run_cli("render " + q(named_like_a_frame) + " --timelapse 600:700:50 -o " +
+                           q(dir / "d.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output, "sunlapse: error: -o (its frame 1) " + named_like_a_frame.string() +
+                            ": is the input pack; write the output elsewhere\n");
+    EXPECT_NO_THROW(read_pack(named_like_a_frame));
+    EXPECT_FALSE(fs::exists(dir / "d_0000.exr"));
+}
+
+// The view's screenshot is an output like render's -o: it wrote a PNG over
+// the pack it was viewing. Checked before any window opens, so no display
+// is needed here.
+TEST_F(RenderCliGLTest, TheViewersScreenshotNeverReplacesThePackAndIsAPng) {
+    const auto over_pack =
+        run_cli("view " + q(pack) + " --screenshot-after 2 --screenshot " + q(pack));
+    EXPECT_EQ(over_pack.exit_code, 2);
+    EXPECT_EQ(over_pack.output,
+              "sunlapse: error: --screenshot " + pack.string() + ": must be a .png file\n");
+    EXPECT_NO_THROW(read_pack(pack));
+    // A pack under a .png name passes that, and is still the input.
+    const fs::path png_pack = dir / "pack.png";
+    fs::copy_file(pack, png_pack);
+    const auto over_png_pack =
+        run_cli("view " + q(png_pack) + " --screenshot-after 2 --screenshot " + q(png_pack));
+    EXPECT_EQ(over_png_pack.exit_code, 2);
+    EXPECT_EQ(over_png_pack.output, "sunlapse: error: --screenshot " + png_pack.string() +
+                                        ": is the input pack; write the output elsewhere\n");
+    EXPECT_NO_THROW(read_pack(png_pack));
+    // It wrote PNG bytes under any name.
+    const auto jpeg =
+        run_cli("view " + q(pack) + " --screenshot-after 2 --screenshot " + q(dir / "s.jpg"));
+    EXPECT_EQ(jpeg.exit_code, 2);
+    EXPECT_EQ(jpeg.output, "sunlapse: error: --screenshot " + (dir / "s.jpg").string() +
+                               ": must be a .png file\n");
+    const auto black = run_cli("view " + q(pack) + " --exposure 0");
+    EXPECT_EQ(black.exit_code, 2);
+    EXPECT_TRUE(
+        contains(black.output, "--exposure: must be a number above 0 and at most 1e+30, got '0'"))
+        << black.output;
 }
 
 TEST_F(RenderCliGLTest, NoEglSaysSo) {

@@ -16,7 +16,10 @@ TEST(RenderOptionsTest, ClockTime) {
     EXPECT_EQ(parse_clock_time("00:00"), 0);
     EXPECT_EQ(parse_clock_time("13:05"), 785);
     EXPECT_EQ(parse_clock_time("23:59"), 1439);
-    for (const char* bad : {"24:00", "12:60", "12", "12:5", "ab:cd", "12:05x", "-1:00"})
+    EXPECT_EQ(parse_clock_time("9:05"), 545);
+    // sscanf skips spaces and takes signs: each of these was read as a time.
+    for (const char* bad : {"24:00", "12:60", "12", "12:5", "ab:cd", "12:05x", "-1:00", " 9:05",
+                            "+9:05", "12: 5", "12:-0", "123:05", ":05"})
         EXPECT_NE(error_of([&] { parse_clock_time(bad); }).find("expected HH:MM"),
                   std::string::npos)
             << bad;
@@ -92,6 +95,14 @@ TEST(RenderOptionsTest, Timelapse) {
     EXPECT_NE(error_of([] { parse_timelapse("360:2000:10"); }).find("outside the day"),
               std::string::npos);
     EXPECT_EQ(timelapse_frame_path("out/day.png", 7), std::filesystem::path("out/day_0007.png"));
+    // By count: a whole day at one second is allowed, a step at which
+    // FROM + i STEP stops moving is not (it never ended).
+    EXPECT_EQ(parse_timelapse("0:1439:0.02").minutes().size(), 71951u);
+    EXPECT_EQ(error_of([] { parse_timelapse("360:1200:1e-4"); }),
+              "--timelapse '360:1200:1e-4': 8.4e+06 frames, more than 100000; STEP must be at "
+              "least 0.00840008 minutes");
+    EXPECT_NE(error_of([] { parse_timelapse("360:1200:1e-300"); }).find("more than 100000"),
+              std::string::npos);
 }
 
 TEST(RenderOptionsTest, Point) {

@@ -35,11 +35,20 @@ std::vector<std::string> split(const std::string& text, char separator) {
 }  // namespace
 
 int parse_clock_time(const std::string& text) {
-    int h = -1, m = -1;
-    char tail = 0;
-    if (text.size() < 4 || std::sscanf(text.c_str(), "%d:%d%c", &h, &m, &tail) != 2 ||
-        text.find(':') == std::string::npos || text.size() - text.find(':') != 3 || h < 0 ||
-        h > 23 || m < 0 || m > 59)
+    // Digits only, one or two for the hour and two for the minute: sscanf
+    // alone would take " 9:05", "+9:05" or "12: 5".
+    const auto colon = text.find(':');
+    const auto digits = [&](std::size_t from, std::size_t to) {
+        if (from >= to) return false;
+        for (std::size_t i = from; i < to; ++i)
+            if (text[i] < '0' || text[i] > '9') return false;
+        return true;
+    };
+    const bool shaped = colon != std::string::npos && colon <= 2 && text.size() == colon + 3 &&
+                        digits(0, colon) && digits(colon + 1, text.size());
+    const int h = shaped ? std::stoi(text.substr(0, colon)) : -1;
+    const int m = shaped ? std::stoi(text.substr(colon + 1)) : -1;
+    if (!shaped || h > 23 || m > 59)
         throw Error("--time '" + text + "': expected HH:MM between 00:00 and 23:59");
     return h * 60 + m;
 }
@@ -129,6 +138,13 @@ Timelapse parse_timelapse(const std::string& text) {
     check_minute(t.to, "--timelapse TO");
     if (t.to < t.from) throw Error("--timelapse '" + text + "': TO is before FROM" + expected);
     if (!(t.step > 0)) throw Error("--timelapse '" + text + "': STEP must be positive" + expected);
+    // A step so small that FROM + i STEP stops moving never ends, and one a
+    // little larger asks for millions of frames: both are refused by count.
+    const double frames = std::floor((t.to - t.from) / t.step + 1e-9) + 1;
+    if (frames > kMaxTimelapseFrames)
+        throw Error("--timelapse '" + text + "': " + format_number(frames) + " frames, more than " +
+                    std::to_string(kMaxTimelapseFrames) + "; STEP must be at least " +
+                    format_number((t.to - t.from) / (kMaxTimelapseFrames - 1)) + " minutes");
     return t;
 }
 
@@ -139,15 +155,18 @@ std::filesystem::path timelapse_frame_path(const std::filesystem::path& out, int
 }
 
 std::vector<std::string> timelapse_video_command(const std::filesystem::path& out,
-                                                 const std::filesystem::path& video,
+                                                 const std::filesystem::path& video, int frames,
                                                  int frames_per_second) {
     const std::filesystem::path pattern =
         out.parent_path() / (out.stem().string() + "_%04d" + out.extension().string());
-    // H.264 in yuv420p needs even sizes; pad by at most one pixel.
+    // H.264 in yuv420p needs even sizes; pad by at most one pixel. Only this
+    // run's frames: an earlier, longer time-lapse into the same folder leaves
+    // higher numbers that the pattern would read too.
     return {"ffmpeg",      "-y",
             "-loglevel",   "error",
             "-framerate",  std::to_string(frames_per_second),
             "-i",          pattern.string(),
+            "-frames:v",   std::to_string(frames),
             "-vf",         "pad=ceil(iw/2)*2:ceil(ih/2)*2",
             "-c:v",        "libx264",
             "-pix_fmt",    "yuv420p",

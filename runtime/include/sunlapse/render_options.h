@@ -57,7 +57,10 @@ struct ViewRequest {
 // check_view_for_mode()'s (lookup_modes.h).
 CameraView resolve_view(const ViewRequest& request, const CameraView& named);
 
-// --timelapse FROM:TO:STEP in minutes of the day: FROM <= TO, STEP > 0.
+// --timelapse FROM:TO:STEP in minutes of the day: FROM <= TO, STEP > 0, at
+// most kMaxTimelapseFrames frames (a whole day at 1/60 minute, a second, is
+// 86400).
+inline constexpr int kMaxTimelapseFrames = 100000;
 struct Timelapse {
     double from = 0, to = 0, step = 1;
     std::vector<double> minutes() const;  // from, from + step, ... <= to
@@ -66,10 +69,10 @@ Timelapse parse_timelapse(const std::string& text);
 
 // OUT.png -> OUT_0007.png: the numbered frames of a time-lapse.
 std::filesystem::path timelapse_frame_path(const std::filesystem::path& out, int index);
-// The ffmpeg command that turns those frames into OUT.mp4 (H.264, yuv420p,
-// even-sized), writing `video`.
+// The ffmpeg command that turns the first `frames` of those frames into
+// OUT.mp4 (H.264, yuv420p, even-sized), writing `video`.
 std::vector<std::string> timelapse_video_command(const std::filesystem::path& out,
-                                                 const std::filesystem::path& video,
+                                                 const std::filesystem::path& video, int frames,
                                                  int frames_per_second = 24);
 
 }  // namespace sunlapse
