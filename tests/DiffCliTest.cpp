@@ -112,6 +112,20 @@ TEST(DiffCli, JsonHasVerdictCountsAndThreshold) {
     EXPECT_TRUE(j["failure_map"].is_null());
 }
 
+// A Linux file name is bytes; JSON text is UTF-8. Such a name was an
+// internal error (exit 3) that lost the verdict; its bytes print as U+FFFD.
+TEST(DiffCli, JsonNamesAFileWhoseNameIsNotUtf8) {
+    const fs::path dir = test::scratch_dir();
+    const Pair p = write_pair(dir);
+    const fs::path latin1 = dir / "b_\xe4.png";
+    fs::copy_file(p.b, latin1);
+    const auto r = run_cli("diff " + quoted(p.a) + " " + quoted(latin1) + " --json");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    const auto j = nlohmann::json::parse(r.output);
+    EXPECT_EQ(j["verdict"], "FAIL");
+    EXPECT_EQ(j["b"], (dir / "b_\xef\xbf\xbd.png").string());
+}
+
 TEST(DiffCli, FailureMapShowsFailuresInRedOverGrey) {
     const fs::path dir = test::scratch_dir();
     const Pair p = write_pair(dir);

@@ -553,6 +553,14 @@ TEST_F(PackFile, ProbesRoundTripAsStoredAndPacksWithoutThemHaveNone) {
     EXPECT_EQ(j.at("probes").at("components"), 2);
     EXPECT_FALSE(nlohmann::json::parse(test::run_cli("info --json '" + good.string() + "'").output)
                      .contains("probes"));
+    // A file name that is not UTF-8 was an internal error: its bytes print
+    // as U+FFFD in the JSON.
+    const fs::path latin1 = dir / "probes_\xe4.exr";
+    fs::copy_file(dir / "probes.exr", latin1);
+    const auto named = test::run_cli("info --json '" + latin1.string() + "'");
+    ASSERT_EQ(named.exit_code, 0) << named.output;
+    EXPECT_EQ(nlohmann::json::parse(named.output).at("file"),
+              (dir / "probes_\xef\xbf\xbd.exr").string());
     EXPECT_NE(test::run_cli("info '" + good.string() + "'")
                   .output.find("probes           none (added objects take the screen-space light)"),
               std::string::npos);
