@@ -16,9 +16,11 @@
 #include <vector>
 
 #include "sunlapse/bake_reader.h"
+#include "sunlapse/error.h"
 #include "sunlapse/files.h"
 #include "sunlapse/import.h"
 #include "sunlapse/import_report.h"
+#include "sunlapse/pack.h"
 #include "sunlapse/pack_writer.h"
 #include "sunlapse/progress.h"
 #include "verbs.h"
@@ -57,10 +59,45 @@ struct ImportVerbOptions {
     std::optional<double> fov_degrees;
 };
 
+// The folders of `dir` that do not exist yet, deepest first.
+std::vector<fs::path> missing_folders(const fs::path& dir) {
+    std::vector<fs::path> missing;
+    std::error_code ec;
+    for (fs::path at = fs::absolute(dir); !at.empty() && !fs::exists(at, ec);
+         at = at.parent_path()) {
+        missing.push_back(at);
+        if (at == at.parent_path()) break;
+    }
+    return missing;
+}
+
+void run(const ImportVerbOptions& o);
+
+// A refused or failed import leaves nothing behind: the --report folders it
+// made are removed again (those still empty; a folder that was there stays).
+void run_leaving_nothing_on_failure(const ImportVerbOptions& o) {
+    const std::vector<fs::path> made =
+        o.report_dir.empty() ? std::vector<fs::path>{} : missing_folders(o.report_dir);
+    try {
+        run(o);
+    } catch (...) {
+        std::error_code ignored;
+        for (const fs::path& dir : made) fs::remove(dir, ignored);  // only if empty
+        throw;
+    }
+}
+
 void run(const ImportVerbOptions& o) {
     // Before minutes of work: where the pack and the report go.
     check_output_path(o.out, "-o", ".exr", bake_inputs(o.bake_dir));
-    if (!o.report_dir.empty()) make_report_folder(o.report_dir, "--report");
+    if (!o.report_dir.empty()) {
+        std::error_code ec;
+        if (fs::weakly_canonical(o.report_dir, ec) == fs::weakly_canonical(o.out, ec))
+            throw Error("--report " + o.report_dir +
+                        ": is the pack's -o; give the report a folder "
+                        "of its own");
+        make_report_folder(o.report_dir, "--report");
+    }
 
     ImportOptions options;
     options.keyframes = o.keyframes == "all" ? KeyframeMode::All : KeyframeMode::Adaptive;
@@ -112,9 +149,15 @@ void run(const ImportVerbOptions& o) {
     };
 
     ImportResult result = import_bake(o.bake_dir, options, progress);
-    write_pack(o.out, result.pack);
-    result.report.pack_bytes = fs::file_size(o.out);
-    if (!o.report_dir.empty()) write_import_report(o.report_dir, result.report);
+    // The pack goes into place once the report, which gives its size, is
+    // written: a report that cannot be written leaves no pack (and replaces
+    // none).
+    validate_pack(result.pack, o.out);  // named as -o, not as the staged file
+    write_atomically(o.out, [&](const fs::path& staged) {
+        write_pack(staged, result.pack);
+        result.report.pack_bytes = fs::file_size(staged);
+        if (!o.report_dir.empty()) write_import_report(o.report_dir, result.report);
+    });
     std::cout << "wrote " << o.out << ": " << result.pack.components() << " components, "
               << result.pack.keyframes() << " keyframes, " << result.report.pack_bytes
               << " bytes (raw indirect " << result.report.raw_bytes << " bytes, "
@@ -122,8 +165,11 @@ void run(const ImportVerbOptions& o) {
     if (!o.report_dir.empty())
         std::cout << "report: " << (fs::path(o.report_dir) / "index.html").string() << "\n";
     if (options.quality == QualityMode::Invisible && !result.report.all_pass) {
-        std::cerr
-            << "sunlapse import: warning: some frames remain visibly different (see the report)\n";
+        std::cerr << "sunlapse import: warning: some frames remain visibly different ("
+                  << (o.report_dir.empty()
+                          ? std::string("--report DIR shows which")
+                          : "see " + (fs::path(o.report_dir) / "index.html").string())
+                  << ")\n";
         set_exit_code(1);
     }
 }
@@ -233,7 +279,7 @@ const Registration registration(30, [](CLI::App& app) {
         ->check(CLI::IsMember({"on", "off"}));
     verb->add_flag("--fix-nonfinite", o->fix_nonfinite, "Zero NaN/inf pixels instead of refusing");
     verb->add_option("--report", o->report_dir, "Write report.json, plots and index.html here");
-    verb->callback([o] { run(*o); });
+    verb->callback([o] { run_leaving_nothing_on_failure(*o); });
 });
 
 }  // namespace

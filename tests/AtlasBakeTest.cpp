@@ -350,6 +350,16 @@ TEST_F(AtlasBake, TheSkyEnvironmentIsTheWorldsRadianceAndGoesIntoThePack) {
     Image stored = quality::rgb_of(environment);
     round_to_half(stored);
     EXPECT_EQ(pack.sky_environment->pixels, stored.pixels);
+    // An input, though the manifest does not name it: -o never replaces it
+    // (it did, and the next import refused the bake).
+    const std::string before = file_bytes(bake_dir() / "sky_environment.exr");
+    const test::RunResult over = run_cli("import " + quoted(bake_dir()) + " -o " +
+                                         quoted(bake_dir() / "sky_environment.exr"));
+    EXPECT_EQ(over.exit_code, 2);
+    EXPECT_EQ(over.output, "sunlapse: error: -o " + (bake_dir() / "sky_environment.exr").string() +
+                               ": is the bake's sky environment (sky_environment.exr); write the "
+                               "output elsewhere\n");
+    EXPECT_EQ(file_bytes(bake_dir() / "sky_environment.exr"), before);
 }
 
 TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {

@@ -3,6 +3,7 @@
 // names the frame and the file, and nothing is written.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -47,10 +48,13 @@ class ImportCli : public ::testing::Test {
         pack = dir / "day.pack.exr";
         test::write_synthetic_bake(bake, small_day());
     }
+    // Runs import of the bake into the pack, with `extra` options.
+    test::RunResult import(const std::string& extra = "") const {
+        return test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
+    }
     // Runs import on the bake and expects a refusal whose one line contains `expected`.
     void expect_refused(const std::string& expected, const std::string& extra = "") {
-        const test::RunResult r =
-            test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' " + extra);
+        const test::RunResult r = import(extra);
         EXPECT_EQ(r.exit_code, 2) << r.output;
         EXPECT_NE(r.output.find("sunlapse: error: "), std::string::npos) << r.output;
         EXPECT_NE(r.output.find(expected), std::string::npos)
@@ -245,8 +249,7 @@ TEST_F(ImportCli, ASunlitRunMustBeginAndEndWithARenderedFrame) {
     nlohmann::json j = good;
     j["frames"][2]["direct"] = j["frames"][2]["gi"] = "";
     write_bytes(bake / "manifest.json", j.dump());
-    const test::RunResult r = test::run_cli("import '" + bake.string() + "' -o '" + pack.string() +
-                                            "' --quality none --components 2");
+    const test::RunResult r = import("--quality none --components 2");
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("1 sunlit frame was not rendered (an adaptive bake): interpolated "
                             "from its rendered neighbours"),
@@ -264,11 +267,18 @@ TEST_F(ImportCli, ManifestWithoutItsSky) {
 
 TEST_F(ImportCli, BadMaxFailing) {
     expect_refused("--max-failing: 'lots'", "--max-failing lots");
+    // Beyond any image: it overflowed to a negative threshold after the read.
+    expect_refused("--max-failing: '1e20' is neither a whole pixel count", "--max-failing 1e20");
+    // strtod reads hexadecimal.
+    expect_refused("--max-failing: '0x10' is neither a whole pixel count", "--max-failing 0x10");
 }
 
 TEST_F(ImportCli, BadBasisTile) {
-    expect_refused("--basis-tile: must be at least 1 pixel, got 0", "--basis-tile 0");
-    expect_refused("--basis-tile: must be at least 1 pixel, got -16", "--basis-tile -16");
+    expect_refused("--basis-tile: must be 1 to 4096 pixels, got 0", "--basis-tile 0");
+    expect_refused("--basis-tile: must be 1 to 4096 pixels, got -16", "--basis-tile -16");
+    // The tile count overflowed to none: a crash (SIGSEGV) after the closed loop.
+    expect_refused("--basis-tile: must be 1 to 4096 pixels, got 2147483647",
+                   "--basis-tile 2147483647");
     // Not a number, or not a mode: CLI11's own usage line, naming the option.
     for (const char* extra :
          {"--basis-tile sixteen", "--basis-sparsity dense", "--judge-skipped maybe"}) {
@@ -335,23 +345,128 @@ TEST_F(ImportCli, OutputOverTheBakesOwnFilesIsRefused) {
     EXPECT_TRUE(nlohmann::json::accept(read_bytes(bake / "manifest.json")));
 }
 
-// A report that cannot be written stops the import before the pack is
-// written: a pack already there stays as it was.
-TEST_F(ImportCli, AReportThatCannotBeWrittenStopsBeforeThePack) {
+// A report that cannot be written leaves no pack, and a pack already there
+// as it was: its folder is made before any work, and the pack waits under a
+// temporary name until the report is written. (A report file that could not
+// be written, here a folder holding its name, left the pack written, and
+// exit 2.)
+TEST_F(ImportCli, AReportThatCannotBeWrittenLeavesNoPack) {
     std::ofstream(dir / "afile") << "in the way";
     expect_refused(
         "--report " + (dir / "afile").string() + ": cannot make the folder: Not a directory",
         "--report '" + (dir / "afile").string() + "'");
-    ASSERT_EQ(test::run_cli("import '" + bake.string() + "' -o '" + pack.string() +
-                            "' --quality none --components 1")
-                  .exit_code,
-              0);
+    const fs::path report = dir / "report";
+    fs::create_directories(report / "report.json" / "kept");
+    expect_refused((report / "report.json").string() + ": cannot rename into place: Is a directory",
+                   "--quality none --components 1 --report '" + report.string() + "'");
+    std::vector<std::string> left;
+    for (const fs::directory_entry& e : fs::directory_iterator(dir))
+        left.push_back(e.path().filename().string());
+    std::sort(left.begin(), left.end());
+    EXPECT_EQ(left, (std::vector<std::string>{"afile", "bake", "report"})) << "a staged pack left";
+
+    ASSERT_EQ(import("--quality none --components 1").exit_code, 0);
     const std::string good = read_bytes(pack);
+    for (const fs::path& bad : {dir / "afile" / "report", report}) {
+        const test::RunResult r =
+            import("--quality none --components 2 --report '" + bad.string() + "'");
+        EXPECT_EQ(r.exit_code, 2) << r.output;
+        EXPECT_EQ(read_bytes(pack), good) << bad;
+    }
+}
+
+// A refused import leaves no --report folder behind, however deep; one that
+// was there stays. The pack's own name as the report's folder is refused
+// before any work (it failed at the end, leaving an empty folder).
+TEST_F(ImportCli, ARefusedImportLeavesNoReportFolder) {
+    const fs::path deep = dir / "r" / "deep";
+    expect_refused("--max-failing: 'lots'", "--max-failing lots --report '" + deep.string() + "'");
+    EXPECT_FALSE(fs::exists(dir / "r"));
+    expect_refused("--sky-storage quantized: needs",
+                   "--sky-storage quantized --report '" + deep.string() + "'");
+    EXPECT_FALSE(fs::exists(dir / "r"));
+    fs::create_directories(dir / "kept");
+    expect_refused("--max-failing: 'lots'",
+                   "--max-failing lots --report '" + (dir / "kept" / "new").string() + "'");
+    EXPECT_TRUE(fs::is_directory(dir / "kept"));
+    EXPECT_FALSE(fs::exists(dir / "kept" / "new"));
+
+    expect_refused(
+        "--report " + pack.string() + ": is the pack's -o; give the report a folder of its own",
+        "--report '" + pack.string() + "'");
+}
+
+// A name whose temporaries are past a file system's 255 bytes failed only
+// when the pack was written, after the whole import.
+TEST_F(ImportCli, AnOutputNameTooLongForItsTemporariesIsRefusedFirst) {
+    const fs::path long_name = dir / (std::string(246, 'a') + ".exr");
     const test::RunResult r =
-        test::run_cli("import '" + bake.string() + "' -o '" + pack.string() + "' --report '" +
-                      (dir / "afile" / "report").string() + "'");
+        test::run_cli("import '" + bake.string() + "' -o '" + long_name.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_EQ(read_bytes(pack), good);
+    EXPECT_EQ(r.output, "sunlapse: error: -o " + long_name.string() +
+                            ": the file name is 250 bytes; at most 200 (its temporaries, written "
+                            "beside it, are longer)\n");
+}
+
+// A frame that half floats cannot hold (one pixel at 1e7, past half's
+// 65504) stays visibly different however K and the keyframes grow: the
+// import says so and exits 1, pointing to the report, or to --report when
+// there is none (it pointed to "the report" that was never written).
+TEST_F(ImportCli, AFrameThePackCannotHoldEndsWithExitOneAndSaysWhereToLook) {
+    test::SyntheticDay day = small_day();
+    const auto smooth = day.indirect;
+    day.indirect = [smooth](int f) {
+        Image image = smooth(f);
+        if (f == 3) image.at(7, 5, 0) = 1e7f;
+        return image;
+    };
+    fs::remove_all(bake);
+    test::write_synthetic_bake(bake, day);
+    test::RunResult r = import();
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("sunlapse import: warning: some frames remain visibly different "
+                            "(--report DIR shows which)\n"),
+              std::string::npos)
+        << r.output;
+    EXPECT_TRUE(fs::exists(pack));  // the smallest pack found, as with a report
+    const fs::path report = dir / "report";
+    r = import("--report '" + report.string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("sunlapse import: warning: some frames remain visibly different (see " +
+                            (report / "index.html").string() + ")\n"),
+              std::string::npos)
+        << r.output;
+}
+
+// GI below direct beyond noise means the two renders do not belong together;
+// the note says how much, and where GI is nowhere above direct, says that
+// (it printed a percentage of 37 digits, divided by 1e-30).
+TEST_F(ImportCli, GiBelowDirectIsNotedInWordsAPersonCanRead) {
+    const Image gi = read_image(bake / "gi" / "0002.exr");
+    write_exr(bake / "direct" / "0002.exr", Image(gi.width, gi.height, 3, 5.0f));
+    Image half_over = read_image(bake / "direct" / "0004.exr");
+    const Image gi4 = read_image(bake / "gi" / "0004.exr");
+    // Direct 0.1 above GI over the left half: as much negative energy as
+    // the left half's 0.1 x 3 channels x 16 x 24 pixels against what is left.
+    for (int y = 0; y < half_over.height; ++y)
+        for (int x = 0; x < half_over.width / 2; ++x)
+            for (int c = 0; c < 3; ++c) half_over.at(x, y, c) = gi4.at(x, y, c) + 0.1f;
+    write_exr(bake / "direct" / "0004.exr", half_over);
+    const test::RunResult r = import("--quality none --components 1");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("frame 2 (minute 620, 10:20): GI is below direct for 2304 values (and "
+                            "nowhere above it): do the direct and GI renders match?"),
+              std::string::npos)
+        << r.output;
+    const auto at = r.output.find(
+        "frame 4 (minute 640, 10:40): GI is below direct for 1152 "
+        "values (negative energy ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const std::string percent = r.output.substr(at, r.output.find('\n', at) - at);
+    EXPECT_NE(percent.find("% of the positive): do the direct and GI renders match?"),
+              std::string::npos)
+        << percent;
+    EXPECT_EQ(percent.find("e+"), std::string::npos) << percent;
 }
 
 // unpack writes an .exr, and never over the pack it reads.

@@ -4,6 +4,7 @@
 // components x keyframes; and it says clearly when it cannot.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 
 #include "sunlapse/bake_reader.h"
@@ -89,6 +90,17 @@ TEST(ImportDenoise, AutoIsOffWithoutNoiseImagesOrForTheBakedReference) {
     EXPECT_FALSE(as_baked.report.denoised);
 }
 
+// A day with no usable frame (all night) has nothing to denoise, asked for
+// or not: "on" claimed "every usable frame (0) denoised".
+TEST(ImportDenoise, NoUsableFrameIsNothingDenoisedEvenWhenAskedFor) {
+    const Bake bake = read_bake(bake_in(test::scratch_dir(), "noisy", true));
+    for (const DenoiseMode mode : {DenoiseMode::On, DenoiseMode::Auto}) {
+        const DenoiseDecision d = decide_denoise(bake, {}, mode, ReferenceMode::Denoised);
+        EXPECT_FALSE(d.apply);
+        EXPECT_EQ(d.reason, "off (no usable frames)");
+    }
+}
+
 TEST(ImportDenoise, OnWithoutNoiseImagesNamesTheFirstFrame) {
     const fs::path dir = bake_in(test::scratch_dir(), "plain", false);
     const std::string message = test::error_of([&] { import_with(dir, DenoiseMode::On); });
@@ -155,6 +167,16 @@ TEST(ImportDenoise, BadFeatureImagesAreNamed) {
     EXPECT_NE(message.find("features_normal.exr: the feature image is 16x12"), std::string::npos)
         << message;
     EXPECT_NE(message.find("frames 48x36"), std::string::npos) << message;
+    // A NaN spread through the denoiser, passed the judge, and was named
+    // as the pack's non-finite coefficients at the very end.
+    const fs::path nan = bake_with_features(scratch, "nan");
+    Image normal = read_image(nan / "features_normal.exr");
+    normal.at(5, 2, 1) = std::numeric_limits<float>::quiet_NaN();
+    write_exr(nan / "features_normal.exr", normal);
+    message = test::error_of([&] { import_with(nan, DenoiseMode::Auto); });
+    EXPECT_EQ(message, (nan / "features_normal.exr").string() +
+                           ": 1 non-finite value in the feature image, first at x 5, y 2 (rerun "
+                           "sunlapse bake, or import with --denoise off)");
 }
 
 }  // namespace

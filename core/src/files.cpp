@@ -98,6 +98,14 @@ void check_output_path(const fs::path& output, const std::string& option,
     if (fs::is_directory(output, ec)) throw Error(named + ": is a folder, not a file");
     if (!extension.empty() && lower_extension(output) != extension)
         throw Error(named + ": must be a " + extension + " file");
+    // Written through temporaries beside it (temporary_sibling(), nested
+    // once for a staged pack), each up to 23 bytes longer, where a file
+    // system takes 255: a longer name failed only when it was written.
+    if (output.filename().string().size() > kLongestOutputName)
+        throw Error(named + ": the file name is " +
+                    std::to_string(output.filename().string().size()) + " bytes; at most " +
+                    std::to_string(kLongestOutputName) +
+                    " (its temporaries, written beside it, are longer)");
     for (const NamedInput& input : inputs) {
         if (fs::exists(output, ec) && fs::exists(input.path, ec) &&
             fs::equivalent(output, input.path, ec))

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sunlapse/atlas_import.h"
 #include "sunlapse/clock.h"
 #include "sunlapse/error.h"
 #include "sunlapse/keyframes.h"
@@ -106,7 +107,14 @@ IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::s
 
 std::vector<NamedInput> bake_inputs(const fs::path& dir) {
     try {
-        return bake_files_as_inputs(dir, read_manifest(dir / "manifest.json"));
+        const Manifest manifest = read_manifest(dir / "manifest.json");
+        std::vector<NamedInput> inputs = bake_files_as_inputs(dir, manifest);
+        // Read by the import beside the manifest's files, which do not name it.
+        if (manifest.mode == "atlas")
+            inputs.push_back(
+                {dir / kAtlasSkyEnvironmentFile,
+                 std::string("the bake's sky environment (") + kAtlasSkyEnvironmentFile + ")"});
+        return inputs;
     } catch (const Error&) {
         // read_bake() will say what is wrong with it; until then it is an input.
         return {{dir / "manifest.json", "the bake's manifest"}};
@@ -152,12 +160,15 @@ Bake read_bake(const fs::path& dir, const BakeReadOptions& options,
         IndirectFrame indirect = subtract_direct(gi, direct, label);
         if (-indirect.negative_sum > kSuspiciousNegativeFraction * indirect.positive_sum &&
             -indirect.negative_sum > 0)
-            bake.notes.push_back(label + ": GI is below direct for " +
-                                 std::to_string(indirect.negative_values) +
-                                 " values (negative energy " +
-                                 std::to_string(-indirect.negative_sum /
-                                                std::max(1e-30, indirect.positive_sum) * 100) +
-                                 "% of the positive): do the direct and GI renders match?");
+            bake.notes.push_back(
+                label + ": GI is below direct for " + std::to_string(indirect.negative_values) +
+                " values (" +
+                (indirect.positive_sum > 0
+                     ? "negative energy " +
+                           format_number(-indirect.negative_sum / indirect.positive_sum * 100) +
+                           "% of the positive"
+                     : std::string("and nowhere above it")) +
+                "): do the direct and GI renders match?");
         bake.direct.push_back(std::move(direct));
         bake.indirect.push_back(std::move(indirect.image));
         bake.noise.push_back(

@@ -54,8 +54,12 @@ MaxFailing MaxFailing::parse(const std::string& text) {
     } catch (const std::exception&) {
         used = 0;
     }
+    // A count beyond any image (2^40 pixels) would overflow a long later.
+    constexpr double kMostPixels = 1099511627776.0;
     if (number.empty() || used != number.size() || !std::isfinite(value) || value < 0 ||
-        (percent && value > 100) || (!percent && value != std::floor(value)))
+        (percent && value > 100) || (!percent && value != std::floor(value)) ||
+        (!percent && value > kMostPixels) ||
+        number.find_first_not_of("0123456789.eE+-") != std::string::npos)
         throw Error("--max-failing: '" + text +
                     "' is neither a whole pixel count (e.g. 100) nor a percentage (e.g. 0.02%)");
     out.is_fraction = percent;
@@ -966,9 +970,11 @@ ImportResult import_bake(const fs::path& bake_dir, const ImportOptions& options,
                          const ImportProgress& progress) {
     if (options.components && *options.components < 1)
         throw Error("--components: must be at least 1, got " + std::to_string(*options.components));
-    if (options.basis_tile_px < 1)
-        throw Error("--basis-tile: must be at least 1 pixel, got " +
-                    std::to_string(options.basis_tile_px));
+    // Past a few thousand a tile is the whole image; past 2^31 minus the
+    // image's width the tile count overflowed to no tile at all (a crash).
+    if (options.basis_tile_px < 1 || options.basis_tile_px > kMaxBasisTilePx)
+        throw Error("--basis-tile: must be 1 to " + std::to_string(kMaxBasisTilePx) +
+                    " pixels, got " + std::to_string(options.basis_tile_px));
     if (options.failing_keyframe_doublings < 0 || options.failing_keyframe_doublings > 16)
         throw Error("--boost-failing: must be 0 to 16 doublings, got " +
                     std::to_string(options.failing_keyframe_doublings));

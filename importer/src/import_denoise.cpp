@@ -89,11 +89,13 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
                     ") has no noise image (manifest key 'noise'); denoising needs the two "
                     "half-sample renders' noise/NNNN.exr of every sunlit frame");
     }
+    // Nothing to denoise, asked or not (with --denoise on this claimed "every
+    // usable frame (0) denoised" and a denoised report).
+    if (usable_frames.empty()) {
+        d.reason = "off (no usable frames)";
+        return d;
+    }
     if (mode == DenoiseMode::Auto) {
-        if (usable_frames.empty()) {
-            d.reason = "off (no usable frames)";
-            return d;
-        }
         if (missing != usable_frames.end()) {
             d.reason =
                 "off (frame " + std::to_string(m.frames[*missing].index) + " has no noise image)";
@@ -133,6 +135,20 @@ DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest
         if (image.width != m.width || image.height != m.height)
             throw Error(path.string() + ": the feature image is " + size_text(image) +
                         ", the bake's frames " + size_text(m));
+        // A NaN here spreads through the denoiser into every later stage,
+        // and was first named as the pack's non-finite coefficients.
+        long bad = 0;
+        std::size_t first = 0;
+        for (std::size_t i = 0; i < image.pixels.size(); ++i)
+            if (!std::isfinite(image.pixels[i]) && bad++ == 0) first = i;
+        if (bad > 0) {
+            const std::size_t pixel = first / std::size_t(image.channels);
+            throw Error(path.string() + ": " + std::to_string(bad) + " non-finite value" +
+                        (bad == 1 ? "" : "s") + " in the feature image, first at x " +
+                        std::to_string(pixel % std::size_t(image.width)) + ", y " +
+                        std::to_string(pixel / std::size_t(image.width)) +
+                        " (rerun sunlapse bake, or import with --denoise off)");
+        }
         guide.features.push_back({std::move(image), sigma});
     }
     return guide;

@@ -37,11 +37,17 @@ struct NamedInput {
     std::string what;
 };
 
+// The longest output file name check_output_path() takes, in bytes: the
+// temporaries written beside an output are up to 46 bytes longer, and a
+// file system takes 255.
+inline constexpr std::size_t kLongestOutputName = 200;
+
 // Checks an output path before any work is done, so that a run that cannot
 // write its result fails at once and destroys nothing: throws Error naming
 // `option` when `output` is empty, is a folder, lies in an existing folder
 // that cannot be written, does not end in `extension` (when one is given,
-// any case: ".exr"), or is the same file as one of `inputs` that exists.
+// any case: ".exr"), has a file name longer than kLongestOutputName, or is
+// the same file as one of `inputs` that exists.
 void check_output_path(const std::filesystem::path& output, const std::string& option,
                        const std::string& extension = {},
                        const std::vector<NamedInput>& inputs = {});

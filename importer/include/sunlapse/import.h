@@ -46,6 +46,9 @@ struct MaxFailing {
     std::string text() const;
 };
 
+// `--basis-tile`'s largest tile, pixels: beyond it a tile is the whole image.
+inline constexpr int kMaxBasisTilePx = 4096;
+
 enum class KeyframeMode { Adaptive, All };
 enum class QualityMode { Invisible, None };
 enum class ReferenceMode { Denoised, AsBaked };
