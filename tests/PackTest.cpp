@@ -5,10 +5,13 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <glm/geometric.hpp>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <tuple>
 
 #include "sunlapse/basis_quantization.h"
 #include "sunlapse/error.h"
@@ -564,6 +567,82 @@ TEST_F(PackFile, ProbesRoundTripAsStoredAndPacksWithoutThemHaveNone) {
     EXPECT_NE(test::run_cli("info '" + good.string() + "'")
                   .output.find("probes           none (added objects take the screen-space light)"),
               std::string::npos);
+}
+
+// Each header attribute or part that a corrupt or hand-edited file gets
+// wrong, one change at a time: one line naming what is wrong, never a
+// crash. (Counts that disagree, versions and truncation are above.)
+TEST_F(PackFile, EachWrongAttributeOrPartIsRefusedByName) {
+    std::vector<float> sun_minutes;
+    for (int m = 400; m <= 500; m += 10) sun_minutes.push_back(float(m));
+    std::vector<float> swapped = sun_minutes;
+    std::swap(swapped[1], swapped[2]);
+    const std::vector<float> too_many(1500, 0.0f);
+    const ExrPartsFile file = read_exr_parts(good);
+    std::vector<float> direction =
+        std::get<std::vector<float>>(file.attributes.at("sun_direction"));
+    direction[0] = 2;  // entry 0 is (2, y, 0)
+    std::vector<float> irradiance =
+        std::get<std::vector<float>>(file.attributes.at("sun_irradiance"));
+    irradiance[1] = -1;
+    std::vector<float> sky_scale =
+        std::get<std::vector<float>>(file.attributes.at("sun_sky_scale"));
+    sky_scale[0] = -0.5f;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const std::vector<std::tuple<std::string, ExrAttribute, std::string>> cases = {
+        {"width", std::string("7"), "header attribute 'width' is not an int"},
+        {"mode", 1, "header attribute 'mode' is not a string"},
+        {"mode", std::string("panorama"), "mode 'panorama' is not screen, cubemap or atlas"},
+        {"coefficients", 6, "header attribute 'coefficients' is not a float vector"},
+        {"coefficients", std::vector<float>{0.5f, nan, 0.55f, -0.2f, 0.1f, 0.3f},
+         "header attribute 'coefficients' has a non-finite value"},
+        {"keyframe_minutes", std::vector<float>{400, 430.5f, 500},
+         "keyframe_minutes value 430.5 is not a whole minute of the day (0..1440)"},
+        {"keyframe_minutes", std::vector<float>{400, 430, 1500},
+         "keyframe_minutes value 1500 is not a whole minute of the day (0..1440)"},
+        {"variance", std::vector<float>{9, 1, -0.01f}, "variance[2] is negative or non-finite"},
+        {"variance", std::vector<float>{1, 9, 0.01f}, "variance is not in descending order at 1"},
+        {"components", -1,
+         "components -1 and keyframe_count 3 are impossible (need 0 <= K <= T <= 1441)"},
+        {"sun_minutes", 11, "header attribute 'sun_minutes' is not a float vector"},
+        {"sun_minutes", too_many, "sun table has 1500 entries, more than a day's minutes"},
+        {"sun_minutes", swapped, "sun table entry 2: minutes are not strictly increasing"},
+        {"sun_direction", direction, "sun table entry 0: direction is not a unit vector"},
+        {"sun_irradiance", irradiance, "sun table entry 0: irradiance is negative or non-finite"},
+        {"sun_sky_scale", sky_scale, "sun table entry 0: sky_scale is negative or non-finite"},
+        {"has_mean", 1, "missing part 'mean' (header has_mean = 1)"},
+    };
+    for (const auto& [name, value, expected] : cases) {
+        SCOPED_TRACE(name + ": " + expected);
+        const fs::path bad = dir / "bad.exr";
+        rewrite_with(good, bad, name, value);
+        EXPECT_EQ(refusal(bad), bad.string() + ": " + expected);
+    }
+
+    // The parts: the sky missing, with an alpha channel, or not finite.
+    const auto sky_at = std::find_if(file.parts.begin(), file.parts.end(),
+                                     [](const ExrPart& part) { return part.name == "sky"; });
+    ASSERT_NE(sky_at, file.parts.end());
+    const auto rewritten = [&](const std::function<void(ExrPartsFile&, ExrPart&)>& change) {
+        ExrPartsFile copy = file;
+        change(copy, copy.parts[std::size_t(sky_at - file.parts.begin())]);
+        const fs::path bad = dir / "bad_part.exr";
+        write_exr_parts(bad, copy.parts, copy.attributes, ExrPixelType::Half);
+        return refusal(bad).substr(bad.string().size() + 2);
+    };
+    EXPECT_EQ(rewritten([&](ExrPartsFile& f, ExrPart&) {
+                  f.parts.erase(f.parts.begin() + (sky_at - file.parts.begin()));
+              }),
+              "missing part 'sky'");
+    EXPECT_EQ(rewritten([](ExrPartsFile&, ExrPart& sky) {
+                  Image rgba(sky.image.width, sky.image.height, 4, 1.0f);
+                  sky.image = rgba;
+              }),
+              "sky has 4 channels, expected RGB");
+    EXPECT_EQ(rewritten([](ExrPartsFile&, ExrPart& sky) {
+                  sky.image.at(3, 2, 1) = std::numeric_limits<float>::infinity();
+              }),
+              "sky has non-finite pixels");
 }
 
 TEST_F(PackFile, InconsistentProbesAreRefused) {

@@ -248,6 +248,54 @@ TEST_F(RenderCliGLTest, MissingPack) {
     EXPECT_FALSE(fs::exists(dir / "o.exr"));
 }
 
+// The scene is the pack's when --scene is not given: moved away, or never
+// named, the message says what to pass.
+TEST_F(RenderCliGLTest, APackWhoseSceneIsGoneOrUnnamedAsksForScene) {
+    fs::rename(scene, dir / "moved.gltf");
+    auto r = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output, "sunlapse: error: " + pack.string() + ": its scene " + scene.string() +
+                            " is missing; pass --scene S.glb\n");
+    r = run_cli("render " + q(pack) + " --scene " + q(dir / "moved.gltf") + " --minute 700 -o " +
+                q(dir / "o.exr"));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+
+    Pack unnamed = read_pack(pack);
+    unnamed.scene.clear();
+    unnamed.scene_hash.clear();
+    const fs::path unnamed_path = dir / "unnamed.pack.exr";
+    write_pack(unnamed_path, unnamed);
+    r = run_cli("render " + q(unnamed_path) + " --minute 700 -o " + q(dir / "u.exr"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output, "sunlapse: error: " + unnamed_path.string() +
+                            ": the pack names no scene; pass --scene S.glb\n");
+    EXPECT_FALSE(fs::exists(dir / "u.exr"));
+}
+
+// view's own option checks, before any window (so no display is needed).
+TEST_F(RenderCliGLTest, TheViewersOptionsAreOneLineEachBeforeAnyWindow) {
+    const std::string shot = " --screenshot " + q(dir / "s.png");
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--minute 700 --time 12:00", "give --minute or --time, not both"},
+        {"--screenshot-after -1" + shot, "--screenshot-after must be 0 or more frames"},
+        {"--screenshot-after 3", "--screenshot-after needs --screenshot FILE.png"},
+        {"--speed 0", "--speed must be positive (m/s)"},
+        {"--scripted-input w@5 --screenshot-after 3" + shot,
+         "--scripted-input has 5 frames: --screenshot-after must be more, or the script is cut "
+         "short"},
+        {"--minute 1440",
+         "--minute: must be a number from 0 to 1439, got '1440' (see 'sunlapse "
+         "view --help')"},
+    };
+    for (const auto& [args, expected] : cases) {
+        SCOPED_TRACE(args);
+        const auto r = run_cli("view " + q(pack) + " " + args);
+        EXPECT_EQ(r.exit_code, 2);
+        EXPECT_EQ(r.output, "sunlapse: error: " + expected + "\n");
+    }
+    EXPECT_FALSE(fs::exists(dir / "s.png"));
+}
+
 TEST_F(RenderCliGLTest, CorruptPack) {
     std::ofstream(dir / "bad.pack.exr") << "not an exr at all";
     const auto r =

@@ -115,7 +115,7 @@ void decode_part(ExrPart& part, const ExrAttributes& attributes, int format_vers
 
 int whole_minute(float value, const std::string& where, const std::string& name) {
     if (value != std::floor(value) || value < 0 || value > 1440)
-        fail(where, name + " value " + std::to_string(value) +
+        fail(where, name + " value " + format_number(value) +
                         " is not a whole minute of the day (0..1440)");
     return int(value);
 }
