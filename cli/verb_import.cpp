@@ -59,32 +59,14 @@ struct ImportVerbOptions {
     std::optional<double> fov_degrees;
 };
 
-// The folders of `dir` that do not exist yet, deepest first.
-std::vector<fs::path> missing_folders(const fs::path& dir) {
-    std::vector<fs::path> missing;
-    std::error_code ec;
-    for (fs::path at = fs::absolute(dir); !at.empty() && !fs::exists(at, ec);
-         at = at.parent_path()) {
-        missing.push_back(at);
-        if (at == at.parent_path()) break;
-    }
-    return missing;
-}
-
 void run(const ImportVerbOptions& o);
 
-// A refused or failed import leaves nothing behind: the --report folders it
-// made are removed again (those still empty; a folder that was there stays).
+// A refused or failed import leaves nothing behind: not the --report
+// folders it made (a folder that was there stays).
 void run_leaving_nothing_on_failure(const ImportVerbOptions& o) {
-    const std::vector<fs::path> made =
-        o.report_dir.empty() ? std::vector<fs::path>{} : missing_folders(o.report_dir);
-    try {
-        run(o);
-    } catch (...) {
-        std::error_code ignored;
-        for (const fs::path& dir : made) fs::remove(dir, ignored);  // only if empty
-        throw;
-    }
+    FoldersMadeForOutput report_folders(o.report_dir);
+    run(o);
+    report_folders.keep();
 }
 
 void run(const ImportVerbOptions& o) {

@@ -515,11 +515,14 @@ TEST_F(RenderCliGLTest, NoEglSaysSo) {
     // glvnd finds no vendor library: EGL exists but offers no display.
     const auto r = run_cli("render " + q(pack) + " --minute 700 -o " + q(dir / "o.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
+    // Into folders that do not exist yet: made before the GL starts, and
+    // removed again when it cannot (they were left empty).
+    const fs::path out = dir / "new" / "deeper" / "n.exr";
     const auto none = run_cli_env("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json",
-                                  "render " + q(pack) + " --minute 700 -o " + q(dir / "n.exr"));
+                                  "render " + q(pack) + " --minute 700 -o " + q(out));
     EXPECT_EQ(none.exit_code, 2);
     EXPECT_TRUE(contains(none.output, "error: no EGL")) << none.output;
-    EXPECT_FALSE(fs::exists(dir / "n.exr"));
+    EXPECT_FALSE(fs::exists(dir / "new"));
 }
 
 TEST_F(RenderCliGLTest, NoGl45SaysWhatWasFound) {

@@ -80,6 +80,9 @@ TEST(RenderOptionsTest, Add) {
               std::string::npos);
     EXPECT_NE(error_of([] { parse_add("teapot.glb@1,2,3,-1"); }).find("scale must be positive"),
               std::string::npos);
+    // Above 0 as a double, 0 as the float the renderer scales by.
+    EXPECT_EQ(error_of([] { parse_add("teapot.glb@1,2,3,1e-300"); }),
+              "--add 'teapot.glb@1,2,3,1e-300': the scale must be positive");
 }
 
 TEST(RenderOptionsTest, Timelapse) {
@@ -92,6 +95,10 @@ TEST(RenderOptionsTest, Timelapse) {
               std::string::npos);
     EXPECT_NE(error_of([] { parse_timelapse("06:00"); }).find("expected FROM:TO:STEP"),
               std::string::npos);
+    for (const char* decimal_only : {"0x168:400:20", " 360:400:20", "360:400:inf"})
+        EXPECT_NE(error_of([&] { parse_timelapse(decimal_only); }).find("expected FROM:TO:STEP"),
+                  std::string::npos)
+            << decimal_only;
     EXPECT_NE(error_of([] { parse_timelapse("360:2000:10"); }).find("outside the day"),
               std::string::npos);
     EXPECT_EQ(timelapse_frame_path("out/day.png", 7), std::filesystem::path("out/day_0007.png"));
@@ -110,6 +117,8 @@ TEST(RenderOptionsTest, Point) {
     EXPECT_FLOAT_EQ(p.x, 1.5f);
     EXPECT_FLOAT_EQ(p.y, -2.0f);
     EXPECT_FLOAT_EQ(p.z, 0.3f);
+    EXPECT_EQ(error_of([] { parse_point("1,1e39,0", "--eye"); }),
+              "--eye '1,1e39,0': '1e39' is beyond 1e+06 metres");
     for (const char* bad : {"1,2", "1,2,3,4", "1,,3", "a,b,c", "1,2,inf", ""})
         EXPECT_NE(error_of([&] {
                       parse_point(bad, "--target");

@@ -121,4 +121,19 @@ void check_output_path(const fs::path& output, const std::string& option,
         throw Error(named + ": cannot write into " + folder.string() + ": " + std::strerror(errno));
 }
 
+FoldersMadeForOutput::FoldersMadeForOutput(const fs::path& folder) {
+    if (folder.empty()) return;
+    std::error_code ec;
+    for (fs::path at = fs::absolute(folder, ec); !ec && !at.empty() && !fs::exists(at, ec);
+         at = at.parent_path()) {
+        missing_.push_back(at);
+        if (at == at.parent_path()) break;
+    }
+}
+
+FoldersMadeForOutput::~FoldersMadeForOutput() {
+    std::error_code ignored;
+    for (const fs::path& folder : missing_) fs::remove(folder, ignored);  // only when empty
+}
+
 }  // namespace sunlapse

@@ -11,9 +11,11 @@
 namespace sunlapse {
 namespace {
 
-// A whole-string float; false on any trailing garbage.
+// A whole-string decimal number; false on any trailing garbage, and on
+// what stod also takes: spaces, hexadecimal ("0x10"), "inf" and "nan".
 bool parse_float(const std::string& text, double& value) {
-    if (text.empty()) return false;
+    if (text.empty() || text.find_first_not_of("0123456789+-.eE") != std::string::npos)
+        return false;
     std::size_t used = 0;
     try {
         value = std::stod(text, &used);
@@ -104,7 +106,9 @@ AddSpec parse_add(const std::string& text) {
     for (std::size_t i = 0; i < numbers.size(); ++i)
         if (!parse_float(numbers[i], v[i]))
             throw Error("--add '" + text + "': '" + numbers[i] + "' is not a number" + expected);
-    if (!(v[3] > 0)) throw Error("--add '" + text + "': the scale must be positive");
+    // Positive as a float too: 1e-300 is a double above 0 and a float of 0.
+    if (!(v[3] > 0) || !(float(v[3]) > 0))
+        throw Error("--add '" + text + "': the scale must be positive");
     // The scene is drawn in float; a kilometre scene is already large.
     constexpr double kLargest = 1e6;
     for (std::size_t i = 0; i < numbers.size(); ++i)
@@ -179,6 +183,12 @@ glm::vec3 parse_point(const std::string& text, const std::string& option) {
     if (parts.size() != 3 || !parse_float(parts[0], v[0]) || !parse_float(parts[1], v[1]) ||
         !parse_float(parts[2], v[2]))
         throw Error(option + " '" + text + "': expected X,Y,Z (three numbers, metres, glTF axes)");
+    // As --add's: the scene is drawn in float, and 1e39 is no float at all.
+    constexpr double kLargest = 1e6;
+    for (std::size_t i = 0; i < 3; ++i)
+        if (std::abs(v[i]) > kLargest)
+            throw Error(option + " '" + text + "': '" + parts[i] + "' is beyond " +
+                        format_number(kLargest) + " metres");
     return glm::vec3(float(v[0]), float(v[1]), float(v[2]));
 }
 

@@ -52,4 +52,20 @@ void check_output_path(const std::filesystem::path& output, const std::string& o
                        const std::string& extension = {},
                        const std::vector<NamedInput>& inputs = {});
 
+// The folders a run makes for its outputs, removed again when it fails:
+// remembers which of `folder` and its parents do not exist yet, and on
+// destruction removes those that are still empty, unless keep() was called.
+// A refused import or a render whose GL fails then leaves no empty folder.
+class FoldersMadeForOutput {
+  public:
+    explicit FoldersMadeForOutput(const std::filesystem::path& folder);
+    ~FoldersMadeForOutput();
+    FoldersMadeForOutput(const FoldersMadeForOutput&) = delete;
+    FoldersMadeForOutput& operator=(const FoldersMadeForOutput&) = delete;
+    void keep() { missing_.clear(); }
+
+  private:
+    std::vector<std::filesystem::path> missing_;  // deepest first
+};
+
 }  // namespace sunlapse

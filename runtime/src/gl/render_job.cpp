@@ -55,6 +55,9 @@ RenderResult run_render_job(const RenderJob& job,
         !problem.empty())
         throw Error("--size " + problem + " ('" + pack.camera + "')");
 
+    // Made before the GL starts, so that a folder that cannot be made fails
+    // at once; removed again if the GL or a frame fails.
+    FoldersMadeForOutput output_folders(job.output.parent_path());
     if (const fs::path folder = job.output.parent_path(); !folder.empty()) {
         std::error_code ec;
         fs::create_directories(folder, ec);
@@ -99,6 +102,7 @@ RenderResult run_render_job(const RenderJob& job,
         result.written.push_back(out);
         if (written) written(out);
     }
+    output_folders.keep();
     return result;
 }
 
