@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sunlapse/pack.h"
+#include "sunlapse/probes.h"
 #include "sunlapse/reconstruct.h"
 #include "synthetic_bake.h"
 #include "test_support.h"
@@ -126,6 +127,15 @@ TEST_F(ImportCli, ManifestLackingAField) {
 
 TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
     const nlohmann::json good = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    // A probe grid as plan writes one, with one key replaced.
+    const auto probes_with = [](const std::string& key, const nlohmann::json& value) {
+        nlohmann::json probes = {{"origin", {0, 0, 0}},
+                                 {"spacing_m", {1, 1, 1}},
+                                 {"counts", {2, 2, 2}},
+                                 {"tile", {kProbeTileWidth, kProbeTileHeight}}};
+        probes[key] = value;
+        return probes;
+    };
     for (const auto& [key, value, expected] :
          std::vector<std::tuple<std::string, nlohmann::json, std::string>>{
              {"date", "2024-02-30", "date: no such day: 2024-02-30 (2024-02 has 29 days)"},
@@ -149,6 +159,21 @@ TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
              {"frames", nlohmann::json::object(), "frames: must be an array"},
              {"/frames/3", 7, "frames[3]: must be an object"},
              {"atlas_texels_per_meter", 0, "atlas_texels_per_meter: must be > 0"},
+             {"height", 0, "height: must be > 0"},
+             {"frames", nlohmann::json::array(), "frames: empty, nothing to import"},
+             {"mode", "atlas",
+              "atlas_scene: missing (an atlas bake names the scene it baked through, with its "
+              "lightmap UVs; rerun sunlapse bake to write it)"},
+             {"probes", 3, "probes: must be an object"},
+             {"probes", probes_with("counts", {1, 1}),
+              "probes: counts must be 3 integers and tile 2"},
+             {"probes", probes_with("spacing_m", {1, 0, 1}), "probes.spacing_m: must be > 0"},
+             {"probes", probes_with("counts", {64, 64, 2}),
+              "probes.counts: 8192 probes, more than 4096"},
+             // A good grid, and frames baked without it.
+             {"probes", probes_with("counts", {2, 2, 2}),
+              "frame 0 (minute 600): no probe file named, though the manifest has a probe grid "
+              "(bake again to render the probes)"},
              {"", nlohmann::json::array(), "(top level): must be a JSON object"}}) {
         SCOPED_TRACE(key);
         nlohmann::json j = good;
@@ -157,6 +182,24 @@ TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
         write_bytes(bake / "manifest.json", j.dump());
         expect_refused("manifest.json: " + expected);
     }
+}
+
+// Frames that name no files: a manifest planned and never baked, and an
+// atlas bake whose atlas scene is gone (the frames are its UVs' only).
+TEST_F(ImportCli, ABakeWithNothingRenderedOrWithoutItsAtlasSceneIsNamed) {
+    nlohmann::json j = nlohmann::json::parse(read_bytes(bake / "manifest.json"));
+    const nlohmann::json good = j;
+    for (nlohmann::json& frame : j["frames"]) frame["direct"] = frame["gi"] = "";
+    write_bytes(bake / "manifest.json", j.dump());
+    expect_refused("manifest.json: no frame names its direct and gi files (not baked yet?)");
+
+    j = good;
+    j["mode"] = "atlas";
+    j["atlas_scene"] = "scene_atlas.glb";
+    write_bytes(bake / "manifest.json", j.dump());
+    expect_refused((bake / "scene_atlas.glb").string() +
+                   ": missing: the atlas scene the frames were baked through (manifest "
+                   "atlas_scene); rerun sunlapse bake to bake it again");
 }
 
 TEST_F(ImportCli, MissingFile) {
