@@ -360,6 +360,22 @@ TEST_F(AtlasBake, TheSkyEnvironmentIsTheWorldsRadianceAndGoesIntoThePack) {
                                ": is the bake's sky environment (sky_environment.exr); write the "
                                "output elsewhere\n");
     EXPECT_EQ(file_bytes(bake_dir() / "sky_environment.exr"), before);
+
+    // A bad one is refused with the bake, before the denoiser's stage
+    // (it was read, and refused, only when the pack was built).
+    const fs::path copy = *dir_ / "bad_environment";
+    fs::remove_all(copy);
+    fs::copy(bake_dir(), copy, fs::copy_options::recursive);
+    Image bad = environment;
+    bad.at(2, 3, 1) = -1.0f;
+    write_exr(copy / "sky_environment.exr", bad);
+    const test::RunResult refused =
+        run_cli("import " + quoted(copy) + " -o " + quoted(*dir_ / "bad.pack.exr"));
+    EXPECT_EQ(refused.exit_code, 2);
+    EXPECT_CONTAINS(refused.output,
+                    "sunlapse: error: " + (copy / "sky_environment.exr").string() +
+                        ": texel (2, 3) is -1, not a finite, non-negative radiance\n");
+    EXPECT_EQ(refused.output.find("import: denoise"), std::string::npos) << refused.output;
 }
 
 TEST_F(AtlasBake, ANewCameraBetweenKeyframesMatchesCycles) {

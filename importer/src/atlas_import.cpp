@@ -92,7 +92,7 @@ std::optional<Image> atlas_sky_environment(const fs::path& bake_dir) {
                 const float v = image.at(x, y, c);
                 if (!std::isfinite(v) || v < 0)
                     throw Error(path.string() + ": texel (" + std::to_string(x) + ", " +
-                                std::to_string(y) + ") is " + std::to_string(v) +
+                                std::to_string(y) + ") is " + format_number(v) +
                                 ", not a finite, non-negative radiance");
                 rgb.at(x, y, c) = v;
             }

@@ -188,6 +188,9 @@ class Importer {
     std::vector<int> last_failures_;
     ImportReport report_;
     Pack base_;  // base_pack(): build() copies it, so no step reads the scene or the sky again
+    // An atlas bake's sky environment, read and checked with the bake, not
+    // after minutes of denoising and keyframes.
+    std::optional<Image> atlas_sky_environment_;
 };
 
 Image Importer::interpolated(int a, int b, int t) const {
@@ -223,7 +226,7 @@ Pack Importer::base_pack() const {
     // A free camera's minutes lie anywhere between frames (docs/atlas.md).
     if (pack.mode == "atlas") {
         pack.sun = exact_sun_table(m, pack.sun);
-        pack.sky_environment = atlas_sky_environment(dir_);
+        pack.sky_environment = atlas_sky_environment_;
     }
     return pack;
 }
@@ -711,6 +714,7 @@ ImportResult Importer::run() {
         if (bake_.manifest.mode == "atlas") {
             atlas_scene = atlas_pack_scene(dir_, bake_.manifest);
             bake_.manifest.scene = atlas_scene->path.string();
+            atlas_sky_environment_ = atlas_sky_environment(dir_);
         }
     }
     // Irradiance probes (docs/probes.md): read and checked now, compressed on
