@@ -206,6 +206,9 @@ TEST_F(ImportCli, MissingFile) {
     fs::remove(bake / "gi" / "0002.exr");
     expect_refused("frame 2 (minute 620, 10:20): gi file " + (bake / "gi/0002.exr").string() +
                    ": missing");
+    // The sky is no frame (this said "sky: sky file").
+    fs::remove(bake / "sky.exr");
+    expect_refused("sunlapse: error: sky file " + (bake / "sky.exr").string() + ": missing\n");
 }
 
 TEST_F(ImportCli, UnreadableFile) {

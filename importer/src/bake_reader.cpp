@@ -35,7 +35,9 @@ Image read_checked(const fs::path& dir, const std::string& relative, const std::
                     " file, though a frame is rendered with both (rerun sunlapse bake)");
     }
     const fs::path path = dir / relative;
-    const std::string where = label + ": " + role + " file " + path.string();
+    // "frame 5 (minute 650, 10:50): gi file P", and the sky's "sky file P".
+    const std::string where =
+        (label == role ? std::string() : label + ": ") + role + " file " + path.string();
     const std::string problem = check_exr(path, m.width, m.height, /*read_pixels=*/false);
     if (!problem.empty()) {
         if (problem == "missing") throw Error(where + ": missing");
