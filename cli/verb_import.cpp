@@ -123,9 +123,10 @@ void run(const ImportVerbOptions& o) {
         if (bar) bar->advance(items);
     };
     progress.end = [&] { bar.reset(); };
+    // Every note is "sunlapse import: ...", with a stage's bar open or not.
     progress.note = [&](const std::string& line) {
         if (bar)
-            bar->note(line);
+            bar->note("sunlapse import: " + line);
         else
             std::cerr << "sunlapse import: " << line << "\n";
     };

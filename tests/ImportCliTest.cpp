@@ -72,6 +72,21 @@ TEST_F(ImportCli, GoodBakeMakesAPackThatInfoAndUnpackRead) {
     const Pack p = read_pack(pack);
     EXPECT_GE(p.components(), 1);
     EXPECT_EQ(p.sun.size(), 6u);
+    // Each line is a stage's progress ("import: read: 6/6, ..."), a note
+    // that says whose it is, or the result. Notes printed while a stage's
+    // bar was open ("reference: ...", "sparse basis, round 1: ...") lacked
+    // their "sunlapse import: ".
+    int notes = 0;
+    for (std::size_t at = 0, end; at < r.output.size(); at = end + 1) {
+        end = r.output.find('\n', at);
+        if (end == std::string::npos) end = r.output.size();
+        const std::string line = r.output.substr(at, end - at);
+        const bool note = line.rfind("sunlapse import: ", 0) == 0;
+        notes += note;
+        EXPECT_TRUE(note || line.rfind("import: ", 0) == 0 || line.rfind("wrote ", 0) == 0) << line;
+    }
+    EXPECT_NE(r.output.find("sunlapse import: reference: "), std::string::npos) << r.output;
+    EXPECT_GE(notes, 3) << r.output;
 
     const test::RunResult info = test::run_cli("info '" + pack.string() + "' --json");
     ASSERT_EQ(info.exit_code, 0) << info.output;
