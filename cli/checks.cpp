@@ -4,7 +4,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <optional>
 
 #include "sunlapse/error.h"
 #include "verbs.h"
@@ -17,24 +16,9 @@ std::string got(const std::string& text) {
     return ", got '" + text + "'";
 }
 
-// Decimal text only: strtol and strtod alone would also take leading
-// spaces, hexadecimal ("0x10" as 16), "inf" and "nan".
-bool decimal_text(const std::string& text, bool fraction) {
-    if (text.empty()) return false;
-    for (const char c : text)
-        if (!((c >= '0' && c <= '9') || c == '-' || c == '+' ||
-              (fraction && (c == '.' || c == 'e' || c == 'E'))))
-            return false;
-    return true;
-}
-
-// A number of the whole text, or nullopt.
-std::optional<double> parsed_number(const std::string& text) {
-    if (!decimal_text(text, true)) return std::nullopt;
-    char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    if (*end != '\0' || !std::isfinite(value)) return std::nullopt;
-    return value;
+// Digits and a sign only: strtol alone would also take leading spaces.
+bool whole_text(const std::string& text) {
+    return !text.empty() && text.find_first_not_of("0123456789+-") == std::string::npos;
 }
 
 }  // namespace
@@ -48,7 +32,7 @@ CLI::Validator whole_number(long least, long most) {
             char* end = nullptr;
             errno = 0;
             const long value = std::strtol(text.c_str(), &end, 10);
-            if (!decimal_text(text, false) || *end != '\0' || errno != 0 || value < least)
+            if (!whole_text(text) || *end != '\0' || errno != 0 || value < least)
                 return "must be a whole number " + range + got(text);
             if (value > most) return "must be a whole number " + from + got(text);
             return {};
@@ -62,7 +46,7 @@ CLI::Validator finite_number(double least, double most) {
     const std::string range = "from " + format_number(least) + " to " + format_number(most);
     return CLI::Validator(
         [least, most, range](std::string& text) -> std::string {
-            const std::optional<double> value = parsed_number(text);
+            const std::optional<double> value = parse_decimal(text);
             if (!value || *value < least || *value > most)
                 return "must be a number " + range + got(text);
             return {};
@@ -73,7 +57,7 @@ CLI::Validator finite_number(double least, double most) {
 CLI::Validator decimal_number() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
-            return parsed_number(text) ? std::string() : "must be a finite number" + got(text);
+            return parse_decimal(text) ? std::string() : "must be a finite number" + got(text);
         },
         "number", "decimal_number");
 }
@@ -82,7 +66,7 @@ CLI::Validator positive_number(double most) {
     const std::string range = "above 0 and at most " + format_number(most);
     return CLI::Validator(
         [most, range](std::string& text) -> std::string {
-            const std::optional<double> value = parsed_number(text);
+            const std::optional<double> value = parse_decimal(text);
             if (!value || !(*value > 0) || *value > most)
                 return "must be a number " + range + got(text);
             return {};

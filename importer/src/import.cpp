@@ -47,19 +47,12 @@ MaxFailing MaxFailing::parse(const std::string& text) {
     MaxFailing out;
     const bool percent = !text.empty() && text.back() == '%';
     const std::string number = percent ? text.substr(0, text.size() - 1) : text;
-    std::size_t used = 0;
-    double value = 0;
-    try {
-        value = std::stod(number, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
+    const std::optional<double> parsed = parse_decimal(number);
+    const double value = parsed.value_or(-1);
     // A count beyond any image (2^40 pixels) would overflow a long later.
     constexpr double kMostPixels = 1099511627776.0;
-    if (number.empty() || used != number.size() || !std::isfinite(value) || value < 0 ||
-        (percent && value > 100) || (!percent && value != std::floor(value)) ||
-        (!percent && value > kMostPixels) ||
-        number.find_first_not_of("0123456789.eE+-") != std::string::npos)
+    if (value < 0 || (percent && value > 100) ||
+        (!percent && (value != std::floor(value) || value > kMostPixels)))
         throw Error("--max-failing: '" + text +
                     "' is neither a whole pixel count (e.g. 100) nor a percentage (e.g. 0.02%)");
     out.is_fraction = percent;

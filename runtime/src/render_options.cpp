@@ -11,18 +11,11 @@
 namespace sunlapse {
 namespace {
 
-// A whole-string decimal number; false on any trailing garbage, and on
-// what stod also takes: spaces, hexadecimal ("0x10"), "inf" and "nan".
+// A whole-string decimal number (parse_decimal()); false for anything else.
 bool parse_float(const std::string& text, double& value) {
-    if (text.empty() || text.find_first_not_of("0123456789+-.eE") != std::string::npos)
-        return false;
-    std::size_t used = 0;
-    try {
-        value = std::stod(text, &used);
-    } catch (...) {
-        return false;
-    }
-    return used == text.size() && std::isfinite(value);
+    const std::optional<double> parsed = parse_decimal(text);
+    if (parsed) value = *parsed;
+    return parsed.has_value();
 }
 
 std::vector<std::string> split(const std::string& text, char separator) {

@@ -3,7 +3,10 @@
 // exit. Broken preconditions (bugs) are asserts, not Errors.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +23,19 @@ inline std::string format_number(double value) {
     char text[32];
     std::snprintf(text, sizeof text, "%g", value);
     return text;
+}
+
+// A number as a user types one on a command line: decimal digits, a sign, a
+// point and an exponent, the whole text, finite. nullopt for anything else,
+// which includes what strtod also takes: leading spaces, hexadecimal
+// ("0x10" as 16), "inf" and "nan".
+inline std::optional<double> parse_decimal(const std::string& text) {
+    if (text.empty() || text.find_first_not_of("0123456789+-.eE") != std::string::npos)
+        return std::nullopt;
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(value)) return std::nullopt;
+    return value;
 }
 
 }  // namespace sunlapse
