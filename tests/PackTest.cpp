@@ -892,8 +892,22 @@ TEST_F(PackFile, ABadIntegerCodingIsRefusedNamingThePart) {
     // what float holds exactly.
     expect(refused("far", with(4, -16777216.0f), name),
            "part 'basis_1': coded value at pixel (0, 0) decodes beyond 2^24 steps");
+    expect(refused("nan", with(2, std::numeric_limits<float>::quiet_NaN()), name),
+           "part 'basis_1': integer coding has a non-finite value");
     expect(refused("type", ExrAttribute(std::string("x")), name),
            "header attribute 'integer_coding_basis_1' is not a float vector");
+    // A coded part with an alpha channel: its integers are not RGB.
+    ExrPartsFile rgba = read_exr_parts(coded);
+    for (ExrPart& part : rgba.parts)
+        if (part.name == "basis_1") {
+            Image four(part.image.width, part.image.height, 4, 0.0f);
+            for (std::size_t p = 0; p < part.image.pixel_count(); ++p)
+                for (int c = 0; c < 3; ++c) four.pixels[p * 4 + c] = part.image.pixels[p * 3 + c];
+            part.image = four;
+        }
+    write_exr_parts(dir / "bad_coding_rgba.exr", rgba.parts, rgba.attributes, ExrPixelType::Half);
+    expect(refusal(dir / "bad_coding_rgba.exr"),
+           "part 'basis_1': integer coding on a part with 4 channels");
     expect(refused("orphan", coding, "integer_coding_basis_7"),
            "header attribute 'integer_coding_basis_7' codes a part the pack does not have");
     // A version 1 reader would take the stored integers for light; this build
