@@ -73,11 +73,11 @@ void run(const ImportVerbOptions& o) {
     // Before minutes of work: where the pack and the report go.
     check_output_path(o.out, "-o", ".exr", bake_inputs(o.bake_dir));
     if (!o.report_dir.empty()) {
-        std::error_code ec;
-        if (fs::weakly_canonical(o.report_dir, ec) == fs::weakly_canonical(o.out, ec))
+        std::error_code report_ec, out_ec;
+        const fs::path report = fs::weakly_canonical(o.report_dir, report_ec);
+        if (!report_ec && report == fs::weakly_canonical(o.out, out_ec) && !out_ec)
             throw Error("--report " + o.report_dir +
-                        ": is the pack's -o; give the report a folder "
-                        "of its own");
+                        ": is the pack's -o; give the report a folder of its own");
         make_report_folder(o.report_dir, "--report");
     }
 

@@ -27,6 +27,18 @@ std::vector<std::string> split(const std::string& text, char separator) {
     return parts;
 }
 
+// The numbers of --add, --eye and --target: the scene is drawn in float (1e39
+// is no float at all), and a kilometre scene is already large. The first
+// three are metres; --add's fourth is its scale.
+void check_within_scene(const std::string& named, const std::vector<std::string>& parts,
+                        const double* values) {
+    constexpr double kLargest = 1e6;
+    for (std::size_t i = 0; i < parts.size(); ++i)
+        if (std::abs(values[i]) > kLargest)
+            throw Error(named + ": '" + parts[i] + "' is beyond " + format_number(kLargest) +
+                        (i < 3 ? " metres" : ""));
+}
+
 }  // namespace
 
 int parse_clock_time(const std::string& text) {
@@ -102,12 +114,7 @@ AddSpec parse_add(const std::string& text) {
     // Positive as a float too: 1e-300 is a double above 0 and a float of 0.
     if (!(v[3] > 0) || !(float(v[3]) > 0))
         throw Error("--add '" + text + "': the scale must be positive");
-    // The scene is drawn in float; a kilometre scene is already large.
-    constexpr double kLargest = 1e6;
-    for (std::size_t i = 0; i < numbers.size(); ++i)
-        if (std::abs(v[i]) > kLargest)
-            throw Error("--add '" + text + "': '" + numbers[i] + "' is beyond " +
-                        format_number(kLargest) + (i < 3 ? " metres" : ""));
+    check_within_scene("--add '" + text + "'", numbers, v);
     spec.position_m = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
     spec.scale = float(v[3]);
     return spec;
@@ -176,12 +183,7 @@ glm::vec3 parse_point(const std::string& text, const std::string& option) {
     if (parts.size() != 3 || !parse_float(parts[0], v[0]) || !parse_float(parts[1], v[1]) ||
         !parse_float(parts[2], v[2]))
         throw Error(option + " '" + text + "': expected X,Y,Z (three numbers, metres, glTF axes)");
-    // As --add's: the scene is drawn in float, and 1e39 is no float at all.
-    constexpr double kLargest = 1e6;
-    for (std::size_t i = 0; i < 3; ++i)
-        if (std::abs(v[i]) > kLargest)
-            throw Error(option + " '" + text + "': '" + parts[i] + "' is beyond " +
-                        format_number(kLargest) + " metres");
+    check_within_scene(option + " '" + text + "'", parts, v);
     return glm::vec3(float(v[0]), float(v[1]), float(v[2]));
 }
 
