@@ -217,6 +217,16 @@ TEST_F(ImportCli, ABakeWithNothingRenderedOrWithoutItsAtlasSceneIsNamed) {
                    "atlas_scene); rerun sunlapse bake to bake it again");
 }
 
+// Light no renderer writes: the float Gram matrix overflowed, and the import
+// ran its closed loop to blame half storage and the pack's coefficients.
+TEST_F(ImportCli, LightBeyondAnyRendererIsRefusedNamingThePixel) {
+    Image gi = read_image(bake / "gi" / "0003.exr");
+    gi.at(4, 2, 1) = 1e20f;
+    write_exr(bake / "gi" / "0003.exr", gi);
+    expect_refused("frame 3 (minute 630, 10:30): gi file " + (bake / "gi/0003.exr").string() +
+                   ": 1e+20 at x 4, y 2 is beyond any light a renderer writes (1e+15)");
+}
+
 TEST_F(ImportCli, MissingFile) {
     fs::remove(bake / "gi" / "0002.exr");
     expect_refused("frame 2 (minute 620, 10:20): gi file " + (bake / "gi/0002.exr").string() +

@@ -17,6 +17,10 @@ namespace {
 // do not belong together (different sun, different scene), not noise.
 constexpr double kSuspiciousNegativeFraction = 0.05;
 
+// The largest value a frame may hold, W/(m^2 sr): 1e15 squared and summed
+// over a billion pixels stays within float.
+constexpr float kLargestRadiance = 1e15f;
+
 std::string frame_label(const ManifestFrame& frame) {
     return "frame " + std::to_string(frame.index) + " (minute " + std::to_string(frame.minute) +
            ", " + clock_text(frame.minute) + ")";
@@ -83,6 +87,17 @@ Image read_checked(const fs::path& dir, const std::string& relative, const std::
         bake.nonfinite_fixed += bad;
         bake.notes.push_back(where + ": zeroed " + what);
     }
+    // Light far beyond any renderer's (the sun's disk is ~2e7 W/(m^2 sr)) is
+    // a broken file; squared in the float Gram matrix it overflows, and the
+    // failure surfaced as the pack's non-finite coefficients.
+    for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x)
+            for (int c = 0; c < 3; ++c)
+                if (std::abs(image.at(x, y, c)) > kLargestRadiance)
+                    throw Error(where + ": " + format_number(image.at(x, y, c)) + " at x " +
+                                std::to_string(x) + ", y " + std::to_string(y) +
+                                " is beyond any light a renderer writes (" +
+                                format_number(kLargestRadiance) + ")");
     return image;
 }
 
