@@ -187,7 +187,8 @@ TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
               "probes.counts: 8192 probes, more than 4096"},
              // A good grid, and frames baked without it.
              {"probes", probes_with("counts", {2, 2, 2}),
-              "frame 0 (minute 600): no probe file named, though the manifest has a probe grid "
+              "frame 0 (minute 600, 10:00): no probe file named, though the manifest has a probe "
+              "grid "
               "(bake again to render the probes)"},
              {"", nlohmann::json::array(), "(top level): must be a JSON object"}}) {
         SCOPED_TRACE(key);

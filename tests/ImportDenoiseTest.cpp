@@ -105,14 +105,14 @@ TEST(ImportDenoise, OnWithoutNoiseImagesNamesTheFirstFrame) {
     const fs::path dir = bake_in(test::scratch_dir(), "plain", false);
     const std::string message = test::error_of([&] { import_with(dir, DenoiseMode::On); });
     EXPECT_NE(message.find("--denoise on"), std::string::npos) << message;
-    EXPECT_NE(message.find("frame 0 (minute 420)"), std::string::npos) << message;
+    EXPECT_NE(message.find("frame 0 (minute 420, 07:00)"), std::string::npos) << message;
     EXPECT_NE(message.find("no noise image"), std::string::npos) << message;
     // The CLI says it in one line and writes nothing.
     const fs::path pack = dir.parent_path() / "refused.pack.exr";
     const test::RunResult cli =
         test::run_cli("import " + dir.string() + " -o " + pack.string() + " --denoise on");
     EXPECT_NE(cli.exit_code, 0);
-    EXPECT_NE(cli.output.find("frame 0 (minute 420) has no noise image"), std::string::npos)
+    EXPECT_NE(cli.output.find("frame 0 (minute 420, 07:00) has no noise image"), std::string::npos)
         << cli.output;
     EXPECT_FALSE(fs::exists(pack));
 }

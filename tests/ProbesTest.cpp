@@ -248,7 +248,7 @@ TEST(ProbeImport, BadStripsAreNamedWithTheirFrameAndFile) {
     write_exr(dir / probe_indirect_path(0), good);
     ASSERT_TRUE(read_probe_day(bake).has_value());
     const std::string where = (dir / "manifest.json").string() +
-                              ": frame 0 (minute 600): " + probe_indirect_path(0) + ": ";
+                              ": frame 0 (minute 600, 10:00): " + probe_indirect_path(0) + ": ";
     Image nan = good;
     nan.at(3, 2, 1) = std::nanf("");
     write_exr(dir / probe_indirect_path(0), nan);

@@ -21,11 +21,6 @@ constexpr double kSuspiciousNegativeFraction = 0.05;
 // over a billion pixels stays within float.
 constexpr float kLargestRadiance = 1e15f;
 
-std::string frame_label(const ManifestFrame& frame) {
-    return "frame " + std::to_string(frame.index) + " (minute " + std::to_string(frame.minute) +
-           ", " + clock_text(frame.minute) + ")";
-}
-
 // Reads one bake image, checking what the manifest promises about it.
 Image read_checked(const fs::path& dir, const std::string& relative, const std::string& label,
                    const std::string& role, const Manifest& m, const BakeReadOptions& options,
@@ -102,6 +97,11 @@ Image read_checked(const fs::path& dir, const std::string& relative, const std::
 }
 
 }  // namespace
+
+std::string frame_label(const ManifestFrame& frame) {
+    return "frame " + std::to_string(frame.index) + " (minute " + std::to_string(frame.minute) +
+           ", " + clock_text(frame.minute) + ")";
+}
 
 IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::string& where) {
     if (!gi.same_size(direct) || gi.channels != 3 || direct.channels != 3)

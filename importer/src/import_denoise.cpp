@@ -84,9 +84,8 @@ DenoiseDecision decide_denoise(const Bake& bake, const std::vector<int>& usable_
     }
     if (mode == DenoiseMode::On && missing != usable_frames.end()) {
         const ManifestFrame& f = m.frames[*missing];
-        throw Error("--denoise on: frame " + std::to_string(f.index) + " (minute " +
-                    std::to_string(f.minute) +
-                    ") has no noise image (manifest key 'noise'); denoising needs the two "
+        throw Error("--denoise on: " + frame_label(f) +
+                    " has no noise image (manifest key 'noise'); denoising needs the two "
                     "half-sample renders' noise/NNNN.exr of every sunlit frame");
     }
     // Nothing to denoise, asked or not (with --denoise on this claimed "every

@@ -50,9 +50,8 @@ std::optional<ProbeDay> read_probe_day(const Bake& bake) {
     for (std::size_t t = 0; t < m.frames.size(); ++t) {
         if (!bake.rendered[t]) continue;
         const ManifestFrame& f = m.frames[t];
-        const std::string what =
-            "frame " + std::to_string(f.index) + " (minute " + std::to_string(f.minute) + ")";
-        day.indirect[t] = probe_sh(read_strip(bake, day.grid, f.probe_indirect, what), day.grid);
+        day.indirect[t] =
+            probe_sh(read_strip(bake, day.grid, f.probe_indirect, frame_label(f)), day.grid);
     }
     day.sky = probe_sh(read_strip(bake, day.grid, m.probe_sky, "probe_sky"), day.grid);
     return day;

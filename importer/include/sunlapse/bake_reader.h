@@ -31,6 +31,9 @@ struct IndirectFrame {
 };
 
 // Throws Error (naming `where`) when the sizes differ.
+// How every message names a frame: "frame 5 (minute 650, 10:50)".
+std::string frame_label(const ManifestFrame& frame);
+
 IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::string& where);
 
 struct BakeReadOptions {
