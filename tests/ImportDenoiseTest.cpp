@@ -160,7 +160,9 @@ TEST(ImportDenoise, BadFeatureImagesAreNamed) {
     const fs::path missing = bake_with_features(scratch, "missing");
     fs::remove(missing / "features_albedo.exr");
     std::string message = test::error_of([&] { import_with(missing, DenoiseMode::Auto); });
-    EXPECT_NE(message.find("features_albedo.exr"), std::string::npos) << message;
+    EXPECT_EQ(message, (missing / "features_albedo.exr").string() +
+                           ": missing, though the manifest names it (features.albedo); rerun "
+                           "sunlapse bake, or import with --denoise off");
     const fs::path small = bake_with_features(scratch, "small");
     write_exr(small / "features_normal.exr", Image(16, 12, 3, 0.0f));
     message = test::error_of([&] { import_with(small, DenoiseMode::Auto); });

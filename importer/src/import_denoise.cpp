@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "sunlapse/atlas_import.h"
 #include "sunlapse/error.h"
@@ -127,9 +128,14 @@ DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest
     if (m.mode == "atlas") return atlas_denoise_guide(atlas_pack_scene(dir, m).scene, m);
     DenoiseGuide guide;
     if (m.mode != "screen" || m.features_normal.empty()) return guide;
-    for (const auto& [file, sigma] : {std::pair{m.features_normal, kFeatureNormalSigma},
-                                      std::pair{m.features_albedo, kFeatureAlbedoSigma}}) {
+    for (const auto& [file, sigma, key] :
+         {std::tuple{m.features_normal, kFeatureNormalSigma, "features.normal"},
+          std::tuple{m.features_albedo, kFeatureAlbedoSigma, "features.albedo"}}) {
         const std::filesystem::path path = dir / file;
+        std::error_code ec;
+        if (!std::filesystem::exists(path, ec))
+            throw Error(path.string() + ": missing, though the manifest names it (" + key +
+                        "); rerun sunlapse bake, or import with --denoise off");
         Image image = read_image(path);
         if (image.width != m.width || image.height != m.height)
             throw Error(path.string() + ": the feature image is " + size_text(image) +
