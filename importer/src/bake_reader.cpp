@@ -67,7 +67,19 @@ Image read_checked(const fs::path& dir, const std::string& relative, const std::
     for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) {
             bool finite = true;
-            for (int c = 0; c < 3; ++c) finite = finite && std::isfinite(image.at(x, y, c));
+            for (int c = 0; c < 3; ++c) {
+                const float v = image.at(x, y, c);
+                finite = finite && std::isfinite(v);
+                // Light far beyond any renderer's (the sun's disk is ~2e7
+                // W/(m^2 sr)) is a broken file; squared in the float Gram
+                // matrix it overflowed, and the failure surfaced as the
+                // pack's non-finite coefficients.
+                if (std::isfinite(v) && std::abs(v) > kLargestRadiance)
+                    throw Error(where + ": " + format_number(v) + " at x " + std::to_string(x) +
+                                ", y " + std::to_string(y) +
+                                " is beyond any light a renderer writes (" +
+                                format_number(kLargestRadiance) + ")");
+            }
             if (finite) continue;
             if (bad++ == 0) first_x = x, first_y = y;
             if (options.fix_nonfinite)
@@ -82,17 +94,6 @@ Image read_checked(const fs::path& dir, const std::string& relative, const std::
         bake.nonfinite_fixed += bad;
         bake.notes.push_back(where + ": zeroed " + what);
     }
-    // Light far beyond any renderer's (the sun's disk is ~2e7 W/(m^2 sr)) is
-    // a broken file; squared in the float Gram matrix it overflows, and the
-    // failure surfaced as the pack's non-finite coefficients.
-    for (int y = 0; y < image.height; ++y)
-        for (int x = 0; x < image.width; ++x)
-            for (int c = 0; c < 3; ++c)
-                if (std::abs(image.at(x, y, c)) > kLargestRadiance)
-                    throw Error(where + ": " + format_number(image.at(x, y, c)) + " at x " +
-                                std::to_string(x) + ", y " + std::to_string(y) +
-                                " is beyond any light a renderer writes (" +
-                                format_number(kLargestRadiance) + ")");
     return image;
 }
 

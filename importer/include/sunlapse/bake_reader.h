@@ -30,10 +30,10 @@ struct IndirectFrame {
     double positive_sum = 0;   // sum of the values above zero
 };
 
-// Throws Error (naming `where`) when the sizes differ.
 // How every message names a frame: "frame 5 (minute 650, 10:50)".
 std::string frame_label(const ManifestFrame& frame);
 
+// Throws Error (naming `where`) when the sizes differ.
 IndirectFrame subtract_direct(const Image& gi, const Image& direct, const std::string& where);
 
 struct BakeReadOptions {
