@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "sunlapse/gltf.h"
 #include "sunlapse/pack.h"
 #include "sunlapse/probes.h"
 #include "sunlapse/reconstruct.h"
@@ -111,6 +112,23 @@ TEST_F(ImportCli, GoodBakeMakesAPackThatInfoAndUnpackRead) {
         test::run_cli("unpack '" + pack.string() + "' --minute 2000 -o '" + out.string() + "'");
     EXPECT_EQ(bad_minute.exit_code, 2);
     EXPECT_NE(bad_minute.output.find("--minute"), std::string::npos);
+}
+
+TEST_F(ImportCli, AHandWrittenRelativeSceneIsTheBakeFoldersNotTheWorkingDirectorys) {
+    // The synthetic manifest names its scene "synthetic.glb", relative, as a
+    // hand-written one may. Both folders hold a file of that name, different
+    // bytes: the pack must name and hash the bake's, whatever the cwd.
+    write_bytes(bake / "synthetic.glb", "the bake's scene");
+    const fs::path elsewhere = dir / "elsewhere";
+    fs::create_directories(elsewhere);
+    write_bytes(elsewhere / "synthetic.glb", "a scene that merely shares the name");
+    const test::RunResult r =
+        test::run_command("cd '" + elsewhere.string() + "' && '" + SUNLAPSE_CLI + "' import '" +
+                          bake.string() + "' -o '" + pack.string() + "' --quality none");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Pack p = read_pack(pack);
+    EXPECT_EQ(fs::path(p.scene), bake / "synthetic.glb");
+    EXPECT_EQ(p.scene_hash, file_hash(bake / "synthetic.glb"));
 }
 
 TEST_F(ImportCli, MissingManifest) {

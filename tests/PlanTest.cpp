@@ -179,6 +179,19 @@ TEST(Plan, NightOnlyMinutesWarn) {
         << warnings[0];
 }
 
+TEST(Plan, AManifestsRelativeSceneIsTakenFromItsFolder) {
+    // The bake writes the scene absolute; a hand-written manifest may not,
+    // and its reader must not resolve it against the working directory.
+    Manifest m = plan_day(kolding_solstice());
+    m.scene = "scenes/../room.gltf";
+    const fs::path dir = test::scratch_dir();
+    write_manifest(dir / "manifest.json", m);
+    EXPECT_EQ(fs::path(read_manifest(dir / "manifest.json").scene), dir / "room.gltf");
+    m.scene = "/elsewhere/room.gltf";
+    write_manifest(dir / "manifest.json", m);
+    EXPECT_EQ(read_manifest(dir / "manifest.json").scene, "/elsewhere/room.gltf");
+}
+
 TEST(Plan, ManifestRoundTripsExactly) {
     Manifest m = plan_day(kolding_solstice());
     // Bake's fields too.

@@ -191,6 +191,11 @@ Manifest read_manifest(const fs::path& path) {
                                      std::to_string(kManifestFormatVersion));
     m.spec_hash = r.string(j, "", "spec_hash");
     m.scene = r.string(j, "", "scene");
+    // The bake writes it absolute; a hand-written relative one is taken from
+    // the manifest's folder, as the pack's is from the pack's (pack_scene.h),
+    // never from wherever the reader happens to run.
+    if (!m.scene.empty() && fs::path(m.scene).is_relative())
+        m.scene = (fs::absolute(path).parent_path() / m.scene).lexically_normal().string();
     m.camera = r.string(j, "", "camera");
     m.mode = r.string(j, "", "mode");
     if (m.mode != "screen" && m.mode != "cubemap" && m.mode != "atlas")

@@ -58,7 +58,8 @@ struct ManifestFrame {
 struct Manifest {
     int format_version = kManifestFormatVersion;
     std::string spec_hash;  // hex digest of the canonical spec JSON
-    std::string scene;      // absolute glTF path (the spec's, resolved against the spec's folder)
+    std::string scene;      // absolute glTF path (the spec's, resolved against the spec's
+                            // folder; read_manifest() takes a relative one from its folder)
     std::string camera;     // camera node name
     std::string mode;       // screen | cubemap | atlas
     Location location;
