@@ -157,6 +157,64 @@ TEST(ImageTest, CheckExrReportsSizeTruncationAndNonFinite) {
     EXPECT_EQ(check_exr(bad, 16, 8), "non-finite pixels");
 }
 
+// Every proper prefix of a file, as a killed writer or a full disk leaves
+// it: cut inside the header, inside the offset table, or inside any chunk.
+// OpenEXR rebuilds a damaged offset table by scanning the chunks, so a cut
+// that keeps every chunk but loses the table's tail must not read as an
+// image with lines missing (zeros).
+std::vector<std::string> every_prefix(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    std::vector<std::string> prefixes;
+    for (std::size_t n = 0; n < bytes.size(); ++n) prefixes.push_back(bytes.substr(0, n));
+    return prefixes;
+}
+
+TEST(ImageTest, EveryTruncatedExrIsRefused) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path good = dir / "good.exr", parts = dir / "parts.exr";
+    // 40 lines are three of ZIP's 16-line chunks, so the cuts fall in the
+    // header, the offset table and each chunk. The parts file is laid out as
+    // a pack is (pack.cpp): one tile per part, attributes on the first.
+    write_exr(good, ramp(16, 40, 3));
+    ExrPartsLayout as_a_pack;
+    as_a_pack.single_tile = true;
+    as_a_pack.attributes_on_first_part_only = true;
+    write_exr_parts(parts, {{"a", ramp(16, 40, 3)}, {"b", ramp(8, 20, 3)}},
+                    {{"k", std::string("v")}}, as_a_pack);
+    const fs::path cut = dir / "cut.exr";
+    int refused_image = 0, refused_parts = 0, refused_check = 0;
+    const std::vector<std::string> image_prefixes = every_prefix(good);
+    for (const std::string& prefix : image_prefixes) {
+        std::ofstream(cut, std::ios::binary) << prefix;
+        try {
+            read_image(cut);
+            ADD_FAILURE() << "read_image read " << prefix.size() << " of " << image_prefixes.size()
+                          << " bytes as an image";
+        } catch (const Error&) {
+            ++refused_image;
+        }
+        if (check_exr(cut, 16, 40) != "")
+            ++refused_check;
+        else
+            ADD_FAILURE() << "check_exr passed " << prefix.size() << " bytes";
+    }
+    const std::vector<std::string> parts_prefixes = every_prefix(parts);
+    for (const std::string& prefix : parts_prefixes) {
+        std::ofstream(cut, std::ios::binary) << prefix;
+        try {
+            read_exr_parts(cut);
+            ADD_FAILURE() << "read_exr_parts read " << prefix.size() << " of "
+                          << parts_prefixes.size() << " bytes";
+        } catch (const Error&) {
+            ++refused_parts;
+        }
+    }
+    EXPECT_EQ(refused_image, int(image_prefixes.size()));
+    EXPECT_EQ(refused_check, int(image_prefixes.size()));
+    EXPECT_EQ(refused_parts, int(parts_prefixes.size()));
+}
+
 TEST(ImageTest, AtomicWriteLeavesTargetOnFailure) {
     const fs::path target = test::scratch_dir() / "keep.txt";
     write_text_file(target, "old");
