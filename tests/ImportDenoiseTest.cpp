@@ -4,6 +4,8 @@
 // components x keyframes; and it says clearly when it cannot.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 
@@ -155,6 +157,27 @@ TEST(ImportDenoise, TheBakesScreenFeaturesGuideTheDenoiser) {
     EXPECT_TRUE(noted) << "a note line names the features";
 }
 
+std::string read_bytes(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Renames an RGB EXR's channels B, G, R to names[0..2] (kept in the sorted
+// order a channel list needs, so the file stays valid): the list follows
+// "channels\0chlist\0" and a 4-byte size; each entry is a one-letter name,
+// its NUL and 16 bytes.
+void rename_channels(const fs::path& path, const char* names) {
+    std::string bytes = read_bytes(path);
+    const std::string key("channels\0chlist\0", 16);
+    const std::size_t at = bytes.find(key);
+    ASSERT_NE(at, std::string::npos);
+    const std::size_t first = at + key.size() + 4;
+    ASSERT_EQ(bytes.substr(first, 1) + bytes.substr(first + 18, 1) + bytes.substr(first + 36, 1),
+              "BGR");
+    for (int i = 0; i < 3; ++i) bytes[first + 18 * std::size_t(i)] = names[i];
+    std::ofstream(path, std::ios::binary) << bytes;
+}
+
 TEST(ImportDenoise, BadFeatureImagesAreNamed) {
     const fs::path scratch = test::scratch_dir();
     const fs::path missing = bake_with_features(scratch, "missing");
@@ -179,6 +202,28 @@ TEST(ImportDenoise, BadFeatureImagesAreNamed) {
     EXPECT_EQ(message, (nan / "features_normal.exr").string() +
                            ": 1 non-finite value in the feature image, first at x 5, y 2 (rerun "
                            "sunlapse bake, or import with --denoise off)");
+    // Without R, G, B it was read_image()'s bare "no R, G, B (or Y)
+    // channels", naming neither the key nor the way out; a grey one was read
+    // as R = G = B and guided the filter by nothing it meant.
+    for (const char* names : {"UVW", "UVY"}) {
+        const fs::path renamed = bake_with_features(scratch, std::string("renamed_") + names);
+        rename_channels(renamed / "features_albedo.exr", names);
+        message = test::error_of([&] { import_with(renamed, DenoiseMode::Auto); });
+        EXPECT_EQ(message, (renamed / "features_albedo.exr").string() +
+                               ": missing R, G, B channels (features.albedo; rerun sunlapse "
+                               "bake, or import with --denoise off)")
+            << names;
+    }
+    const fs::path cut = bake_with_features(scratch, "cut");
+    const std::string bytes = read_bytes(cut / "features_normal.exr");
+    std::ofstream(cut / "features_normal.exr", std::ios::binary)
+        << bytes.substr(0, bytes.size() / 2);
+    message = test::error_of([&] { import_with(cut, DenoiseMode::Auto); });
+    EXPECT_NE(message.find((cut / "features_normal.exr").string() + ": "), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("(features.normal; rerun sunlapse bake, or import with --denoise off)"),
+              std::string::npos)
+        << message;
 }
 
 }  // namespace

@@ -136,7 +136,18 @@ DenoiseGuide bake_denoise_guide(const std::filesystem::path& dir, const Manifest
         if (!std::filesystem::exists(path, ec))
             throw Error(path.string() + ": missing, though the manifest names it (" + key +
                         "); rerun sunlapse bake, or import with --denoise off");
-        Image image = read_image(path);
+        const std::string remedy =
+            std::string(" (") + key + "; rerun sunlapse bake, or import with --denoise off)";
+        // The bake writes RGB EXRs; a grey one (read_image() would spread its
+        // Y over R, G and B) or one without R, G, B guides nothing it should.
+        if (check_exr(path, m.width, m.height, /*read_pixels=*/false) == "missing R, G, B channels")
+            throw Error(path.string() + ": missing R, G, B channels" + remedy);
+        Image image;
+        try {
+            image = read_image(path);
+        } catch (const Error& e) {
+            throw Error(e.what() + remedy);  // read_image() names the file
+        }
         if (image.width != m.width || image.height != m.height)
             throw Error(path.string() + ": the feature image is " + size_text(image) +
                         ", the bake's frames " + size_text(m));
