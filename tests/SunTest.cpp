@@ -236,6 +236,14 @@ TEST(Sun, SkyScaleIsOneAtTheReferenceZeroAtNightAndMonotone) {
     EXPECT_LT(luminance(sky), 200);
 }
 
+// Due north to the last bit: atan2 gave -1e-15 degrees, and adding 360 to
+// it rounded to 360 itself, an azimuth every manifest reader refuses.
+TEST(Sun, AzimuthIsBelow360EvenWhenTheSunIsDueNorth) {
+    const SunPosition p = sun_position({55.49, 110.49176491258142, 0}, 2024, 6, 21, 1000);
+    EXPECT_GE(p.azimuth_deg, 0.0);
+    EXPECT_LT(p.azimuth_deg, 360.0);
+}
+
 TEST(Sun, PolarNightAndMidnightSun) {
     const Location longyearbyen{78.22, 15.65, 1};
     const SunEvents winter = sun_events(longyearbyen, 2024, 12, 21);

@@ -22,7 +22,8 @@ double degrees(double rad) {
 }
 double wrap_360(double deg) {
     const double w = std::fmod(deg, 360.0);
-    return w < 0 ? w + 360.0 : w;
+    // -1e-15 + 360 rounds to 360 itself, which is outside [0, 360).
+    return w < 0 ? (w + 360.0 < 360.0 ? w + 360.0 : 0.0) : w;
 }
 
 // Julian day number at 0h UT of a Gregorian calendar date (Meeus ch. 7).
