@@ -2,10 +2,12 @@
 // names the key, and no manifest written (an existing one survives).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <regex>
+#include <utility>
 #include <vector>
 
 #include "atlas_scene.h"
@@ -119,6 +121,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"DateNotIso", "/date", json("21/06/2024"), "date: must be YYYY-MM-DD"},
         BadSpec{"LatitudeAbove90", "/location/latitude", json(90.5),
                 "location.latitude: must be in [-90, 90]"},
+        // Quoted as written: 6 digits printed these as 90 and 14, in range.
+        BadSpec{"LatitudeJustAbove90", "/location/latitude", json(90.0000001),
+                "location.latitude: must be in [-90, 90], got 90.0000001"},
+        BadSpec{"UtcOffsetJustAbove14", "/location/utc_offset_hours", json(14.0000001),
+                "location.utc_offset_hours: must be in [-14, 14], got 14.0000001"},
+        // A newline in it split the message over two lines.
+        BadSpec{"UnknownKeyWithANewline", "/location/bad\nkey", json(1),
+                "location.\"bad\\nkey\": unknown key"},
+        // DEL prints as nothing: "View\x7fCamera" read as "ViewCamera".
+        BadSpec{"CameraWithADelete", "/camera",
+                json("View\x7f"
+                     "Camera"),
+                "camera: holds a control character (\"View\\u007fCamera\")"},
         BadSpec{"LatitudeBelowMinus90", "/location/latitude", json(-91),
                 "location.latitude: must be in [-90, 90]"},
         BadSpec{"LongitudeAbove180", "/location/longitude", json(181),
@@ -186,6 +201,64 @@ INSTANTIATE_TEST_SUITE_P(
                 "image: mode \"cubemap\" needs square faces (width = height = the face size N), "
                 "got 64x48"}),
     [](const ::testing::TestParamInfo<BadSpec>& info) { return info.param.name; });
+
+// The spec opened through "link/.." is the one in the link's parent's
+// real folder, and so is its relative scene: read by the text alone,
+// "link/.." was dropped and the scene looked for beside the link.
+TEST(Spec, ARelativeSceneIsFoundThroughALinkedFolder) {
+    const fs::path dir = test::scratch_dir();
+    fs::create_directories(dir / "real" / "inner");
+    fs::create_directories(dir / "other");
+    test::write_camera_only_gltf(dir / "real" / "room.gltf", "ViewCamera");
+    std::ofstream(dir / "real" / "spec.json") << good_spec().dump(2);
+    fs::create_directory_symlink(fs::path("..") / "real" / "inner", dir / "other" / "link");
+    const fs::path through = dir / "other" / "link" / ".." / "spec.json";
+    const auto r =
+        test::run_cli("plan '" + through.string() + "' -o '" + (dir / "out").string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(fs::path(read_manifest(dir / "out" / "manifest.json").scene),
+              fs::canonical(dir / "real" / "room.gltf"));
+}
+
+// --plot is written before the manifest, so a plot that cannot be written
+// leaves none (its folder here is the manifest-to-be).
+TEST(Spec, APlotThatCannotBeWrittenLeavesNoManifest) {
+    const Folder f = prepare(good_spec().dump(2));
+    const auto r =
+        test::run_cli(plan_args(f) + " --plot '" + (f.manifest / "sun.svg").string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_FALSE(fs::exists(f.manifest)) << r.output;
+    EXPECT_FALSE(fs::exists(f.out)) << "the folder plan made for it stays behind";
+}
+
+// The almanac's midnight sun is its upper limb's, at -0.833 degrees; a
+// frame is lit when the sun's centre is up. Between the two, plan said
+// "the sun stays up all day" over frames that get no sunlight.
+TEST(Spec, MidnightSunSaysWhenSomeFramesAreStillDark) {
+    const auto plan_at = [](double latitude, double longitude, double utc) {
+        json spec = good_spec();
+        spec["location"] = {
+            {"latitude", latitude}, {"longitude", longitude}, {"utc_offset_hours", utc}};
+        spec["minutes"] = {{"first", 0}, {"last", 1435}, {"step", 5}};
+        const Folder f = prepare(spec.dump(2));
+        const auto r = test::run_cli(plan_args(f));
+        EXPECT_EQ(r.exit_code, 0) << r.output;
+        const Manifest m = read_manifest(f.manifest);
+        return std::pair{r.output,
+                         std::count_if(m.frames.begin(), m.frames.end(),
+                                       [](const ManifestFrame& x) { return !x.sun_up(); })};
+    };
+    const auto [dips, dark] = plan_at(65.86, 0, 0);
+    ASSERT_GT(dark, 0);
+    EXPECT_NE(dips.find("midnight sun: the sun's upper limb stays up all day, but its centre dips "
+                        "below the horizon: " +
+                        std::to_string(dark) + " of 288 frames get no sunlight"),
+              std::string::npos)
+        << dips;
+    const auto [up, none] = plan_at(78.22, 15.65, 2);
+    EXPECT_EQ(none, 0);
+    EXPECT_NE(up.find("midnight sun: the sun stays up all day\n"), std::string::npos) << up;
+}
 
 TEST(Spec, UnreadableJsonNamesLineAndColumn) {
     // Line 3 lacks the comma after the date value; the parser stops at the
@@ -703,6 +776,29 @@ TEST(Spec, AtlasPlanNamesTheAtlasSceneAndItsDensity) {
     const std::string text = read_text_file(dir / "screen" / "manifest.json");
     EXPECT_EQ(text.find("atlas_scene"), std::string::npos) << text;
     EXPECT_EQ(read_manifest(dir / "screen" / "manifest.json").atlas_scene, "");
+}
+
+// The demo script's own options stop before it installs or builds anything.
+// Its --help printed two lines of the script's code, and --out with no
+// folder died on bash's "$2: unbound variable".
+TEST(Spec, TheDemoScriptsHelpAndBadOptionsStopBeforeInstalling) {
+    const std::string script =
+        "bash '" + (test::source_root() / "scripts" / "demo.sh").string() + "'";
+    const test::RunResult help = test::run_command(script + " --help");
+    EXPECT_EQ(help.exit_code, 0) << help.output;
+    EXPECT_NE(help.output.find("bash scripts/demo.sh [--full] [--out DIR]"), std::string::npos)
+        << help.output;
+    EXPECT_NE(help.output.find("demo-full/"), std::string::npos) << help.output;
+    EXPECT_EQ(help.output.find("set -e"), std::string::npos) << help.output;
+    EXPECT_EQ(help.output.find("# "), std::string::npos) << help.output;
+    for (const char* args : {" --out", " --out ''", " --full --out"}) {
+        const test::RunResult r = test::run_command(script + args);
+        EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+        EXPECT_EQ(r.output, "demo.sh: --out needs a folder\n") << args;
+    }
+    const test::RunResult unknown = test::run_command(script + " --fll");
+    EXPECT_EQ(unknown.exit_code, 2);
+    EXPECT_EQ(unknown.output, "demo.sh: unknown option '--fll' (try --help)\n");
 }
 
 // scripts/demo.sh names its specs by path (the small default and --full); a

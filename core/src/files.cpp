@@ -121,6 +121,14 @@ void check_output_path(const fs::path& output, const std::string& option,
         throw Error(named + ": cannot write into " + folder.string() + ": " + std::strerror(errno));
 }
 
+fs::path resolved_path(const fs::path& path) {
+    std::error_code ec;
+    const fs::path absolute = fs::absolute(path, ec);
+    if (ec) return path.lexically_normal();
+    fs::path resolved = fs::weakly_canonical(absolute, ec);
+    return ec ? absolute.lexically_normal() : resolved;
+}
+
 FoldersMadeForOutput::FoldersMadeForOutput(const fs::path& folder) {
     if (folder.empty()) return;
     std::error_code ec;

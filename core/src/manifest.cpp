@@ -195,7 +195,7 @@ Manifest read_manifest(const fs::path& path) {
     // the manifest's folder, as the pack's is from the pack's (pack_scene.h),
     // never from wherever the reader happens to run.
     if (!m.scene.empty() && fs::path(m.scene).is_relative())
-        m.scene = (fs::absolute(path).parent_path() / m.scene).lexically_normal().string();
+        m.scene = resolved_path(fs::absolute(path).parent_path() / m.scene).string();
     m.camera = r.string(j, "", "camera");
     m.mode = r.string(j, "", "mode");
     if (m.mode != "screen" && m.mode != "cubemap" && m.mode != "atlas")

@@ -35,6 +35,15 @@ constexpr int kBlenderMinPixels = 4;
 constexpr std::size_t kBlenderMaxNameBytes = 63;
 constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
 
+// C0 controls and DEL: what would break a message's one line or print as
+// nothing (a camera named "View\x7fCamera" read as "ViewCamera").
+bool has_control_character(const std::string& text) {
+    return std::any_of(text.begin(), text.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return u < 0x20 || u == 0x7f;
+    });
+}
+
 // Walks the JSON tree with the key path at hand, so each failure names it.
 class SpecReader {
   public:
@@ -52,7 +61,10 @@ class SpecReader {
             if (!allowed.count(key)) {
                 std::string list;
                 for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-                fail(join(path, key), "unknown key (allowed here: " + list + ")");
+                // Quoted with JSON's escapes when it holds a control
+                // character: a newline in it broke the one-line error.
+                fail(join(path, has_control_character(key) ? json(key).dump(-1, ' ', true) : key),
+                     "unknown key (allowed here: " + list + ")");
             }
         }
         for (const auto& key : required)
@@ -69,9 +81,9 @@ class SpecReader {
         const json& v = parent.at(key);
         if (!v.is_string()) fail(join(path, key), "must be a string, got " + type_name(v));
         const std::string text = v.get<std::string>();
-        for (const char c : text)
-            if (static_cast<unsigned char>(c) < 0x20)
-                fail(join(path, key), "holds a control character (" + v.dump() + ")");
+        if (has_control_character(text))
+            fail(join(path, key),
+                 "holds a control character (" + v.dump(-1, ' ', /*ensure_ascii=*/true) + ")");
         return text;
     }
 
@@ -93,9 +105,11 @@ class SpecReader {
     double number_in(const json& parent, const std::string& path, const std::string& key, double lo,
                      double hi) const {
         const double v = number(parent, path, key);
+        // "got" quotes the JSON as written: format_number()'s 6 digits
+        // printed 90.0000001 as 90, inside [-90, 90].
         if (!(v >= lo && v <= hi))
             fail(join(path, key), "must be in [" + format_number(lo) + ", " + format_number(hi) +
-                                      "], got " + format_number(v));
+                                      "], got " + parent.at(key).dump());
         return v;
     }
 
@@ -250,7 +264,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
     if (scene_text.empty()) r.fail("scene", "must not be empty");
     spec.scene = fs::path(scene_text);
     if (spec.scene.is_relative()) spec.scene = spec_dir / spec.scene;
-    spec.scene = fs::absolute(spec.scene).lexically_normal();
+    spec.scene = resolved_path(spec.scene);
 
     spec.camera = r.string(root, "", "camera");
     if (spec.camera.empty()) r.fail("camera", "must not be empty");
@@ -325,7 +339,8 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
             r.fail("atlas", "only for mode \"atlas\", got mode \"" + spec.mode + "\"");
         const double t = r.number(atlas, "atlas", "texels_per_meter");
         if (!(t > 0 && t <= 4096))
-            r.fail("atlas.texels_per_meter", "must be in (0, 4096], got " + format_number(t));
+            r.fail("atlas.texels_per_meter",
+                   "must be in (0, 4096], got " + atlas.at("texels_per_meter").dump());
         spec.atlas_texels_per_meter = t;
     }
     if (root.contains("jobs")) spec.jobs = r.integer_in(root, "", "jobs", 1, 256);
@@ -335,7 +350,7 @@ BakeSpec parse_bake_spec(const std::string& json_text, const fs::path& spec_dir,
         const double spacing = r.number(probes, "probes", "spacing_m");
         if (!(spacing >= 0.05 && spacing <= 1000))
             r.fail("probes.spacing_m",
-                   "must be in [0.05, 1000] metres, got " + format_number(spacing));
+                   "must be in [0.05, 1000] metres, got " + probes.at("spacing_m").dump());
         spec.probe_spacing_m = spacing;
     }
     if (const auto refusal = renderer_refusal(spec, spec.renderer))

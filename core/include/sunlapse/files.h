@@ -52,6 +52,12 @@ void check_output_path(const std::filesystem::path& output, const std::string& o
                        const std::string& extension = {},
                        const std::vector<NamedInput>& inputs = {});
 
+// `path` absolute, with the symbolic links of the part that exists followed
+// and the rest normalised by its text. lexically_normal() alone takes
+// "link/.." as "." whatever the link points to, which is not the folder the
+// system opens (a spec's relative scene, read through a linked folder).
+std::filesystem::path resolved_path(const std::filesystem::path& path);
+
 // The folders a run makes for its outputs, removed again when it fails:
 // remembers which of `folder` and its parents do not exist yet, and on
 // destruction removes those that are still empty, unless keep() was called.
