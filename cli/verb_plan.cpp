@@ -4,10 +4,12 @@
 // the new one is complete, and nothing is written when the spec is bad). A
 // bake already in DIR is kept when it has the same spec and refused when it
 // has another (check_existing_plan(), sunlapse/bake.h; docs/spec.md).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "sunlapse/bake.h"
 #include "sunlapse/clock.h"
@@ -44,7 +46,19 @@ void print_table(const BakeSpec& spec, const Manifest& manifest, bool all_frames
     };
     event_line("sunrise", events.sunrise_minute);
     event_line("sunset ", events.sunset_minute);
-    if (events.midnight_sun) std::printf("midnight sun: the sun stays up all day\n");
+    if (events.midnight_sun) {
+        // The almanac's midnight sun is its upper limb's; a frame is lit
+        // when its centre is up (ManifestFrame::sun_up()).
+        const auto dark = std::count_if(manifest.frames.begin(), manifest.frames.end(),
+                                        [](const ManifestFrame& f) { return !f.sun_up(); });
+        if (dark == 0)
+            std::printf("midnight sun: the sun stays up all day\n");
+        else
+            std::printf(
+                "midnight sun: the sun's upper limb stays up all day, but its centre dips "
+                "below the horizon: %ld of %zu frames get no sunlight\n",
+                long(dark), manifest.frames.size());
+    }
     std::printf("%5s %6s %5s %8s %8s %27s %9s\n", "frame", "minute", "time", "elev_deg", "azim_deg",
                 "irradiance_rgb_w_m2", "sky_scale");
     // Compact: every full hour, the first and last frame, and the frames
@@ -72,8 +86,26 @@ void run_plan(const PlanOptions& o) {
     const fs::path manifest_path = fs::path(o.out_dir) / "manifest.json";
     check_output_path(manifest_path, "-o", {}, {{o.spec, "the spec"}});
     const ExistingPlan existing = check_existing_plan(o.out_dir, manifest, o.spec);
-    if (!existing.keep) write_manifest(manifest_path, manifest);
-    if (!o.plot.empty()) write_sun_plot(o.plot, spec, manifest);
+    // The plot first: one that cannot be written then leaves no manifest,
+    // and a manifest that cannot be written takes a new plot away with it.
+    FoldersMadeForOutput out_folders(o.out_dir);
+    std::optional<FoldersMadeForOutput> plot_folders;
+    bool plot_is_new = false;
+    if (!o.plot.empty()) {
+        plot_folders.emplace(fs::path(o.plot).parent_path());
+        std::error_code ec;
+        plot_is_new = !fs::exists(o.plot, ec);
+        write_sun_plot(o.plot, spec, manifest);
+    }
+    if (!existing.keep) try {
+            write_manifest(manifest_path, manifest);
+        } catch (const Error&) {
+            std::error_code ec;
+            if (plot_is_new) fs::remove(o.plot, ec);
+            throw;
+        }
+    out_folders.keep();
+    if (plot_folders) plot_folders->keep();
     print_table(spec, manifest, o.all_frames);
     for (const std::string& w : plan_warnings(spec, manifest))
         std::cerr << "sunlapse: warning: " << w << "\n";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <glm/geometric.hpp>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <sstream>
@@ -352,6 +353,27 @@ TEST(SvgPlot, LogAxisLegendAndGapsInTheData) {
     EXPECT_EQ(std::count(d.begin(), d.end(), 'M'), 2) << d;
     EXPECT_EQ(std::count(svg.begin(), svg.end(), '<') - std::count(svg.begin(), svg.end(), '>'), 0);
     EXPECT_THROW(write_svg_file(test::scratch_dir() / "plot.png", svg), Error);
+}
+
+// A one-frame plan's curves were each a lone move, which draws nothing: the
+// plot's panels were empty. A lone point of a line gets a dot, and a
+// stroke of two or more points none.
+TEST(SvgPlot, ALonePointOfALineIsADot) {
+    const auto circles_of = [](const SvgSeries& series) {
+        SvgPlot p = day_plot("One frame", "degrees");
+        p.add(series);
+        const std::string svg = p.svg();
+        std::size_t circles = 0;
+        for (auto at = svg.find("<circle"); at != std::string::npos;
+             at = svg.find("<circle", at + 1))
+            ++circles;
+        return circles;
+    };
+    const double gap = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(circles_of({"elevation", "#1f77b4", {720}, {30}}), 1u);
+    EXPECT_EQ(circles_of({"elevation", "#1f77b4", {600, 720}, {20, 30}}), 0u);
+    // A gap leaves a lone point at each side of it here.
+    EXPECT_EQ(circles_of({"elevation", "#1f77b4", {600, 660, 720}, {20, gap, 30}}), 2u);
 }
 
 TEST(SvgPlot, AScatterHasDotsAndNoLine) {

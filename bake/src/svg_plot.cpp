@@ -156,20 +156,34 @@ std::string SvgPlot::svg_group(double left, double top, double width, double hei
         std::string path;
         bool pen_down = false;
         std::ostringstream dots;
+        const auto dot = [&](double x, double y) {
+            dots << "<circle cx=\"" << num(px(x)) << "\" cy=\"" << num(py(y))
+                 << "\" r=\"2.5\" fill=\"" << escape(s.color) << "\"/>\n";
+        };
+        // A line's lone point (one frame, or one between gaps) is a move
+        // without a stroke, which draws nothing: it gets a dot instead.
+        int segment_points = 0;
+        double last_x = 0, last_y = 0;
+        const auto end_segment = [&] {
+            if (segment_points == 1 && s.line && !s.markers) dot(last_x, last_y);
+            segment_points = 0;
+        };
         for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
             const bool ok = std::isfinite(s.x[i]) && std::isfinite(s.y[i]) &&
                             (!log_y || s.y[i] > 0) && s.x[i] >= x0 && s.x[i] <= x1;
             if (!ok) {
                 pen_down = false;
+                end_segment();
                 continue;
             }
             const double y = std::clamp(s.y[i], y0, y1);
             path += (pen_down ? "L" : "M") + num(px(s.x[i])) + " " + num(py(y)) + " ";
             pen_down = true;
-            if (s.markers)
-                dots << "<circle cx=\"" << num(px(s.x[i])) << "\" cy=\"" << num(py(y))
-                     << "\" r=\"2.5\" fill=\"" << escape(s.color) << "\"/>\n";
+            ++segment_points;
+            last_x = s.x[i], last_y = y;
+            if (s.markers) dot(s.x[i], y);
         }
+        end_segment();
         o << "<g>";
         if (!path.empty() && s.line)
             o << "<path d=\"" << path << "\" fill=\"none\" stroke=\"" << escape(s.color)
