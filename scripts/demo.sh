@@ -5,19 +5,26 @@
 # exists. Small by default (200x150); --full bakes at 800x600.
 #
 #   bash scripts/demo.sh [--full] [--out DIR]
+#
+# Results land in demo/ (--full: demo-full/, so that the two bakes, of
+# different image sizes, never share a folder), or in DIR.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-out=$root/demo
+out=
+default_out=$root/demo
 spec=$root/scenes/hall.day.json
 while (($#)); do
   case "$1" in
-    --full) spec=$root/scenes/hall.day.full.json ;;
-    --out) out=$2; shift ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    --full) spec=$root/scenes/hall.day.full.json; default_out=$root/demo-full ;;
+    --out)
+      if (($# < 2)) || [[ -z $2 ]]; then echo "demo.sh: --out needs a folder" >&2; exit 2; fi
+      out=$2; shift ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "demo.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
 done
+out=${out:-$default_out}
 
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
