@@ -240,5 +240,36 @@ TEST(LookupModesTest, OutputSizeKeepsAScreenPacksAspectWithinOnePercent) {
             << w << "x" << h;
 }
 
+// Every window, down to 1 x 1, gets a frame the renderer accepts, shown
+// inside the window: the viewer quit with "does not keep the pack's aspect"
+// once a screen pack's window was a few dozen pixels small or thin.
+TEST(LookupModesTest, EveryViewerWindowGetsAFrameTheRendererTakes) {
+    for (const char* mode : {"screen", "cubemap", "atlas"})
+        for (int w = 1; w <= 120; ++w)
+            for (int h = 1; h <= 120; ++h) {
+                const ViewerSizes s = viewer_sizes(mode, 32, 24, w, h);
+                ASSERT_EQ(output_size_problem(mode, 32, 24, s.render_width, s.render_height), "")
+                    << mode << " " << w << "x" << h;
+                ASSERT_LE(s.display_width, w) << mode << " " << w << "x" << h;
+                ASSERT_LE(s.display_height, h) << mode << " " << w << "x" << h;
+                ASSERT_GE(s.display_width, 1);
+                ASSERT_GE(s.display_height, 1);
+            }
+    // A window large enough renders at what it shows, at the pack's aspect.
+    const ViewerSizes wide = viewer_sizes("screen", 32, 24, 1280, 600);
+    EXPECT_EQ(wide.display_width, 800);
+    EXPECT_EQ(wide.display_height, 600);
+    EXPECT_EQ(wide.render_width, 800);
+    EXPECT_EQ(wide.render_height, 600);
+    const ViewerSizes tiny = viewer_sizes("screen", 32, 24, 30, 600);
+    EXPECT_EQ(tiny.display_width, 30);
+    EXPECT_EQ(tiny.display_height, 23);  // 22.5, not within 1 % of 4:3 ...
+    EXPECT_EQ(tiny.render_width, 32);    // ... so rendered at the pack's size
+    EXPECT_EQ(tiny.render_height, 24);
+    const ViewerSizes cube = viewer_sizes("cubemap", 8, 48, 1000, 20);
+    EXPECT_EQ(cube.render_width, 1000);
+    EXPECT_EQ(cube.render_height, 20);
+}
+
 }  // namespace
 }  // namespace sunlapse

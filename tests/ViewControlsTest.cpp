@@ -48,6 +48,26 @@ TEST(ViewControlsTest, MouseTurnsCubemapButKeysDoNotMoveIt) {
     EXPECT_NEAR(yaw_pitch_of_direction(d.target_m - d.eye_m).y, -89.0f, 1e-3f);
 }
 
+// The viewer's first frames, before any input, drew a camera pitched
+// beyond 89 degrees at 89 (and with +Y up, its roll lost): no input must
+// leave the view exactly as it was.
+TEST(ViewControlsTest, NoInputLeavesAnySteepViewAsItIs) {
+    CameraView down;
+    down.eye_m = {0, 3, 0};
+    down.target_m = {0, 0, -0.0262f};  // 89.5 degrees down
+    for (const char* mode : {"cubemap", "atlas"}) {
+        const CameraView v = moved_view(down, mode, {}, 0.5, {});
+        EXPECT_EQ(v.eye_m, down.eye_m) << mode;
+        EXPECT_EQ(v.target_m, down.target_m) << mode;
+        ViewInput both;  // forward and back at once walk nowhere
+        both.forward = both.back = true;
+        EXPECT_EQ(moved_view(down, mode, both, 0.5, {}).target_m, down.target_m) << mode;
+    }
+    ViewInput look;
+    look.look_px = {0.0f, 1.0f};
+    EXPECT_NE(moved_view(down, "cubemap", look, 0.5, {}).target_m, down.target_m);
+}
+
 TEST(ViewControlsTest, ScreenDoesNotMove) {
     ViewInput in;
     in.forward = true;

@@ -162,5 +162,36 @@ TEST(ViewerGLTest, ScriptedInputWalksAndTurnsTheCamera) {
         << refused.output;
 }
 
+// Until the user turns or walks, the viewer draws the pack's named camera
+// as `render` does. It rebuilt the view from yaw and pitch at its first
+// frame, with pitch clamped to 89 degrees and +Y up: a camera looking down
+// past 89 degrees was turned, with no input at all.
+TEST(ViewerGLTest, AViewNobodyMovedIsTheNamedCamerasOwn) {
+    if (!test::have_program("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian: xvfb)";
+    const fs::path dir = test::scratch_dir();
+    const glm::vec3 eye(0, 3, 0), target(0, 0, -0.0262f);  // 89.5 degrees down
+    test::write_atlas_gltf(dir / "down.gltf", test::atlas_test_quads(), "Camera", eye, target);
+    write_pack(dir / "cube.pack.exr", test::banded_mode_pack("cubemap", 8, 48, dir / "down.gltf"));
+    const ViewRun still = run_view(dir / "cube.pack.exr", "", dir / "still.png", 3);
+    // Printed to 3 decimals.
+    EXPECT_NEAR(still.pitch, -89.5f, 2e-3f);
+    EXPECT_NEAR(glm::length(still.eye - eye), 0.0f, 1e-3f);
+    // The same frame as `render` draws of the camera at the screenshot's size.
+    ASSERT_FALSE(still.shot.pixels.empty());
+    const std::string size =
+        std::to_string(still.shot.width) + "x" + std::to_string(still.shot.height);
+    const test::RunResult r = test::run_cli("render " + q(dir / "cube.pack.exr") +
+                                            " --minute 700 --exposure 0.3 --size " + size + " -o " +
+                                            q(dir / "render.png"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const Image drawn = read_image(dir / "render.png");
+    ASSERT_TRUE(drawn.same_size(still.shot));
+    double worst = 0;
+    for (std::size_t i = 0; i < drawn.pixels.size(); ++i)
+        worst = std::max(worst, double(std::abs(drawn.pixels[i] - still.shot.pixels[i])));
+    // Exactly: one renderer, one size, one set of settings, the same view.
+    EXPECT_EQ(worst, 0.0);
+}
+
 }  // namespace
 }  // namespace sunlapse

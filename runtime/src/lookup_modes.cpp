@@ -140,6 +140,27 @@ std::string output_size_problem(const std::string& mode, int pack_width, int pac
     return "";
 }
 
+ViewerSizes viewer_sizes(const std::string& mode, int pack_width, int pack_height, int fb_width,
+                         int fb_height) {
+    ViewerSizes s;
+    s.display_width = std::max(fb_width, 1);
+    s.display_height = std::max(fb_height, 1);
+    if (!mode_allows_any_aspect(mode)) {
+        const double aspect = double(pack_width) / double(pack_height);
+        s.display_height = std::max(int(std::lround(s.display_width / aspect)), 1);
+        if (s.display_height > fb_height) {
+            s.display_height = std::max(fb_height, 1);
+            s.display_width = std::max(int(std::lround(s.display_height * aspect)), 1);
+        }
+    }
+    s.render_width = s.display_width;
+    s.render_height = s.display_height;
+    if (!output_size_problem(mode, pack_width, pack_height, s.render_width, s.render_height)
+             .empty())
+        s.render_width = pack_width, s.render_height = pack_height;
+    return s;
+}
+
 CubeFacePosition cube_face_position(const glm::vec3& d, int face_size) {
     const glm::vec3 a = glm::abs(d);
     CubeFacePosition out;

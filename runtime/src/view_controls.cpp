@@ -11,6 +11,11 @@ namespace sunlapse {
 CameraView moved_view(const CameraView& view, const std::string& mode, const ViewInput& input,
                       double seconds, const ViewControls& controls) {
     if (mode == "screen") return view;
+    // No input, no change: the view stays what it is, a named camera's own
+    // pitch (beyond the +-89 degrees below) included.
+    const bool walks =
+        mode == "atlas" && (input.forward != input.back || input.left != input.right);
+    if (input.look_px == glm::vec2(0.0f) && !walks) return view;
     CameraView out = view;
     glm::vec2 yaw_pitch = yaw_pitch_of_direction(view.target_m - view.eye_m);
     // Mouse right turns right (yaw grows eastward from north), mouse down looks down.

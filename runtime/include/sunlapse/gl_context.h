@@ -53,6 +53,8 @@ class Window {
     void request_close();
     void swap_buffers();
     void poll_events();
+    // Sleeps until an event arrives or `seconds` pass (a minimised window).
+    void wait_events(double seconds);
     void framebuffer_size(int& width, int& height) const;
     double time_seconds() const;
     // The GLFWwindow*, for the ImGui backend inside the runtime's viewer.

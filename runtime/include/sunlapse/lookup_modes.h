@@ -77,6 +77,19 @@ bool mode_allows_any_aspect(const std::string& mode);
 std::string output_size_problem(const std::string& mode, int pack_width, int pack_height, int width,
                                 int height);
 
+// The viewer's frame in a framebuffer of fb_width x fb_height (both > 0):
+// where it is shown (a screen pack at its aspect, letterboxed; the other
+// modes fill it) and the size it is rendered at, the display's, or the
+// pack's own where a window a few dozen pixels small cannot hold the pack's
+// aspect to output_size_problem()'s 1 % in whole pixels (the display then
+// scales it). The viewer quit on such a window.
+struct ViewerSizes {
+    int display_width = 1, display_height = 1;
+    int render_width = 1, render_height = 1;
+};
+ViewerSizes viewer_sizes(const std::string& mode, int pack_width, int pack_height, int fb_width,
+                         int fb_height);
+
 // ---- The cubemap strip: the faces are sunlapse/cubemap.h's (the contract in
 // code, shared with the bake); this is the inverse the lookup needs ----
 

@@ -30,7 +30,8 @@ struct ViewControls {
 
 // The view after `seconds` of `input`. Yaw and pitch follow the contract's
 // direction (yaw_pitch_direction(), cubemap.h); pitch stops at +-89 degrees so
-// that up stays defined. Screen mode returns `view` unchanged.
+// that up stays defined. Screen mode, and input that neither turns nor walks,
+// return `view` unchanged.
 CameraView moved_view(const CameraView& view, const std::string& mode, const ViewInput& input,
                       double seconds, const ViewControls& controls = {});
 

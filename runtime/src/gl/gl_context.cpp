@@ -274,6 +274,9 @@ void Window::swap_buffers() {
 void Window::poll_events() {
     glfwPollEvents();
 }
+void Window::wait_events(double seconds) {
+    glfwWaitEventsTimeout(seconds);
+}
 void Window::framebuffer_size(int& width, int& height) const {
     glfwGetFramebufferSize(impl_->window, &width, &height);
 }

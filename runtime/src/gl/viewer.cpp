@@ -17,6 +17,7 @@
 #include "sunlapse/error.h"
 #include "sunlapse/frame_inputs.h"
 #include "sunlapse/gl_context.h"
+#include "sunlapse/lookup_modes.h"
 #include "sunlapse/pack_scene.h"
 #include "sunlapse/render_options.h"
 #include "sunlapse/tonemap.h"
@@ -151,22 +152,27 @@ void run_viewer(const ViewerOptions& o) {
         last_x = cursor_x;
         last_y = cursor_y;
         if (pack.mode != "screen") {
-            view = moved_view(view, pack.mode, input, seconds, controls);
-            renderer.set_view(view);
+            // Until the user turns or walks the renderer keeps the named
+            // camera's own matrix, as `render` draws it: set_view() would
+            // rebuild it with +Y up, its roll lost.
+            const CameraView moved = moved_view(view, pack.mode, input, seconds, controls);
+            if (moved.eye_m != view.eye_m || moved.target_m != view.target_m) {
+                view = moved;
+                renderer.set_view(view);
+            }
         }
 
         int fb_w = 0, fb_h = 0;
         window.framebuffer_size(fb_w, fb_h);
-        // Keep the pack's aspect inside the window (the rest stays black);
-        // cubemap and atlas packs fill it.
-        int out_w = std::max(fb_w, 1), out_h = std::max(int(std::lround(out_w / aspect)), 1);
-        if (free_aspect) out_h = std::max(fb_h, 1);
-        if (!free_aspect && out_h > fb_h && fb_h > 0) {
-            out_h = fb_h;
-            out_w = std::max(int(std::lround(out_h * aspect)), 1);
+        if (fb_w <= 0 || fb_h <= 0) {  // minimised: nothing to draw into
+            window.wait_events(0.05);
+            continue;
         }
-        if (out_w != renderer.width() || out_h != renderer.height())
-            renderer.set_output_size(out_w, out_h);
+        // The pack's aspect inside the window (the rest stays black); cubemap
+        // and atlas packs fill it.
+        const ViewerSizes size = viewer_sizes(pack.mode, pack.width, pack.height, fb_w, fb_h);
+        if (size.render_width != renderer.width() || size.render_height != renderer.height())
+            renderer.set_output_size(size.render_width, size.render_height);
         const int terms =
             (direct ? kLayerDirect : 0) | (indirect ? kLayerIndirect : 0) | (sky ? kLayerSky : 0);
         renderer.render(frame_inputs_at(pack, minute, terms));
@@ -174,7 +180,7 @@ void run_viewer(const ViewerOptions& o) {
         glViewport(0, 0, fb_w, fb_h);
         glClearColor(0, 0, 0, 1);
         glClear(GL_COLOR_BUFFER_BIT);
-        renderer.draw_display(0, out_w, out_h, exposure);
+        renderer.draw_display(0, size.display_width, size.display_height, exposure);
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
