@@ -89,6 +89,30 @@ TEST_F(RenderCliGLTest, RendersExrAndPng) {
 // A still on a terminal shows a bar over its direct-light passes (a large,
 // heavily supersampled still takes minutes on llvmpipe); in a log it stays
 // the one "wrote" line. util-linux's script(1) gives the child a terminal.
+// An object added far from the scene changes none of its pixels. From the
+// box around all geometry, 100 km below the floor put the near plane 20 m
+// out (a black frame), and 600 m away a 2048 shadow map spread over the
+// distance washed the box's shadow out. Exactly equal: the object is
+// behind the floor and outside the shadow map, so no pixel's inputs change.
+TEST_F(RenderCliGLTest, AnObjectAddedFarAwayChangesNothingInTheScene) {
+    const std::string teapot = (test::source_root() / "scenes" / "teapot.glb").string();
+    const auto render = [&](const std::string& add, const std::string& name) {
+        const auto r = run_cli("render " + q(pack) + " --minute 720 --only direct " + add + " -o " +
+                               q(dir / name));
+        EXPECT_EQ(r.exit_code, 0) << r.output;
+        return read_image(dir / name);
+    };
+    const Image alone = render("", "alone.exr");
+    for (const char* where : {"0,-100000,0", "0,0,-600", "0,0,-60000"}) {
+        const Image with = render("--add '" + teapot + "@" + where + ",1'", "far.exr");
+        ASSERT_TRUE(with.same_size(alone));
+        float worst = 0;
+        for (std::size_t i = 0; i < alone.pixels.size(); ++i)
+            worst = std::max(worst, std::abs(with.pixels[i] - alone.pixels[i]));
+        EXPECT_EQ(worst, 0.0f) << "teapot at " << where;
+    }
+}
+
 TEST_F(RenderCliGLTest, AStillOnATerminalShowsItsPasses) {
     if (!test::have_program("script"))
         GTEST_SKIP() << "script(1) is not installed (Debian: util-linux)";

@@ -11,6 +11,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "gl/atlas_background.h"
 #include "gl/gl_program.h"
@@ -84,8 +85,13 @@ struct Renderer::Impl {
     std::vector<DrawItem> draws;
     std::vector<gl::GlName> albedo;
     std::size_t albedo_bytes = 0;
+    // The box around all geometry, added objects included, and around the
+    // pack's scene alone (empty while it has none).
     glm::vec3 bounds_min{std::numeric_limits<float>::max()};
     glm::vec3 bounds_max{-std::numeric_limits<float>::max()};
+    glm::vec3 scene_min{std::numeric_limits<float>::max()};
+    glm::vec3 scene_max{-std::numeric_limits<float>::max()};
+    std::vector<std::pair<glm::vec3, glm::vec3>> added_bounds;  // per added object
 
     gl::GlName scene_program, shadow_program, screen_light_program, tonemap_program;
     gl::GlName cubemap_light_program, atlas_light_program;  // the other modes' light passes
@@ -120,6 +126,12 @@ struct Renderer::Impl {
 
     void add_meshes(const GltfScene& scene, const glm::mat4& transform, bool dynamic) {
         const int texture_base = int(albedo.size());
+        if (dynamic)
+            added_bounds.emplace_back(glm::vec3(std::numeric_limits<float>::max()),
+                                      glm::vec3(-std::numeric_limits<float>::max()));
+        // The box of what this call adds: the pack's scene, or one object.
+        glm::vec3& own_min = dynamic ? added_bounds.back().first : scene_min;
+        glm::vec3& own_max = dynamic ? added_bounds.back().second : scene_max;
         for (const Image& t : scene.textures) upload_albedo(t);
         const glm::mat3 normal_transform = glm::transpose(glm::inverse(glm::mat3(transform)));
         for (const GltfMesh& mesh : scene.meshes) {
@@ -148,6 +160,8 @@ struct Renderer::Impl {
                 v.uv1 = i < mesh.uv1.size() ? mesh.uv1[i] : glm::vec2(0.0f);
                 bounds_min = glm::min(bounds_min, v.position);
                 bounds_max = glm::max(bounds_max, v.position);
+                own_min = glm::min(own_min, v.position);
+                own_max = glm::max(own_max, v.position);
                 vertices.push_back(v);
             }
             indices.insert(indices.end(), mesh.indices.begin(), mesh.indices.end());
@@ -302,16 +316,39 @@ struct Renderer::Impl {
         glSamplerParameterfv(s, GL_TEXTURE_BORDER_COLOR, far_depth);
     }
 
-    // The sun's orthographic volume fitted tightly around the scene's bounds.
+    bool has_scene_geometry() const { return scene_min.x <= scene_max.x; }
+
+    // What the shadow map covers: the pack's scene, and each added object
+    // that comes within the scene's own size of it, as far as that reach.
+    // An object added kilometres away stretched one map over the distance,
+    // a texel to many metres, and the scene's shadows washed out; it now lies
+    // outside the map, drawn lit (the map's border is "no occluder") and
+    // casting nothing (docs/runtime.md "Shadows").
+    std::pair<glm::vec3, glm::vec3> shadow_bounds() const {
+        if (!has_scene_geometry()) return {bounds_min, bounds_max};
+        const glm::vec3 size = scene_max - scene_min;
+        const float reach = std::max({size.x, size.y, size.z});
+        const glm::vec3 near_lo = scene_min - reach, near_hi = scene_max + reach;
+        glm::vec3 lo = scene_min, hi = scene_max;
+        for (const auto& [object_lo, object_hi] : added_bounds) {
+            const glm::vec3 a = glm::max(object_lo, near_lo), b = glm::min(object_hi, near_hi);
+            if (a.x > b.x || a.y > b.y || a.z > b.z) continue;  // beyond the reach
+            lo = glm::min(lo, a);
+            hi = glm::max(hi, b);
+        }
+        return {lo, hi};
+    }
+
+    // The sun's orthographic volume fitted tightly around shadow_bounds().
     void fit_shadow(const glm::vec3& to_sun, SceneFrameUniforms& u) const {
-        const glm::vec3 center = 0.5f * (bounds_min + bounds_max);
+        const auto [box_min, box_max] = shadow_bounds();
+        const glm::vec3 center = 0.5f * (box_min + box_max);
         const glm::vec3 up = std::abs(to_sun.y) > 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
         const glm::mat4 view = glm::lookAt(center + to_sun, center, up);
         glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
         for (int i = 0; i < 8; ++i) {
-            const glm::vec3 corner((i & 1) ? bounds_max.x : bounds_min.x,
-                                   (i & 2) ? bounds_max.y : bounds_min.y,
-                                   (i & 4) ? bounds_max.z : bounds_min.z);
+            const glm::vec3 corner((i & 1) ? box_max.x : box_min.x, (i & 2) ? box_max.y : box_min.y,
+                                   (i & 4) ? box_max.z : box_min.z);
             const glm::vec3 v = glm::vec3(view * glm::vec4(corner, 1.0f));
             lo = glm::min(lo, v);
             hi = glm::max(hi, v);
@@ -336,20 +373,33 @@ struct Renderer::Impl {
                                             : float(pack_width) / float(pack_height);
     }
 
-    glm::mat4 view_projection() const {
-        const glm::mat4 view = glm::inverse(view_world);
-        // Near and far from the scene's bounds as the camera sees them.
-        float far_m = 0.0f, nearest = std::numeric_limits<float>::max();
+    // The farthest and nearest depth of a box's corners as the camera sees them.
+    static std::pair<float, float> depth_range(const glm::mat4& view, const glm::vec3& lo,
+                                               const glm::vec3& hi) {
+        float farthest = 0.0f, nearest = std::numeric_limits<float>::max();
         for (int i = 0; i < 8; ++i) {
-            const glm::vec3 corner((i & 1) ? bounds_max.x : bounds_min.x,
-                                   (i & 2) ? bounds_max.y : bounds_min.y,
-                                   (i & 4) ? bounds_max.z : bounds_min.z);
+            const glm::vec3 corner((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y,
+                                   (i & 4) ? hi.z : lo.z);
             const float d = -(view * glm::vec4(corner, 1.0f)).z;
-            far_m = std::max(far_m, d);
+            farthest = std::max(farthest, d);
             nearest = std::min(nearest, d);
         }
-        far_m = std::max(far_m * 1.05f, 0.1f);
-        const float near_m = std::max(nearest * 0.9f, far_m / 5000.0f);
+        return {farthest, nearest};
+    }
+
+    glm::mat4 view_projection() const {
+        const glm::mat4 view = glm::inverse(view_world);
+        // Far from all geometry; the near plane no closer than the pack's
+        // scene's far / 5000 (the depth buffer's precision there): from all
+        // geometry, an object added 50 km away put it 10 m out and clipped
+        // the whole scene.
+        const auto [farthest, nearest] = depth_range(view, bounds_min, bounds_max);
+        const float far_m = std::max(farthest * 1.05f, 0.1f);
+        const float scene_far_m =
+            has_scene_geometry()
+                ? std::max(depth_range(view, scene_min, scene_max).first * 1.05f, 0.1f)
+                : far_m;
+        const float near_m = std::max(nearest * 0.9f, scene_far_m / 5000.0f);
         return glm::perspective(glm::radians(this->view.yfov_deg), view_aspect(), near_m, far_m) *
                view;
     }
