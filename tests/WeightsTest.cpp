@@ -220,7 +220,10 @@ TEST(SunAt, MinutesOutsideTheTableAreNamedInOneWarning) {
     EXPECT_EQ(minutes_outside_warning(pack, {590, 600, 620}),
               "2 of the 3 minutes (first 09:50) lie outside the pack's frames, 10:00 to 10:10: "
               "no sun, sky or indirect light there, drawn black");
-    EXPECT_EQ(minutes_outside_warning(Pack{}, {12}), "");  // no table: nothing to say
+    // No table lights nothing: render said nothing and drew black.
+    EXPECT_EQ(minutes_outside_warning(Pack{}, {12}),
+              "the pack's sun table is empty: no frame to light, so every minute is drawn black");
+    EXPECT_EQ(minutes_outside_warning(Pack{}, {}), "");
 }
 
 }  // namespace

@@ -162,7 +162,10 @@ PackSunSample sun_at(const Pack& pack, double minute) {
 }
 
 std::string minutes_outside_warning(const Pack& pack, const std::vector<double>& minutes) {
-    if (pack.sun.empty()) return {};
+    if (pack.sun.empty())
+        return minutes.empty() ? std::string()
+                               : "the pack's sun table is empty: no frame to light, so every "
+                                 "minute is drawn black";
     const double first = pack.sun.front().minute, last = pack.sun.back().minute;
     std::size_t outside = 0;
     double example = 0;

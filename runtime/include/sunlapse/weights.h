@@ -70,7 +70,8 @@ PackSunSample sun_at(const Pack& pack, double minute);
 // Outside the pack's sun table (its first to its last frame) there is no sun,
 // no sky and no indirect light: the frame is black. A warning saying which
 // of `minutes` lie there ("2 of 3 minutes lie outside the pack's frames, 12:00
-// to 13:00: ..."), or "" when none does.
+// to 13:00: ..."), or "" when none does; with no sun table at all, that
+// every minute is black.
 std::string minutes_outside_warning(const Pack& pack, const std::vector<double>& minutes);
 
 }  // namespace sunlapse
