@@ -437,7 +437,7 @@ TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {
     for (const std::string bad : {"lots", "-1", "2.5"}) {
         SCOPED_TRACE("--middle-margin " + bad);
         const test::RunResult r =
-            test::run_cli("bake " + (dir / "day.json").string() + " -o " + bake.string() +
+            test::run_cli("bake " + test::quoted(dir / "day.json") + " -o " + test::quoted(bake) +
                           " --adaptive --middle-margin " + bad);
         EXPECT_NE(r.exit_code, 0);
         EXPECT_NE(r.output.find("--middle-margin: '" + bad + "' is not a whole number of pixels"),
@@ -449,8 +449,8 @@ TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {
     // all, so no margin is possible; refused from the spec, before the bake
     // folder exists.
     const fs::path spec = test::write_tiny_spec(dir, test::TinySpec{});
-    const test::RunResult r = test::run_cli("bake " + spec.string() + " -o " + bake.string() +
-                                            " --adaptive --middle-margin 1");
+    const test::RunResult r = test::run_cli("bake " + test::quoted(spec) + " -o " +
+                                            test::quoted(bake) + " --adaptive --middle-margin 1");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.output.find("--middle-margin: 1 pixels is more than the 0 pixels --max-failing "
                             "allows at 64 x 48"),
@@ -458,8 +458,8 @@ TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {
         << r.output;
     EXPECT_FALSE(fs::exists(bake));
     // The margin, like the allowance, is --adaptive's only.
-    const test::RunResult alone =
-        test::run_cli("bake " + spec.string() + " -o " + bake.string() + " --middle-margin 1");
+    const test::RunResult alone = test::run_cli("bake " + test::quoted(spec) + " -o " +
+                                                test::quoted(bake) + " --middle-margin 1");
     EXPECT_NE(alone.exit_code, 0);
     EXPECT_NE(alone.output.find("--adaptive"), std::string::npos) << alone.output;
 }
@@ -467,14 +467,14 @@ TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {
 TEST(AdaptiveBakeCli, ABadMaxFailingIsRefusedBeforeAnythingIsRendered) {
     const fs::path dir = test::scratch_dir();
     const test::RunResult r =
-        test::run_cli("bake " + (dir / "day.json").string() + " -o " + (dir / "bake").string() +
-                      " --adaptive --max-failing lots");
+        test::run_cli("bake " + test::quoted(dir / "day.json") + " -o " +
+                      test::quoted(dir / "bake") + " --adaptive --max-failing lots");
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.output.find("--max-failing: 'lots'"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "bake"));
     // The judge's allowance is --adaptive's only.
-    const test::RunResult alone = test::run_cli("bake " + (dir / "day.json").string() + " -o " +
-                                                (dir / "bake").string() + " --max-failing 10");
+    const test::RunResult alone = test::run_cli("bake " + test::quoted(dir / "day.json") + " -o " +
+                                                test::quoted(dir / "bake") + " --max-failing 10");
     EXPECT_NE(alone.exit_code, 0);
     EXPECT_NE(alone.output.find("--adaptive"), std::string::npos) << alone.output;
 }

@@ -100,8 +100,8 @@ class BenchTools : public ::testing::Test {
         test::write_synthetic_bake(bake, kinked_day());
     }
     test::RunResult bench_adaptive(const std::string& args) const {
-        return test::run_command(std::string(SUNLAPSE_BENCH_ADAPTIVE) +
-                                 " --uniform=" + quoted(bake) + " " + args);
+        return test::run_command(quoted(SUNLAPSE_BENCH_ADAPTIVE) + " --uniform=" + quoted(bake) +
+                                 " " + args);
     }
     test::RunResult adaptive_rules(const fs::path& table) const {
         return test::run_command(std::string(kPython) + " " +

@@ -22,19 +22,19 @@ namespace {
 std::vector<FarmTask> three_tasks(const fs::path& dir) {
     // Each task leaves a file named after itself, so running the script shows
     // which task ran; quotes and a pipe check that commands pass verbatim.
-    return {{kSkyTask, "echo 'it is the sky' > " + (dir / "ran-sky").string(), dir / "sky.log"},
-            {0, "printf '%s\\n' \"frame zero\" | cat > " + (dir / "ran-0").string(),
+    return {{kSkyTask, "echo 'it is the sky' > " + test::quoted(dir / "ran-sky"), dir / "sky.log"},
+            {0, "printf '%s\\n' \"frame zero\" | cat > " + test::quoted(dir / "ran-0"),
              dir / "frame-0.log"},
             {7,
-             "echo seven > " + (dir / "ran-7").string() + "; echo 'renderer says why' >> " +
-                 (dir / "frame-7.log").string() + "; exit 5",
+             "echo seven > " + test::quoted(dir / "ran-7") + "; echo 'renderer says why' >> " +
+                 test::quoted(dir / "frame-7.log") + "; exit 5",
              dir / "frame-7.log"}};
 }
 
 int run_script_as_task(const fs::path& script, const std::string& task_id, const fs::path& out) {
     const std::string command =
         (task_id.empty() ? "env -u SLURM_ARRAY_TASK_ID" : "SLURM_ARRAY_TASK_ID=" + task_id) +
-        " bash " + script.string() + " > " + out.string() + " 2>&1";
+        " bash " + test::quoted(script) + " > " + test::quoted(out) + " 2>&1";
     const int status = std::system(command.c_str());
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }

@@ -112,7 +112,7 @@ TEST(ImportDenoise, OnWithoutNoiseImagesNamesTheFirstFrame) {
     // The CLI says it in one line and writes nothing.
     const fs::path pack = dir.parent_path() / "refused.pack.exr";
     const test::RunResult cli =
-        test::run_cli("import " + dir.string() + " -o " + pack.string() + " --denoise on");
+        test::run_cli("import '" + dir.string() + "' -o '" + pack.string() + "' --denoise on");
     EXPECT_NE(cli.exit_code, 0);
     EXPECT_NE(cli.output.find("frame 0 (minute 420, 07:00) has no noise image"), std::string::npos)
         << cli.output;
