@@ -79,6 +79,14 @@ void run(const BakeVerbOptions& o) {
     options.terminal = stderr_is_terminal();
     if (!o.farm.empty()) return run_on_farm(o, options);
     if (o.adaptive) {
+        // Both were accepted and ignored: --emit-jobs then started a local
+        // bake of its own where the user asked only for a job list.
+        if (!o.emit_jobs.empty())
+            throw Error(
+                "--emit-jobs: not with --adaptive, which decides each level's frames "
+                "from the frames rendered before; emit the jobs of a plain bake");
+        if (!o.frames.empty())
+            throw Error("--frames: not with --adaptive, which chooses its frames itself");
         run_adaptive_bake(
             options, o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing),
             parse_denoise_mode(o.denoise),

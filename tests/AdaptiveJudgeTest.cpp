@@ -464,6 +464,27 @@ TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {
     EXPECT_NE(alone.output.find("--adaptive"), std::string::npos) << alone.output;
 }
 
+// Both were accepted and ignored: with --emit-jobs an adaptive bake rendered
+// the day locally where a job list was asked for.
+TEST(AdaptiveBakeCli, EmitJobsAndFramesAreRefusedBeforeAnythingIsRendered) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path spec = test::write_tiny_spec(dir, test::TinySpec{});
+    const fs::path bake = dir / "bake", jobs = dir / "jobs.txt";
+    const std::string base =
+        "bake " + test::quoted(spec) + " -o " + test::quoted(bake) + " --adaptive ";
+    const test::RunResult emit = test::run_cli(base + "--emit-jobs " + test::quoted(jobs));
+    EXPECT_EQ(emit.exit_code, 2) << emit.output;
+    EXPECT_EQ(emit.output,
+              "sunlapse: error: --emit-jobs: not with --adaptive, which decides each level's "
+              "frames from the frames rendered before; emit the jobs of a plain bake\n");
+    const test::RunResult frames = test::run_cli(base + "--frames 1:1");
+    EXPECT_EQ(frames.exit_code, 2) << frames.output;
+    EXPECT_EQ(frames.output,
+              "sunlapse: error: --frames: not with --adaptive, which chooses its frames itself\n");
+    EXPECT_FALSE(fs::exists(bake));
+    EXPECT_FALSE(fs::exists(jobs));
+}
+
 TEST(AdaptiveBakeCli, ABadMaxFailingIsRefusedBeforeAnythingIsRendered) {
     const fs::path dir = test::scratch_dir();
     const test::RunResult r =
