@@ -64,6 +64,12 @@ TEST(ImportDenoise, TheDenoisedDayNeedsFewerComponentsTimesKeyframes) {
     bool noted = false;
     for (const std::string& n : on.report.notes) noted = noted || n.rfind("denoise: every", 0) == 0;
     EXPECT_TRUE(noted) << "a note line says the frames were denoised";
+    // The reference line named "the frames as baked" right after the line
+    // that said every frame was denoised.
+    EXPECT_EQ(on.report.noise.reason.rfind("the denoised frames; ", 0), 0u)
+        << on.report.noise.reason;
+    EXPECT_EQ(off.report.noise.reason.rfind("the frames as baked; ", 0), 0u)
+        << off.report.noise.reason;
     ASSERT_EQ(on.report.frames.size(), 40u);  // noisy_day's, each checked below
     ASSERT_EQ(off.report.frames.size(), 40u);
     for (const FrameReport& f : on.report.frames) {

@@ -769,9 +769,14 @@ ImportResult Importer::run() {
     const bool judge_beyond_noise =
         options_.reference == ReferenceMode::Denoised && every_frame_has_noise;
     if (judge_beyond_noise) {
+        // Denoised, the frames are the denoiser's, and so are the bands (the
+        // band-equivalent noise): "as baked" read as if they were not.
         report_.noise.reason =
-            "the frames as baked; only what differs beyond each frame's noise band (from its own "
-            "noise image) is judged";
+            report_.denoised
+                ? "the denoised frames; only what differs beyond each frame's noise band (its "
+                  "noise image's, as the denoiser leaves it) is judged"
+                : "the frames as baked; only what differs beyond each frame's noise band (from "
+                  "its own noise image) is judged";
         report_.noise_band = true;
         // Denoised: noise_rms stays the bake's, noise_rms_denoised is this one.
         if (!report_.denoised)
