@@ -91,6 +91,17 @@ int main(int argc, char** argv) {
                   << ")\n";
         return 2;
     }
+    // Without a verb CLI11 says only "A subcommand is required", not which
+    // option it did not know.
+    if (!verb)
+        for (int i = 1; i < argc; ++i) {
+            const std::string word = argv[i];
+            if (word == "-h" || word == "--help" || word == "--version") continue;
+            std::cerr << "sunlapse: error: unknown option '" << word
+                      << "' before any verb (sunlapse VERB [OPTIONS]; verbs: " << verb_names(app)
+                      << ")\n";
+            return 2;
+        }
     try {
         app.parse(argc, argv);
     } catch (const CLI::Success& e) {

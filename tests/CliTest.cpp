@@ -30,6 +30,16 @@ TEST(Cli, AnUnknownVerbIsNamedWithTheVerbsThereAre) {
               "diff, render, view)\n");
 }
 
+// With no verb CLI11 said only "A subcommand is required".
+TEST(Cli, AnOptionBeforeAnyVerbIsNamed) {
+    const auto r = run_cli("--bogus");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(r.output,
+              "sunlapse: error: unknown option '--bogus' before any verb (sunlapse VERB "
+              "[OPTIONS]; verbs: plan, bake, import, info, unpack, diff, render, view)\n");
+    EXPECT_EQ(run_cli("--help").exit_code, 0);
+}
+
 TEST(Cli, VersionIsTheProjects) {
     const auto r = run_cli("--version");
     EXPECT_EQ(r.exit_code, 0);
