@@ -15,28 +15,30 @@ namespace {
 
 using test::run_cli;
 
+constexpr const char* kVerbs = "plan, bake, import, info, unpack, diff, render, view";
+
+// `sunlapse ARGS` exits 2 with exactly `line` and its newline.
+void expect_refused(const std::string& args, const std::string& line) {
+    const auto r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(r.output, line + "\n") << args;
+}
+
 TEST(Cli, AnUnknownVerbIsNamedWithTheVerbsThereAre) {
-    const auto r = run_cli("frobnicate x");
-    EXPECT_EQ(r.exit_code, 2);
-    EXPECT_EQ(r.output,
-              "sunlapse: error: unknown verb 'frobnicate' (plan, bake, import, info, unpack, "
-              "diff, render, view)\n");
+    expect_refused("frobnicate x",
+                   "sunlapse: error: unknown verb 'frobnicate' (" + std::string(kVerbs) + ")");
     // A verb's name later on the line is not the verb: this said "pack is
     // required (see 'sunlapse render --help')".
-    const auto help = run_cli("help render");
-    EXPECT_EQ(help.exit_code, 2);
-    EXPECT_EQ(help.output,
-              "sunlapse: error: unknown verb 'help' (plan, bake, import, info, unpack, "
-              "diff, render, view)\n");
+    expect_refused("help render",
+                   "sunlapse: error: unknown verb 'help' (" + std::string(kVerbs) + ")");
 }
 
 // With no verb CLI11 said only "A subcommand is required".
 TEST(Cli, AnOptionBeforeAnyVerbIsNamed) {
-    const auto r = run_cli("--bogus");
-    EXPECT_EQ(r.exit_code, 2);
-    EXPECT_EQ(r.output,
-              "sunlapse: error: unknown option '--bogus' before any verb (sunlapse VERB "
-              "[OPTIONS]; verbs: plan, bake, import, info, unpack, diff, render, view)\n");
+    expect_refused("--bogus",
+                   "sunlapse: error: unknown option '--bogus' before any verb "
+                   "(sunlapse VERB [OPTIONS]; verbs: " +
+                       std::string(kVerbs) + ")");
     EXPECT_EQ(run_cli("--help").exit_code, 0);
 }
 
