@@ -42,8 +42,10 @@ SPEC_MODES = [("screen", "Screen", "Fixed camera: basis images are camera render
               ("atlas", "Atlas", "Free camera: lightmap texels")]
 
 # `sunlapse bake` prints, when not on a terminal, lines like
-# "bake: 3/10, 4.5 per minute, ETA 1m 30s"; the frames done over the total.
-PROGRESS_LINE = re.compile(r"(\d+)\s*/\s*(\d+)")
+# "bake: 3/10, 4.5 per minute, ETA 1m 30s" ("bake --adaptive: level 3: 2/8"
+# with --adaptive); the frames done over the total. Anchored to that label:
+# "bake: /bakes/1/5: 0 of 288 frames already done" is a folder, not 1 of 5.
+PROGRESS_LINE = re.compile(r"^bake(?: --adaptive: [a-z0-9 ]+)?: (\d+)/(\d+)(?:,|$)")
 
 
 class SpecError(Exception):
@@ -217,8 +219,8 @@ class BakeProcess:
 
 
 def progress_of(line):
-    match = PROGRESS_LINE.search(line)
-    if not match or "bake" not in line:
+    match = PROGRESS_LINE.match(line.strip())
+    if not match:
         return None
     done, total = int(match.group(1)), int(match.group(2))
     return (done, total) if 0 <= done <= total and total > 0 else None

@@ -54,6 +54,7 @@ class Addon : public ::testing::Test {
         const fs::path fake = dir_ / "fake-sunlapse";
         std::ofstream(fake) << "#!/bin/sh\n"
                             << "echo \"$@\" > '" << (dir_ / "fake-args").string() << "'\n"
+                            << "echo 'bake: /bakes/1/5: 0 of 2 frames already done' >&2\n"
                             << "echo 'bake: 1/2, 30 per minute, ETA 2s' >&2\n"
                             << "echo 'bake: 2/2, 30 per minute' >&2\n"
                             << (exit_code ? "echo 'sunlapse: error: frame 1: blender crashed' >&2\n"
@@ -142,6 +143,8 @@ TEST_F(Addon, BakeRunsTheBinaryAndFollowsItsProgress) {
     EXPECT_NE(r.output.find("sunlapse addon: progress 1/2"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("addon_driver: status 'done' progress '2/2'"), std::string::npos)
         << r.output;
+    // A folder's name is not progress: the unanchored pattern read 1/5.
+    EXPECT_EQ(r.output.find("progress 1/5"), std::string::npos) << r.output;
     EXPECT_EQ(read_text(dir_ / "fake-args"),
               "bake " + spec_path().string() + " -o " + (dir_ / "bake").string() + "\n");
 }
