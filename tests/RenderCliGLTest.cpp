@@ -443,21 +443,19 @@ TEST_F(RenderCliGLTest, OutputNeverReplacesThePackOrTheScene) {
 }
 
 TEST_F(RenderCliGLTest, ExposureMustBeFinite) {
-    const auto r =
-        run_cli("render " + q(pack) + " --minute 700 --exposure inf -o " + q(dir / "o.png"));
-    EXPECT_EQ(r.exit_code, 2);
-    EXPECT_TRUE(
-        contains(r.output, "--exposure: must be a number above 0 and at most 1e+30, got 'inf'"))
-        << r.output;
-    EXPECT_FALSE(fs::exists(dir / "o.png"));
     // 0 is no exposure at all (a black image); it was refused only after
     // the GL started, in other words than these.
-    const auto zero =
-        run_cli("render " + q(pack) + " --minute 700 --exposure 0 -o " + q(dir / "o.png"));
-    EXPECT_EQ(zero.exit_code, 2);
-    EXPECT_TRUE(
-        contains(zero.output, "--exposure: must be a number above 0 and at most 1e+30, got '0'"))
-        << zero.output;
+    for (const std::string exposure : {"inf", "0"}) {
+        const auto r = run_cli("render " + q(pack) + " --minute 700 --exposure " + exposure +
+                               " -o " + q(dir / "o.png"));
+        EXPECT_EQ(r.exit_code, 2) << exposure;
+        EXPECT_TRUE(contains(r.output,
+                             "--exposure: must be a number above 0 and at most 1e+30, "
+                             "got '" +
+                                 exposure + "'"))
+            << r.output;
+        EXPECT_FALSE(fs::exists(dir / "o.png"));
+    }
 }
 
 // Each of these used to reach the GL, or past it: one line naming the
