@@ -97,13 +97,15 @@ void run_plan(const PlanOptions& o) {
         plot_is_new = !fs::exists(o.plot, ec);
         write_sun_plot(o.plot, spec, manifest);
     }
-    if (!existing.keep) try {
+    if (!existing.keep) {
+        try {
             write_manifest(manifest_path, manifest);
         } catch (const Error&) {
             std::error_code ec;
             if (plot_is_new) fs::remove(o.plot, ec);
             throw;
         }
+    }
     out_folders.keep();
     if (plot_folders) plot_folders->keep();
     print_table(spec, manifest, o.all_frames);
