@@ -44,8 +44,10 @@ echo "== import: indirect light, keyframes, PCA -> one pack"
 # importer's defaults and no further from clean Cycles: the basis and the sky
 # quantised, a keyframe that keeps failing weighed more before K grows, the
 # basis sparse in 4-pixel tiles, each judged against the float pack too (K 49,
-# 91 keyframes, 1.39 % of raw against 4.30 %, ~2 min here; measured at the
-# default 200x150; docs/import.md, "The demo day's pack against the truth").
+# 91 keyframes, 0.891 % of raw as pack format 2 (923 417 bytes on a fresh
+# clone, 2026-12-14), 1.39 % against the defaults' 4.30 % as format 1; ~2 min
+# here; measured at the default 200x150; docs/import.md, "The demo day's pack
+# against the truth" and "The pack's size").
 "$sunlapse" import "$out/bake" -o "$out/hall.pack.exr" --report "$out/report" \
     --basis-storage quantized --sky-storage quantized --boost-failing 2 --basis-tile 4 \
     --sparsity-judge float-pack
