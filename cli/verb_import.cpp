@@ -73,9 +73,7 @@ void run(const ImportVerbOptions& o) {
     // Before minutes of work: where the pack and the report go.
     check_output_path(o.out, "-o", ".exr", bake_inputs(o.bake_dir));
     if (!o.report_dir.empty()) {
-        std::error_code report_ec, out_ec;
-        const fs::path report = fs::weakly_canonical(o.report_dir, report_ec);
-        if (!report_ec && report == fs::weakly_canonical(o.out, out_ec) && !out_ec)
+        if (resolved_path(o.report_dir) == resolved_path(o.out))
             throw Error("--report " + o.report_dir +
                         ": is the pack's -o; give the report a folder of its own");
         make_report_folder(o.report_dir, "--report");

@@ -318,6 +318,11 @@ struct Renderer::Impl {
 
     bool has_scene_geometry() const { return scene_min.x <= scene_max.x; }
 
+    // Corner i (0..7) of the box [lo, hi]: bit 0 picks x, bit 1 y, bit 2 z.
+    static glm::vec3 box_corner(const glm::vec3& lo, const glm::vec3& hi, int i) {
+        return {(i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z};
+    }
+
     // What the shadow map covers: the pack's scene, and each added object
     // that comes within the scene's own size of it, as far as that reach.
     // An object added kilometres away stretched one map over the distance,
@@ -347,9 +352,7 @@ struct Renderer::Impl {
         const glm::mat4 view = glm::lookAt(center + to_sun, center, up);
         glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
         for (int i = 0; i < 8; ++i) {
-            const glm::vec3 corner((i & 1) ? box_max.x : box_min.x, (i & 2) ? box_max.y : box_min.y,
-                                   (i & 4) ? box_max.z : box_min.z);
-            const glm::vec3 v = glm::vec3(view * glm::vec4(corner, 1.0f));
+            const glm::vec3 v = glm::vec3(view * glm::vec4(box_corner(box_min, box_max, i), 1.0f));
             lo = glm::min(lo, v);
             hi = glm::max(hi, v);
         }
@@ -378,9 +381,7 @@ struct Renderer::Impl {
                                                const glm::vec3& hi) {
         float farthest = 0.0f, nearest = std::numeric_limits<float>::max();
         for (int i = 0; i < 8; ++i) {
-            const glm::vec3 corner((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y,
-                                   (i & 4) ? hi.z : lo.z);
-            const float d = -(view * glm::vec4(corner, 1.0f)).z;
+            const float d = -(view * glm::vec4(box_corner(lo, hi, i), 1.0f)).z;
             farthest = std::max(farthest, d);
             nearest = std::min(nearest, d);
         }
