@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
 
 #include "sunlapse/import.h"
 #include "sunlapse/keyframes.h"
@@ -73,6 +74,36 @@ TEST(AdaptiveBake, RendersOnlyWhatTheBisectionAsks) {
                     return true;
                 }).empty());
     EXPECT_EQ(render_calls, 0);
+}
+
+TEST(AdaptiveBake, AHalfTheHalfTestAcceptsIsNotSplit) {
+    std::vector<int> rendered;
+    std::vector<std::string> asked;
+    const auto render = [&](const std::vector<int>& frames) {
+        rendered.insert(rendered.end(), frames.begin(), frames.end());
+    };
+    // Every middle fails; the half test accepts only the first half of
+    // [0, 32], so its middle (8) and everything under it is never rendered,
+    // while the second half is bisected down to adjacent frames.
+    const auto frames = adaptive_bake(
+        std::vector<bool>(33, true), render, [](int, int, int) { return false; },
+        [&](int a, int mid, int b, Half h) {
+            asked.push_back(std::to_string(a) + "," + std::to_string(mid) + "," +
+                            std::to_string(b) + (h == Half::First ? " first" : " second"));
+            return a == 0 && b == 32 && h == Half::First;
+        });
+    std::vector<int> expected{0};
+    for (int t = 16; t <= 32; ++t) expected.push_back(t);
+    EXPECT_EQ(frames, expected);
+    EXPECT_EQ(std::find(rendered.begin(), rendered.end(), 8), rendered.end());
+    // Asked right after its interval failed: [0, 32]'s two halves first.
+    ASSERT_GE(asked.size(), 2u);
+    EXPECT_EQ(asked[0], "0,16,32 first");
+    EXPECT_EQ(asked[1], "0,16,32 second");
+    // Halves of two steps are asked about ([16, 18] of [16, 20]); a half of
+    // one step ([30, 31] of [30, 32]) is not.
+    EXPECT_NE(std::find(asked.begin(), asked.end(), "16,18,20 first"), asked.end());
+    EXPECT_EQ(std::find(asked.begin(), asked.end(), "30,31,32 first"), asked.end());
 }
 
 TEST(Keyframes, TheFewestFramesAreALinearDaysEndsAndABentDaysKink) {

@@ -60,7 +60,7 @@ std::vector<int> all_keyframes(const std::vector<bool>& usable) {
 }
 
 std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFrames& render,
-                               const MiddleTest& middle_ok) {
+                               const MiddleTest& middle_ok, const HalfTest& half_ok) {
     std::vector<int> rendered;
     std::vector<std::pair<int, int>> open;
     std::vector<int> ends;
@@ -81,8 +81,10 @@ std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFram
         for (const auto& [a, b] : open) {
             const int mid = a + (b - a) / 2;
             if (middle_ok(a, mid, b)) continue;
-            if (mid - a > 1) next.emplace_back(a, mid);
-            if (b - mid > 1) next.emplace_back(mid, b);
+            if (mid - a > 1 && !(half_ok && half_ok(a, mid, b, Half::First)))
+                next.emplace_back(a, mid);
+            if (b - mid > 1 && !(half_ok && half_ok(a, mid, b, Half::Second)))
+                next.emplace_back(mid, b);
         }
         open = std::move(next);
     }

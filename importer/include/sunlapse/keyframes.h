@@ -38,11 +38,19 @@ std::vector<int> all_keyframes(const std::vector<bool>& usable);
 // interpolated from its ends (the frames not rendered cannot be judged).
 //   render(frames)               renders those frames (blocking)
 //   middle_ok(first, mid, last)  judges the rendered middle frame
+//   half_ok(first, mid, last, h) asked when middle_ok(first, mid, last) has
+//                                just said no, for each half h longer than
+//                                one step: whether that half can be accepted
+//                                without rendering its own middle, from the
+//                                three frames rendered (unset: never; each
+//                                half is split as the bisection does)
 // Returns the rendered frames, in time order.
+enum class Half { First, Second };  // [first, mid] or [mid, last]
 using RenderFrames = std::function<void(const std::vector<int>& frames)>;
 using MiddleTest = std::function<bool(int first, int middle, int last)>;
+using HalfTest = std::function<bool(int first, int middle, int last, Half half)>;
 std::vector<int> adaptive_bake(const std::vector<bool>& sun_up, const RenderFrames& render,
-                               const MiddleTest& middle_ok);
+                               const MiddleTest& middle_ok, const HalfTest& half_ok = {});
 
 // How far an on-demand bake could go, found with the whole day at hand
 // (bench_adaptive --bounds, docs/adaptive.md "How far the bisection is from the
