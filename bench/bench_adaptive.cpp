@@ -5,12 +5,12 @@
 //     build/bin/bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]
 //         [--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]
 //         [--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]] [--table=FILE]
-//         [--write-predicted=DIR]
+//         [--write-predicted=DIR] [--quiet-halves=on|off]
 //
 // Without --adaptive: the bisection `bake --adaptive` would run, predicted
 // from the uniform bake's frames (its judge, its decisions, its frames), in
 // seconds and without a renderer (--bake-max-failing and --middle-margin are
-// then `bake --adaptive`'s --max-failing and --middle-margin). With
+// then `bake --adaptive`'s --max-failing, --middle-margin and --quiet-halves). With
 // --adaptive: the real adaptive bake. Either way it prints the frames
 // rendered against both of the uniform bake's counts (all its frames: it
 // renders the night too; and its sunlit frames, the fair count against a
@@ -112,7 +112,8 @@ double render_seconds(const Manifest& m) {
 AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& uniform,
                                    const std::string& exposure, const MaxFailing& max_failing,
                                    std::optional<long> middle_margin,
-                                   const std::optional<DenoiseOptions>& denoise) {
+                                   const std::optional<DenoiseOptions>& denoise,
+                                   bool quiet_halves) {
     Manifest growing = uniform;
     for (ManifestFrame& f : growing.frames) f.direct = f.gi = f.noise = "";
     const JudgeOptions options = middle_frame_judge_options(uniform, max_failing, middle_margin);
@@ -133,7 +134,14 @@ AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& 
         summary.intervals.push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
         return judge.passes(r);
     };
-    summary.rendered = adaptive_bake(sun_up, render, middle_ok);
+    const auto half_ok = [&](int a, int mid, int b, Half h) {
+        const PdiffResult r = judge.judge_half(a, mid, b, h);
+        summary.halves.push_back(
+            {a, mid, b, h, r.pixels_failed, judge.passes(r), judge.exposure()});
+        return judge.passes(r);
+    };
+    summary.rendered =
+        adaptive_bake(sun_up, render, middle_ok, quiet_halves ? HalfTest(half_ok) : HalfTest());
     summary.exposure = judge.exposure();
     return summary;
 }
@@ -181,13 +189,15 @@ constexpr const char* kUsage =
     "usage: bench_adaptive --uniform=DIR [--adaptive=DIR] [--denoise] [--intervals]\n           "
     "[--exposure=first|running|VALUE] [--bake-max-failing=N|P%] [--middle-margin=N]\n           "
     "[--maps=DIR] [--pack=PACK] [--bounds[=MAX_GAP]] [--table=FILE]\n           "
-    "[--write-predicted=DIR]\n(what it measures: the head of bench/bench_adaptive.cpp; its "
+    "[--write-predicted=DIR] [--quiet-halves=on|off]\n(what it measures: the head of "
+    "bench/bench_adaptive.cpp; its "
     "figures: docs/)\n";
 
 int main(int argc, char** argv) try {
     if (sunlapse::bench::asked_for_help(argc, argv, kUsage)) return 0;
     std::string uniform_text, adaptive_text, exposure = "running", bake_max_failing, maps_text,
-                                             middle_margin, pack_text, table_text, predicted_text;
+                                             middle_margin, pack_text, table_text, predicted_text,
+                                             quiet_halves = "on";
     bool print_intervals = false, denoise = false;
     int bounds_gap = 0;  // 0: no --bounds
     for (int i = 1; i < argc; ++i)
@@ -211,6 +221,7 @@ int main(int argc, char** argv) try {
                    !bench::parse_flag(argv[i], "--exposure", exposure) &&
                    !bench::parse_flag(argv[i], "--bake-max-failing", bake_max_failing) &&
                    !bench::parse_flag(argv[i], "--middle-margin", middle_margin) &&
+                   !bench::parse_flag(argv[i], "--quiet-halves", quiet_halves) &&
                    !bench::parse_flag(argv[i], "--pack", pack_text) &&
                    !bench::parse_flag(argv[i], "--table", table_text) &&
                    !bench::parse_flag(argv[i], "--maps", maps_text) &&
@@ -219,6 +230,8 @@ int main(int argc, char** argv) try {
             std::fprintf(stderr, "bench_adaptive: unknown argument %s\n", argv[i]);
             return 2;
         }
+    if (quiet_halves != "on" && quiet_halves != "off")
+        throw Error("--quiet-halves: '" + quiet_halves + "' is not on or off");
     if (uniform_text.empty()) {
         std::fprintf(stderr, "usage: bench_adaptive --uniform=DIR [--adaptive=DIR]\n");
         return 2;
@@ -253,7 +266,8 @@ int main(int argc, char** argv) try {
             bake_max_failing.empty() ? MaxFailing{} : MaxFailing::parse(bake_max_failing),
             middle_margin.empty() ? std::nullopt
                                   : std::optional<long>(parse_middle_margin(middle_margin)),
-            denoise ? std::optional<DenoiseOptions>(DenoiseOptions{}) : std::nullopt);
+            denoise ? std::optional<DenoiseOptions>(DenoiseOptions{}) : std::nullopt,
+            quiet_halves == "on");
         for (int t : predicted.rendered) adaptive_rendered[t] = true;
         std::printf(
             "predicted adaptive bake (from the uniform frames): %zu intervals judged, "
@@ -261,11 +275,25 @@ int main(int argc, char** argv) try {
             "%ld)\n",
             predicted.intervals.size(), predicted.exposure, predicted.middle_allowance_pixels,
             predicted.allowance_pixels);
+        if (quiet_halves == "on")
+            std::printf(
+                "halves of failed intervals judged by their ends: %zu, %ld accepted "
+                "without their middle frame\n",
+                predicted.halves.size(),
+                long(std::count_if(predicted.halves.begin(), predicted.halves.end(),
+                                   [](const JudgedHalf& h) { return h.passed; })));
         if (print_intervals)
             for (const JudgedInterval& i : predicted.intervals)
                 std::printf("  interval %d-%d (minutes %d-%d), middle %d: %ld pixels fail%s\n",
                             i.first, i.last, um.frames[i.first].minute, um.frames[i.last].minute,
                             i.middle, i.pixels_failed, i.passed ? "" : " (split)");
+        if (print_intervals)
+            for (const JudgedHalf& h : predicted.halves)
+                std::printf(
+                    "  half %d-%d of interval %d-%d-%d: %ld pixels neither witness "
+                    "passes%s\n",
+                    h.half_first(), h.half_last(), h.first, h.middle, h.last, h.pixels_failed,
+                    h.passed ? " (accepted)" : "");
         if (!predicted_text.empty()) {
             write_predicted_bake(predicted_text, uniform_dir, um, adaptive_rendered);
             write_adaptive_record(predicted_text, um, predicted);  // as the bake leaves it

@@ -2,7 +2,8 @@
 //     [--threads N] [--frames A:B] [--force] [--emit-jobs FILE]
 //     [--farm slurm [--partition P] [--max-parallel N] [--sbatch-arg=ARG]...
 //      [--no-wait] [--status]]   (sunlapse/farm.h, docs/farm.md)
-//     [--adaptive [--max-failing N|P%] [--middle-margin N] [--denoise auto|on|off]]
+//     [--adaptive [--max-failing N|P%] [--middle-margin N] [--denoise auto|on|off]
+//      [--quiet-halves on|off]]
 //       (sunlapse/adaptive_bake.h, docs/adaptive.md)
 // Plans the day (as `plan` does), then renders every frame's direct and GI
 // images and the sky once, resumably; see sunlapse/bake.h and docs/bake.md.
@@ -28,6 +29,7 @@ struct BakeVerbOptions {
     int threads = 0;
     std::string frames;
     bool force = false;
+    std::string quiet_halves = "on";
     std::string emit_jobs;
     // --farm slurm
     std::string farm;
@@ -91,7 +93,8 @@ void run(const BakeVerbOptions& o) {
             options, o.max_failing.empty() ? MaxFailing{} : MaxFailing::parse(o.max_failing),
             parse_denoise_mode(o.denoise),
             o.middle_margin.empty() ? std::nullopt
-                                    : std::optional<long>(parse_middle_margin(o.middle_margin)));
+                                    : std::optional<long>(parse_middle_margin(o.middle_margin)),
+            o.quiet_halves == "on");
         return;
     }
     run_bake(options);
@@ -150,6 +153,12 @@ const Registration registration(20, [](CLI::App& app) {
     verb->add_option("--denoise", o->denoise,
                      "--adaptive's judge judges denoised frames: auto|on|off, as import's")
         ->check(CLI::IsMember({"auto", "on", "off"}))
+        ->needs(adaptive);
+    verb->add_option("--quiet-halves", o->quiet_halves,
+                     "--adaptive: accept a half of a failed interval without rendering its middle "
+                     "when its two ends agree where the interval's middle failed: on|off "
+                     "(default: on)")
+        ->check(CLI::IsMember({"on", "off"}))
         ->needs(adaptive);
     verb->callback([o] { run(*o); });
 });

@@ -7,7 +7,9 @@
 // (interpolated_frame_noise()), so ends noisier than the middle pass too; and
 // with the importer's numbers exactly given that noise as the middle's (same
 // exposure rule, same failing pixels, the same guided denoising when the bake
-// has screen features).
+// has screen features). AdaptiveQuietHalves: a failed interval's half judged
+// by its ends before its middle is rendered (judge_half()), on days whose
+// light patch switches on between two frames.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -391,17 +393,23 @@ TEST(AdaptiveBakeMargin, TheDefaultIsASixthOfTheAllowanceRoundedUp) {
 // The bisection `bake --adaptive` runs (keyframes.h adaptive_bake()) with
 // every frame already on disk, judged by the middle frame's judge as
 // run_adaptive_bake() sets it up: the frames it would render.
+// With `quiet_halves`, a failed interval's halves are judged by
+// judge_half() as run_adaptive_bake() judges them by default.
 std::vector<int> bisected(const WrittenBake& bake, const MaxFailing& allowance, long margin,
-                          std::vector<JudgedInterval>* judged) {
+                          std::vector<JudgedInterval>* judged, bool quiet_halves = false) {
     MiddleFrameJudge judge(bake.dir, bake.manifest,
                            middle_frame_judge_options(bake.manifest, allowance, margin));
+    const auto half_ok = [&](int a, int mid, int b, Half h) {
+        return judge.passes(judge.judge_half(a, mid, b, h));
+    };
     return adaptive_bake(
-        std::vector<bool>(kFrames, true), [](const std::vector<int>&) {},
+        std::vector<bool>(bake.manifest.frames.size(), true), [](const std::vector<int>&) {},
         [&](int a, int mid, int b) {
             const PdiffResult r = judge.judge(a, mid, b);
             judged->push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
             return judge.passes(r);
-        });
+        },
+        quiet_halves ? HalfTest(half_ok) : HalfTest());
 }
 
 TEST(AdaptiveBakeMargin, AMiddleFrameFailingByExactlyTheMarginIsSplit) {
@@ -429,6 +437,191 @@ TEST(AdaptiveBakeMargin, AMiddleFrameFailingByExactlyTheMarginIsSplit) {
     EXPECT_NE(std::find(split.begin(), split.end(), 6), split.end());
     // An import allowing one more pixel gives the margin's room back.
     EXPECT_EQ(bisected(bake, pixels(n + 1), 1, &with_room), (std::vector<int>{0, kMiddle, 8}));
+}
+
+// A light patch that switches on between two frames and stays (a sun patch
+// reaching a wall): from frame `on_from` on, `patch` more indirect light in a
+// 12 x 10 rectangle beside the sunlit one (test::sunlit_direct(), whose light
+// would hide it), over smooth light that changes by `slope` a frame (0:
+// steady, so the frames agree wherever the patch is not; outside the
+// rectangle only, unless `slope_in_patch`). No noise, so that only the light
+// tells frames from their interpolation.
+test::SyntheticDay step_day(int frames, int on_from, float patch, float slope = 0.0f,
+                            bool slope_in_patch = true) {
+    test::SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = test::minutes_from(420, 30, frames);
+    const auto background = test::low_rank_indirect(
+        day.width, day.height,
+        {[=](int f) { return 0.2f + slope * f; }, [=](int f) { return 0.1f + 0.5f * slope * f; }});
+    const Image steady = background(0);
+    day.indirect = [=](int f) {
+        Image image = background(f);
+        for (int y = 10; y < 20; ++y)
+            for (int x = 32; x < 44; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    if (!slope_in_patch) image.at(x, y, c) = steady.at(x, y, c);
+                    if (f >= on_from) image.at(x, y, c) += patch;
+                }
+        return image;
+    };
+    return day;
+}
+
+// Frame t interpolated from a and b, judged by the importer's judge against
+// the frame itself: whether a bake that skipped t would show it.
+long importer_failing_between(const WrittenBake& bake, int a, int t, int b) {
+    const Bake read = read_bake(bake.dir);
+    const CompositeJudge importer(read, read.indirect,
+                                  std::vector<bool>(read.manifest.frames.size(), true),
+                                  options_for(read.manifest));
+    return importer
+        .judge(t, interpolated_indirect(read.indirect[a], read.indirect[b],
+                                        alpha_of(read.manifest, a, t, b)))
+        .pixels_failed;
+}
+
+TEST(AdaptiveQuietHalves, TheStepModelsRatioScalesTheShortHalfOnly) {
+    EXPECT_DOUBLE_EQ(step_model_ratio(0.5, Half::First), 1.0);
+    EXPECT_DOUBLE_EQ(step_model_ratio(0.5, Half::Second), 1.0);
+    // A 3-step interval's middle at 1/3: a step in the second half shows a
+    // third of itself at the middle and half at the half's own middle.
+    EXPECT_DOUBLE_EQ(step_model_ratio(1.0 / 3.0, Half::Second), 1.5);
+    EXPECT_DOUBLE_EQ(step_model_ratio(1.0 / 3.0, Half::First), 1.0);  // 0.75, never below 1
+    EXPECT_DOUBLE_EQ(step_model_ratio(4.0 / 9.0, Half::Second), 1.125);
+}
+
+TEST(AdaptiveQuietHalves, AHalfWhoseEndsAgreeWhereTheMiddleFailedIsAcceptedAndTheOtherIsNot) {
+    // The patch switches on at frame 7 of 0-8: the middle frame 4 is dark
+    // there where the interpolation of 0 and 8 is half lit.
+    const WrittenBake bake = write_day(step_day(kFrames, 7, 0.3f));
+    MiddleFrameJudge judge(bake.dir, bake.manifest,
+                           middle_frame_judge_options(bake.manifest, MaxFailing{}, std::nullopt));
+    ASSERT_FALSE(judge.passes(judge.judge(0, kMiddle, kFrames - 1)))
+        << "the patch must make the middle frame fail";
+    // [0, 4]: dark at both ends where the middle failed, linear elsewhere.
+    const PdiffResult first = judge.judge_half(0, kMiddle, kFrames - 1, Half::First);
+    EXPECT_EQ(first.pixels_failed, 0);
+    EXPECT_TRUE(judge.passes(first));
+    // [4, 8]: dark at 4, lit at 8, where the middle failed: neither witness.
+    const PdiffResult second = judge.judge_half(0, kMiddle, kFrames - 1, Half::Second);
+    EXPECT_FALSE(judge.passes(second));
+    // Only inside the patch (12 x 10 pixels, and what the metric's pyramid
+    // spreads of its edges: a few pixels around).
+    EXPECT_LE(second.pixels_failed, 16 * 14);
+    ASSERT_EQ(second.failure_map.size(), std::size_t(48 * 36));
+    EXPECT_EQ(second.failure_map[std::size_t(32 * 48 + 2)], 0);  // far from the patch
+    // And that is the truth: the first half's frames are invisible when
+    // interpolated from its ends, the second half's middle is not.
+    for (int t = 1; t < kMiddle; ++t) EXPECT_EQ(importer_failing_between(bake, 0, t, kMiddle), 0);
+    EXPECT_GT(importer_failing_between(bake, kMiddle, 6, kFrames - 1), 6);
+}
+
+TEST(AdaptiveQuietHalves, UnderLightThatChangesVisiblyAcrossTheHalfItIsSplit) {
+    // The same patch, and light that brightens by 0.015 a frame (about 7 %
+    // of itself) everywhere: 0 and 4 no longer agree in the patch, so only the
+    // middle's residual could vouch there, and it failed. The half is
+    // split, as the bisection splits it: the rule never accepts on the
+    // ends' word where the ends differ.
+    const WrittenBake bake = write_day(step_day(kFrames, 7, 0.3f, /*slope=*/0.015f));
+    MiddleFrameJudge judge(bake.dir, bake.manifest,
+                           middle_frame_judge_options(bake.manifest, MaxFailing{}, std::nullopt));
+    ASSERT_FALSE(judge.passes(judge.judge(0, kMiddle, kFrames - 1)));
+    EXPECT_FALSE(judge.passes(judge.judge_half(0, kMiddle, kFrames - 1, Half::First)));
+}
+
+TEST(AdaptiveQuietHalves, WhereTheLightChangesLinearlyTheMiddleVouchesForTheHalf) {
+    // The light brightens everywhere but in the patch's rectangle, which is
+    // steady until the patch: 0 and 4 differ over most of the image, where
+    // the middle frame passed (the change is linear), and agree where it
+    // failed. Each witness covers what the other cannot.
+    const WrittenBake bake =
+        write_day(step_day(kFrames, 7, 0.3f, /*slope=*/0.015f, /*slope_in_patch=*/false));
+    MiddleFrameJudge judge(bake.dir, bake.manifest,
+                           middle_frame_judge_options(bake.manifest, MaxFailing{}, std::nullopt));
+    ASSERT_FALSE(judge.passes(judge.judge(0, kMiddle, kFrames - 1)));
+    EXPECT_TRUE(judge.passes(judge.judge_half(0, kMiddle, kFrames - 1, Half::First)));
+    EXPECT_FALSE(judge.passes(judge.judge_half(0, kMiddle, kFrames - 1, Half::Second)));
+    for (int t = 1; t < kMiddle; ++t) EXPECT_EQ(importer_failing_between(bake, 0, t, kMiddle), 0);
+}
+
+TEST(AdaptiveQuietHalves, EndsThatOneEndsLightHidesAreStillSeenAtTheOther) {
+    // The patch switching on at frame 7, and at frame 8 direct sunlight
+    // over the patch's rectangle so bright that the display clips it: there
+    // 8's indirect light and 4's look the same, at 4 they do not. The
+    // frames of [4, 8] are lit like either end, so both ends are looked at.
+    test::SyntheticDay day = step_day(kFrames, 7, 0.3f);
+    day.direct = [&](int f) {
+        Image direct = test::sunlit_direct(day.width, day.height, 1.0f);
+        if (f == kFrames - 1)
+            for (int y = 10; y < 20; ++y)
+                for (int x = 32; x < 44; ++x)
+                    for (int c = 0; c < 3; ++c) direct.at(x, y, c) = 4.0f;
+        return direct;
+    };
+    const WrittenBake bake = write_day(day);
+    MiddleFrameJudge judge(bake.dir, bake.manifest,
+                           middle_frame_judge_options(bake.manifest, MaxFailing{}, std::nullopt));
+    ASSERT_FALSE(judge.passes(judge.judge(0, kMiddle, kFrames - 1)));
+    EXPECT_FALSE(judge.passes(judge.judge_half(0, kMiddle, kFrames - 1, Half::Second)));
+    EXPECT_GT(importer_failing_between(bake, kMiddle, 6, kFrames - 1), 6);
+
+    // The same day backwards (the patch leaving at 2, the glare at 0): the
+    // half [0, 4], whose first end hides the patch.
+    test::SyntheticDay backwards = day;
+    backwards.indirect = [&](int f) { return day.indirect(kFrames - 1 - f); };
+    backwards.direct = [&](int f) { return day.direct(kFrames - 1 - f); };
+    const WrittenBake reversed = write_day(backwards, test::scratch_dir() / "backwards");
+    MiddleFrameJudge judge_back(
+        reversed.dir, reversed.manifest,
+        middle_frame_judge_options(reversed.manifest, MaxFailing{}, std::nullopt));
+    ASSERT_FALSE(judge_back.passes(judge_back.judge(0, kMiddle, kFrames - 1)));
+    EXPECT_FALSE(judge_back.passes(judge_back.judge_half(0, kMiddle, kFrames - 1, Half::First)));
+    EXPECT_GT(importer_failing_between(reversed, 0, 2, kMiddle), 6);
+}
+
+TEST(AdaptiveQuietHalves, AnOffCentreMiddlesResidualIsScaledBeforeItVouchesForAHalf) {
+    // Frames 0-3, the patch on at 3: the middle frame 1 sees a third of the
+    // step against its interpolation, frame 2 (the half [1, 3]'s middle) half
+    // of it. The brightest patch whose third the middle still passes:
+    float level = 0;
+    for (float p = 0.01f; p < 2.0f; p *= 1.25f) {
+        const WrittenBake probe = write_day(step_day(4, 3, p));
+        MiddleFrameJudge judge(probe.dir, probe.manifest,
+                               middle_frame_judge_options(probe.manifest, MaxFailing{}, 0));
+        if (!judge.passes(judge.judge(0, 1, 3))) break;
+        level = p;
+    }
+    ASSERT_GT(level, 0.0f) << "even the faintest patch failed the middle frame";
+    const WrittenBake bake = write_day(step_day(4, 3, level));
+    ASSERT_GT(importer_failing_between(bake, 1, 2, 3), 6)
+        << "at " << level << " the half's middle must show the step where the middle did not";
+    MiddleFrameJudge judge(bake.dir, bake.manifest,
+                           middle_frame_judge_options(bake.manifest, MaxFailing{}, 0));
+    ASSERT_TRUE(judge.passes(judge.judge(0, 1, 3)));
+    // Unscaled, the middle's pass would vouch for [1, 3], whose ends differ
+    // in the patch; scaled by 1.5 it does not.
+    EXPECT_FALSE(judge.passes(judge.judge_half(0, 1, 3, Half::Second)));
+}
+
+TEST(AdaptiveQuietHalves, OnAStepDayTheQuietHalvesRenderFewerFramesAndSkipNothingVisible) {
+    // 0-16, the patch on at 11. The bisection alone renders 0, 4, 8, 9, 10,
+    // 11, 12, 14, 16; with quiet halves [0, 8], [8, 10] and [12, 16] have
+    // ends that agree in the patch and are accepted without their middles.
+    const WrittenBake bake = write_day(step_day(17, 11, 0.3f));
+    std::vector<JudgedInterval> plain, quiet;
+    EXPECT_EQ(bisected(bake, MaxFailing{}, 0, &plain),
+              (std::vector<int>{0, 4, 8, 9, 10, 11, 12, 14, 16}));
+    const std::vector<int> frames = bisected(bake, MaxFailing{}, 0, &quiet, /*quiet_halves=*/true);
+    EXPECT_EQ(frames, (std::vector<int>{0, 8, 10, 11, 12, 16}));
+    // Every frame skipped, interpolated from its rendered neighbours, is
+    // invisible by the importer's judge (its 0.02 % of 48 x 36 is no pixel).
+    for (std::size_t i = 0; i + 1 < frames.size(); ++i)
+        for (int t = frames[i] + 1; t < frames[i + 1]; ++t) {
+            SCOPED_TRACE("frame " + std::to_string(t));
+            EXPECT_EQ(importer_failing_between(bake, frames[i], t, frames[i + 1]), 0);
+        }
 }
 
 TEST(AdaptiveBakeCli, ABadMiddleMarginIsRefusedNamingTheOption) {

@@ -358,7 +358,9 @@ TEST(LeftoverTemporaries, OnlyTemporariesGoAndLinksAreNotFollowed) {
 // does (temporary + rename), logs which frames it rendered, and fails on
 // request: FAKE_FAIL_FRAME exits 1 there, FAKE_SKIP_FRAME exits 0 without it,
 // FAKE_NO_SKY writes no sky, FAKE_EXIT exits with that status after writing all,
-// FAKE_ATLAS_FAIL fails --prepare-atlas as blender_atlas.py does.
+// FAKE_ATLAS_FAIL fails --prepare-atlas as blender_atlas.py does. The light
+// can change: from frame $FAKE_STEP_FRAME on, the GI image is
+// $FAKE_STEP_TEMPLATE; $FAKE_NOISE_TEMPLATE, when set, is every noise image.
 constexpr const char* kFakeBlender = R"PY(#!/usr/bin/env python3
 import os, shutil, sys, time
 if "--version" in sys.argv:
@@ -372,12 +374,13 @@ template = os.environ["FAKE_TEMPLATE"]
 if "--prepare-atlas" in a and os.environ.get("FAKE_ATLAS_FAIL"):
     print("blender_render: error: atlas.texels_per_meter: the charts do not fit (fake)", flush=True)
     sys.exit(1)
-def put(relative):
+def put(relative, source=None):
     final = os.path.join(out, relative)
     os.makedirs(os.path.dirname(final), exist_ok=True)
     temp = final + ".tmp-%d.exr" % os.getpid()
-    shutil.copy(template, temp)
+    shutil.copy(source or template, temp)
     os.replace(temp, final)
+step = int(os.environ.get("FAKE_STEP_FRAME", "-1"))
 if "--sky" in a and not os.environ.get("FAKE_NO_SKY"):
     put("sky.exr")
 for f in frames:
@@ -388,8 +391,8 @@ for f in frames:
     if str(f) == os.environ.get("FAKE_SKIP_FRAME"):
         continue
     put("direct/%04d.exr" % f)
-    put("gi/%04d.exr" % f)
-    put("noise/%04d.exr" % f)
+    put("gi/%04d.exr" % f, os.environ["FAKE_STEP_TEMPLATE"] if 0 <= step <= f else None)
+    put("noise/%04d.exr" % f, os.environ.get("FAKE_NOISE_TEMPLATE"))
     with open(os.path.join(out, "fake-rendered.txt"), "a") as log:
         log.write("%d\n" % f)
     print("sunlapse: done frame %d direct+gi 0.5" % f, flush=True)
@@ -406,15 +409,17 @@ class FakeBlenderBake : public ::testing::Test {
         write_exr(dir_ / "template.exr", Image(64, 48, 3, 0.25f));
         path_.emplace("PATH", (dir_ / "bin").string() + ":" + std::getenv("PATH"));
         template_.emplace("FAKE_TEMPLATE", (dir_ / "template.exr").string());
-        for (const char* name : {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY",
-                                 "FAKE_EXIT", "FAKE_ATLAS_FAIL"})
+        for (const char* name :
+             {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY", "FAKE_EXIT",
+              "FAKE_ATLAS_FAIL", "FAKE_STEP_FRAME", "FAKE_STEP_TEMPLATE", "FAKE_NOISE_TEMPLATE"})
             ::unsetenv(name);
         spec_ = write_tiny_spec(dir_, TinySpec{});
         out_ = dir_ / "out";
     }
     void TearDown() override {
-        for (const char* name : {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY",
-                                 "FAKE_EXIT", "FAKE_ATLAS_FAIL"})
+        for (const char* name :
+             {"FAKE_FAIL_FRAME", "FAKE_SKIP_FRAME", "FAKE_DELAY", "FAKE_NO_SKY", "FAKE_EXIT",
+              "FAKE_ATLAS_FAIL", "FAKE_STEP_FRAME", "FAKE_STEP_TEMPLATE", "FAKE_NOISE_TEMPLATE"})
             ::unsetenv(name);
     }
 
@@ -457,6 +462,59 @@ TEST_F(FakeBlenderBake, RendersEveryFrameAndCompletesTheManifest) {
     // Two processes, two logs, each with our header and the renderer's lines.
     EXPECT_TRUE(fs::exists(out_ / "logs" / "frames-0000-0001-sky.log"));
     EXPECT_CONTAINS(read_text(out_ / "logs" / "frames-0002-0003.log"), "sunlapse: done frame 3");
+}
+
+// A light patch that appears at frame 1 and stays: the middle frame 1 fails
+// against the interpolation of 0 and 3, and the half [1, 3], whose ends
+// agree where it failed, is accepted without rendering frame 2
+// (docs/adaptive.md "Quiet halves"), recorded, and said.
+TEST_F(FakeBlenderBake, AnAdaptiveBakeAcceptsAQuietHalfWithoutRenderingItsMiddle) {
+    // Every image a sunlit rectangle on the left and shade (the fake writes
+    // it as direct, GI and sky, so no indirect light at all), and from frame
+    // 1 on a patch of indirect light in the shade on the right.
+    Image shade(64, 48, 3, 0.1f);
+    for (int y = 12; y < 36; ++y)
+        for (int x = 4; x < 28; ++x)
+            for (int c = 0; c < 3; ++c) shade.at(x, y, c) = 1.0f;
+    write_exr(dir_ / "template.exr", shade);
+    Image lit = shade;
+    for (int y = 10; y < 30; ++y)
+        for (int x = 36; x < 56; ++x)
+            for (int c = 0; c < 3; ++c) lit.at(x, y, c) += 0.3f;
+    write_exr(dir_ / "lit.exr", lit);
+    write_exr(dir_ / "quiet.exr", Image(64, 48, 3, 0.0f));  // no noise: nothing forgiven
+    const ScopedEnv step("FAKE_STEP_FRAME", "1");
+    const ScopedEnv step_template("FAKE_STEP_TEMPLATE", (dir_ / "lit.exr").string());
+    const ScopedEnv noise("FAKE_NOISE_TEMPLATE", (dir_ / "quiet.exr").string());
+    RunResult r = bake("--adaptive --denoise off");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    auto frames = rendered();
+    std::sort(frames.begin(), frames.end());
+    EXPECT_EQ(frames, (std::vector<int>{0, 1, 3}));
+    EXPECT_EQ(manifest()["frames"][2]["gi"], "");
+    const auto record = nlohmann::json::parse(read_text(out_ / "adaptive.json"));
+    ASSERT_EQ(record["intervals"].size(), 1u) << record.dump(2);
+    EXPECT_FALSE(record["intervals"][0]["accepted"].get<bool>());
+    ASSERT_EQ(record["halves"].size(), 1u) << record.dump(2);  // [0, 1] is one step
+    const auto& half = record["halves"][0];
+    EXPECT_EQ(half["first"], 1);
+    EXPECT_EQ(half["last"], 3);
+    EXPECT_EQ(half["interval"], (std::vector<int>{0, 1, 3}));
+    EXPECT_EQ(half["unvouched_pixels"], 0);
+    EXPECT_TRUE(half["accepted"].get<bool>());
+    EXPECT_CONTAINS(r.output, "1 half judged by their ends, 1 accepted");
+    EXPECT_CONTAINS(read_text(out_ / "adaptive.svg"), "half accepted by its ends");
+
+    // Without quiet halves the same folder's bisection asks for frame 2 too
+    // (0, 1 and 3 are already valid), and records no halves.
+    r = bake("--adaptive --denoise off --quiet-halves off");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_EQ(rendered().size(), 4u) << r.output;
+    EXPECT_EQ(rendered().back(), 2);
+    EXPECT_TRUE(nlohmann::json::parse(read_text(out_ / "adaptive.json"))["halves"].empty());
+    // And the option is --adaptive's, on or off.
+    EXPECT_NE(bake("--quiet-halves off").exit_code, 0);
+    EXPECT_NE(bake("--adaptive --quiet-halves maybe").exit_code, 0);
 }
 
 TEST_F(FakeBlenderBake, RerunRendersOnlyWhatIsMissingOrBroken) {

@@ -164,26 +164,77 @@ float MiddleFrameJudge::exposure() {
 }
 
 PdiffResult MiddleFrameJudge::judge(int first, int middle, int last) {
+    return judge_residual(first, middle, last, 1.0, /*want_map=*/false);
+}
+
+PdiffResult MiddleFrameJudge::judge_residual(int first, int middle, int last, double scale,
+                                             bool want_map) {
     const float day = exposure();
     const auto minute = [&](int t) { return manifest_->frames[std::size_t(t)].minute; };
     const double alpha =
         double(minute(middle) - minute(first)) / double(minute(last) - minute(first));
-    const Image interpolated =
-        interpolated_indirect(load(first).indirect, load(last).indirect, alpha);
+    Image candidate = interpolated_indirect(load(first).indirect, load(last).indirect, alpha);
+    const Image& rendered = load(middle).indirect;
+    if (scale != 1.0)
+        for (std::size_t i = 0; i < candidate.pixels.size(); ++i)
+            candidate.pixels[i] = float(double(rendered.pixels[i]) +
+                                        scale * double(candidate.pixels[i] - rendered.pixels[i]));
     JudgedFrame frame = judged(middle);
     Image band;
     if (has_noise(middle)) {
-        band = noise_band(interpolated_frame_noise(load(middle).noise, load(first).noise,
-                                                   load(last).noise, alpha),
-                          options_.noise_band_sigmas);
+        Image noise = interpolated_frame_noise(load(middle).noise, load(first).noise,
+                                               load(last).noise, alpha);
+        if (scale != 1.0)
+            for (float& v : noise.pixels) v = float(double(v) * scale);
+        band = noise_band(noise, options_.noise_band_sigmas);
         frame.band = &band;
     }
-    return judge_frame(frame, interpolated, day, options_);
+    return judge_frame(frame, candidate, day, options_, want_map);
+}
+
+PdiffResult MiddleFrameJudge::judge_held(int from, int at) {
+    const float day = exposure();
+    JudgedFrame frame = judged(at);
+    Image band;
+    if (has_noise(at)) {
+        // The residual I_from - I_at carries both frames' noise: the band of
+        // a middle frame whose ends are both `from` (alpha 0).
+        band = noise_band(
+            interpolated_frame_noise(load(at).noise, load(from).noise, load(from).noise, 0.0),
+            options_.noise_band_sigmas);
+        frame.band = &band;
+    }
+    return judge_frame(frame, load(from).indirect, day, options_, /*want_failure_map=*/true);
+}
+
+PdiffResult MiddleFrameJudge::judge_half(int first, int middle, int last, Half half) {
+    const auto minute = [&](int t) { return manifest_->frames[std::size_t(t)].minute; };
+    const double alpha =
+        double(minute(middle) - minute(first)) / double(minute(last) - minute(first));
+    const PdiffResult curve = judge_residual(first, middle, last, step_model_ratio(alpha, half),
+                                             /*want_map=*/true);
+    const int a = half == Half::First ? first : middle;
+    const int b = half == Half::First ? middle : last;
+    const PdiffResult held_a = judge_held(a, b), held_b = judge_held(b, a);
+    PdiffResult unvouched = curve;
+    unvouched.pixels_failed = 0;
+    for (std::size_t i = 0; i < unvouched.failure_map.size(); ++i) {
+        unvouched.failure_map[i] =
+            curve.failure_map[i] && (held_a.failure_map[i] || held_b.failure_map[i]);
+        unvouched.pixels_failed += unvouched.failure_map[i];
+    }
+    unvouched.pass = passes(unvouched);
+    return unvouched;
+}
+
+double step_model_ratio(double alpha, Half half) {
+    const double share = half == Half::Second ? alpha : 1.0 - alpha;
+    return std::max(1.0, 0.5 / share);
 }
 
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFailing& max_failing,
-                                      DenoiseMode denoise,
-                                      std::optional<long> middle_margin_pixels) {
+                                      DenoiseMode denoise, std::optional<long> middle_margin_pixels,
+                                      bool quiet_halves) {
     // A margin the allowance cannot hold is refused from the spec's image
     // size, before the folder is touched.
     {
@@ -235,7 +286,7 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
     const int sunlit = int(std::count(sun_up.begin(), sun_up.end(), true));
     int level = -1;  // 0: the ends; then each level of middle frames
     int rendered_so_far = 0;
-    std::size_t judged_before = 0;
+    std::size_t judged_before = 0, halves_before = 0;
     const auto report_level = [&] {
         if (level < 1 || summary.intervals.size() == judged_before) return;
         const auto first = summary.intervals.begin() + std::ptrdiff_t(judged_before);
@@ -244,8 +295,17 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
         const std::size_t judged = summary.intervals.size() - judged_before;
         std::cerr << "sunlapse bake --adaptive: level " << level << ": " << judged
                   << (judged == 1 ? " middle frame" : " middle frames") << " judged, " << accepted
-                  << " accepted; " << rendered_so_far << " of " << sunlit
-                  << " sunlit frames rendered\n";
+                  << " accepted; ";
+        if (quiet_halves) {
+            const auto first_half = summary.halves.begin() + std::ptrdiff_t(halves_before);
+            const std::size_t halves = summary.halves.size() - halves_before;
+            std::cerr << halves << (halves == 1 ? " half" : " halves") << " judged by their ends, "
+                      << std::count_if(first_half, summary.halves.end(),
+                                       [](const JudgedHalf& h) { return h.passed; })
+                      << " accepted; ";
+            halves_before = summary.halves.size();
+        }
+        std::cerr << rendered_so_far << " of " << sunlit << " sunlit frames rendered\n";
         judged_before = summary.intervals.size();
     };
     const auto render_and_update = [&](const std::vector<int>& wanted) {
@@ -282,8 +342,16 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
         return judge->passes(r);
     };
 
+    const auto half_ok = [&](int a, int mid, int b, Half h) {
+        const PdiffResult r = judge->judge_half(a, mid, b, h);
+        summary.halves.push_back(
+            {a, mid, b, h, r.pixels_failed, judge->passes(r), judge->exposure()});
+        return judge->passes(r);
+    };
+
     summary.frame_count = n;
-    summary.rendered = adaptive_bake(sun_up, render_and_update, middle_ok);
+    summary.rendered = adaptive_bake(sun_up, render_and_update, middle_ok,
+                                     quiet_halves ? HalfTest(half_ok) : HalfTest());
     report_level();  // the last level
     if (summary.rendered.empty())
         render({}, "bake --adaptive: the sky");  // a night-only day still gets its sky
@@ -293,7 +361,13 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
               << " intervals judged, "
               << std::count_if(summary.intervals.begin(), summary.intervals.end(),
                                [](const JudgedInterval& i) { return i.passed; })
-              << " accepted\n";
+              << " accepted";
+    if (quiet_halves)
+        std::cerr << "; " << summary.halves.size() << " halves judged by their ends, "
+                  << std::count_if(summary.halves.begin(), summary.halves.end(),
+                                   [](const JudgedHalf& h) { return h.passed; })
+                  << " accepted without their middle frame";
+    std::cerr << "\n";
     write_adaptive_record(job.bake_dir, job.manifest, summary);
     remove_leftover_temporaries(job.bake_dir);  // every frame it asked for is there
     std::cerr << "sunlapse bake --adaptive: its decisions are in "
@@ -314,6 +388,15 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
                              {"failing_pixels", i.pixels_failed},
                              {"exposure", i.exposure},
                              {"accepted", i.passed}});
+    nlohmann::json halves = nlohmann::json::array();
+    for (const JudgedHalf& h : summary.halves)
+        halves.push_back({{"first", h.half_first()},
+                          {"last", h.half_last()},
+                          {"minutes", {minute(h.half_first()), minute(h.half_last())}},
+                          {"interval", {h.first, h.middle, h.last}},
+                          {"unvouched_pixels", h.pixels_failed},
+                          {"exposure", h.exposure},
+                          {"accepted", h.passed}});
     std::vector<int> rendered_minutes, sunlit_minutes;
     for (int t : summary.rendered) rendered_minutes.push_back(minute(t));
     for (const ManifestFrame& f : manifest.frames)
@@ -327,6 +410,7 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
         {"exposure", summary.exposure},
         {"denoised", summary.denoised},
         {"intervals", intervals},
+        {"halves", halves},
     };
     write_text_file(bake_dir / kAdaptiveRecordName, record.dump(2) + "\n");
 
@@ -347,6 +431,16 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
         s.x.push_back(minute(i.middle));
         s.y.push_back(double(i.pixels_failed));
     }
+    // A half judged by its ends is drawn at its own middle minute, which was
+    // not rendered when it was accepted.
+    SvgSeries quiet{"half accepted by its ends", "#9467bd"};
+    quiet.markers = true;
+    quiet.line = false;
+    for (const JudgedHalf& h : summary.halves) {
+        if (!h.passed) continue;
+        quiet.x.push_back(0.5 * (minute(h.half_first()) + minute(h.half_last())));
+        quiet.y.push_back(double(h.pixels_failed));
+    }
     SvgSeries allowance{"allowance", "#7f7f7f"};
     allowance.dashed = true;
     allowance.x = {0.0, 1440.0};
@@ -354,6 +448,7 @@ void write_adaptive_record(const fs::path& bake_dir, const Manifest& manifest,
                    double(summary.middle_allowance_pixels)};
     middles.add(accepted);
     middles.add(split);
+    if (!quiet.x.empty()) middles.add(quiet);
     middles.add(allowance);
 
     SvgPlot per_hour = day_plot("Frames rendered per hour", "frames");

@@ -9,7 +9,9 @@
 // all have one; the band is that of the three frames' noise together,
 // interpolated_frame_noise() below), with a margin of pixels below the
 // import's allowance (the middle frame stands for the frames not rendered
-// around it). The exposure is
+// around it); a failed interval's half is accepted without its own middle
+// when its ends agree wherever the interval's middle failed
+// (MiddleFrameJudge::judge_half(), "quiet halves"). The exposure is
 // the importer's rule (day_exposure()) over the frames rendered so far,
 // updated after every level (it can only go down). Night frames are
 // not rendered (no sun, no light with the sky off). Frames not rendered keep
@@ -28,6 +30,7 @@
 #include "sunlapse/composite_judge.h"
 #include "sunlapse/denoise.h"
 #include "sunlapse/import.h"
+#include "sunlapse/keyframes.h"
 
 namespace sunlapse {
 
@@ -83,6 +86,17 @@ JudgeOptions middle_frame_judge_options(const Manifest& manifest, const MaxFaili
 Image interpolated_frame_noise(const Image& middle, const Image& first, const Image& last,
                                double alpha);
 
+// The step model's ratio for a half of an interval whose middle frame sits at
+// `alpha` of its way (in minutes). Where the light at a pixel steps once, by
+// S, inside the second half, the middle frame is off the interval's
+// interpolation by alpha S and the half's own middle is off the half's by
+// S / 2 (the first half: (1 - alpha) S and S / 2), so the middle frame's
+// residual stands for the half's when scaled by 1 / (2 alpha) (1 / (2 (1 -
+// alpha))). A smooth change leaves the half less (a quadratic: a quarter).
+// Never below 1, so that the half is judged at least as strictly as the
+// interval was: 1 at an exact middle, 1.5 for the short half of a 3-step one.
+double step_model_ratio(double alpha, Half half);
+
 // How the adaptive bake judges an interval [first, last] by its middle frame.
 // Frames are read from bake_dir as `manifest` names them (direct, gi and the
 // optional noise image; the manifest is referenced, so frames rendered after
@@ -110,6 +124,20 @@ class MiddleFrameJudge {
     // (in time, with the importer's float weights), beyond the noise band of
     // interpolated_frame_noise() when the middle frame has a noise image.
     PdiffResult judge(int first, int middle, int last);
+    // A half of an interval whose middle frame failed judge(), judged before
+    // the half's own middle is rendered (`bake --adaptive --quiet-halves`,
+    // docs/adaptive.md "Quiet halves"). Each pixel has two witnesses that
+    // the half's frames look like its interpolation:
+    // - the interval's middle frame, where it passes judge() with its
+    //   residual (and band) scaled by step_model_ratio() for this half: the
+    //   evidence on which the bisection accepts a whole interval;
+    // - the half's two ends, where each one's indirect light, held at the
+    //   other's minute, passes beyond the band of their noise: the light does
+    //   not change there, and a pixel that changes monotonically stays
+    //   within what its ends differ by.
+    // pixels_failed (and the failure map) are the pixels that neither
+    // witness passes; passes() applies the middle frame's allowance.
+    PdiffResult judge_half(int first, int middle, int last, Half half);
     bool passes(const PdiffResult& result) const {
         return result.pixels_failed <= options_.max_failing_pixels;
     }
@@ -124,6 +152,10 @@ class MiddleFrameJudge {
     };
     const LoadedFrame& load(int t);
     JudgedFrame judged(int t);
+    // judge() with the residual and its noise scaled by `scale`.
+    PdiffResult judge_residual(int first, int middle, int last, double scale, bool want_map);
+    // `from`'s indirect light as the candidate for frame `at`.
+    PdiffResult judge_held(int from, int at);
 
     std::filesystem::path dir_;
     const Manifest* manifest_;
@@ -145,10 +177,22 @@ struct JudgedInterval {
     float exposure = 0.0f;  // the judge's then (it follows the frames rendered)
 };
 
+// One half of a failed interval, judged without its middle (judge_half()).
+struct JudgedHalf {
+    int first = 0, middle = 0, last = 0;  // the interval's frame indices
+    Half half = Half::First;
+    long pixels_failed = 0;  // the pixels neither witness passes
+    bool passed = false;     // accepted: its middle is not rendered
+    float exposure = 0.0f;
+    int half_first() const { return half == Half::First ? first : middle; }
+    int half_last() const { return half == Half::First ? middle : last; }
+};
+
 struct AdaptiveBakeSummary {
     int frame_count = 0;                    // frames in the plan
     std::vector<int> rendered;              // frames rendered (or already valid), in time order
     std::vector<JudgedInterval> intervals;  // in the order judged
+    std::vector<JudgedHalf> halves;         // in the order judged (none without quiet halves)
     float exposure = 1.0f;                  // the judge's
     bool denoised = false;                  // the judge judged denoised frames
     long allowance_pixels = 0;              // the import's max_failing, in pixels
@@ -177,9 +221,12 @@ struct AdaptiveBakeSummary {
 void write_adaptive_record(const std::filesystem::path& bake_dir, const Manifest& manifest,
                            const AdaptiveBakeSummary& summary);
 
+// `quiet_halves`: a failed interval's halves are judged by judge_half()
+// before their middles are rendered (`--quiet-halves on`, the default).
 AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options,
                                       const MaxFailing& max_failing = {},
                                       DenoiseMode denoise = DenoiseMode::Auto,
-                                      std::optional<long> middle_margin_pixels = std::nullopt);
+                                      std::optional<long> middle_margin_pixels = std::nullopt,
+                                      bool quiet_halves = true);
 
 }  // namespace sunlapse
