@@ -24,7 +24,7 @@ import subprocess
 import threading
 
 import bpy
-from bpy.props import EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
 bl_info = {
     "name": "sunlapse",
@@ -80,6 +80,13 @@ class SunlapseSettings(bpy.types.PropertyGroup):
     spec_path: StringProperty(name="Spec", subtype="FILE_PATH", default="//sunlapse/day.json",
                               description="Bake spec to write; the scene goes beside it as .glb")
     bake_dir: StringProperty(name="Bake folder", subtype="DIR_PATH", default="//sunlapse/bake")
+    adaptive: BoolProperty(name="Adaptive", default=False,
+                           description="Render only the frames the keyframe bisection asks for "
+                                       "(sunlapse bake --adaptive, docs/adaptive.md)")
+    replace_changed: BoolProperty(name="Replace a changed bake", default=False,
+                                  description="When the bake folder holds a bake of another spec, "
+                                              "discard its frames and bake this one there "
+                                              "(sunlapse bake --force)")
     # Last state of a bake, for the panel (and for tests in background Blender).
     progress: StringProperty(name="Progress", default="")
     status: StringProperty(name="Status", default="")
@@ -236,6 +243,10 @@ class SUNLAPSE_OT_bake(bpy.types.Operator):
         spec_path = write_spec(context)
         bake_dir = absolute(settings.bake_dir)
         command = [sunlapse_binary(context), "bake", spec_path, "-o", bake_dir]
+        if settings.adaptive:
+            command.append("--adaptive")
+        if settings.replace_changed:
+            command.append("--force")
         try:
             self.bake = BakeProcess(command)
         except OSError as error:
@@ -336,6 +347,9 @@ class SUNLAPSE_PT_panel(bpy.types.Panel):
         col = layout.column(align=True)
         col.prop(settings, "spec_path")
         col.prop(settings, "bake_dir")
+        row = layout.row(align=True)
+        row.prop(settings, "adaptive")
+        row.prop(settings, "replace_changed")
         row = layout.row(align=True)
         row.operator(SUNLAPSE_OT_write_spec.bl_idname)
         row.operator(SUNLAPSE_OT_bake.bl_idname)

@@ -149,6 +149,19 @@ TEST_F(Addon, BakeRunsTheBinaryAndFollowsItsProgress) {
               "bake " + spec_path().string() + " -o " + (dir_ / "bake").string() + "\n");
 }
 
+// The panel's two switches become bake's options: a user who changed the
+// day could not bake it into the same folder (bake refuses a changed spec
+// without --force), nor ask for the adaptive bake.
+TEST_F(Addon, BakePassesAdaptiveAndReplaceChangedAsBakesOptions) {
+    const fs::path fake = fake_sunlapse(0);
+    const auto r = drive("--bake --adaptive --replace-changed --binary " + quoted(fake));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("addon_driver: bake FINISHED"), std::string::npos) << r.output;
+    EXPECT_EQ(read_text(dir_ / "fake-args"), "bake " + spec_path().string() + " -o " +
+                                                 (dir_ / "bake").string() +
+                                                 " --adaptive --force\n");
+}
+
 TEST_F(Addon, BakeReportsAFailingBinary) {
     const fs::path fake = fake_sunlapse(3);
     const auto r = drive("--bake --binary " + quoted(fake));

@@ -28,6 +28,9 @@ parser.add_argument("--bake-dir", required=True)
 parser.add_argument("--date", default="2024-06-21")
 parser.add_argument("--binary", default="")
 parser.add_argument("--bake", action="store_true")
+parser.add_argument("--adaptive", action="store_true", help="tick the panel's Adaptive")
+parser.add_argument("--replace-changed", action="store_true",
+                    help="tick the panel's Replace a changed bake")
 parser.add_argument("--vertex-colours", action="store_true",
                     help="give every mesh a vertex colour layer before writing the spec")
 args = parser.parse_args(argv)
@@ -54,6 +57,8 @@ settings.first_hour, settings.last_hour, settings.step_minutes = 12.0, 12.25, 15
 settings.width, settings.height, settings.samples, settings.bounces = 32, 24, 4, 2
 settings.spec_path = args.spec
 settings.bake_dir = args.bake_dir
+settings.adaptive = args.adaptive
+settings.replace_changed = args.replace_changed
 
 
 def run(name, operator):
