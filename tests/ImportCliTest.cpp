@@ -188,6 +188,13 @@ TEST_F(ImportCli, ManifestWithImpossibleValuesIsRefusedNamingTheKey) {
              {"/frames/0/render_seconds", -1, "frames[0].render_seconds: must be >= 0"},
              {"sky_irradiance", {1, -1, 0}, "sky_irradiance: must be >= 0"},
              {"scene", 5, "scene: must be a string"},
+             // A pack made from it would carry these, and the pack's reader refuses them.
+             {"camera",
+              "View\x7f"
+              "Camera",
+              "camera: holds a control character (\"View\\u007fCamera\")"},
+             {"/frames/0/gi", "gi/0000\n.exr",
+              "frames[0].gi: holds a control character (\"gi/0000\\n.exr\")"},
              {"location", 3, "location: must be an object"},
              {"frames", nlohmann::json::object(), "frames: must be an array"},
              {"/frames/3", 7, "frames[3]: must be an object"},

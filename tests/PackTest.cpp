@@ -451,6 +451,14 @@ TEST_F(PackFile, AFlagOtherThanZeroOrOneAndTextWithControlBytesAreRefused) {
                   .find("header attribute 'mode' holds a control character: 'atlas\\x00x'"),
               std::string::npos)
         << refusal(dir / "nul.exr");
+    // DEL prints as nothing: "View\x7fCamera" read as "ViewCamera".
+    rewrite_with(good, dir / "del.exr", "camera",
+                 ExrAttribute(std::string("View\x7f"
+                                          "Camera")));
+    EXPECT_NE(refusal(dir / "del.exr")
+                  .find("header attribute 'camera' holds a control character: 'View\\x7fCamera'"),
+              std::string::npos)
+        << refusal(dir / "del.exr");
 }
 
 TEST_F(PackFile, HeaderSizeDisagreeingWithPartsIsRefused) {

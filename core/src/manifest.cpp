@@ -39,7 +39,13 @@ class ManifestReader {
     std::string string(const json& o, const std::string& path, const std::string& key) const {
         const json& v = field(o, path, key);
         if (!v.is_string()) fail(path + key, "must be a string");
-        return v.get<std::string>();
+        const std::string text = v.get<std::string>();
+        // As the spec's reader: a pack made from it would carry it, and its
+        // reader refuses it.
+        if (has_control_character(text))
+            fail(path + key,
+                 "holds a control character (" + v.dump(-1, ' ', /*ensure_ascii=*/true) + ")");
+        return text;
     }
 
     // A file the bake wrote, as a path relative to the bake folder that

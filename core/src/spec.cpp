@@ -35,15 +35,6 @@ constexpr int kBlenderMinPixels = 4;
 constexpr std::size_t kBlenderMaxNameBytes = 63;
 constexpr int kMinYear = 1900, kMaxYear = 2100;  // where the sun's accuracy is measured
 
-// C0 controls and DEL: what would break a message's one line or print as
-// nothing (a camera named "View\x7fCamera" read as "ViewCamera").
-bool has_control_character(const std::string& text) {
-    return std::any_of(text.begin(), text.end(), [](char c) {
-        const auto u = static_cast<unsigned char>(c);
-        return u < 0x20 || u == 0x7f;
-    });
-}
-
 // Walks the JSON tree with the key path at hand, so each failure names it.
 class SpecReader {
   public:

@@ -70,10 +70,9 @@ std::string string_attribute(const ExrAttributes& attributes, const std::string&
                              const std::string& name) {
     const std::string* value = std::get_if<std::string>(&attribute(attributes, where, name));
     if (!value) fail(where, "header attribute '" + name + "' is not a string");
-    for (const char c : *value)
-        if (static_cast<unsigned char>(c) < 0x20)
-            fail(where, "header attribute '" + name + "' holds a control character: '" +
-                            escaped(*value) + "'");
+    if (has_control_character(*value))
+        fail(where, "header attribute '" + name + "' holds a control character: '" +
+                        escaped(*value) + "'");
     return *value;
 }
 

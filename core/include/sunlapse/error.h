@@ -38,4 +38,15 @@ inline std::optional<double> parse_decimal(const std::string& text) {
     return value;
 }
 
+// C0 controls and DEL: what would break a message's one line or print as
+// nothing (a camera named "View\x7fCamera" read as "ViewCamera"). Readers of
+// text that reaches messages or file names (specs, manifests, packs) refuse it.
+inline bool has_control_character(const std::string& text) {
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) return true;
+    }
+    return false;
+}
+
 }  // namespace sunlapse
