@@ -6,7 +6,7 @@
 #include "scene_common.glsl"
 
 layout(location = 0) in vec3 a_position;  // world space, metres
-layout(location = 2) in vec2 a_uv;        // TEXCOORD_0: the albedo texture
+layout(location = 2) in vec2 a_uv;        // the albedo texture's UVs (its glTF texCoord set)
 layout(location = 3) in vec2 a_uv1;       // TEXCOORD_1: the atlas
 
 out vec2 v_uv;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sunlapse/error.h"
+#include "sunlapse/files.h"
 #include "sunlapse/gltf.h"
 #include "sunlapse/image.h"
 #include "test_support.h"
@@ -195,6 +196,32 @@ TEST(Gltf, MirroredNodeKeepsOutwardNormals) {
     const glm::vec3 face = glm::cross(p[i[1]] - p[i[0]], p[i[2]] - p[i[0]]);
     const glm::vec3 mean = mirror.normals[0] + mirror.normals[1] + mirror.normals[2];
     EXPECT_GT(glm::dot(face, mean), 0.0f);
+}
+
+// glTF's texCoord picks the UV set a texture is sampled with; the renderer
+// samples the albedo with that set, and a set the meshes do not keep is
+// refused rather than painted with the wrong UVs.
+TEST(Gltf, TheBaseColourTexturesUvSetIsKeptAndAnUnreadOneRefused) {
+    const fs::path dir = test::scratch_dir();
+    const fs::path gltf = write_hierarchy_scene(dir);
+    EXPECT_EQ(load_gltf(gltf).materials[1].base_color_texcoord, 0);  // glTF's default
+    const json original = json::parse(read_text_file(gltf));
+    for (const int set : {1, 2}) {
+        json doc = original;
+        doc["materials"][1]["pbrMetallicRoughness"]["baseColorTexture"]["texCoord"] = set;
+        const fs::path edited = dir / ("texcoord" + std::to_string(set) + ".gltf");
+        std::ofstream(edited) << doc.dump();
+        if (set == 1) {
+            EXPECT_EQ(load_gltf(edited).materials[1].base_color_texcoord, 1);
+            continue;
+        }
+        const std::string message = test::error_of([&] { load_gltf(edited); });
+        EXPECT_NE(message.find(edited.string() +
+                               ": material 'textured': its base colour texture is sampled with "
+                               "TEXCOORD_2, and only TEXCOORD_0 and TEXCOORD_1 are read"),
+                  std::string::npos)
+            << message;
+    }
 }
 
 TEST(Gltf, MaterialsAndDecodedTextures) {

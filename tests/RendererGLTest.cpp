@@ -387,6 +387,38 @@ TEST_F(RendererGLTest, AlbedoTextureIsSrgbDecoded) {
                 0.5 * 1000.0 / kPi * decoded * 5e-3);
 }
 
+// A texture sampled with TEXCOORD_1 (glTF's texCoord 1) is sampled there:
+// the floor's two UV sets point at a texture's black and white halves.
+TEST_F(RendererGLTest, AlbedoTextureIsSampledWithItsOwnUvSet) {
+    const int w = 32, h = 24;
+    Pack pack = random_pack(w, h, 1, 4);
+    Image tex(2, 1, 3, 0.0f);
+    for (int c = 0; c < 3; ++c) tex.at(1, 0, c) = 1.0f;  // left black, right white
+    for (const int set : {0, 1}) {
+        SCOPED_TRACE("TEXCOORD_" + std::to_string(set));
+        GltfScene scene = floor_scene({1.0f, 1.0f, 1.0f, 1.0f});
+        scene.textures.push_back(tex);
+        scene.materials[0].base_color_texture = 0;
+        scene.materials[0].base_color_texcoord = set;
+        for (GltfMesh& m : scene.meshes) {
+            m.uv0.assign(m.positions.size(), glm::vec2(0.25f, 0.5f));  // the black texel's centre
+            m.uv1.assign(m.positions.size(), glm::vec2(0.75f, 0.5f));  // the white one's
+        }
+        Renderer renderer(pack, scene, top_camera(0.6f));
+        FrameInputs in;
+        in.weights = {0.0f};
+        in.terms = kLayerDirect;
+        in.sun_direction = {0, 1, 0};
+        in.sun_irradiance = {1000, 1000, 1000};
+        renderer.render(in);
+        const Image img = renderer.read_linear();
+        // At a texel's centre bilinear filtering gives that texel alone:
+        // 0 or the full Lambert 1000 / pi, to a half-float's precision.
+        const double expected = set == 1 ? 1000.0 / kPi : 0.0;
+        EXPECT_NEAR(img.at(w / 2, h / 2, 0), expected, 1000.0 / kPi * 1e-2);
+    }
+}
+
 // A box floating over the floor shadows it where the sun's ray says.
 TEST_F(RendererGLTest, OccluderCastsShadowWhereTheSunSays) {
     const int w = 64, h = 48;

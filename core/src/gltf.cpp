@@ -393,6 +393,17 @@ GltfScene load_gltf(const fs::path& path, bool geometry) {
                                            pbr.baseColorFactor[2], pbr.baseColorFactor[3]);
             mat.base_color_texture = pbr.baseColorTexture.index;
             if (mat.base_color_texture >= int(model.textures.size())) mat.base_color_texture = -1;
+            // glTF's texCoord: which TEXCOORD_n the texture is sampled with.
+            // Only the two sets the meshes keep can be honoured; another would
+            // paint the texture with the wrong UVs.
+            mat.base_color_texcoord = pbr.baseColorTexture.texCoord;
+            if (mat.base_color_texture >= 0 && mat.base_color_texcoord != 0 &&
+                mat.base_color_texcoord != 1)
+                reader.fail("material '" + m.name +
+                            "': its base colour texture is sampled with "
+                            "TEXCOORD_" +
+                            std::to_string(mat.base_color_texcoord) +
+                            ", and only TEXCOORD_0 and TEXCOORD_1 are read");
             mat.roughness = float(pbr.roughnessFactor);
             mat.metallic = float(pbr.metallicFactor);
             scene.materials.push_back(mat);

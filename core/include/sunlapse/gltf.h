@@ -29,6 +29,7 @@ struct GltfMaterial {
     std::string name;
     glm::vec4 base_color{1.0f};     // linear RGBA factor
     int base_color_texture = -1;    // index into GltfScene::textures, or -1
+    int base_color_texcoord = 0;    // the UV set it is sampled with: 0 (uv0) or 1 (uv1)
     float roughness = 1.0f;
     float metallic = 0.0f;
 };

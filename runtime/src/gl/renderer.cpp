@@ -141,13 +141,17 @@ struct Renderer::Impl {
             item.first_index = indices.size();
             item.base_vertex = GLint(vertices.size());
             item.dynamic = dynamic;
+            // The UV set the albedo texture is sampled with (glTF's texCoord).
+            const std::vector<glm::vec2>* albedo_uvs = &mesh.uv0;
             if (mesh.material >= 0 && mesh.material < int(scene.materials.size())) {
                 const GltfMaterial& mat = scene.materials[std::size_t(mesh.material)];
                 item.base_color = mat.base_color;
                 if (mat.base_color_texture >= 0 &&
                     mat.base_color_texture < int(scene.textures.size()))
                     item.texture = texture_base + mat.base_color_texture;
+                if (mat.base_color_texcoord == 1) albedo_uvs = &mesh.uv1;
             }
+            const std::vector<glm::vec2>& albedo_uv = *albedo_uvs;
             const std::vector<glm::vec3> computed = mesh.normals.size() == mesh.positions.size()
                                                         ? std::vector<glm::vec3>{}
                                                         : face_normals(mesh);
@@ -156,7 +160,7 @@ struct Renderer::Impl {
                 Vertex v;
                 v.position = glm::vec3(transform * glm::vec4(mesh.positions[i], 1.0f));
                 v.normal = glm::normalize(normal_transform * normals[i]);
-                v.uv = i < mesh.uv0.size() ? mesh.uv0[i] : glm::vec2(0.0f);
+                v.uv = i < albedo_uv.size() ? albedo_uv[i] : glm::vec2(0.0f);
                 v.uv1 = i < mesh.uv1.size() ? mesh.uv1[i] : glm::vec2(0.0f);
                 bounds_min = glm::min(bounds_min, v.position);
                 bounds_max = glm::max(bounds_max, v.position);
