@@ -362,6 +362,20 @@ TEST_F(RendererGLTest, PenumbraOfAStraightEdgeIsTheSunDiscsProfile) {
     EXPECT_LT(worst, 0.05);
 }
 
+// The scene's direct light alone under a sun straight overhead (1000 W/m^2
+// white), seen by the top camera: an albedo's Lambert radiance is 1000 / pi
+// times it.
+Image direct_light_from_overhead(const Pack& pack, const GltfScene& scene) {
+    Renderer renderer(pack, scene, top_camera(0.6f));
+    FrameInputs in;
+    in.weights = {0.0f};
+    in.terms = kLayerDirect;
+    in.sun_direction = {0, 1, 0};
+    in.sun_irradiance = {1000, 1000, 1000};
+    renderer.render(in);
+    return renderer.read_linear();
+}
+
 // Base colour textures are sRGB-encoded; the renderer decodes them.
 TEST_F(RendererGLTest, AlbedoTextureIsSrgbDecoded) {
     const int w = 32, h = 24;
@@ -370,14 +384,7 @@ TEST_F(RendererGLTest, AlbedoTextureIsSrgbDecoded) {
     Image tex(4, 4, 3, 128.0f / 255.0f);
     scene.textures.push_back(tex);
     scene.materials[0].base_color_texture = 0;
-    Renderer renderer(pack, scene, top_camera(0.6f));
-    FrameInputs in;
-    in.weights = {0.0f};
-    in.terms = kLayerDirect;
-    in.sun_direction = {0, 1, 0};
-    in.sun_irradiance = {1000, 1000, 1000};
-    renderer.render(in);
-    const Image img = renderer.read_linear();
+    const Image img = direct_light_from_overhead(pack, scene);
     const double v = 128.0 / 255.0;
     const double decoded = std::pow((v + 0.055) / 1.055, 2.4);  // the sRGB curve
     // GL decodes 8-bit sRGB to within 0.6 of an 8-bit step; relative to 0.216,
@@ -404,14 +411,7 @@ TEST_F(RendererGLTest, AlbedoTextureIsSampledWithItsOwnUvSet) {
             m.uv0.assign(m.positions.size(), glm::vec2(0.25f, 0.5f));  // the black texel's centre
             m.uv1.assign(m.positions.size(), glm::vec2(0.75f, 0.5f));  // the white one's
         }
-        Renderer renderer(pack, scene, top_camera(0.6f));
-        FrameInputs in;
-        in.weights = {0.0f};
-        in.terms = kLayerDirect;
-        in.sun_direction = {0, 1, 0};
-        in.sun_irradiance = {1000, 1000, 1000};
-        renderer.render(in);
-        const Image img = renderer.read_linear();
+        const Image img = direct_light_from_overhead(pack, scene);
         // At a texel's centre bilinear filtering gives that texel alone:
         // 0 or the full Lambert 1000 / pi, to a half-float's precision.
         const double expected = set == 1 ? 1000.0 / kPi : 0.0;
