@@ -129,19 +129,8 @@ AdaptiveBakeSummary predicted_bake(const fs::path& uniform_dir, const Manifest& 
         for (int t : frames) growing.frames[t] = uniform.frames[t];
         if (exposure == "running") judge.update_exposure();
     };
-    const auto middle_ok = [&](int a, int mid, int b) {
-        const PdiffResult r = judge.judge(a, mid, b);
-        summary.intervals.push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
-        return judge.passes(r);
-    };
-    const auto half_ok = [&](int a, int mid, int b, Half h) {
-        const PdiffResult r = judge.judge_half(a, mid, b, h);
-        summary.halves.push_back(
-            {a, mid, b, h, r.pixels_failed, judge.passes(r), judge.exposure()});
-        return judge.passes(r);
-    };
-    summary.rendered =
-        adaptive_bake(sun_up, render, middle_ok, quiet_halves ? HalfTest(half_ok) : HalfTest());
+    summary.rendered = judged_bisection(
+        sun_up, render, [&]() -> MiddleFrameJudge& { return judge; }, quiet_halves, summary);
     summary.exposure = judge.exposure();
     return summary;
 }

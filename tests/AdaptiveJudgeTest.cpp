@@ -399,17 +399,12 @@ std::vector<int> bisected(const WrittenBake& bake, const MaxFailing& allowance, 
                           std::vector<JudgedInterval>* judged, bool quiet_halves = false) {
     MiddleFrameJudge judge(bake.dir, bake.manifest,
                            middle_frame_judge_options(bake.manifest, allowance, margin));
-    const auto half_ok = [&](int a, int mid, int b, Half h) {
-        return judge.passes(judge.judge_half(a, mid, b, h));
-    };
-    return adaptive_bake(
+    AdaptiveBakeSummary summary;
+    const std::vector<int> frames = judged_bisection(
         std::vector<bool>(bake.manifest.frames.size(), true), [](const std::vector<int>&) {},
-        [&](int a, int mid, int b) {
-            const PdiffResult r = judge.judge(a, mid, b);
-            judged->push_back({a, mid, b, r.pixels_failed, judge.passes(r)});
-            return judge.passes(r);
-        },
-        quiet_halves ? HalfTest(half_ok) : HalfTest());
+        [&]() -> MiddleFrameJudge& { return judge; }, quiet_halves, summary);
+    *judged = summary.intervals;
+    return frames;
 }
 
 TEST(AdaptiveBakeMargin, AMiddleFrameFailingByExactlyTheMarginIsSplit) {

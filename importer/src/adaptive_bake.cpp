@@ -227,6 +227,24 @@ PdiffResult MiddleFrameJudge::judge_half(int first, int middle, int last, Half h
     return unvouched;
 }
 
+std::vector<int> judged_bisection(const std::vector<bool>& sun_up, const RenderFrames& render,
+                                  const std::function<MiddleFrameJudge&()>& judge,
+                                  bool quiet_halves, AdaptiveBakeSummary& summary) {
+    const auto middle_ok = [&](int a, int mid, int b) {
+        MiddleFrameJudge& j = judge();
+        const PdiffResult r = j.judge(a, mid, b);
+        summary.intervals.push_back({a, mid, b, r.pixels_failed, j.passes(r), j.exposure()});
+        return j.passes(r);
+    };
+    const auto half_ok = [&](int a, int mid, int b, Half h) {
+        MiddleFrameJudge& j = judge();
+        const PdiffResult r = j.judge_half(a, mid, b, h);
+        summary.halves.push_back({a, mid, b, h, r.pixels_failed, j.passes(r), j.exposure()});
+        return j.passes(r);
+    };
+    return adaptive_bake(sun_up, render, middle_ok, quiet_halves ? HalfTest(half_ok) : HalfTest());
+}
+
 double step_model_ratio(double alpha, Half half) {
     const double share = half == Half::Second ? alpha : 1.0 - alpha;
     return std::max(1.0, 0.5 / share);
@@ -335,23 +353,10 @@ AdaptiveBakeSummary run_adaptive_bake(const BakeOptions& options, const MaxFaili
         }
         judge->update_exposure();
     };
-    const auto middle_ok = [&](int a, int mid, int b) {
-        const PdiffResult r = judge->judge(a, mid, b);
-        summary.intervals.push_back(
-            {a, mid, b, r.pixels_failed, judge->passes(r), judge->exposure()});
-        return judge->passes(r);
-    };
-
-    const auto half_ok = [&](int a, int mid, int b, Half h) {
-        const PdiffResult r = judge->judge_half(a, mid, b, h);
-        summary.halves.push_back(
-            {a, mid, b, h, r.pixels_failed, judge->passes(r), judge->exposure()});
-        return judge->passes(r);
-    };
-
     summary.frame_count = n;
-    summary.rendered = adaptive_bake(sun_up, render_and_update, middle_ok,
-                                     quiet_halves ? HalfTest(half_ok) : HalfTest());
+    summary.rendered = judged_bisection(
+        sun_up, render_and_update, [&]() -> MiddleFrameJudge& { return *judge; }, quiet_halves,
+        summary);
     report_level();  // the last level
     if (summary.rendered.empty())
         render({}, "bake --adaptive: the sky");  // a night-only day still gets its sky

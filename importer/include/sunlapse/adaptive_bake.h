@@ -21,6 +21,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -220,6 +221,16 @@ struct AdaptiveBakeSummary {
 // kAdaptivePlotName, bake.h).
 void write_adaptive_record(const std::filesystem::path& bake_dir, const Manifest& manifest,
                            const AdaptiveBakeSummary& summary);
+
+// The bisection (keyframes.h adaptive_bake()) judged by a MiddleFrameJudge:
+// each interval's middle by judge(), and with `quiet_halves` each failed
+// interval's halves by judge_half(); every judgement is recorded in
+// `summary` (intervals, halves) with the judge's exposure then. `judge`
+// gives the judge at each judgement (run_adaptive_bake() makes it once the
+// first frames are rendered). Returns the frames rendered, in time order.
+std::vector<int> judged_bisection(const std::vector<bool>& sun_up, const RenderFrames& render,
+                                  const std::function<MiddleFrameJudge&()>& judge,
+                                  bool quiet_halves, AdaptiveBakeSummary& summary);
 
 // `quiet_halves`: a failed interval's halves are judged by judge_half()
 // before their middles are rendered (`--quiet-halves on`, the default).
