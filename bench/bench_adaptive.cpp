@@ -271,18 +271,18 @@ int main(int argc, char** argv) try {
                 predicted.halves.size(),
                 long(std::count_if(predicted.halves.begin(), predicted.halves.end(),
                                    [](const JudgedHalf& h) { return h.passed; })));
-        if (print_intervals)
+        if (print_intervals) {
             for (const JudgedInterval& i : predicted.intervals)
                 std::printf("  interval %d-%d (minutes %d-%d), middle %d: %ld pixels fail%s\n",
                             i.first, i.last, um.frames[i.first].minute, um.frames[i.last].minute,
                             i.middle, i.pixels_failed, i.passed ? "" : " (split)");
-        if (print_intervals)
             for (const JudgedHalf& h : predicted.halves)
                 std::printf(
                     "  half %d-%d of interval %d-%d-%d: %ld pixels neither witness "
                     "passes%s\n",
                     h.half_first(), h.half_last(), h.first, h.middle, h.last, h.pixels_failed,
                     h.passed ? " (accepted)" : "");
+        }
         if (!predicted_text.empty()) {
             write_predicted_bake(predicted_text, uniform_dir, um, adaptive_rendered);
             write_adaptive_record(predicted_text, um, predicted);  // as the bake leaves it

@@ -199,6 +199,15 @@ TEST_F(BenchTools, ATableInAMissingFolderIsRefusedBeforeJudging) {
     EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
 }
 
+TEST_F(BenchTools, AQuietHalvesOtherThanOnOrOffIsRefusedBeforeJudging) {
+    const test::RunResult r = bench_adaptive("--quiet-halves=maybe");
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("bench_adaptive: --quiet-halves: 'maybe' is not on or off"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(r.output.find("uniform bake"), std::string::npos) << r.output;
+}
+
 // --help prints the usage and does nothing else: the bake is not read.
 TEST_F(BenchTools, HelpPrintsTheUsageBeforeAnyWork) {
     const test::RunResult r = bench_adaptive("--help");
