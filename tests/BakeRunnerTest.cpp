@@ -512,9 +512,13 @@ TEST_F(FakeBlenderBake, AnAdaptiveBakeAcceptsAQuietHalfWithoutRenderingItsMiddle
     ASSERT_EQ(rendered().size(), 4u) << r.output;
     EXPECT_EQ(rendered().back(), 2);
     EXPECT_TRUE(nlohmann::json::parse(read_text(out_ / "adaptive.json"))["halves"].empty());
-    // And the option is --adaptive's, on or off.
-    EXPECT_NE(bake("--quiet-halves off").exit_code, 0);
-    EXPECT_NE(bake("--adaptive --quiet-halves maybe").exit_code, 0);
+    // And the option is --adaptive's, on or off, each refusal one line naming it.
+    r = bake("--quiet-halves off");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_CONTAINS(r.output, "--quiet-halves requires --adaptive");
+    r = bake("--adaptive --quiet-halves maybe");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_CONTAINS(r.output, "--quiet-halves: maybe not in {on,off}");
 }
 
 TEST_F(FakeBlenderBake, RerunRendersOnlyWhatIsMissingOrBroken) {
