@@ -31,18 +31,26 @@ namespace fs = std::filesystem;
 constexpr int kFrames = 9;  // 07:00 to 11:00 every 30 minutes
 constexpr int kMiddle = kFrames / 2;
 
+// A 48 x 36 day of `frames` frames every 30 minutes from 07:00, its indirect
+// light smooth and changing by `slope` a frame (0: steady), linearly.
+test::SyntheticDay linear_day(int frames, float slope) {
+    test::SyntheticDay day;
+    day.width = 48;
+    day.height = 36;
+    day.minutes = test::minutes_from(420, 30, frames);
+    day.indirect = test::low_rank_indirect(
+        day.width, day.height,
+        {[=](int f) { return 0.2f + slope * f; }, [=](int f) { return 0.1f + 0.5f * slope * f; }});
+    return day;
+}
+
 // Indirect light linear in time, so the interpolation of the day's two ends
 // is the middle frame's light exactly and only noise (or `middle_scale`)
 // tells them apart. Noise of sigma 0.02 against light of ~0.3 is visible to
 // the metric (the importer's NoiseJudgeTest: the clean light fails against it).
 test::SyntheticDay smooth_noisy_day(bool write_noise, float middle_scale = 1.0f) {
-    test::SyntheticDay day;
-    day.width = 48;
-    day.height = 36;
-    day.minutes = test::minutes_from(420, 30, kFrames);
-    const auto linear = test::low_rank_indirect(
-        day.width, day.height,
-        {[](int f) { return 0.2f + 0.01f * f; }, [](int f) { return 0.1f + 0.005f * f; }});
+    test::SyntheticDay day = linear_day(kFrames, 0.01f);
+    const auto linear = day.indirect;
     day.indirect = [=](int f) {
         Image image = linear(f);
         if (f == kMiddle)
@@ -443,13 +451,8 @@ TEST(AdaptiveBakeMargin, AMiddleFrameFailingByExactlyTheMarginIsSplit) {
 // tells frames from their interpolation.
 test::SyntheticDay step_day(int frames, int on_from, float patch, float slope = 0.0f,
                             bool slope_in_patch = true) {
-    test::SyntheticDay day;
-    day.width = 48;
-    day.height = 36;
-    day.minutes = test::minutes_from(420, 30, frames);
-    const auto background = test::low_rank_indirect(
-        day.width, day.height,
-        {[=](int f) { return 0.2f + slope * f; }, [=](int f) { return 0.1f + 0.5f * slope * f; }});
+    test::SyntheticDay day = linear_day(frames, slope);
+    const auto background = day.indirect;
     const Image steady = background(0);
     day.indirect = [=](int f) {
         Image image = background(f);
